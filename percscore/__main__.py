@@ -1,0 +1,5 @@
+import sys
+
+from percscore.cli.main import main
+
+sys.exit(main())

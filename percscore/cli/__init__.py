@@ -1,0 +1,1 @@
+"""The ``percscore`` command line.  One module per subcommand in ``commands/``."""

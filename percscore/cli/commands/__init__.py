@@ -1,0 +1,1 @@
+"""One module per ``percscore`` subcommand (see ``percscore.cli.main``)."""

@@ -1,0 +1,89 @@
+"""Entry point of the ``percscore`` console script.
+
+Subcommands are discovered from ``percscore.cli.commands``: each module there defines
+
+* ``NAME`` (the subcommand), ``HELP`` (one line), optionally ``DESCRIPTION``/``EPILOG``
+  (shown by ``--help``; put examples in the epilog) and ``ORDER`` (position in the list);
+* ``add_arguments(parser)``;
+* ``run(args) -> int`` (the exit status).
+
+So adding a command is adding one file.  Exit statuses: 0 success, 1 bad input (a
+:class:`~percscore.errors.PercscoreError`, printed as positioned diagnostics), 2 bad usage
+(argparse), 130 interrupted.  No traceback ever reaches a user: an unexpected exception is
+reported as an internal error with a one-line summary (set ``PERCSCORE_DEBUG=1`` to see it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import pkgutil
+import sys
+from types import ModuleType
+
+from percscore import __version__
+from percscore.errors import PercscoreError
+
+
+def _commands() -> list[ModuleType]:
+    from percscore.cli import commands
+
+    mods = []
+    for info in pkgutil.iter_modules(commands.__path__):
+        if info.name.startswith("_"):
+            continue
+        mod = importlib.import_module(f"percscore.cli.commands.{info.name}")
+        if hasattr(mod, "NAME"):
+            mods.append(mod)
+    return sorted(mods, key=lambda m: (getattr(m, "ORDER", 50), m.NAME))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="percscore",
+        description="Compose timpani exercises as text; a simulated percussionist plays them.",
+        epilog="Run 'percscore COMMAND --help' for a command's options and examples.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"percscore {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for mod in _commands():
+        p = sub.add_parser(
+            mod.NAME,
+            help=mod.HELP,
+            description=getattr(mod, "DESCRIPTION", mod.HELP),
+            epilog=getattr(mod, "EPILOG", None),
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "_run", None):
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(args._run(args) or 0)
+    except PercscoreError as e:
+        print(e.format(), file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("percscore: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+    except Exception as e:  # noqa: BLE001 - the last line of defence for the user
+        if os.environ.get("PERCSCORE_DEBUG"):
+            raise
+        print(f"percscore: internal error: {type(e).__name__}: {e}", file=sys.stderr)
+        print("    this is a bug in percscore; rerun with PERCSCORE_DEBUG=1 for details", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

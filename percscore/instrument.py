@@ -1,0 +1,156 @@
+"""The timpani set: sizes, ranges, pitches, and where the drums stand.
+
+Shared by the compiler (range checks), the gesture planner (target points), physics (the
+MJCF scene), sound (pitch, pan) and video.  Lab frame as in ``percscore.types``: the
+performer stands at the origin facing +y, x to the performer's right, z up.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from percscore.types import Drum
+
+# Playable ranges per nominal size (inches), thesis TAB 4.1 / DESIGN.md §2.
+DRUM_RANGES: dict[int, tuple[str, str]] = {
+    23: ("D3", "A3"),
+    26: ("Bb2", "F3"),
+    29: ("F2", "C3"),
+    32: ("D2", "A2"),
+}
+
+INCH_M = 0.0254
+
+# Head height above the floor.  Players set timpani so the heads are about at hip height;
+# the thesis's German-grip mallets rest "just above the head" at E2 = 0.8 m (TAB 4.3), so a
+# head at 0.74 m leaves the resting tip ~6 cm above it.
+HEAD_HEIGHT_M = 0.74
+
+# Counterhoop: it stands a little proud of the head and is ~2 cm wide (typical timpani).
+HOOP_HEIGHT_ABOVE_HEAD_M = 0.012
+HOOP_WIDTH_M = 0.02
+
+# Where the performer is: distance from the performer's feet (origin) to the nearest edge
+# of the heads, in m.  A standing timpanist keeps the nearest edge ~30 cm in front.
+NEAREST_EDGE_M = 0.30
+
+# Gap between neighbouring bowls along the arc (m).
+BOWL_GAP_M = 0.04
+
+# Radial position of each location class (r / R from the drum axis).  "One-third" is a
+# third of the way in from the edge (the normal beating spot); "rim" is near the hoop.
+LOCATION_R_OVER_R: dict[str, float] = {"one-third": 2.0 / 3.0, "center": 0.0, "rim": 0.9}
+# Zones used to judge whether a simulated impact landed in its class (r / R intervals).
+LOCATION_ZONES: dict[str, tuple[float, float]] = {
+    "center": (0.0, 0.3),
+    "one-third": (0.45, 0.82),
+    "rim": (0.82, 1.0),
+}
+# The two mallets strike side by side: each hand's spot is this far (m) to its own side
+# of the drum's beating line, so the hands never collide (players keep ~10 cm apart).
+HAND_SPREAD_M = 0.05
+
+_NOTE = re.compile(r"^([A-Ga-g])(#|b|x|bb)?(-?\d)$")
+_SEMITONE = {"C": 0, "D": 2, "E": 4, "F": 5, "G": 7, "A": 9, "B": 11}
+_ACC = {None: 0, "#": 1, "b": -1, "x": 2, "bb": -2}
+
+
+def midi_number(pitch: str) -> int:
+    """MIDI note number of a pitch name such as ``"Bb2"``, ``"F#3"``, ``"D2"``.
+
+    Raises ValueError for anything else.
+    """
+    m = _NOTE.match(pitch.strip())
+    if not m:
+        raise ValueError(f"not a pitch: {pitch!r} (write e.g. G2, Bb2, F#3)")
+    letter, acc, octave = m.group(1).upper(), m.group(2), int(m.group(3))
+    return 12 * (octave + 1) + _SEMITONE[letter] + _ACC[acc]
+
+
+def pitch_frequency(pitch: str) -> float:
+    """Equal-tempered frequency (Hz) with A4 = 440 Hz."""
+    return 440.0 * 2.0 ** ((midi_number(pitch) - 69) / 12.0)
+
+
+def in_range(size_in: int, pitch: str) -> bool:
+    lo, hi = DRUM_RANGES[size_in]
+    return midi_number(lo) <= midi_number(pitch) <= midi_number(hi)
+
+
+def head_radius_m(size_in: int) -> float:
+    """Radius of the playing head (m): the nominal size is the head diameter."""
+    return size_in * INCH_M / 2.0
+
+
+@dataclass(frozen=True)
+class DrumPlacement:
+    """Where one drum stands. center : (3,) m, centre of the head; pan in [-1, 1]."""
+
+    drum: Drum
+    center: tuple[float, float, float]
+    radius_m: float
+    pan: float
+    index: int
+
+
+def place_drums(drums: Sequence[Drum], setup: str = "low-left") -> tuple[DrumPlacement, ...]:
+    """Arrange 1–4 drums in an arc in front of the performer.
+
+    ``"low-left"``: pitches rise from the performer's left to right (American setup);
+    ``"low-right"``: the reverse (German setup).  Drums keep their declared order among
+    equal pitches.  Returned in the declared order.
+    """
+    if not drums:
+        return ()
+    order = sorted(range(len(drums)), key=lambda i: (drums[i].frequency_hz, i))
+    if setup == "low-right":
+        order = order[::-1]
+    elif setup != "low-left":
+        raise ValueError(f"unknown setup {setup!r}")
+    radii = [head_radius_m(drums[i].size_in) for i in order]
+    # Arc radius: the centres lie on a circle around the performer; its radius is set so
+    # the nearest edge of the largest drum is NEAREST_EDGE_M away.
+    arc = NEAREST_EDGE_M + max(radii)
+    # Angular width of each drum on the arc (chord = diameter + gap).
+    widths = [2 * math.asin(min(0.99, (r + BOWL_GAP_M / 2) / arc)) for r in radii]
+    total = sum(widths)
+    angles, acc = [], -total / 2
+    for w in widths:
+        angles.append(acc + w / 2)
+        acc += w
+    out: dict[int, DrumPlacement] = {}
+    for slot, (i, a) in enumerate(zip(order, angles)):
+        # a = 0 is straight ahead (+y); positive a to the performer's right (+x).
+        c = (arc * math.sin(a), arc * math.cos(a), HEAD_HEIGHT_M)
+        pan = 0.0 if len(drums) == 1 else float(np.clip(math.sin(a) / math.sin(max(abs(x) for x in angles)), -1, 1))
+        out[i] = DrumPlacement(drum=drums[i], center=c, radius_m=radii[slot], pan=pan * 0.8, index=slot)
+    return tuple(out[i] for i in range(len(drums)))
+
+
+def strike_point(place: DrumPlacement, location: str, hand: str) -> np.ndarray:
+    """Target point (3,) m on the head for a stroke at ``location`` by ``hand``.
+
+    The beating line runs from the drum's centre towards the performer; one-third and rim
+    spots lie on it at their r/R, offset sideways by ``HAND_SPREAD_M`` towards each hand's
+    own side.  Center strokes aim at the middle, hands offset by the same spread.
+    """
+    cx, cy, cz = place.center
+    toward = -np.array([cx, cy]) / max(1e-9, math.hypot(cx, cy))  # unit vector drum -> performer
+    # Performer's right when facing the drum: the facing direction (-toward) turned 90°
+    # clockwise seen from above.
+    side = np.array([-toward[1], toward[0]])
+    r = LOCATION_R_OVER_R[location] * place.radius_m
+    s = HAND_SPREAD_M if hand == "R" else -HAND_SPREAD_M
+    xy = np.array([cx, cy]) + toward * r + side * s
+    return np.array([xy[0], xy[1], cz])
+
+
+def polar_on_head(place: DrumPlacement, point: np.ndarray) -> tuple[float, float]:
+    """(r/R, theta) of a lab-frame point relative to the head (theta from +x, CCW, rad)."""
+    dx, dy = float(point[0]) - place.center[0], float(point[1]) - place.center[1]
+    return math.hypot(dx, dy) / place.radius_m, math.atan2(dy, dx)

@@ -1,0 +1,97 @@
+"""The one module that knows every stage.
+
+Each function is a pure function of its inputs plus explicit settings; the stages
+themselves live in their own packages and never import each other (they share only
+``percscore.types``, ``percscore.instrument``, ``percscore.errors``, ``percscore.io``):
+
+=========  =====================================  ==========================================
+stage      entry point                            boundary object out
+=========  =====================================  ==========================================
+dsl        ``percscore.dsl.compile_file``         :class:`~percscore.types.Timeline`
+gestures   ``percscore.gestures.build``           :class:`GesturePlan`, :class:`TipTrajectory`
+physics    ``percscore.physics.simulate``         :class:`~percscore.types.Performance`
+sound      ``percscore.sound.synthesize``         :class:`~percscore.types.Audio`
+video      ``percscore.video.render_video``       an MP4 file
+sheets     ``percscore.sheets.write_sheet``       MusicXML / SVG / PDF / MIDI files
+=========  =====================================  ==========================================
+
+Stage packages are imported lazily so that ``percscore check`` does not pay for MuJoCo or
+OpenGL start-up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from percscore.progress import ProgressFn
+from percscore.types import Audio, GesturePlan, Performance, Timeline, TipTrajectory
+
+COMPILED_SCHEMA = "percscore.compiled/1"
+
+
+def compile_file(path: str | Path) -> Timeline:
+    """Parse and schedule a ``.pscore`` file.  Raises PercscoreError on bad input."""
+    from percscore import dsl
+
+    return dsl.compile_file(path)
+
+
+def plan(timeline: Timeline) -> tuple[GesturePlan, TipTrajectory]:
+    """Choose gesture units and blend them into C1 mallet-tip targets."""
+    from percscore import gestures
+
+    return gestures.build(timeline)
+
+
+def compiled_document(timeline: Timeline, gesture_plan: GesturePlan | None) -> dict[str, Any]:
+    """The ``percscore.compiled/1`` JSON document of DESIGN.md §4."""
+    from percscore import dsl
+
+    doc = dsl.timeline_document(timeline)
+    doc["schema"] = COMPILED_SCHEMA
+    doc["units"] = [
+        {"stroke": u.stroke, "hand": u.hand, "unit_id": u.unit_id,
+         "t_start": u.t_start, "t_impact": u.t_impact, "t_end": u.t_end}
+        for u in (gesture_plan.units if gesture_plan else ())
+    ]
+    return doc
+
+
+def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
+             progress: ProgressFn | None = None) -> Performance:
+    from percscore import physics
+
+    return physics.simulate(timeline, trajectory, control=control, progress=progress)
+
+
+def synthesize(performance: Performance, *, sample_rate: int = 48000, room: str = "dry",
+               progress: ProgressFn | None = None) -> Audio:
+    from percscore import sound
+
+    return sound.synthesize(performance, sample_rate=sample_rate, room=room, progress=progress)
+
+
+@dataclass(frozen=True)
+class RenderResult:
+    timeline: Timeline
+    plan: GesturePlan
+    trajectory: TipTrajectory
+    performance: Performance
+    audio: Audio
+
+
+def perform(path: str | Path, *, control: str = "hybrid", sample_rate: int = 48000, room: str = "dry",
+            bar=None) -> RenderResult:
+    """Score file -> timeline -> gestures -> physics -> sound.
+
+    ``bar(label) -> ProgressFn`` opens a progress report per stage (see
+    ``percscore.progress.stage_bars``).
+    """
+    bar = bar or (lambda label: None)
+    timeline = compile_file(path)
+    gesture_plan, trajectory = plan(timeline)
+    performance = simulate(timeline, trajectory, control=control, progress=bar("physics"))
+    audio = synthesize(performance, sample_rate=sample_rate, room=room, progress=bar("sound"))
+    return RenderResult(timeline, gesture_plan, trajectory, performance, audio)

@@ -26,7 +26,7 @@ class Diagnostic:
 
     def format(self) -> str:
         """Render as the compiler-style text block (no trailing newline)."""
-        where = self.file or "<input>"
+        where = self.file or "percscore"
         if self.line:
             where += f":{self.line}:{self.col or 1}"
         out = [f"{where}: {self.severity}: {self.message}"]

@@ -1,0 +1,194 @@
+"""``percscore render``: score -> gestures -> physics -> sound (-> video), one or many files."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from percscore.errors import Diagnostic, PercscoreError
+
+NAME = "render"
+ORDER = 30
+HELP = "render a score to audio (.wav/.flac) or video with sound (.mp4/.gif)"
+DESCRIPTION = """\
+Run the whole pipeline: compile the score, plan the gestures, simulate the percussionist
+(MuJoCo), synthesize the drums, and — for .mp4/.gif — draw the performance with its sound.
+
+With one score, OUT is a file whose extension picks the format. With several scores (or
+when OUT is a folder ending in '/'), each score is rendered to OUT/<name>.<format> in
+parallel processes (--jobs); a failing score is reported at the end and the others still
+render (exit status 1 if any failed). Files are written atomically: an interrupted render
+never leaves a half-written file."""
+EPILOG = """\
+examples:
+  percscore render examples/validation-legato.pscore -o legato.wav
+  percscore render examples/location-study.pscore -o study.mp4 --audio study.wav --camera top
+  percscore render examples/two-drums.pscore -o x.flac --room hall --impacts x.json --perf x.npz
+  percscore render examples/accel-decel-legato.pscore -o x.wav --midi humanised.mid
+  percscore render examples/*.pscore -o out/ --format wav --jobs 2
+"""
+
+AUDIO_EXT = {".wav", ".flac"}
+VIDEO_EXT = {".mp4", ".gif"}
+FORMATS = ("wav", "flac", "mp4", "gif")
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1280x720, got {text!r}") from None
+    if not (16 <= w <= 7680 and 16 <= h <= 4320) or w % 2 or h % 2:
+        raise argparse.ArgumentTypeError("size must be even numbers between 16x16 and 7680x4320")
+    return w, h
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError("must be at least 1")
+    return v
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scores", nargs="+", metavar="FILE", help=".pscore file(s) to render")
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="output file (.wav .flac .mp4 .gif), or a folder for several scores")
+    p.add_argument("--format", choices=FORMATS, default=None,
+                   help="format of each file when OUT is a folder (default: mp4)")
+    p.add_argument("--audio", metavar="PATH", help="also keep the audio as PATH (.wav/.flac) when rendering video")
+    p.add_argument("--control", choices=("hybrid", "id"), default="hybrid",
+                   help="controller: hybrid IK+PD (default) or joint-space PD tracking (ID only)")
+    p.add_argument("--rate", type=_positive_int, default=48000, help="audio sample rate in Hz (default 48000)")
+    p.add_argument("--room", choices=("dry", "studio", "hall"), default="dry", help="room acoustics (default dry)")
+    p.add_argument("--impacts", metavar="JSON", help="also write the simulated impacts (percscore.impacts/1)")
+    p.add_argument("--perf", metavar="NPZ", help="also write the performance (for 'percscore synth' / 'video')")
+    p.add_argument("--midi", metavar="MID", help="also write a MIDI file at the simulated impact times")
+    p.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH", help="video size (default 1280x720)")
+    p.add_argument("--fps", type=_positive_int, default=30, help="video frame rate (default 30)")
+    p.add_argument("--camera", choices=("front", "side", "top", "orbit"), default="front",
+                   help="camera preset (default front)")
+    p.add_argument("--jobs", "-j", type=_positive_int, default=1, help="parallel processes for several scores")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress bars")
+
+
+@dataclass(frozen=True)
+class Job:
+    score: str
+    output: str
+    audio: str | None
+    impacts: str | None
+    perf: str | None
+    midi: str | None
+    control: str
+    rate: int
+    room: str
+    size: tuple[int, int]
+    fps: int
+    camera: str
+
+
+def render_one(job: Job, bar) -> None:
+    """Render one score as ``job`` says.  ``bar(label) -> ProgressFn``."""
+    from percscore import pipeline
+    from percscore.io import atomic_write_text, canonical_json
+
+    out = Path(job.output)
+    ext = out.suffix.lower()
+    if ext not in AUDIO_EXT | VIDEO_EXT:
+        raise PercscoreError(Diagnostic(job.output, 0, 0, f"unknown output format {ext or '(none)'!r}; use .wav, .flac, .mp4 or .gif"))
+    if job.audio and Path(job.audio).suffix.lower() not in AUDIO_EXT:
+        raise PercscoreError(Diagnostic(job.audio, 0, 0, "--audio must end in .wav or .flac"))
+    result = pipeline.perform(job.score, control=job.control, sample_rate=job.rate, room=job.room, bar=bar)
+    from percscore import sound
+
+    if ext in AUDIO_EXT:
+        sound.write_audio(out, result.audio)
+    else:
+        from percscore import video
+
+        w, h = job.size
+        video.render_video(result.performance, out, audio=result.audio, width=w, height=h, fps=job.fps,
+                           camera=job.camera, progress=bar("video"))
+    if job.audio:
+        sound.write_audio(job.audio, result.audio)
+    if job.impacts:
+        atomic_write_text(job.impacts, canonical_json(result.performance.impacts_json()))
+    if job.perf:
+        result.performance.save(job.perf)
+    if job.midi:
+        from percscore import sheets
+
+        sheets.write_midi(result.timeline, job.midi, impacts=result.performance.impacts)
+
+
+def _batch_worker(job: Job) -> str | None:
+    """Run in a worker process; return the formatted error, or None on success."""
+    try:
+        render_one(job, lambda label: None)
+        return None
+    except PercscoreError as e:
+        return e.format()
+    except Exception as e:  # noqa: BLE001 - reported per score, the batch goes on
+        return f"{job.score}: internal error: {type(e).__name__}: {e}"
+
+
+def run(args: argparse.Namespace) -> int:
+    from percscore.progress import stage_bars
+
+    common = dict(control=args.control, rate=args.rate, room=args.room, size=args.size, fps=args.fps,
+                  camera=args.camera)
+    out = args.output
+    batch = len(args.scores) > 1 or out.endswith(("/", os.sep)) or Path(out).is_dir()
+    for s in args.scores:
+        if not Path(s).is_file():
+            raise PercscoreError(Diagnostic(s, 0, 0, "no such score file"))
+    if not batch:
+        job = Job(score=args.scores[0], output=out, audio=args.audio, impacts=args.impacts, perf=args.perf,
+                  midi=args.midi, **common)
+        with stage_bars(not args.quiet) as bar:
+            render_one(job, bar)
+        if not args.quiet:
+            print(f"wrote {out}", file=sys.stderr)
+        return 0
+
+    if args.audio or args.impacts or args.perf or args.midi:
+        print("percscore render: error: --audio, --impacts, --perf and --midi name one file; "
+              "they cannot be used with several scores", file=sys.stderr)
+        return 2
+    fmt = args.format or "mp4"
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    stems = [Path(s).stem for s in args.scores]
+    if len(set(stems)) != len(stems):
+        print("percscore render: error: several scores share a file name; render them into different folders",
+              file=sys.stderr)
+        return 2
+    jobs = [Job(score=s, output=str(folder / f"{Path(s).stem}.{fmt}"), audio=None, impacts=None, perf=None,
+                midi=None, **common) for s in args.scores]
+    failures: dict[str, str] = {}
+    with stage_bars(not args.quiet) as bar:
+        overall = bar(f"{len(jobs)} scores")
+        done = 0
+        with ProcessPoolExecutor(max_workers=min(args.jobs, len(jobs))) as pool:
+            futures = {pool.submit(_batch_worker, j): j for j in jobs}
+            for fut in as_completed(futures):
+                err = fut.result()
+                if err:
+                    failures[futures[fut].score] = err
+                done += 1
+                overall(done / len(jobs))
+    for score in args.scores:  # report in the order given, not completion order
+        if score in failures:
+            print(failures[score], file=sys.stderr)
+    ok = len(jobs) - len(failures)
+    print(f"rendered {ok} of {len(jobs)} scores into {folder}/" + (f"; {len(failures)} failed" if failures else ""),
+          file=sys.stderr)
+    return 1 if failures else 0

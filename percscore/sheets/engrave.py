@@ -1,0 +1,487 @@
+"""Timeline -> music21 Score: the exercise sheet as notation.
+
+The mapping follows the thesis's timpani notation (TAB 6.1, DESIGN.md §2):
+
+=================  ==========================================================
+Timeline           on the sheet
+=================  ==========================================================
+legato             a slur over each run of consecutive legato strokes
+tenuto             tenuto line (–)
+accent             accent (>)
+vertical-accent    strong accent / marcato (^)
+staccato           staccato dot (·)
+piston             the word "piston" above the stroke (not in TAB 6.1)
+hand R / L         a fingering "R" / "L" above the note (the sticking)
+location           a small word below the staff where it changes:
+                   "o" one-third, "c" center, "r" rim
+dynamic            a dynamic mark where the marking changes; runs of strokes whose
+                   intensity keeps rising / falling get a crescendo / diminuendo wedge
+roll (roll_id)     one note of the roll's written length with three tremolo strokes
+tuplet             the note values' own tuplet (music21 derives 3:2, 5:4, ...)
+tempo points       metronome marks; a gradual change becomes "accel." / "rit."
+                   with a dashed line to the new metronome mark
+=================  ==========================================================
+
+Musical time comes from ``Stroke.offset_q`` / ``Stroke.written_q`` (quarter notes); bar
+lengths and meters from ``Timeline.bars``.  A first bar shorter than its meter is a pickup.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Sequence
+
+from music21 import (
+    articulations,
+    bar as m21bar,
+    chord,
+    clef,
+    dynamics,
+    expressions,
+    instrument,
+    layout,
+    metadata,
+    meter,
+    note,
+    spanner,
+    stream,
+    tempo,
+    text,
+    tie,
+)
+
+from percscore.types import Stroke, Timeline, dynamic_intensity
+
+STAFF_KINDS: tuple[str, ...] = ("timpani", "percussion")
+
+# Location words printed below the staff (TAB 6.1 names one-third / center / rim).
+LOCATION_MARK: dict[str, str] = {"one-third": "o", "center": "c", "rim": "r"}
+LOCATION_FROM_MARK: dict[str, str] = {v: k for k, v in LOCATION_MARK.items()}
+
+# Articulation class per playing mode; legato is a slur, piston a word.
+MODE_ARTICULATION: dict[str, type[articulations.Articulation]] = {
+    "tenuto": articulations.Tenuto,
+    "accent": articulations.Accent,
+    "vertical-accent": articulations.StrongAccent,
+    "staccato": articulations.Staccato,
+}
+
+# Three tremolo strokes = an unmeasured (buzz-free, single-stroke) timpani roll.
+ROLL_TREMOLO_MARKS = 3
+
+# Header credits, in MusicXML tenths (A4 at 7 mm staff height: ~1700 x 2400 tenths).
+HEADER_WIDTH = 1700
+HEADER_TITLE_Y = 2300
+HEADER_LINE_Y = 2220
+
+# Musical time is exact in quarters; offsets coming in as floats are snapped to the
+# nearest fraction with this denominator bound (covers 3-, 5-, 6-, 7-tuplets of 64ths).
+_MAX_DENOMINATOR = 6720
+
+# Intensity steps below this are treated as "no change" when finding hairpins
+# (intensities are in [0, 1]; a dynamic step is 0.2).
+_INTENSITY_EPS = 1e-4
+# Relative difference of the mean tempo over an interval from its starting tempo above
+# which the interval is taken as a gradual change (accel./rit.) rather than steady.
+_RAMP_TOL = 0.01
+
+
+def q(x: float) -> Fraction:
+    """A float quarter-note value as an exact fraction."""
+    return Fraction(x).limit_denominator(_MAX_DENOMINATOR)
+
+
+@dataclass(frozen=True)
+class _Event:
+    """One written note (or chord) on the sheet: a stroke, or a whole roll."""
+
+    offset: Fraction  # quarters from the start of the score
+    duration: Fraction  # written (sounding) duration in quarters
+    strokes: tuple[Stroke, ...]  # the stroke(s) it stands for; a roll: all its strokes
+    roll: bool
+
+
+@dataclass(frozen=True)
+class _BarSpan:
+    number: int
+    start: Fraction  # quarters
+    length: Fraction  # quarters
+    meter: tuple[int, int]
+    pickup: bool
+
+
+def _events(timeline: Timeline) -> list[_Event]:
+    """Group strokes into written events: rolls collapse to one, simultaneous strokes chord."""
+    rolls: dict[int, list[Stroke]] = {}
+    singles: list[Stroke] = []
+    for s in timeline.strokes:
+        if s.roll and s.roll_id is not None:
+            rolls.setdefault(s.roll_id, []).append(s)
+        else:
+            singles.append(s)
+    raw: list[_Event] = []
+    for group in rolls.values():
+        start = min(q(s.offset_q) for s in group)
+        raw.append(_Event(start, q(group[0].written_q), tuple(sorted(group, key=lambda s: s.index)), True))
+    # Strokes at the same instant (both hands, two drums) share one chord.
+    by_offset: dict[Fraction, list[Stroke]] = {}
+    for s in singles:
+        by_offset.setdefault(q(s.offset_q), []).append(s)
+    for off, group in by_offset.items():
+        raw.append(_Event(off, max(q(s.written_q) for s in group), tuple(group), False))
+    raw.sort(key=lambda e: (e.offset, not e.roll))
+    # A written value never runs into the next onset (a flam-like overlap is shortened).
+    out: list[_Event] = []
+    for i, e in enumerate(raw):
+        dur = e.duration
+        if i + 1 < len(raw):
+            gap = raw[i + 1].offset - e.offset
+            if gap <= 0:
+                continue  # a stroke on top of a roll's start: the roll stands for both
+            dur = min(dur, gap) if dur > 0 else gap
+        if dur <= 0:
+            dur = Fraction(1, 4)
+        out.append(_Event(e.offset, dur, e.strokes, e.roll))
+    return out
+
+
+def _bar_spans(timeline: Timeline, end: Fraction) -> list[_BarSpan]:
+    """Bar boundaries in quarters, from ``Timeline.bars`` (or the header meter)."""
+    spans: list[_BarSpan] = []
+    pos = Fraction(0)
+    for i, b in enumerate(timeline.bars):
+        num, den = b.meter
+        length = q(b.beats) * Fraction(4, den)
+        full = Fraction(num * 4, den)
+        spans.append(_BarSpan(b.number, pos, length, b.meter, pickup=(i == 0 and length < full)))
+        pos += length
+    num, den = spans[-1].meter if spans else timeline.meter
+    full = Fraction(num * 4, den)
+    n = spans[-1].number if spans else 0
+    while pos < end or not spans:
+        n += 1
+        spans.append(_BarSpan(n, pos, full, (num, den), pickup=False))
+        pos += full
+    return spans
+
+
+def _stroke_pitch(timeline: Timeline, s: Stroke) -> str:
+    return timeline.drum(s.drum).pitch
+
+
+def _make_note(timeline: Timeline, e: _Event, dur: Fraction, staff: str) -> note.GeneralNote:
+    pitches = []
+    for s in e.strokes:
+        p = _stroke_pitch(timeline, s)
+        if p not in pitches:
+            pitches.append(p)
+    if staff == "percussion":
+        n: note.GeneralNote = note.Unpitched(displayName="B4")
+        n.quarterLength = dur
+    elif len(pitches) == 1:
+        n = note.Note(_m21_pitch(pitches[0]))
+        n.quarterLength = dur
+    else:
+        n = chord.Chord([_m21_pitch(p) for p in pitches])
+        n.quarterLength = dur
+    return n
+
+
+def _m21_pitch(p: str) -> str:
+    """percscore pitch (``Bb2``) -> music21 name (``B-2``)."""
+    return p[0] + p[1:].replace("b", "-")
+
+
+def _meter_ts(m: tuple[int, int]) -> meter.TimeSignature:
+    return meter.TimeSignature(f"{m[0]}/{m[1]}")
+
+
+def _tempo_segments(timeline: Timeline) -> list[tuple[Fraction, float, str | None, Fraction | None, float | None]]:
+    """Tempo marks to print: (offset_q, bpm, ramp_word, ramp_end_q, ramp_end_bpm).
+
+    A ``TempoPoint`` pair whose mean tempo (from the elapsed time) differs from the first
+    point's bpm is a gradual change: the first point prints its bpm, then "accel."/"rit.",
+    and the second point prints the tempo reached.
+    """
+    pts = sorted(timeline.tempo, key=lambda p: p.beat)
+    if not pts:
+        return [(Fraction(0), timeline.tempo_bpm, None, None, None)]
+    out: list[tuple[Fraction, float, str | None, Fraction | None, float | None]] = []
+    last_bpm: float | None = None
+    for i, p in enumerate(pts):
+        ramp_word = ramp_end = ramp_bpm = None
+        if i + 1 < len(pts):
+            nxt = pts[i + 1]
+            dt = nxt.time_s - p.time_s
+            db = nxt.beat - p.beat
+            if dt > 0 and db > 0 and abs(nxt.bpm - p.bpm) > 1e-6:
+                mean_bpm = 60.0 * db / dt
+                if abs(mean_bpm - p.bpm) > _RAMP_TOL * p.bpm:
+                    ramp_word = "accel." if nxt.bpm > p.bpm else "rit."
+                    ramp_end, ramp_bpm = q(nxt.beat), nxt.bpm
+        if last_bpm is None or abs(p.bpm - last_bpm) > 1e-6 or ramp_word:
+            out.append((q(p.beat), p.bpm, ramp_word, ramp_end, ramp_bpm))
+        last_bpm = p.bpm
+    # Points reached at the end of a ramp are printed by the ramp itself; drop duplicates.
+    seen: set[Fraction] = set()
+    dedup = []
+    for seg in out:
+        if seg[0] in seen:
+            continue
+        seen.add(seg[0])
+        dedup.append(seg)
+    return dedup
+
+
+def _hairpins(events: Sequence[_Event]) -> list[tuple[int, int, str]]:
+    """Runs (first, last event index, "crescendo"|"diminuendo") of steadily moving intensity."""
+    lvl = [max(s.intensity for s in e.strokes) for e in events]
+    out = []
+    i = 0
+    while i + 1 < len(lvl):
+        d = lvl[i + 1] - lvl[i]
+        if abs(d) <= _INTENSITY_EPS:
+            i += 1
+            continue
+        sign = 1 if d > 0 else -1
+        j = i + 1
+        while j + 1 < len(lvl) and sign * (lvl[j + 1] - lvl[j]) > _INTENSITY_EPS:
+            j += 1
+        # A jump of one whole dynamic step between two notes is a new marking, not a hairpin.
+        if j - i >= 2 or abs(lvl[j] - lvl[i]) < 0.2 - _INTENSITY_EPS:
+            out.append((i, j, "crescendo" if sign > 0 else "diminuendo"))
+        i = j
+    return out
+
+
+def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
+    """Engrave one compiled exercise as a music21 Score (one part, "Timpani").
+
+    ``staff="timpani"``: bass clef at the drums' pitches; ``"percussion"``: a one-line
+    percussion staff (the drum is then named above the note where it changes).
+    """
+    if staff not in STAFF_KINDS:
+        raise ValueError(f"unknown staff {staff!r}; choose one of {', '.join(STAFF_KINDS)}")
+    events = _events(timeline)
+    end = max((e.offset + e.duration for e in events), default=Fraction(0))
+    bars = _bar_spans(timeline, end)
+
+    score = stream.Score()
+    md = metadata.Metadata()
+    md.title = timeline.title or "Exercise"
+    if timeline.composer:
+        md.composer = timeline.composer
+    md.movementName = md.title
+    score.metadata = md
+    # Page header as MusicXML credits (verovio and MuseScore both lay them out): the
+    # title centred, the composer right, the tuning and grip left.  Positions are in
+    # MusicXML tenths from the page's bottom-left corner.
+    tuning = ", ".join(f'{d.size_in}" {d.pitch}' for d in timeline.drums)
+    header = [(md.title, HEADER_TITLE_Y, "center", "xx-large")]
+    if timeline.composer:
+        header.append((timeline.composer, HEADER_LINE_Y, "right", "medium"))
+    header.append((f"Tuning: {tuning}   ({timeline.grip} grip)", HEADER_LINE_Y, "left", "medium"))
+    for content, y, justify, size in header:
+        x = {"left": 0, "center": HEADER_WIDTH / 2, "right": HEADER_WIDTH}[justify]
+        tb = text.TextBox(content, x, y)
+        tb.style.justify = justify
+        tb.style.fontSize = size
+        tb.page = 1
+        tb.style.alignVertical = "top" if justify == "center" else "bottom"
+        score.insert(0, tb)
+
+    # Fixed ids: music21 would draw random ones, and the MusicXML must be reproducible.
+    part = stream.Part(id="P1")
+    part.partName = "Timpani"
+    part.partAbbreviation = "Timp."
+    inst = instrument.Timpani()
+    inst.partId = "P1"
+    inst.instrumentId = "P1-I1"
+    part.insert(0, inst)
+
+    # Measures with ties across bar lines.
+    measures: list[stream.Measure] = []
+    prev_meter: tuple[int, int] | None = None
+    for b in bars:
+        m = stream.Measure(number=b.number if not b.pickup else 0)
+        if b.meter != prev_meter:
+            m.timeSignature = _meter_ts(b.meter)
+            prev_meter = b.meter
+        if b.pickup:
+            m.paddingLeft = float(Fraction(b.meter[0] * 4, b.meter[1]) - b.length)
+        measures.append(m)
+    first = measures[0]
+    if staff == "percussion":
+        first.insert(0, clef.PercussionClef())
+        first.insert(0, layout.StaffLayout(staffLines=1))
+    else:
+        first.insert(0, clef.BassClef())
+
+    # heads[i] = first written note of event i; pieces[i] = all tied pieces.
+    heads: list[note.GeneralNote] = []
+    pieces: list[list[note.GeneralNote]] = []
+    for e in events:
+        e_end = e.offset + e.duration
+        ps: list[note.GeneralNote] = []
+        for b, m in zip(bars, measures):
+            lo, hi = max(e.offset, b.start), min(e_end, b.start + b.length)
+            if hi <= lo:
+                continue
+            n = _make_note(timeline, e, hi - lo, staff)
+            m.insert(float(lo - b.start), n)
+            ps.append(n)
+        if len(ps) > 1:
+            for k, n in enumerate(ps):
+                n.tie = tie.Tie("start" if k == 0 else "stop" if k == len(ps) - 1 else "continue")
+        for n in ps:
+            if e.roll:
+                n.expressions.append(expressions.Tremolo(numberOfMarks=ROLL_TREMOLO_MARKS))
+        heads.append(ps[0])
+        pieces.append(ps)
+
+    def where(offset: Fraction) -> tuple[stream.Measure, float]:
+        for b, m in zip(bars, measures):
+            if b.start <= offset < b.start + b.length:
+                return m, float(offset - b.start)
+        return measures[-1], float(bars[-1].length)
+
+    # Articulations, sticking, location, piston word, drum names.
+    prev_loc: str | None = None
+    prev_drum: str | None = None
+    for e, h in zip(events, heads):
+        s0 = e.strokes[0]
+        if not e.roll:
+            for s in e.strokes:
+                cls = MODE_ARTICULATION.get(s.mode)
+                if cls is not None and not any(isinstance(a, cls) for a in h.articulations):
+                    h.articulations.append(cls())
+            for s in sorted(e.strokes, key=lambda s: -_pitch_key(timeline, s)):
+                f = articulations.Fingering(s.hand)
+                f.placement = "above"
+                h.articulations.append(f)
+            if s0.mode == "piston":
+                m, off = where(e.offset)
+                te = expressions.TextExpression("piston")
+                te.placement = "above"
+                m.insert(off, te)
+        if s0.location != prev_loc:
+            m, off = where(e.offset)
+            te = expressions.TextExpression(LOCATION_MARK[s0.location])
+            te.placement = "below"
+            m.insert(off, te)
+            prev_loc = s0.location
+        if staff == "percussion" and s0.drum != prev_drum:
+            m, off = where(e.offset)
+            te = expressions.TextExpression(s0.drum)
+            te.placement = "above"
+            m.insert(off, te)
+        prev_drum = s0.drum
+
+    # Legato slurs over runs of consecutive legato events (broken by rests and rolls).
+    run: list[int] = []
+
+    def close_run() -> None:
+        if len(run) >= 2:
+            part.insert(0, spanner.Slur([heads[k] for k in run]))
+        run.clear()
+
+    for i, e in enumerate(events):
+        legato = not e.roll and all(s.mode == "legato" for s in e.strokes)
+        contiguous = bool(run) and events[run[-1]].offset + events[run[-1]].duration == e.offset
+        if legato and (not run or contiguous):
+            run.append(i)
+        else:
+            close_run()
+            if legato:
+                run.append(i)
+    close_run()
+
+    # Dynamics: a mark where the named dynamic changes and the intensity sits on it.
+    # Inside a hairpin only its two ends carry marks.
+    pins = _hairpins(events)
+    inside = {k for i, j, _ in pins for k in range(i + 1, j)}
+    last_dyn: str | None = None
+    for k, e in enumerate(events):
+        s0 = max(e.strokes, key=lambda s: s.intensity)
+        on_level = abs(s0.intensity - dynamic_intensity(s0.dynamic)) < 0.05
+        if k in inside:
+            continue
+        if last_dyn is None or (s0.dynamic != last_dyn and on_level):
+            m, off = where(e.offset)
+            m.insert(off, dynamics.Dynamic(s0.dynamic))
+            last_dyn = s0.dynamic
+    for i, j, kind in pins:
+        wedge = dynamics.Crescendo() if kind == "crescendo" else dynamics.Diminuendo()
+        wedge.addSpannedElements([heads[i], heads[j]])
+        part.insert(0, wedge)
+
+    # Tempo marks and gradual changes.
+    for off, bpm, word, ramp_end, ramp_bpm in _tempo_segments(timeline):
+        m, o = where(off)
+        m.insert(o, tempo.MetronomeMark(number=_round_bpm(bpm), referent=note.Note(type="quarter")))
+        if word and ramp_end is not None and ramp_bpm is not None:
+            te = expressions.TextExpression(word)
+            te.placement = "above"
+            te.style.fontStyle = "italic"
+            m.insert(o, te)
+            start = _note_at_or_after(events, heads, off)
+            stop = _note_before(events, pieces, ramp_end)
+            if start is not None and stop is not None and start is not stop:
+                line = spanner.Line([start, stop], lineType="dashed", startTick="none", endTick="none")
+                line.placement = "above"
+                part.insert(0, line)
+            m2, o2 = where(ramp_end)
+            m2.insert(o2, tempo.MetronomeMark(number=_round_bpm(ramp_bpm), referent=note.Note(type="quarter")))
+
+    for b, m in zip(bars, measures):
+        _fill_rests(m, b.length)
+    measures[-1].rightBarline = m21bar.Barline("final")
+    for m in measures:
+        part.append(m)
+    # Spanners were inserted at part offset 0 before the measures were appended; that is
+    # how music21 keeps them (spanners live at the part level, their notes in measures).
+    part.makeBeams(inPlace=True)
+    for m in measures:
+        stream.makeNotation.makeTupletBrackets(m, inPlace=True)
+    score.insert(0, part)
+    return score
+
+
+def _fill_rests(m: stream.Measure, length: Fraction) -> None:
+    """Rests in every gap between the notes of a measure ``length`` quarters long."""
+    pos = Fraction(0)
+    for n in sorted(m.notes, key=lambda n: n.offset):
+        o = q(n.offset)
+        if o > pos:
+            m.insert(float(pos), note.Rest(quarterLength=o - pos))
+        pos = max(pos, o + q(n.quarterLength))
+    if pos < length:
+        r = note.Rest(quarterLength=length - pos)
+        if pos == 0 and not m.paddingLeft:
+            r.fullMeasure = True
+        m.insert(float(pos), r)
+
+
+def _round_bpm(bpm: float) -> float | int:
+    r = round(bpm, 1)
+    return int(r) if r == int(r) else r
+
+
+def _pitch_key(timeline: Timeline, s: Stroke) -> float:
+    return timeline.drum(s.drum).frequency_hz
+
+
+def _note_at_or_after(events: Sequence[_Event], heads: Sequence[note.GeneralNote], off: Fraction):
+    for e, h in zip(events, heads):
+        if e.offset >= off:
+            return h
+    return None
+
+
+def _note_before(events: Sequence[_Event], pieces: Sequence[Sequence[note.GeneralNote]], off: Fraction):
+    best = None
+    for e, ps in zip(events, pieces):
+        if e.offset < off:
+            best = ps[-1]
+    return best

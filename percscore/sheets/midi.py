@@ -1,0 +1,158 @@
+"""MIDI export: the scored timeline, or the simulated impacts ("physically humanised").
+
+Both files are type-1 Standard MIDI Files with one tempo track and one timpani track on
+MIDI channel 1 (program 48, "Timpani", General MIDI).  Note numbers are the drums'
+pitches, so a DAW with any timpani patch plays the exercise in tune.
+
+Scored: note-on at each stroke's ``offset_q`` in ticks of the scored tempo map (the
+tempo track carries each TempoPoint), velocity from the stroke's intensity.  A roll's
+strokes each sound.
+
+Impacts: note-on at each simulated contact's ``time_s`` on a fixed 120 bpm grid (the
+physical time is what counts; bars in the DAW are then meaningless, which is said in the
+track name), velocity from the impact's normal speed:
+
+    v = 1 + 126 * clip((speed - V_MIN) / (V_MAX - V_MIN), 0, 1) ** (1 / GAMMA)
+
+with V_MIN = 1.5 m/s and V_MAX = 6.5 m/s, the range of peak downstroke speeds of real
+timpani strokes (DESIGN.md §3), and GAMMA = 1.6 so that middle speeds land in the
+middle velocities (MIDI velocity is roughly logarithmic in loudness while the felt
+mallet's output grows faster than linearly with speed).  Hoop and bowl hits keep their
+note but are halved in velocity.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Sequence
+
+import mido
+
+from percscore.instrument import midi_number
+from percscore.io import atomic_path
+from percscore.types import Impact, Timeline
+
+TICKS_PER_QUARTER = 480
+TIMPANI_PROGRAM = 47  # 0-based GM program number of "Timpani" (program 48)
+CHANNEL = 0
+NOTE_LENGTH_S = 0.25  # note-off after a quarter second (a timpano rings on regardless)
+# Velocity mapping of impact speeds (m/s), DESIGN.md §3 "roughly 1.5–6.5 m/s".
+V_MIN_MPS = 1.5
+V_MAX_MPS = 6.5
+GAMMA = 1.6
+IMPACT_GRID_BPM = 120.0
+# Scored velocity: intensity 0 (pp) -> 30, 1 (ff) -> 120 (an even spread of 6 levels).
+SCORED_V_LO, SCORED_V_HI = 30, 120
+
+
+def impact_velocity(speed_mps: float, surface: str = "membrane") -> int:
+    """MIDI velocity 1..127 of an impact at ``speed_mps`` (see the module docstring)."""
+    x = (speed_mps - V_MIN_MPS) / (V_MAX_MPS - V_MIN_MPS)
+    x = min(1.0, max(0.0, x))
+    v = 1 + 126 * x ** (1.0 / GAMMA)
+    if surface != "membrane":
+        v *= 0.5
+    return int(round(max(1.0, min(127.0, v))))
+
+
+def scored_velocity(intensity: float) -> int:
+    return int(round(SCORED_V_LO + (SCORED_V_HI - SCORED_V_LO) * min(1.0, max(0.0, intensity))))
+
+
+def _tempo_map(timeline: Timeline) -> list[tuple[float, float]]:
+    """(quarter-note beat, bpm) steps that put every stroke at its scheduled ``time_s``.
+
+    Between two consecutive anchors (stroke onsets, tempo points, bar lines — each a
+    known (quarters, seconds) pair) the tempo is 60·Δq/Δt, so a ramp (accel./rit.) is
+    followed stroke by stroke and the MIDI onsets equal the compiled times.
+    """
+    anchors: dict[float, float] = {0.0: 0.0}
+    for s in timeline.strokes:
+        anchors.setdefault(round(s.offset_q, 9), s.time_s)
+    for p in timeline.tempo:
+        anchors.setdefault(round(p.beat, 9), p.time_s)
+    pts = sorted(anchors.items())
+    out: list[tuple[float, float]] = []
+    for (q0, t0), (q1, t1) in zip(pts, pts[1:]):
+        if q1 > q0 and t1 > t0:
+            bpm = 60.0 * (q1 - q0) / (t1 - t0)
+            if not out or abs(bpm - out[-1][1]) > 1e-6 * bpm:
+                out.append((q0, bpm))
+    if not out:
+        out.append((0.0, timeline.tempo_bpm))
+    elif out[0][0] > 0:
+        out.insert(0, (0.0, out[0][1]))
+    return out
+
+
+def midi_file(timeline: Timeline, *, impacts: Sequence[Impact] | None = None) -> mido.MidiFile:
+    """Build the MIDI file in memory (see :func:`write_midi`)."""
+    mf = mido.MidiFile(type=1, ticks_per_beat=TICKS_PER_QUARTER)
+    meta = mido.MidiTrack()
+    track = mido.MidiTrack()
+    mf.tracks.extend([meta, track])
+    meta.append(mido.MetaMessage("track_name", name=timeline.title or "percscore", time=0))
+    num, den = timeline.meter
+    meta.append(mido.MetaMessage("time_signature", numerator=num, denominator=den, time=0))
+    pitches = {d.id: midi_number(d.pitch) for d in timeline.drums}
+    events: list[tuple[int, int, mido.Message]] = []  # (tick, order, message)
+    if impacts is None:
+        track.append(mido.MetaMessage("track_name", name="Timpani (scored)", time=0))
+        last = 0
+        for beat, bpm in _tempo_map(timeline):
+            tick = int(round(beat * TICKS_PER_QUARTER))
+            meta.append(mido.MetaMessage("set_tempo", tempo=mido.bpm2tempo(bpm), time=tick - last))
+            last = tick
+        for s in timeline.strokes:
+            on = int(round(s.offset_q * TICKS_PER_QUARTER))
+            off_q = NOTE_LENGTH_S * s.tempo_bpm / 60.0
+            dur = max(1, int(round(min(off_q, max(s.written_q, 1e-3)) * TICKS_PER_QUARTER)))
+            n, v = pitches[s.drum], scored_velocity(s.intensity)
+            events.append((on, 1, mido.Message("note_on", channel=CHANNEL, note=n, velocity=v)))
+            events.append((on + dur, 0, mido.Message("note_off", channel=CHANNEL, note=n, velocity=0)))
+    else:
+        track.append(mido.MetaMessage("track_name", name="Timpani (simulated impact times)", time=0))
+        meta.append(mido.MetaMessage("set_tempo", tempo=mido.bpm2tempo(IMPACT_GRID_BPM), time=0))
+        ticks_per_s = TICKS_PER_QUARTER * IMPACT_GRID_BPM / 60.0
+        for imp in impacts:
+            if imp.drum not in pitches:
+                continue
+            on = int(round(imp.time_s * ticks_per_s))
+            dur = max(1, int(round(NOTE_LENGTH_S * ticks_per_s)))
+            n, v = pitches[imp.drum], impact_velocity(imp.normal_velocity_mps, imp.surface)
+            events.append((on, 1, mido.Message("note_on", channel=CHANNEL, note=n, velocity=v)))
+            events.append((on + dur, 0, mido.Message("note_off", channel=CHANNEL, note=n, velocity=0)))
+    track.append(mido.Message("program_change", channel=CHANNEL, program=TIMPANI_PROGRAM, time=0))
+    # Offs before ons at the same tick, so a repeated note is re-struck, not cut.
+    events.sort(key=lambda e: (e[0], e[1], e[2].note))
+    now = 0
+    for tick, _, msg in events:
+        track.append(msg.copy(time=tick - now))
+        now = tick
+    meta.append(mido.MetaMessage("end_of_track", time=0))
+    track.append(mido.MetaMessage("end_of_track", time=0))
+    return mf
+
+
+def write_midi(timeline: Timeline, out_path: str | Path, *, impacts: Sequence[Impact] | None = None) -> None:
+    """Write the scored timeline as MIDI, or — given ``impacts`` — the simulated one.
+
+    With ``impacts`` (e.g. ``Performance.impacts``) each note-on sits at the impact's
+    simulated ``time_s`` and its velocity comes from ``normal_velocity_mps``
+    (:func:`impact_velocity`); impacts on unknown drums are skipped.
+    """
+    mf = midi_file(timeline, impacts=impacts)
+    with atomic_path(out_path) as tmp:
+        mf.save(str(tmp))
+
+
+def onset_seconds(path: str | Path) -> list[tuple[float, int, int]]:
+    """(time_s, note, velocity) of every note-on in a MIDI file (for checks and tests)."""
+    mf = mido.MidiFile(str(path))
+    out, t = [], 0.0
+    for msg in mf:  # iterating a MidiFile yields messages with time in seconds
+        t += msg.time
+        if msg.type == "note_on" and msg.velocity > 0:
+            out.append((t, msg.note, msg.velocity))
+    return [(round(a, 9), b, c) for a, b, c in out] if not math.isnan(t) else out

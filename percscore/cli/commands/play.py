@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import socket
+import zipfile
 import sys
 from pathlib import Path
 
@@ -98,7 +99,7 @@ def _load(path: str, control: str, quiet: bool):
     if path.lower().endswith(".npz"):
         try:
             return Performance.load(path)
-        except (ValueError, KeyError, OSError) as e:
+        except (ValueError, KeyError, OSError, zipfile.BadZipFile) as e:
             raise PercscoreError(Diagnostic(path, 0, 0, f"not a percscore performance file ({e})")) from None
     timeline = pipeline.compile_file(path)
     _, trajectory = pipeline.plan(timeline)

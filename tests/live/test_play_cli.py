@@ -1,0 +1,93 @@
+"""``percscore play`` as a user runs it: a separate process sending to our loopback server."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from percscore.live.constants import ADDRESS_IMPACT
+
+from conftest import make_performance
+
+JITTER_LIMIT_S = 0.005
+
+
+def _percscore(*args, timeout=60):
+    return subprocess.run([sys.executable, "-m", "percscore", *args], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+@pytest.fixture
+def saved_perf(tmp_path):
+    perf = make_performance([0.05 + 0.08 * k for k in range(12)], stray=(5,))
+    path = tmp_path / "perf.npz"
+    perf.save(path)
+    return perf, path
+
+
+def test_play_saved_performance_over_osc(osc_receiver, saved_perf, tmp_path):
+    host, port, got = osc_receiver
+    perf, path = saved_perf
+    report = tmp_path / "latency.json"
+    r = _percscore("play", str(path), "--osc", f"{host}:{port}", "--no-audio", "--report", str(report), "-q")
+    assert r.returncode == 0, r.stderr
+    end = time.monotonic() + 2
+    while len(got.of(ADDRESS_IMPACT)) < 12 and time.monotonic() < end:
+        time.sleep(0.01)
+    msgs = got.of(ADDRESS_IMPACT)
+    assert [a[2] for _, a in msgs] == [0, 1, 2, 3, 4, -1, 6, 7, 8, 9, 10, 11]
+    d = np.array([t for t, _ in msgs]) - np.array([i.time_s for i in perf.impacts])
+    assert d.max() - d.min() <= JITTER_LIMIT_S
+    doc = json.loads(report.read_text())
+    assert doc["impacts_sent"] == 12 and doc["passes"] == 1
+    assert doc["audio"] == "audio: off (--no-audio)"
+    assert doc["latency_ms"]["max"] >= doc["latency_ms"]["median"] >= 0
+    assert doc["spread_ms"] <= JITTER_LIMIT_S * 1000
+
+
+def test_play_without_osc_prints_each_impact(saved_perf):
+    perf, path = saved_perf
+    r = _percscore("play", str(path), "--no-audio", "--loop", "2")
+    assert r.returncode == 0, r.stderr
+    lines = [ln for ln in r.stdout.splitlines() if "stroke" in ln]
+    assert len(lines) == 2 * len(perf.impacts)
+    assert "printing the impacts" in r.stderr and "sent 24 impacts in 2 pass(es)" in r.stderr
+
+
+def test_play_reports_missing_audio_support_and_goes_on(saved_perf):
+    """Default (--audio auto): without sounddevice or a device, say so; never crash."""
+    try:
+        import sounddevice  # noqa: F401
+        pytest.skip("sounddevice is importable here; this test is about its absence")
+    except (ImportError, OSError):
+        pass
+    perf, path = saved_perf
+    r = _percscore("play", str(path), "--audio")
+    assert r.returncode == 0, r.stderr
+    assert "no audio:" in r.stderr and "sounddevice" in r.stderr
+
+
+@pytest.mark.parametrize("osc, status, text", [
+    ("localhost", 2, "HOST:PORT"),
+    ("127.0.0.1:99999", 2, "between 1 and 65535"),
+    ("no-such-host.invalid:9000", 1, "cannot resolve host"),
+])
+def test_play_bad_osc_target(saved_perf, osc, status, text):
+    _, path = saved_perf
+    r = _percscore("play", str(path), "--osc", osc, "--no-audio")
+    assert r.returncode == status
+    assert text in r.stderr and "Traceback" not in r.stderr
+
+
+def test_play_missing_or_bad_file(tmp_path):
+    r = _percscore("play", str(tmp_path / "nope.pscore"), "--no-audio")
+    assert r.returncode == 1 and "no such file" in r.stderr
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip file")
+    r = _percscore("play", str(bad), "--no-audio")
+    assert r.returncode == 1 and "not a percscore performance file" in r.stderr and "Traceback" not in r.stderr

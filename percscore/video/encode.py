@@ -1,0 +1,126 @@
+"""Writers for the rendered frames: H.264/AAC MP4 through PyAV, GIF and PNG through PIL.
+
+Every writer writes to the path it is given; the caller (``render_video``) hands it the
+temporary path of :func:`percscore.io.atomic_path`, so a failed or interrupted render
+leaves nothing behind.  Fixed encoder settings and bit-exact muxing make identical
+frames give identical files.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from pathlib import Path
+
+import av
+import numpy as np
+from PIL import Image
+
+from percscore.types import Audio
+from percscore.video import video_constants as C
+
+
+def audio_for_video(audio: Audio, n_frames: int, fps: Fraction) -> np.ndarray:
+    """Audio samples (2, M) float32 planar, cut or padded with silence to exactly the video's
+    length M = round(n_frames / fps * sample_rate), so both streams end together."""
+    m = int(round(n_frames / fps * audio.sample_rate))
+    x = np.asarray(audio.samples, dtype=np.float32)[:m]
+    if len(x) < m:
+        x = np.concatenate([x, np.zeros((m - len(x), 2), dtype=np.float32)])
+    return np.ascontiguousarray(np.clip(x, -1.0, 1.0).T)
+
+
+class Mp4Writer:
+    """H.264 (yuv420p) video plus an optional AAC stereo track in an MP4 container.
+
+    ``add(frame)`` takes an (H, W, 3) uint8 RGB picture; audio is fed alongside so the
+    muxer interleaves the two streams as the video grows.
+    """
+
+    def __init__(self, path: str | Path, width: int, height: int, fps: Fraction, *,
+                 audio: Audio | None = None, n_frames: int) -> None:
+        if width % 2 or height % 2:
+            raise ValueError(f"H.264 yuv420p needs an even frame size, got {width}x{height}")
+        # bitexact: no encoder-version strings or timestamps that would differ between runs.
+        self.container = av.open(str(path), mode="w", format="mp4",
+                                 options={"movflags": "+faststart", "fflags": "+bitexact"})
+        self.fps = Fraction(fps)
+        vs = self.container.add_stream("libx264", rate=self.fps)
+        vs.width, vs.height, vs.pix_fmt = width, height, "yuv420p"
+        vs.time_base = 1 / self.fps
+        gop = max(1, int(round(float(self.fps) * C.GOP_S)))
+        vs.options = {"preset": C.X264_PRESET, "crf": C.X264_CRF, "g": str(gop), "bf": "2"}
+        vs.codec_context.thread_type = "AUTO"
+        vs.codec_context.thread_count = 0  # x264 picks one per core; output stays deterministic
+        self.video = vs
+        self.n_frames = n_frames
+        self._k = 0
+        self.audio_stream = None
+        if audio is not None:
+            self._samples = audio_for_video(audio, n_frames, self.fps)
+            self._sr = int(audio.sample_rate)
+            ast = self.container.add_stream("aac", rate=self._sr, layout="stereo")
+            ast.bit_rate = C.AAC_BITRATE
+            ast.time_base = Fraction(1, self._sr)
+            self.audio_stream = ast
+            self._a_pos = 0
+
+    def _feed_audio(self, until_sample: int) -> None:
+        ast = self.audio_stream
+        if ast is None:
+            return
+        until = min(until_sample, self._samples.shape[1])
+        while self._a_pos < until:
+            n = min(C.AAC_FRAME, self._samples.shape[1] - self._a_pos)
+            chunk = self._samples[:, self._a_pos:self._a_pos + n]
+            fr = av.AudioFrame.from_ndarray(np.ascontiguousarray(chunk), format="fltp", layout="stereo")
+            fr.sample_rate = self._sr
+            fr.pts = self._a_pos
+            fr.time_base = Fraction(1, self._sr)
+            for pkt in ast.encode(fr):
+                self.container.mux(pkt)
+            self._a_pos += n
+
+    def add(self, rgb: np.ndarray) -> None:
+        frame = av.VideoFrame.from_ndarray(rgb, format="rgb24")
+        frame.pts = self._k
+        frame.time_base = self.video.time_base
+        for pkt in self.video.encode(frame):
+            self.container.mux(pkt)
+        self._k += 1
+        if self.audio_stream is not None:
+            self._feed_audio(int(round(self._k / self.fps * self._sr)))
+
+    def close(self) -> None:
+        """Flush both encoders and finish the file (call only after the last frame)."""
+        for pkt in self.video.encode(None):
+            self.container.mux(pkt)
+        if self.audio_stream is not None:
+            self._feed_audio(self._samples.shape[1])
+            for pkt in self.audio_stream.encode(None):
+                self.container.mux(pkt)
+        self.container.close()
+
+    def abort(self) -> None:
+        """Close the container after a failure (the caller deletes the file)."""
+        try:
+            self.container.close()
+        except Exception:  # noqa: BLE001 - the file is discarded anyway
+            pass
+
+
+def write_gif(path: str | Path, frames, fps: Fraction) -> None:
+    """An animated GIF (looping) from an iterable of (H, W, 3) uint8 frames.
+
+    GIF delays are whole hundredths of a second; the nearest one to 1/fps is used.  Each
+    frame gets its own adaptive 256-colour palette (PIL's median cut, deterministic)."""
+    images = [Image.fromarray(np.array(f, copy=True)).quantize(colors=255, method=Image.Quantize.MEDIANCUT)
+              for f in frames]
+    if not images:
+        raise ValueError("no frames")
+    delay_ms = max(20, int(round(100 / float(fps))) * 10)
+    images[0].save(str(path), format="GIF", save_all=True, append_images=images[1:], duration=delay_ms, loop=0,
+                   optimize=False, disposal=1)
+
+
+def write_png(path: str | Path, rgb: np.ndarray) -> None:
+    Image.fromarray(np.array(rgb, copy=True)).save(str(path), format="PNG", optimize=False)

@@ -1,0 +1,167 @@
+"""Triangle meshes as numpy arrays: unit primitives for the instanced solids, and the
+drums (kettle, head, counterhoop, legs) built once in lab coordinates.
+
+Every mesh is an (N, 9) float32 array of non-indexed triangle vertices:
+position (3, m), normal (3), colour (3, [0, 1]).  Unit primitives are white, so the
+per-instance colour alone tints them.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from percscore.instrument import HOOP_HEIGHT_ABOVE_HEAD_M, HOOP_WIDTH_M, DrumPlacement
+from percscore.video import video_constants as C
+
+# Tessellation: 24 segments around keep a 2 cm capsule round at 720p (facets < 1 px),
+# 48 around a drum keep a 80 cm head smooth.
+ROUND_SEGMENTS = 24
+SPHERE_RINGS = 12
+DRUM_SEGMENTS = 64
+
+
+def _pack(pos: np.ndarray, nrm: np.ndarray, col: Sequence[float] | np.ndarray = (1.0, 1.0, 1.0)) -> np.ndarray:
+    pos = np.asarray(pos, dtype=np.float64).reshape(-1, 3)
+    nrm = np.asarray(nrm, dtype=np.float64).reshape(-1, 3)
+    n = np.linalg.norm(nrm, axis=1, keepdims=True)
+    nrm = nrm / np.where(n > 0, n, 1)
+    col = np.broadcast_to(np.asarray(col, dtype=np.float64), pos.shape)
+    return np.concatenate([pos, nrm, col], axis=1).astype(np.float32)
+
+
+def _grid_triangles(P: np.ndarray, N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles of a (rows, cols, 3) vertex grid (quads split in two)."""
+    a, b = P[:-1, :-1], P[:-1, 1:]
+    c, d = P[1:, :-1], P[1:, 1:]
+    na, nb, nc, nd = N[:-1, :-1], N[:-1, 1:], N[1:, :-1], N[1:, 1:]
+    tp = np.stack([a, c, b, b, c, d], axis=2).reshape(-1, 3)
+    tn = np.stack([na, nc, nb, nb, nc, nd], axis=2).reshape(-1, 3)
+    return tp, tn
+
+
+def revolve(profile: Sequence[tuple[float, float]], segments: int, *, smooth: bool = True,
+            color: Sequence[float] = (1, 1, 1), center: Sequence[float] = (0, 0, 0)) -> np.ndarray:
+    """Surface of revolution about z of a polyline of (radius, z) points."""
+    pr = np.asarray(profile, dtype=np.float64)
+    phi = np.linspace(0, 2 * np.pi, segments + 1)
+    cos, sin = np.cos(phi), np.sin(phi)
+    d = np.diff(pr, axis=0)  # (m-1, 2) tangents along the profile
+    seg_n = np.stack([d[:, 1], -d[:, 0]], axis=1)  # (dr, dz) rotated: normal in the r-z plane
+    seg_n /= np.maximum(np.linalg.norm(seg_n, axis=1, keepdims=True), 1e-12)
+    out = []
+    if smooth:
+        vn = np.zeros_like(pr)
+        vn[:-1] += seg_n
+        vn[1:] += seg_n
+        vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-12)
+        strips = [(pr, vn)]
+    else:
+        strips = [(pr[i:i + 2], np.repeat(seg_n[i:i + 1], 2, axis=0)) for i in range(len(d))]
+    for pts, nr in strips:
+        P = np.stack([pts[:, 0:1] * cos, pts[:, 0:1] * sin, np.repeat(pts[:, 1:2], len(phi), axis=1)], axis=2)
+        N = np.stack([nr[:, 0:1] * cos, nr[:, 0:1] * sin, np.repeat(nr[:, 1:2], len(phi), axis=1)], axis=2)
+        tp, tn = _grid_triangles(P, N)
+        out.append(_pack(tp + np.asarray(center), tn, color))
+    return np.concatenate(out)
+
+
+def unit_sphere() -> np.ndarray:
+    """Radius 1 at the origin."""
+    th = np.linspace(0, np.pi, SPHERE_RINGS + 1)
+    profile = [(math.sin(a), math.cos(a)) for a in th]
+    m = revolve(profile, ROUND_SEGMENTS)
+    m[:, 3:6] = m[:, 0:3]  # exact normals
+    return m
+
+
+def unit_cylinder() -> np.ndarray:
+    """Radius 1, z from -1 to 1, capped (MuJoCo's cylinder is scaled by (r, r, half-length))."""
+    side = revolve([(1.0, 1.0), (1.0, -1.0)], ROUND_SEGMENTS, smooth=False)
+    top = revolve([(0.0, 1.0), (1.0, 1.0)], ROUND_SEGMENTS, smooth=False)
+    bottom = revolve([(1.0, -1.0), (0.0, -1.0)], ROUND_SEGMENTS, smooth=False)
+    return np.concatenate([side, top, bottom])
+
+
+def unit_cube() -> np.ndarray:
+    """[-1, 1]^3 (MuJoCo's box is scaled by its half-sizes)."""
+    tris = []
+    for axis in range(3):
+        for sgn in (-1.0, 1.0):
+            u, v = [(a) for a in range(3) if a != axis]
+            corners = []
+            for cu, cv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                p = np.zeros(3)
+                p[axis], p[u], p[v] = sgn, cu, cv
+                corners.append(p)
+            n = np.zeros(3)
+            n[axis] = sgn
+            q = [corners[i] for i in (0, 1, 2, 0, 2, 3)]
+            tris.append(_pack(np.array(q), np.tile(n, (6, 1))))
+    return np.concatenate(tris)
+
+
+def unit_disc(segments: int = 32) -> np.ndarray:
+    """Radius 1 in the z = 0 plane, normal +z (impact markers)."""
+    return revolve([(0.0, 0.0), (1.0, 0.0)], segments, smooth=False)
+
+
+def unit_ring(inner: float, segments: int = 48) -> np.ndarray:
+    """Annulus from ``inner`` to 1 in the z = 0 plane, normal +z (marker outlines)."""
+    return revolve([(inner, 0.0), (1.0, 0.0)], segments, smooth=False)
+
+
+def floor_quad(half: float, z: float = 0.0) -> np.ndarray:
+    p = np.array([[-half, -half, z], [half, -half, z], [half, half, z],
+                  [-half, -half, z], [half, half, z], [-half, half, z]])
+    return _pack(p, np.tile([0.0, 0.0, 1.0], (6, 1)), C.FLOOR_COLOR)
+
+
+def drum_mesh(place: DrumPlacement) -> np.ndarray:
+    """One timpano in lab coordinates: copper kettle, off-white head, chrome counterhoop
+    standing HOOP_HEIGHT_ABOVE_HEAD_M proud of the head, three legs to the floor."""
+    R = place.radius_m
+    cx, cy, H = place.center
+    W = HOOP_WIDTH_M
+    # Kettle: a lip just under the hoop, then a rounded bowl about 0.85 R deep (timpani
+    # kettles are roughly hemispherical to parabolic).
+    kettle = [(R + 0.6 * W, H - 0.015), (R + 0.6 * W, H - 0.06)]
+    for a in np.linspace(0.0, np.pi / 2, 10)[1:]:
+        kettle.append(((R + 0.6 * W) * math.cos(a), H - 0.06 - 0.8 * R * math.sin(a)))
+    kettle[-1] = (0.0, kettle[-1][1])
+    parts = [revolve(kettle, DRUM_SEGMENTS, color=C.BOWL_COLOR, center=(cx, cy, 0.0))]
+    parts.append(revolve([(0.0, H), (R, H)], DRUM_SEGMENTS, smooth=False, color=C.MEMBRANE_COLOR,
+                         center=(cx, cy, 0.0)))
+    top = H + HOOP_HEIGHT_ABOVE_HEAD_M
+    hoop = [(R, H - 0.004), (R, top), (R + W, top), (R + W, H - 0.02), (R, H - 0.02)]
+    parts.append(revolve(hoop, DRUM_SEGMENTS, smooth=False, color=C.HOOP_COLOR, center=(cx, cy, 0.0)))
+    # Three legs from the kettle's flank to the floor, splayed a little outward.
+    for k in range(3):
+        a = 2 * math.pi * k / 3 + math.pi / 6
+        p0 = np.array([cx + 0.75 * R * math.cos(a), cy + 0.75 * R * math.sin(a), H - 0.45 * R])
+        p1 = np.array([cx + 0.95 * R * math.cos(a), cy + 0.95 * R * math.sin(a), 0.0])
+        parts.append(_segment_cylinder(p0, p1, 0.012, C.LEG_COLOR))
+    return np.concatenate(parts)
+
+
+def _segment_cylinder(p0: np.ndarray, p1: np.ndarray, radius: float, color: Sequence[float]) -> np.ndarray:
+    m = unit_cylinder()
+    axis = p1 - p0
+    half = np.linalg.norm(axis) / 2
+    z = axis / (2 * half)
+    x = np.cross(z, [0.0, 0.0, 1.0]) if abs(z[2]) < 0.99 else np.array([1.0, 0.0, 0.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    R = np.stack([x, y, z], axis=1)
+    pos = (m[:, 0:3] * [radius, radius, half]) @ R.T + (p0 + p1) / 2
+    nrm = (m[:, 3:6] / [radius, radius, half]) @ R.T
+    return _pack(pos, nrm, color)
+
+
+def static_scene(places: Sequence[DrumPlacement]) -> np.ndarray:
+    """Every drum of the set, in one array (the floor is drawn separately)."""
+    if not places:
+        return np.zeros((0, 9), dtype=np.float32)
+    return np.concatenate([drum_mesh(p) for p in places])

@@ -1,0 +1,196 @@
+"""What is on screen at time t, computed from a Performance with numpy alone.
+
+:class:`Scene` is built once per render: it sorts the drawable geoms into instanced
+primitive batches, places the drums, and precomputes marker positions.  Its methods turn a
+time (s) into instance arrays (for the renderer) and marker positions (for the tests).
+
+Instance rows are 19 float32: position (3), rotation columns (3 x 3), scale (3), rgba (4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from percscore.instrument import HOOP_HEIGHT_ABOVE_HEAD_M, HOOP_WIDTH_M, DrumPlacement, place_drums
+from percscore.types import Performance
+from percscore.video import video_constants as C
+
+INSTANCE_FLOATS = 19
+PRIMITIVES: tuple[str, ...] = ("sphere", "cylinder", "box")
+# Geom groups drawn by the scene itself: the floor (a plane with a grid) and the drums,
+# modelled from percscore.instrument.place_drums (the same placement physics uses) with a
+# proper kettle, head and counterhoop rather than the simulator's collision proxies.
+OWN_GROUPS = frozenset({"floor", "drum", "hoop", "bowl"})
+COLOR_BY: tuple[str, ...] = ("location", "mode")
+
+
+@dataclass(frozen=True)
+class _Batch:
+    """Geoms drawn with one unit primitive: geom indices, per-instance scale and colour,
+    and (for capsule caps) an offset along the geom's local z, in m."""
+
+    geom: np.ndarray     # (n,) int
+    scale: np.ndarray    # (n, 3)
+    rgba: np.ndarray     # (n, 4)
+    z_offset: np.ndarray  # (n,)
+
+
+@dataclass(frozen=True)
+class Markers:
+    """Impact markers visible at one instant. pos : (n, 3) m; rgb : (n, 3); age : (n,) s."""
+
+    pos: np.ndarray
+    rgb: np.ndarray
+    age: np.ndarray
+    impact: np.ndarray  # (n,) index into performance.impacts
+
+
+class Scene:
+    """Static preparation of a performance for drawing (see the module docstring)."""
+
+    def __init__(self, performance: Performance, *, color_by: str = "location") -> None:
+        if color_by not in COLOR_BY:
+            raise ValueError(f"color_by must be one of {COLOR_BY}, got {color_by!r}")
+        self.performance = p = performance
+        self.color_by = color_by
+        tl = p.timeline
+        self.places: tuple[DrumPlacement, ...] = place_drums(tl.drums, tl.setup) if tl.drums else ()
+        own = OWN_GROUPS if self.places else frozenset({"floor"})
+        rows: dict[str, list[tuple[int, tuple[float, float, float], tuple[float, ...], float]]] = {
+            k: [] for k in PRIMITIVES}
+        for gi, g in enumerate(p.geoms):
+            if g.group in own or g.kind == "plane":
+                continue
+            s = tuple(float(x) for x in g.size)
+            rgba = tuple(float(x) for x in g.rgba)
+            if g.kind == "sphere":
+                rows["sphere"].append((gi, (s[0], s[0], s[0]), rgba, 0.0))
+            elif g.kind == "ellipsoid":
+                rows["sphere"].append((gi, s, rgba, 0.0))
+            elif g.kind == "box":
+                rows["box"].append((gi, s, rgba, 0.0))
+            elif g.kind == "cylinder":
+                rows["cylinder"].append((gi, (s[0], s[0], s[1]), rgba, 0.0))
+            elif g.kind == "capsule":
+                # A capsule is a cylinder plus a sphere at each end of its axis: drawing it
+                # as three instances keeps the caps round under instanced scaling.
+                rows["cylinder"].append((gi, (s[0], s[0], s[1]), rgba, 0.0))
+                rows["sphere"].append((gi, (s[0], s[0], s[0]), rgba, s[1]))
+                rows["sphere"].append((gi, (s[0], s[0], s[0]), rgba, -s[1]))
+            else:
+                raise ValueError(f"geom {g.name!r}: cannot draw kind {g.kind!r}")
+        self.batches: dict[str, _Batch] = {}
+        for k, r in rows.items():
+            self.batches[k] = _Batch(
+                geom=np.array([x[0] for x in r], dtype=np.int64),
+                scale=np.array([x[1] for x in r], dtype=np.float64).reshape(-1, 3),
+                rgba=np.array([x[2] for x in r], dtype=np.float64).reshape(-1, 4),
+                z_offset=np.array([x[3] for x in r], dtype=np.float64),
+            )
+        self.max_instances = max([len(b.geom) for b in self.batches.values()] + [1])
+        self._prepare_markers()
+
+    # --- time ------------------------------------------------------------------------
+    @property
+    def duration_s(self) -> float:
+        p = self.performance
+        return float(p.t[-1] - p.t[0]) if len(p.t) else 0.0
+
+    def frame_index(self, t: float) -> int:
+        """Nearest recorded frame to time ``t`` (s); the video samples, never interpolates,
+        so rotation matrices stay orthonormal and identical input gives identical frames."""
+        p = self.performance
+        if len(p.t) == 0:
+            return 0
+        i = int(np.floor((t - float(p.t[0])) * p.frame_rate_hz + 0.5 + 1e-9))
+        return min(max(i, 0), len(p.t) - 1)
+
+    # --- solids ----------------------------------------------------------------------
+    def instances(self, t: float) -> dict[str, np.ndarray]:
+        """Per primitive, an (n, 19) float32 array of instances at time ``t``."""
+        p = self.performance
+        out: dict[str, np.ndarray] = {}
+        if len(p.t) == 0:
+            return {k: np.zeros((0, INSTANCE_FLOATS), np.float32) for k in self.batches}
+        i = self.frame_index(t)
+        pos_all, mat_all = p.geom_pos[i], p.geom_mat[i]
+        for k, b in self.batches.items():
+            n = len(b.geom)
+            a = np.empty((n, INSTANCE_FLOATS), dtype=np.float32)
+            if n:
+                mat = mat_all[b.geom]  # (n, 3, 3), columns are the geom's axes in the lab
+                pos = pos_all[b.geom] + mat[:, :, 2] * b.z_offset[:, None]
+                a[:, 0:3] = pos
+                a[:, 3:12] = np.transpose(mat, (0, 2, 1)).reshape(n, 9)  # c0, c1, c2
+                a[:, 12:15] = b.scale
+                a[:, 15:19] = b.rgba
+            out[k] = a
+        return out
+
+    # --- trails ----------------------------------------------------------------------
+    def trail(self, hand_index: int, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Tip positions (n, 3) m of one hand over the last TRAIL_S and their ages (n,) s.
+
+        Samples are taken at absolute indices that are multiples of TRAIL_STRIDE (plus the
+        current one), so a point does not jump from one video frame to the next."""
+        p = self.performance
+        if len(p.t) == 0:
+            return np.zeros((0, 3)), np.zeros(0)
+        i = self.frame_index(t)
+        n_back = int(round(C.TRAIL_S * p.frame_rate_hz))
+        j0 = max(0, i - n_back)
+        j0 += (-j0) % C.TRAIL_STRIDE
+        idx = np.arange(j0, i + 1, C.TRAIL_STRIDE)
+        if len(idx) == 0 or idx[-1] != i:
+            idx = np.append(idx, i)
+        ages = (i - idx) / p.frame_rate_hz
+        return p.tip[hand_index, idx], ages
+
+    # --- impact markers ----------------------------------------------------------------
+    def _prepare_markers(self) -> None:
+        p = self.performance
+        by_id = {pl.drum.id: pl for pl in self.places}
+        strokes = {s.index: s for s in p.timeline.strokes}
+        pos, rgb, times, keep = [], [], [], []
+        for k, imp in enumerate(p.impacts):
+            pl = by_id.get(imp.drum)
+            if pl is None:
+                continue
+            r = imp.r_over_R * pl.radius_m
+            z = pl.center[2] + C.MARKER_LIFT_M
+            if imp.surface == "hoop":
+                # A hoop hit: mark it on top of the counterhoop, at its middle.
+                r = pl.radius_m + HOOP_WIDTH_M / 2
+                z = pl.center[2] + HOOP_HEIGHT_ABOVE_HEAD_M + C.MARKER_LIFT_M
+            pos.append((pl.center[0] + r * np.cos(imp.theta_rad), pl.center[1] + r * np.sin(imp.theta_rad), z))
+            rgb.append(self.marker_color(imp.location, strokes[imp.stroke].mode
+                                         if imp.stroke is not None and imp.stroke in strokes else None,
+                                         imp.stroke is None))
+            times.append(imp.time_s)
+            keep.append(k)
+        self._m_pos = np.array(pos, dtype=np.float64).reshape(-1, 3)
+        self._m_rgb = np.array(rgb, dtype=np.float64).reshape(-1, 3)
+        self._m_t = np.array(times, dtype=np.float64)
+        self._m_idx = np.array(keep, dtype=np.int64)
+        self.has_stray = any(i.stroke is None for i in p.impacts)
+        modes = []
+        for s in p.timeline.strokes:
+            if s.mode not in modes:
+                modes.append(s.mode)
+        self.modes_used = tuple(m for m in C.MODE_COLORS if m in modes)
+
+    def marker_color(self, location: str | None, mode: str | None, stray: bool) -> tuple[float, float, float]:
+        if stray:
+            return C.STRAY_COLOR
+        if self.color_by == "mode":
+            return C.MODE_COLORS.get(mode or "", C.STRAY_COLOR)
+        return C.LOCATION_COLORS.get(location or "", C.STRAY_COLOR)
+
+    def markers(self, t: float) -> Markers:
+        """Markers of the impacts with onset in (t - MARKER_FADE_S, t], oldest first."""
+        age = t - self._m_t
+        sel = np.nonzero((age >= -1e-9) & (age < C.MARKER_FADE_S))[0]
+        return Markers(pos=self._m_pos[sel], rgb=self._m_rgb[sel], age=np.maximum(age[sel], 0.0),
+                       impact=self._m_idx[sel])

@@ -1,0 +1,124 @@
+"""Numbers that shape the picture and the encoded file, each with the reason it has.
+
+Colours are linear-ish sRGB triples in [0, 1] (the shaders do no gamma correction: the
+scene is lit softly enough that working directly in display values looks right).
+"""
+
+from __future__ import annotations
+
+# --- time ------------------------------------------------------------------------------
+
+# Mallet-tip trails show the last second of motion (issue 6: "the last second or so"); at
+# 60-120 bpm that is one to two beat-to-beat gestures, so one full unit is always visible.
+TRAIL_S = 1.0
+# Trails are drawn from the performance's own 250 Hz samples, every TRAIL_STRIDE-th one:
+# 125 points per second keep the fastest downstroke (~6 m/s, DESIGN.md §3) to < 5 cm per
+# segment, i.e. a smooth curve at 720p, at half the vertex work.
+TRAIL_STRIDE = 2
+# Screen-space trail width in pixels at 720 rows (scaled with the frame height).
+TRAIL_WIDTH_PX = 4.0
+
+# An impact marker appears at contact and fades out linearly over this time.  1.5 s keeps
+# the last few strokes of a 120 bpm passage visible together, so the one-third / center /
+# rim pattern of the thesis's location study (FIG 6.6) can be read off the membrane.
+MARKER_FADE_S = 1.5
+# Filled disc radius (m).  A felt mallet head is 35-40 mm across (DESIGN.md §3); a 30 mm
+# disc peeks out around a head resting on the spot.
+MARKER_RADIUS_M = 0.030
+# An outline ring grows from the disc radius to this multiple while it fades, so a new
+# impact is noticed even where the mallet covers its point.
+MARKER_RING_GROWTH = 2.2
+MARKER_RING_WIDTH_M = 0.006
+# Markers float this far above the surface they mark, so the depth test keeps them in
+# front of the membrane without z-fighting (24-bit depth, near plane 5 cm).
+MARKER_LIFT_M = 0.002
+
+# The orbit camera goes once around the scene in this time (s).
+ORBIT_PERIOD_S = 24.0
+
+# --- camera ----------------------------------------------------------------------------
+
+FOV_Y_DEG = 34.0
+NEAR_M = 0.05
+FAR_M = 40.0
+# Where the performer's upper body is (m, lab frame): the performer stands at the origin,
+# chest at roughly 0.72 H for H = 1.75 m.
+PERFORMER_CHEST = (0.0, 0.0, 1.15)
+# Distances of the presets from their look-at point (m).  3.6 m frames a 1.75 m performer
+# and a four-drum arc (about 2.4 m wide) at FOV_Y_DEG with a 16:9 frame.
+FRONT_DISTANCE_M = 3.6
+FRONT_ELEVATION_DEG = 16.0
+SIDE_DISTANCE_M = 3.4
+SIDE_ELEVATION_DEG = 12.0
+TOP_HEIGHT_M = 2.5       # above the heads
+TOP_BACKOFF_M = -0.15    # eye a little beyond the drums' centre: the performer's head stays out of frame
+ORBIT_DISTANCE_M = 3.6
+ORBIT_ELEVATION_DEG = 20.0
+
+# --- colours ---------------------------------------------------------------------------
+
+BACKGROUND = (0.86, 0.88, 0.91)
+FLOOR_COLOR = (0.78, 0.79, 0.81)
+FLOOR_GRID_COLOR = (0.70, 0.71, 0.74)
+FLOOR_GRID_M = 0.5
+FLOOR_HALF_M = 6.0
+MEMBRANE_COLOR = (0.80, 0.77, 0.70)   # calfskin / Mylar heads are off-white
+BOWL_COLOR = (0.78, 0.50, 0.30)       # copper kettles
+HOOP_COLOR = (0.72, 0.73, 0.76)       # chromed counterhoops
+LEG_COLOR = (0.25, 0.25, 0.27)
+SHADOW_ALPHA = 0.28
+
+# Sky and ground tints of the hemisphere ambient, and the two directional lights (toward
+# the light, lab frame; need not be unit).  A key from above-front-left, a weak fill from
+# the right: soft, no black sides.
+SKY_COLOR = (0.62, 0.64, 0.68)
+GROUND_COLOR = (0.36, 0.34, 0.32)
+KEY_DIR = (-0.45, 0.65, 1.0)
+KEY_STRENGTH = 0.62
+FILL_DIR = (0.7, -0.2, 0.45)
+FILL_STRENGTH = 0.22
+SPECULAR = 0.25
+SHININESS = 40.0
+
+# One colour per hand for the trails: right = orange, left = blue (a colour-blind-safe
+# pair from the Okabe-Ito palette).
+HAND_COLORS = {"R": (0.90, 0.60, 0.00), "L": (0.00, 0.45, 0.70)}
+
+# Impact markers by location class (Okabe-Ito: bluish green, vermillion, reddish purple)
+# and a grey for stray hits that realise no scored stroke.
+LOCATION_COLORS = {
+    "one-third": (0.00, 0.62, 0.45),
+    "center": (0.84, 0.37, 0.00),
+    "rim": (0.80, 0.47, 0.65),
+}
+STRAY_COLOR = (0.45, 0.45, 0.45)
+# ... or by playing mode.
+MODE_COLORS = {
+    "legato": (0.00, 0.62, 0.45),
+    "tenuto": (0.34, 0.71, 0.91),
+    "accent": (0.84, 0.37, 0.00),
+    "vertical-accent": (0.80, 0.47, 0.65),
+    "staccato": (0.94, 0.89, 0.26),
+    "piston": (0.35, 0.35, 0.35),
+}
+
+# --- overlay ---------------------------------------------------------------------------
+
+# Font sizes in pixels at 720 rows (scaled with the frame height; PIL's bundled font).
+TITLE_PX = 30
+TEXT_PX = 22
+LEGEND_PX = 18
+PANEL_MARGIN_PX = 16
+PANEL_PAD_PX = 10
+PANEL_RGBA = (255, 255, 255, 170)
+TEXT_RGBA = (25, 25, 30, 255)
+
+# --- encoding --------------------------------------------------------------------------
+
+# libx264 "veryfast" is ~2x faster than "medium" for a few percent more bits; CRF 20 is
+# visually clean for flat-shaded scenes.  Keyframe every 2 s lets players seek.
+X264_PRESET = "veryfast"
+X264_CRF = "20"
+GOP_S = 2.0
+AAC_BITRATE = 192_000
+AAC_FRAME = 1024  # samples per AAC frame

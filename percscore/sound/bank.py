@@ -1,0 +1,137 @@
+"""A modal filter bank rendered block-wise with matrix products.
+
+Each mode k is a damped complex exponential, a one-pole filter on the complex state
+
+    z_k[n] = p_k z_k[n−1] + g_k,i · u_i[n],     p_k = exp((−ln(1000) / T60_k + 2πi f_k) / fs)
+
+driven by every impact i's force pulse u_i scaled by that impact's gain g_k,i for the
+mode (its shape at the contact point); the heard signal is y[n] = Σ_k c_k Re z_k[n].
+Every impact adds its own term — two close impacts stay two impacts.
+
+Rendering: time is cut into blocks of B samples.  Inside a block without forcing, every
+sample is a pure function of the state at the block's start, y[jB + b] = Re Σ_k c_k p_k^(b+1)
+z_k[jB − 1], so the whole signal is one matrix product of a (B × K) table of p^(b+1) with
+the (K × blocks) matrix of block-start states — BLAS does the work.  Blocks that a pulse
+touches get the pulse's forced part added (a short convolution with the bank's
+impulse response for that impact) and their end state updated.  Modes are grouped by
+decay so that the fast-dying groups are evaluated only in the blocks where they are
+still above −120 dB of the drum's loudest state.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+BLOCK = 1024
+# Groups of modes by decay, and how far below the loudest state a group is dropped.
+N_DECAY_GROUPS = 4
+SILENCE_REL = 1e-6  # −120 dB
+
+
+@dataclass(frozen=True)
+class Excitation:
+    """One impact's drive on the bank: pulse samples (N) from sample ``start``, and the
+    per-mode gains ``gains`` (K,)."""
+
+    start: int
+    pulse: np.ndarray
+    gains: np.ndarray
+
+
+def poles(freq_hz: np.ndarray, t60_s: np.ndarray, sample_rate: int) -> np.ndarray:
+    """Complex poles (K,) of the modes: |p|^(T60·fs) = 10^-3 (−60 dB), arg p = 2π f / fs."""
+    return np.exp((-math.log(1000.0) / t60_s + 2j * np.pi * freq_hz) / sample_rate)
+
+
+def render_bank(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray, excitations: list[Excitation],
+                n_samples: int, sample_rate: int) -> np.ndarray:
+    """Mono output (n_samples,) of the bank (K modes) driven by ``excitations``.
+
+    ``out_gain`` (K,) real: the pickup c_k of each mode (its radiation weight).
+    """
+    K = len(freq_hz)
+    B = BLOCK
+    nb = max(1, -(-n_samples // B))
+    y = np.zeros(nb * B)
+    if K == 0 or not excitations:
+        return y[:n_samples]
+    alpha = (-math.log(1000.0) / t60_s + 2j * np.pi * freq_hz) / sample_rate
+    E = np.exp(alpha[:, None] * np.arange(B + 1)[None, :])  # (K, B+1): p^0 … p^B
+    pB = E[:, B]
+    c = out_gain.astype(np.complex128)
+    drive = np.zeros((K, nb), dtype=np.complex128)  # state gained within block j, at its end
+
+    for ex in excitations:
+        pulse = np.asarray(ex.pulse, dtype=np.float64)
+        if ex.start >= nb * B or not np.any(ex.gains):
+            continue
+        pos = ex.start
+        off = 0
+        while off < len(pulse) and pos < nb * B:
+            j, o = divmod(pos, B)
+            seg = pulse[off: off + (B - o)]
+            L = len(seg)
+            # Forced output inside the block: seg convolved with the impulse response
+            # h[d] = Re Σ_k c_k g_k p_k^d for d < B − o.
+            h = ((c * ex.gains) @ E[:, : B - o]).real
+            y[j * B + o: (j + 1) * B] += np.convolve(seg, h)[: B - o]
+            # State at the block's end: Σ_s g_k p_k^(B−1−o−s) seg[s].
+            drive[:, j] += ex.gains * (E[:, B - 1 - o - np.arange(L)] @ seg)
+            pos += L
+            off += L
+
+    # Block-start states S[:, j] = z[jB − 1], propagated block to block.
+    S = np.empty((K, nb), dtype=np.complex128)
+    z = np.zeros(K, dtype=np.complex128)
+    for j in range(nb):
+        S[:, j] = z
+        z = pB * z + drive[:, j]
+
+    amp = np.abs(S) * np.abs(c)[:, None]  # (K, nb)
+    ceiling = float(amp.max()) if amp.size else 0.0
+    if ceiling <= 0:
+        return y[:n_samples]
+    E1 = E[:, 1:]  # (K, B): p^(b+1)
+    order = np.argsort(t60_s, kind="stable")
+    Y = np.zeros((B, nb))
+    for group in np.array_split(order, min(N_DECAY_GROUPS, K)):
+        alive = np.flatnonzero(amp[group].max(axis=0) > SILENCE_REL * ceiling)
+        if alive.size == 0:
+            continue
+        W = c[group, None] * S[np.ix_(group, alive)]
+        T = E1[group]
+        Y[:, alive] += T.real.T @ W.real - T.imag.T @ W.imag
+    y += Y.T.reshape(-1)
+    return y[:n_samples]
+
+
+def render_bank_lfilter(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray,
+                        excitations: list[Excitation], n_samples: int, sample_rate: int) -> np.ndarray:
+    """The same bank with one ``scipy.signal.lfilter`` per mode over the whole signal.
+
+    The straightforward reference: used by tests (the block renderer must agree with it)
+    and by the benchmark (the bare cost of the same filter bank in scipy).
+    """
+    from scipy.signal import lfilter
+
+    K = len(freq_hz)
+    p = poles(freq_hz, t60_s, sample_rate)
+    y = np.zeros(n_samples)
+    for k in range(K):
+        u = np.zeros(n_samples)
+        for ex in excitations:
+            if ex.gains[k] == 0 or ex.start >= n_samples:
+                continue
+            seg = ex.pulse[: n_samples - ex.start]
+            u[ex.start: ex.start + len(seg)] += ex.gains[k] * seg
+        if not u.any():
+            continue
+        # Re of a complex one-pole: a real biquad with the same poles.
+        # y = Re(c z), z[n] = p z[n−1] + u[n]  ⇒  (1 − Re p q⁻¹) / (1 − 2 Re p q⁻¹ + |p|² q⁻²)
+        b = [out_gain[k], -out_gain[k] * p[k].real]
+        a = [1.0, -2 * p[k].real, abs(p[k]) ** 2]
+        y += lfilter(b, a, u)
+    return y

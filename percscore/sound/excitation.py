@@ -1,0 +1,173 @@
+"""Mallet force pulses: fitting the simulated contact to an audio-rate excitation.
+
+The physics runs at a few kHz, so a 3–6 ms contact is only a handful of force samples;
+used as they are (or linearly interpolated) they would put kinks — spurious high
+frequencies — into a 48 kHz excitation.  Instead each contact is fitted with a smooth
+Hertz-like pulse
+
+    F(t) = A · sin(π t / τ)^β,   0 ≤ t ≤ τ
+
+which keeps what the ear hears of the contact: its duration τ (the bandwidth: the
+spectrum of such a pulse falls off above ≈ 1/τ, so a shorter, harder stroke is brighter),
+its impulse ∫F dt (the loudness of the low modes) and, through β, how peaked it is
+(β from impulse / (peak · τ), since ∫₀¹ sin^β(πu) du = Γ((β+1)/2) / (√π Γ(β/2 + 1))).
+A Hertzian contact F = K x^p (p ≈ 2.3–3.6 for felt, Russell & Rossing 1998) produces
+pulses of exactly this family: nearly a half-sine (β ≈ 1) for p near 1, more peaked for
+larger p.
+
+``hertz_pulse`` integrates that contact law for a mallet of given speed, for tests and
+examples that need physically shaped force series without running the simulator.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.special import gamma
+
+from percscore.types import Impact
+
+# Felt-mallet contact law F = K x^p (DESIGN.md §3; Russell & Rossing 1998: p ≈ 2.3–3.6).
+HERTZ_EXPONENT = 2.5
+# Effective mallet mass at the head (kg): a 50–70 g mallet (DESIGN.md §3) pivoting in the
+# hand presents about half its mass at the felt.
+MALLET_EFFECTIVE_MASS_KG = 0.03
+# Reference: a 3 m/s mezzo-forte stroke lasts 4 ms (contact lasts 3–6 ms, DESIGN.md §3).
+REFERENCE_SPEED_MPS = 3.0
+REFERENCE_CONTACT_S = 0.004
+
+BETA_MIN, BETA_MAX = 1.0, 6.0
+# Fallbacks when an impact carries no usable contact data.
+DEFAULT_CONTACT_S = 0.004
+MIN_CONTACT_S = 0.0005
+MAX_CONTACT_S = 0.03
+
+
+def sine_power_area(beta: float) -> float:
+    """∫₀¹ sin(πu)^β du."""
+    return float(gamma((beta + 1) / 2) / (math.sqrt(math.pi) * gamma(beta / 2 + 1)))
+
+
+def beta_from_fill(fill: float) -> float:
+    """Invert ``sine_power_area``: the β whose pulse fills ``fill`` = impulse / (peak τ)."""
+    lo, hi = BETA_MIN, BETA_MAX
+    if fill >= sine_power_area(lo):
+        return lo
+    if fill <= sine_power_area(hi):
+        return hi
+    for _ in range(60):  # bisection: the area falls monotonically with β
+        mid = 0.5 * (lo + hi)
+        if sine_power_area(mid) > fill:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def contact_parameters(impact: Impact) -> tuple[float, float, float]:
+    """(τ s, impulse N·s, β) of an impact's contact.
+
+    Uses the impact's own summary (``contact_ms``, ``impulse_ns``, ``peak_force_n``); where
+    one is missing or zero it is measured from the force series ``force_n``.
+    """
+    rate = impact.force_rate_hz
+    f = np.asarray(impact.force_n, dtype=np.float64)
+    has_series = rate > 0 and f.size > 0 and float(f.max()) > 0
+    tau = impact.contact_ms / 1000.0 if impact.contact_ms and math.isfinite(impact.contact_ms) else 0.0
+    if tau <= 0 and has_series:
+        tau = np.count_nonzero(f > 0) / rate
+    tau = float(np.clip(tau or DEFAULT_CONTACT_S, MIN_CONTACT_S, MAX_CONTACT_S))
+    impulse = impact.impulse_ns if impact.impulse_ns and math.isfinite(impact.impulse_ns) else 0.0
+    if impulse <= 0 and has_series:
+        impulse = float(np.clip(f, 0, None).sum() / rate)
+    peak = impact.peak_force_n if impact.peak_force_n and math.isfinite(impact.peak_force_n) else 0.0
+    if peak <= 0 and has_series:
+        peak = float(f.max())
+    if impulse <= 0 and peak > 0:
+        impulse = peak * tau * sine_power_area(1.5)
+    if impulse <= 0:
+        return tau, 0.0, 1.5
+    beta = beta_from_fill(impulse / (peak * tau)) if peak > 0 else 1.5
+    return tau, float(impulse), beta
+
+
+def pulse_samples(impact: Impact, sample_rate: int) -> tuple[int, np.ndarray]:
+    """The fitted force pulse at ``sample_rate``: (first sample index, values in N).
+
+    Sample n holds F(n / rate − t0), so the pulse keeps its sub-sample onset time t0 =
+    ``impact.time_s``; the samples sum to impulse · rate.
+    """
+    tau, impulse, beta = contact_parameters(impact)
+    t0 = impact.time_s * sample_rate
+    first = int(math.ceil(t0))
+    last = int(math.floor(t0 + tau * sample_rate))
+    n = np.arange(first, last + 1, dtype=np.float64)
+    u = np.clip((n - t0) / (tau * sample_rate), 0.0, 1.0)
+    shape = np.sin(np.pi * u) ** beta
+    s = shape.sum()
+    if impulse <= 0 or s <= 0:
+        return first, np.zeros(max(1, len(n)))
+    return first, shape * (impulse * sample_rate / s)
+
+
+def hertz_stiffness(*, exponent: float = HERTZ_EXPONENT, mass_kg: float = MALLET_EFFECTIVE_MASS_KG,
+                    ref_speed: float = REFERENCE_SPEED_MPS, ref_contact_s: float = REFERENCE_CONTACT_S) -> float:
+    """K (N/m^p) giving a contact of ``ref_contact_s`` at ``ref_speed``.
+
+    Energy: ½ m v² = K x_max^(p+1) / (p+1); time: τ = 2 (x_max / v) ∫₀¹ du / sqrt(1 − u^(p+1))
+    = 2 (x_max / v) √π Γ(1 + 1/(p+1)) / Γ(1/2 + 1/(p+1)).
+    """
+    p = exponent
+    integral = math.sqrt(math.pi) * gamma(1 + 1 / (p + 1)) / gamma(0.5 + 1 / (p + 1))
+    x_max = ref_contact_s * ref_speed / (2 * integral)
+    return (p + 1) * mass_kg * ref_speed ** 2 / (2 * x_max ** (p + 1))
+
+
+def hertz_pulse(speed_mps: float, *, rate_hz: float = 2000.0, exponent: float = HERTZ_EXPONENT,
+                mass_kg: float = MALLET_EFFECTIVE_MASS_KG, stiffness: float | None = None) -> np.ndarray:
+    """Force series (N) of a mallet hitting a rigid-backed felt contact F = K x^p at
+    ``speed_mps``, sampled at ``rate_hz`` from the onset (sample 0 = first contact instant).
+
+    Integrated with RK4 at 1 µs; a faster stroke gives a larger, shorter pulse
+    (τ ∝ v^(−(p−1)/(p+1)), F_peak ∝ v^(2p/(p+1))).
+    """
+    k = hertz_stiffness(exponent=exponent, mass_kg=mass_kg) if stiffness is None else stiffness
+    dt = 1e-6
+
+    def acc(x: float) -> float:
+        return -k * max(x, 0.0) ** exponent / mass_kg
+
+    x, v, t = 0.0, float(speed_mps), 0.0
+    ts, fs = [0.0], [0.0]
+    while True:
+        k1x, k1v = v, acc(x)
+        k2x, k2v = v + 0.5 * dt * k1v, acc(x + 0.5 * dt * k1x)
+        k3x, k3v = v + 0.5 * dt * k2v, acc(x + 0.5 * dt * k2x)
+        k4x, k4v = v + dt * k3v, acc(x + dt * k3x)
+        x += dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x)
+        v += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        t += dt
+        ts.append(t)
+        fs.append(k * max(x, 0.0) ** exponent)
+        if x <= 0.0 or t > 0.05:
+            break
+    ts_a, fs_a = np.array(ts), np.array(fs)
+    grid = np.arange(0.0, ts_a[-1], 1.0 / rate_hz)
+    return np.interp(grid, ts_a, fs_a)
+
+
+def hertz_impact(*, drum: str, time_s: float, speed_mps: float, r_over_R: float = 2 / 3, theta_rad: float = -math.pi / 2,
+                 surface: str = "membrane", hand: str = "R", rate_hz: float = 2000.0, stroke: int | None = None,
+                 location: str | None = None) -> Impact:
+    """An :class:`Impact` whose force series is a Hertz pulse (see ``hertz_pulse``), with
+    its summary fields (peak, impulse, contact duration) computed from the exact contact."""
+    f = hertz_pulse(speed_mps, rate_hz=rate_hz)
+    fine = hertz_pulse(speed_mps, rate_hz=1e6)
+    contact_ms = 1000.0 * len(fine) / 1e6
+    return Impact(
+        stroke=stroke, hand=hand, drum=drum, surface=surface, time_s=float(time_s), score_time_s=float(time_s),
+        location=location, r_over_R=float(r_over_R), theta_rad=float(theta_rad),
+        normal_velocity_mps=float(speed_mps), peak_force_n=float(fine.max()), impulse_ns=float(fine.sum() / 1e6),
+        contact_ms=contact_ms, force_n=f, force_rate_hz=rate_hz,
+    )

@@ -1,0 +1,276 @@
+"""Vibration modes of a timpano: membrane (m,n) modes, counterhoop and kettle modes.
+
+Every number used by the synthesizer lives here with its source or its reason.
+
+Membrane frequencies
+--------------------
+An ideal circular membrane of radius R has modes (m, n) at f_mn ∝ j_mn, the n-th zero of
+the Bessel function J_m (``scipy.special.jn_zeros``).  A real timpano is not ideal: the air
+around and inside the kettle loads the head, and lowers the low modes much more than the
+high ones, which is what makes the (1,1), (2,1), (3,1), (4,1) modes line up as 1 : 1.5 :
+2 : 2.44 (Rossing, "The Physics of Kettledrums", Sci. Am. 247(5), 1982; Fletcher & Rossing,
+*The Physics of Musical Instruments*, 1991, ch. 18).
+
+The correction applied to *every* Bessel mode is an air-mass-loading law with two
+constants fitted (least squares, at import) to those four measured ratios: the air adds a
+mass that falls with the mode's wavenumber k = j_mn / R as k^-p, so
+
+    f_mn ∝ j_mn / sqrt(1 + a · j_mn^-p)
+
+(a = 11.07, p = 1.85 fit the measured (2,1)…(5,1) ratios within 0.2 %).  The (m,1) modes
+with a measured ratio use it directly; the (m,1) modes beyond (5,1), all (m,n≥2) and the
+(0,n) modes come from the law.
+
+The kettle's effect on the low modes: the air enclosed in the kettle is a spring for the
+axisymmetric (0,n) modes, the only ones that change its volume.  For a mode J_0(j_0n r/R)
+the added stiffness over the modal mass is ∝ (∫φ dA)² / ∫φ² dA ∝ 1 / j_0n², so
+
+    ratio_0n² = ratio_0n,air-loaded² + KETTLE_STIFFNESS / j_0n²
+
+with KETTLE_STIFFNESS chosen to put (0,1) at ≈ 0.85 of the principal (about where Rossing's
+measured kettledrum puts it; approximate).  The higher (0,n) barely move.
+
+Decays
+------
+The (0,n) modes change the kettle's volume and radiate as monopoles, so they lose their
+energy within a fraction of a second (Rossing 1982: radiation is the main loss of a
+kettledrum, and the monopole modes radiate best); the (m,1) modes radiate as multipoles,
+ring for seconds, and carry the pitch — the "missing fundamental" character of timpani.
+The T60 values below are modelling choices that follow that ordering (the (1,1) of a
+100 Hz drum rings ≈ 3.5 s, as a real drum struck forte is heard ringing for several
+seconds); higher modes decay faster, in proportion to 1/f beyond the first few.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.special import jn_zeros, jv
+
+# --- measured air-loaded ratios of real timpani (Rossing 1982; Fletcher & Rossing 1991) -----
+MEASURED_M1_RATIOS: dict[int, float] = {1: 1.00, 2: 1.50, 3: 1.98, 4: 2.44, 5: 2.90}
+
+# Kettle air-spring term for the (0,n) modes (see module docstring); puts (0,1) ≈ 0.85.
+TARGET_01_RATIO = 0.85
+
+# How far up the modal series goes: modes up to this ratio of the principal, at most
+# MAX_M azimuthal orders.  ~150 modes for the membrane: a full sound, still cheap.
+MAX_RATIO = 12.0
+MAX_M = 24
+MAX_N = 8
+
+# --- decays (T60, seconds; see module docstring) --------------------------------------------
+T60_11_AT_100HZ = 3.5        # principal mode of a 100 Hz drum
+T60_PITCH_EXPONENT = 0.5     # lower drums ring longer: T60 ∝ (100 Hz / f11)^0.5
+# Relative T60 of the (m,1) family: the (2,1)…(5,1) ring a little shorter than the (1,1).
+T60_M1_FACTOR: dict[int, float] = {1: 1.0, 2: 0.85, 3: 0.8, 4: 0.65, 5: 0.55}
+T60_0N_S = 0.18              # monopole (0,n) modes: gone in a fraction of a second
+T60_HIGHER_FACTOR = 0.35     # (m,n≥2) relative to the (1,1), further ∝ 1/f
+T60_MIN_S = 0.05
+
+# Radiation weight of each family in the heard sound (pressure ∝ weight × modal velocity).
+# The (0,n) monopoles radiate well while they last; the (m,n≥2) modes with their nodal
+# circles radiate less than the (m,1) modes (partial cancellation between rings).
+RADIATION_WEIGHT = {"0n": 1.0, "m1": 1.0, "mn": 0.45}
+
+# --- counterhoop (steel ring) and kettle --------------------------------------------------
+# Flexural modes of a thin ring of radius a (Fletcher & Rossing 1991, §2.? thin rings;
+# Rayleigh): f_k = (1 / 2π) · sqrt(E I / (ρ A a⁴)) · k (k² − 1) / sqrt(k² + 1), k = 2, 3, …
+# For a rectangular section of height h bending across h: sqrt(I / A) = h / sqrt(12).
+STEEL_E_PA = 200e9
+STEEL_RHO = 7850.0
+HOOP_SECTION_H_M = 0.025     # a counterhoop flange ≈ 25 mm tall
+HOOP_RADIUS_EXTRA_M = 0.02   # the hoop sits just outside the head (instrument.HOOP_WIDTH_M)
+HOOP_MAX_HZ = 9000.0
+HOOP_T60_LOW_S = 1.2         # the hoop rings (it is steel) but is damped by rods and head
+HOOP_T60_EXPONENT = 0.6      # T60 ∝ (f_low / f)^0.6
+HOOP_WEIGHT = 0.5            # level of the hoop relative to the membrane for the same force
+# A membrane stroke starts touching the hoop from r/R = 0.88 and fully from 1.0.
+HOOP_CONTACT_START = 0.88
+
+# The kettle (copper or fibreglass bowl) struck directly: a dull, heavily damped "bonk".
+# Ad hoc: a few inharmonic partials of a shell (bell-like ratios), base ∝ 1 / radius.
+BOWL_BASE_HZ_AT_R033 = 220.0
+BOWL_RATIOS = (1.0, 1.62, 2.41, 3.13, 4.27)
+BOWL_T60_S = 0.25
+BOWL_WEIGHT = 0.35
+# Striking the bowl also pushes the enclosed air: the (0,n) membrane modes answer a little.
+BOWL_TO_MEMBRANE_0N = 0.3
+
+
+@functools.lru_cache(maxsize=1)
+def air_loading_fit() -> tuple[float, float]:
+    """(a, p) of the air-loading law fitted to MEASURED_M1_RATIOS (deterministic)."""
+    j11 = jn_zeros(1, 1)[0]
+
+    def residual(x: np.ndarray) -> list[float]:
+        a, p = x
+        return [_loaded_ratio(jn_zeros(m, 1)[0], j11, a, p) / r - 1.0
+                for m, r in MEASURED_M1_RATIOS.items() if m != 1]
+
+    fit = least_squares(residual, x0=[5.0, 1.0], bounds=([0.0, 0.0], [1e4, 6.0]), xtol=1e-12, ftol=1e-12)
+    return float(fit.x[0]), float(fit.x[1])
+
+
+def _loaded_ratio(jmn: float, j11: float, a: float, p: float) -> float:
+    return (jmn / j11) * math.sqrt((1.0 + a * j11 ** -p) / (1.0 + a * jmn ** -p))
+
+
+@dataclass(frozen=True)
+class ModeSet:
+    """The modes of one drum, rendered as one modal filter bank.
+
+    Arrays are (K,): ``freq_hz`` (Hz), ``t60_s`` (s, time to fall 60 dB), ``weight``
+    (radiation weight, dimensionless), ``m``/``n`` (mode indices; for hoop and bowl modes
+    ``m`` is the azimuthal order and ``n`` = 0), ``bessel`` (j_mn for membrane modes, 0
+    otherwise), ``norm`` (∫φ² dA / πR², the modal mass over the head's mass), ``kind``
+    (0 membrane, 1 hoop, 2 bowl).
+    """
+
+    freq_hz: np.ndarray
+    t60_s: np.ndarray
+    weight: np.ndarray
+    m: np.ndarray
+    n: np.ndarray
+    bessel: np.ndarray
+    norm: np.ndarray
+    kind: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.freq_hz)
+
+
+KIND_MEMBRANE, KIND_HOOP, KIND_BOWL = 0, 1, 2
+
+
+@functools.lru_cache(maxsize=64)
+def membrane_ratio_table() -> tuple[tuple[int, int, float, float], ...]:
+    """((m, n, j_mn, ratio to the (1,1)), …) for every membrane mode below MAX_RATIO."""
+    a, p = air_loading_fit()
+    j11 = jn_zeros(1, 1)[0]
+    kettle = (TARGET_01_RATIO ** 2 - _loaded_ratio(jn_zeros(0, 1)[0], j11, a, p) ** 2) * jn_zeros(0, 1)[0] ** 2
+    out = []
+    for m in range(0, MAX_M + 1):
+        for n, j in enumerate(jn_zeros(m, MAX_N), start=1):
+            if n == 1 and m in MEASURED_M1_RATIOS:
+                r = MEASURED_M1_RATIOS[m]
+            else:
+                r = _loaded_ratio(j, j11, a, p)
+                if m == 0:
+                    r = math.sqrt(r * r + kettle / (j * j))
+            if r <= MAX_RATIO:
+                out.append((m, n, float(j), float(r)))
+    out.sort(key=lambda x: x[3])
+    return tuple(out)
+
+
+def _t60_membrane(m: int, n: int, f: float, f11: float) -> float:
+    t11 = T60_11_AT_100HZ * (100.0 / f11) ** T60_PITCH_EXPONENT
+    if m == 0:
+        return max(T60_MIN_S, T60_0N_S * (f11 / f) ** 0.5 * (100.0 / f11) ** 0.3)
+    if n == 1:
+        if m in T60_M1_FACTOR:
+            return t11 * T60_M1_FACTOR[m]
+        f5 = f11 * MEASURED_M1_RATIOS[5]
+        return max(T60_MIN_S, t11 * T60_M1_FACTOR[5] * f5 / f)
+    return max(T60_MIN_S, t11 * T60_HIGHER_FACTOR * (f11 * 2.0) / f)
+
+
+def drum_modes(f11_hz: float, radius_m: float, sample_rate: int) -> ModeSet:
+    """All modes of a drum tuned to ``f11_hz`` with head radius ``radius_m`` (m).
+
+    Modes at or above 0.45 · ``sample_rate`` are left out (no aliasing).
+    """
+    return _drum_modes(float(f11_hz), float(radius_m), int(sample_rate))
+
+
+@functools.lru_cache(maxsize=64)
+def _drum_modes(f11: float, radius: float, sample_rate: int) -> ModeSet:
+    nyq = 0.45 * sample_rate
+    rows: list[tuple[float, float, float, int, int, float, float, int]] = []
+    for m, n, j, r in membrane_ratio_table():
+        f = f11 * r
+        if f >= nyq:
+            continue
+        fam = "0n" if m == 0 else ("m1" if n == 1 else "mn")
+        # ∫ J_m(j r/R)² cos²(mθ) dA / (π R²) = J_{m+1}(j)² · (1 if m == 0 else 1/2)
+        norm = float(jv(m + 1, j) ** 2) * (1.0 if m == 0 else 0.5)
+        rows.append((f, _t60_membrane(m, n, f, f11), RADIATION_WEIGHT[fam], m, n, j, norm, KIND_MEMBRANE))
+    # Counterhoop flexural modes.
+    a = radius + HOOP_RADIUS_EXTRA_M
+    base = math.sqrt(STEEL_E_PA / STEEL_RHO) * HOOP_SECTION_H_M / math.sqrt(12.0) / (a * a) / (2 * math.pi)
+    k = 2
+    f_low = base * 6.0 / math.sqrt(5.0)
+    while True:
+        f = base * k * (k * k - 1) / math.sqrt(k * k + 1)
+        if f >= min(HOOP_MAX_HZ, nyq):
+            break
+        t60 = HOOP_T60_LOW_S * (f_low / f) ** HOOP_T60_EXPONENT
+        rows.append((f, t60, HOOP_WEIGHT / math.sqrt(k - 1), k, 0, 0.0, 1.0, KIND_HOOP))
+        k += 1
+    # Kettle shell.
+    fb = BOWL_BASE_HZ_AT_R033 * 0.33 / radius
+    for i, rb in enumerate(BOWL_RATIOS):
+        if fb * rb < nyq:
+            rows.append((fb * rb, BOWL_T60_S / (1 + 0.3 * i), BOWL_WEIGHT / (1 + i), i, 0, 0.0, 1.0, KIND_BOWL))
+    cols = list(zip(*rows))
+    return ModeSet(
+        freq_hz=np.array(cols[0], dtype=np.float64),
+        t60_s=np.array(cols[1], dtype=np.float64),
+        weight=np.array(cols[2], dtype=np.float64),
+        m=np.array(cols[3], dtype=np.int64),
+        n=np.array(cols[4], dtype=np.int64),
+        bessel=np.array(cols[5], dtype=np.float64),
+        norm=np.array(cols[6], dtype=np.float64),
+        kind=np.array(cols[7], dtype=np.int64),
+    )
+
+
+def hoop_contact(surface: str, r_over_r: float) -> float:
+    """How much of a stroke's force goes into the counterhoop, in [0, 1].
+
+    A hoop hit is all hoop; a membrane stroke past HOOP_CONTACT_START brushes the hoop
+    with the side of the felt, more the closer it lands to the edge (smoothstep).
+    """
+    if surface == "hoop":
+        return 1.0
+    if surface != "membrane":
+        return 0.0
+    x = (r_over_r - HOOP_CONTACT_START) / (1.0 - HOOP_CONTACT_START)
+    x = min(1.0, max(0.0, x))
+    return x * x * (3 - 2 * x) * 0.6
+
+
+def excitation_gains(modes: ModeSet, *, surface: str, r_over_r: float, theta_rel_rad: float) -> np.ndarray:
+    """Force-to-mode gain of one impact for every mode, shape (K,).
+
+    Membrane mode (m,n): J_m(j_mn r/R) cos(m (θ − θ0)) / norm_mn, the mode shape at the
+    contact point over its modal mass (thesis EQU. 5.4: the force reaches mode i scaled by
+    s_ij).  ``theta_rel_rad`` is θ − θ0, θ0 being the orientation the degenerate mode pair
+    presents to the listener (see ``synth``).  Hoop modes: cos(k (θ − θ0)) times the hoop
+    share; bowl modes: 1 for a bowl hit.
+    """
+    g = np.zeros(len(modes))
+    mem = modes.kind == KIND_MEMBRANE
+    hoop = modes.kind == KIND_HOOP
+    bowl = modes.kind == KIND_BOWL
+    h = hoop_contact(surface, r_over_r)
+    if surface == "membrane":
+        rr = min(max(r_over_r, 0.0), 1.0)
+        share = 1.0 - 0.5 * h  # part of the felt's force that stays on the head
+        g[mem] = share * jv(modes.m[mem], modes.bessel[mem] * rr) * np.cos(modes.m[mem] * theta_rel_rad) / modes.norm[mem]
+    elif surface == "hoop":
+        # The hoop presses the head's edge: the membrane answers weakly, as if struck
+        # at its outermost ring.
+        g[mem] = 0.25 * jv(modes.m[mem], modes.bessel[mem] * 0.97) * np.cos(modes.m[mem] * theta_rel_rad) / modes.norm[mem]
+    elif surface == "bowl":
+        zero_n = mem & (modes.m == 0)
+        g[zero_n] = BOWL_TO_MEMBRANE_0N / modes.norm[zero_n] * 0.1
+        g[bowl] = 1.0
+    if h > 0:
+        g[hoop] = h * np.cos(modes.m[hoop] * theta_rel_rad)
+    return g

@@ -1,0 +1,548 @@
+"""``percscore preview``: edit a score and see and hear it, live.
+
+The screen (``preview.tcss``)::
+
+    ┌ editor (line numbers, highlighting) ┬ problems ───────┐
+    │ title "Legato"                      │ 3:7 error: …    │
+    │ R4 L R L |                          │                 │
+    ├ timeline: R/L lanes over bars ──────┴─────────────────┤
+    ├ gestures: tip height per hand (braille) ──────────────┤
+    │ [render progress]                                      │
+    │ status: file, errors, warnings, strokes, cursor        │
+    └ footer: key bindings ──────────────────────────────────┘
+
+Nothing slow runs on the UI thread.  After each edit a timer waits ``CHECK_DEBOUNCE_S``;
+then a thread worker checks the text (``dsl.check_text``), compiles it
+(``dsl.compile_text``) and plans the gestures (``gestures.build``), handing each result
+back with ``call_from_thread``.  Every check carries the edit generation it was started
+for, so a slow check finishing after a newer edit is dropped rather than shown.
+
+Renders (audio, video, sheet) run in another thread worker.  They render the text in the
+editor, saved or not (compiled with the score's folder as the base for includes), through
+the stage functions of :mod:`percscore.pipeline`; progress callbacks move the progress bar
+and raise :class:`RenderCancelled` once the user cancels, which unwinds the stage; outputs
+are written atomically, so a cancelled render leaves no file behind.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import threading
+import time
+from pathlib import Path
+from typing import Callable
+
+from textual import on, work
+from textual.app import App, ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.timer import Timer
+from textual.widgets import Footer, Label, ProgressBar, Static, TextArea
+from textual.worker import Worker, WorkerState
+
+from percscore.errors import Diagnostic, PercscoreError
+from percscore.io import atomic_write_text
+from percscore.tui.diagnostics_view import DiagnosticsPanel
+from percscore.tui.dialogs import QuitScreen, SummaryScreen
+from percscore.tui.editor import ScoreEditor
+from percscore.tui.gesture_view import GesturePanel
+from percscore.tui.summary import summarize
+from percscore.tui.template import new_score_text
+from percscore.tui.timeline_view import TimelinePanel
+from percscore.types import Performance, Stroke, Timeline, TipTrajectory
+
+CHECK_DEBOUNCE_S = 0.3  # pause after the last keystroke before re-checking
+# System audio players, tried in this order, with the arguments that make each play a file
+# once and exit without a window (ffplay) or chatter (aplay).
+PLAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("paplay", ()),
+    ("aplay", ("-q",)),
+    ("ffplay", ("-nodisp", "-autoexit", "-loglevel", "quiet")),
+    ("afplay", ()),
+)
+# Share of a render's progress bar given to each stage (physics dominates the run time).
+STAGE_WEIGHTS = {
+    "audio": {"compile": 0.05, "physics": 0.75, "sound": 0.15, "write": 0.05},
+    "video": {"compile": 0.02, "physics": 0.38, "sound": 0.1, "video": 0.48, "write": 0.02},
+}
+
+
+class RenderCancelled(Exception):
+    """Raised inside a render's progress callback after the user cancelled it."""
+
+
+def find_player() -> tuple[str, list[str]] | None:
+    """The first available system audio player: ``(name, argv without the file)``."""
+    for name, args in PLAYERS:
+        exe = shutil.which(name)
+        if exe:
+            return name, [exe, *args]
+    return None
+
+
+def strokes_at(timeline: Timeline, line: int, col: int, file: str = "") -> frozenset[int]:
+    """Indices of the strokes written at or just before 1-based ``line``/``col``.
+
+    The stroke token the cursor is in (or right after) on that line; on a line without one
+    before the cursor, the nearest stroke written earlier in the file, so the timeline
+    keeps its place while the cursor is in a comment or a header.  Strokes that share a
+    source position (a pattern used several times, a repeat, a roll) are all returned.
+    Strokes written in an included file (``Stroke.file`` other than ``file``) never match.
+    """
+    own = [s for s in timeline.strokes if not file or s.file in ("", file)]
+    best: tuple[int, int] | None = None
+    for s in own:
+        if not s.line:
+            continue
+        pos = (s.line, s.col)
+        if pos <= (line, col) and (best is None or pos > best):
+            best = pos
+    if best is None:
+        return frozenset()
+    return frozenset(s.index for s in own if (s.line, s.col) == best)
+
+
+class PreviewApp(App[None]):
+    """Edit a .pscore file with live diagnostics, timeline and gesture views, and renders."""
+
+    CSS_PATH = "preview.tcss"
+    ENABLE_COMMAND_PALETTE = False  # its footer entry would push ours off an 80-column screen
+    TITLE = "percscore preview"
+    BINDINGS = [
+        # F6/F7 are TextArea's select-line/select-all, so the render keys avoid them.
+        Binding("ctrl+s", "save", "Save", priority=True),
+        Binding("f5", "render('audio')", "Audio", priority=True),
+        Binding("f8", "render('video')", "Video", priority=True),
+        Binding("f2", "play", "Play", priority=True),
+        Binding("f9", "sheet", "Sheet", priority=True),
+        Binding("f3", "summary", "Summary", priority=True),
+        Binding("f4", "next_problem", "Next problem", show=False, priority=True),
+        Binding("escape", "cancel_render", "Cancel render", priority=True),
+        Binding("ctrl+q", "quit", "Quit", priority=True),
+    ]
+
+    def __init__(self, path: str | Path, *, check_debounce_s: float = CHECK_DEBOUNCE_S) -> None:
+        super().__init__()
+        self.path = Path(path)
+        self.check_debounce_s = check_debounce_s
+        self.is_new = not self.path.exists()
+        from percscore.dsl.compiler import display_path
+
+        self.display_name = display_path(self.path)  # how diagnostics name this file
+        text = new_score_text(self.path.stem) if self.is_new else self.path.read_text(encoding="utf-8")
+        self.saved_text = None if self.is_new else text
+        self._initial_text = text
+        # live state, owned by the UI thread
+        self.edit_generation = 0
+        self.checked_generation = -1  # the generation whose check has fully finished
+        self.diagnostics: list[Diagnostic] = []
+        self.timeline: Timeline | None = None
+        self.trajectory: TipTrajectory | None = None
+        self.performance: Performance | None = None
+        self.last_audio: Path | None = None
+        self.last_output: Path | None = None
+        self.render_error: str | None = None
+        self._check_timer: Timer | None = None
+        self._render_worker: Worker | None = None
+        self._cancel = threading.Event()
+        self._player: subprocess.Popen | None = None
+
+    # --- layout -------------------------------------------------------------------------
+    def compose(self) -> ComposeResult:
+        with Horizontal(id="main"):
+            yield ScoreEditor(self._initial_text, id="editor")
+            yield DiagnosticsPanel(id="diagnostics")
+        with Vertical(id="timeline-box"):
+            yield TimelinePanel(id="timeline")
+        with Vertical(id="gesture-box"):
+            yield GesturePanel(id="gestures")
+        with Horizontal(id="render-row"):
+            yield Label("", id="render-label")
+            yield ProgressBar(total=1.0, show_eta=False, id="progress")
+        yield Static("", id="status")
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.query_one("#diagnostics").border_title = "Problems"
+        self.query_one("#timeline-box").border_title = "Timeline"
+        self.query_one("#gesture-box").border_title = "Gestures: mallet-tip height"
+        self.query_one("#render-row").display = False
+        self._fit_to_size()
+        self.editor.focus()
+        self._start_check()
+        self._update_status()
+
+    def on_resize(self) -> None:
+        self._fit_to_size()
+
+    def _fit_to_size(self) -> None:
+        """Give the gesture plot more rows on a taller terminal; keep 80×24 usable."""
+        h = self.size.height
+        rows = 1 if h < 30 else 2 if h < 48 else 3
+        self.query_one(GesturePanel).rows_per_hand = rows
+        self.query_one(GesturePanel).styles.height = 2 * rows
+
+    @property
+    def editor(self) -> ScoreEditor:
+        return self.query_one(ScoreEditor)
+
+    @property
+    def modified(self) -> bool:
+        return self.editor.text != self.saved_text
+
+    @property
+    def errors(self) -> list[Diagnostic]:
+        return [d for d in self.diagnostics if d.severity == "error"]
+
+    @property
+    def warnings(self) -> list[Diagnostic]:
+        return [d for d in self.diagnostics if d.severity != "error"]
+
+    # --- live checking ------------------------------------------------------------------
+    @on(TextArea.Changed, "#editor")
+    def _edited(self) -> None:
+        self.edit_generation += 1
+        if self._check_timer is not None:
+            self._check_timer.stop()
+        self._check_timer = self.set_timer(self.check_debounce_s, self._start_check)
+        self._update_status()
+
+    def _start_check(self) -> None:
+        self._check(self.editor.text, self.edit_generation)
+
+    @work(thread=True, exclusive=True, group="check")
+    def _check(self, text: str, generation: int) -> None:
+        """Check, compile and plan ``text`` off the UI thread; hand each result back."""
+        from percscore import dsl
+
+        name, base = str(self.path), self.path.parent
+        try:
+            diagnostics = list(dsl.check_text(text, name, base))
+        except Exception as e:  # noqa: BLE001 - the preview must survive a compiler bug
+            diagnostics = [Diagnostic(name, 0, 0, f"internal error in the checker: {type(e).__name__}: {e}")]
+        self.call_from_thread(self._apply_diagnostics, generation, diagnostics)
+        timeline = None
+        if not any(d.severity == "error" for d in diagnostics):
+            try:
+                timeline = dsl.compile_text(text, name, base)
+            except PercscoreError as e:
+                self.call_from_thread(self._apply_diagnostics, generation, e.diagnostics)
+            except Exception as e:  # noqa: BLE001
+                self.call_from_thread(self._apply_diagnostics, generation,
+                                      [Diagnostic(name, 0, 0, f"internal error in the compiler: {e}")])
+        if timeline is not None:
+            self.call_from_thread(self._apply_timeline, generation, timeline)
+            trajectory, message = None, ""
+            try:
+                from percscore import gestures
+            except ImportError as e:
+                message = f"gestures unavailable: {e}"
+            else:
+                try:
+                    _plan, trajectory = gestures.build(timeline)
+                except PercscoreError as e:
+                    message = "gestures: " + (e.diagnostics[0].message if e.diagnostics else str(e))
+                    self.call_from_thread(self._add_diagnostics, generation, e.diagnostics)
+                except Exception as e:  # noqa: BLE001
+                    message = f"gestures unavailable: {type(e).__name__}: {e}"
+            self.call_from_thread(self._apply_trajectory, generation, trajectory, message)
+        self.call_from_thread(self._check_done, generation, timeline is not None)
+
+    def _apply_diagnostics(self, generation: int, diagnostics: list[Diagnostic]) -> None:
+        if generation != self.edit_generation:
+            return
+        self.diagnostics = list(diagnostics)
+        self.query_one(DiagnosticsPanel).show(self.diagnostics, file=self.display_name)
+        self._update_status()
+
+    def _add_diagnostics(self, generation: int, diagnostics: list[Diagnostic]) -> None:
+        if generation == self.edit_generation:
+            self._apply_diagnostics(generation, self.diagnostics + list(diagnostics))
+
+    def _apply_timeline(self, generation: int, timeline: Timeline) -> None:
+        if generation != self.edit_generation:
+            return
+        self.timeline = timeline
+        panel = self.query_one(TimelinePanel)
+        panel.stale = False
+        panel.timeline = timeline
+        self._follow_cursor()
+        self._update_status()
+
+    def _apply_trajectory(self, generation: int, trajectory: TipTrajectory | None, message: str) -> None:
+        if generation != self.edit_generation:
+            return
+        self.trajectory = trajectory
+        g = self.query_one(GesturePanel)
+        g.stale = False
+        g.message = message
+        g.trajectory = trajectory
+
+    def _check_done(self, generation: int, compiled: bool) -> None:
+        if generation != self.edit_generation:
+            return
+        if not compiled:
+            # keep the last good timeline and gestures on screen, dimmed
+            self.query_one(TimelinePanel).stale = self.timeline is not None
+            self.query_one(GesturePanel).stale = self.trajectory is not None
+        self.checked_generation = generation
+        self._update_status()
+
+    # --- cursor <-> timeline --------------------------------------------------------------
+    @on(TextArea.SelectionChanged, "#editor")
+    def _cursor_moved(self) -> None:
+        self._follow_cursor()
+        self._update_status()
+
+    def _follow_cursor(self) -> None:
+        if self.timeline is None:
+            return
+        row, col = self.editor.cursor_location
+        self.query_one(TimelinePanel).highlight = strokes_at(self.timeline, row + 1, col + 1, self.timeline.source)
+
+    @on(TimelinePanel.Window)
+    def _timeline_window(self, event: TimelinePanel.Window) -> None:
+        self.query_one(GesturePanel).span = (event.t0, event.t1)
+
+    @on(DiagnosticsPanel.Jump)
+    def _jump(self, event: DiagnosticsPanel.Jump) -> None:
+        self.editor.cursor_location = (event.line - 1, event.col - 1)
+        self.editor.focus()
+
+    def highlighted_strokes(self) -> list[Stroke]:
+        if self.timeline is None:
+            return []
+        hl = self.query_one(TimelinePanel).highlight
+        return [s for s in self.timeline.strokes if s.index in hl]
+
+    # --- status ---------------------------------------------------------------------------
+    def status_text(self) -> str:
+        parts = [self.path.name + (" [new]" if self.is_new and self.saved_text is None else "")
+                 + (" [+]" if self.modified else "")]
+        ne, nw = len(self.errors), len(self.warnings)
+        parts.append(f"{ne} error{'s' * (ne != 1)}, {nw} warning{'s' * (nw != 1)}")
+        if self.checked_generation != self.edit_generation:
+            parts[-1] += " (checking…)"
+        if self.timeline is not None:
+            tl = self.timeline
+            parts.append(f"{len(tl.strokes)} strokes, {tl.duration_s:.1f} s")
+            hl = self.highlighted_strokes()
+            if hl:
+                s = hl[0]
+                parts.append(f"bar {s.bar} beat {s.beat:g} {s.hand} {s.mode} {s.location} {s.drum} {s.dynamic}")
+        row, col = self.editor.cursor_location
+        parts.append(f"Ln {row + 1}, Col {col + 1}")
+        return "  │  ".join(parts)
+
+    def _update_status(self) -> None:
+        try:
+            status = self.query_one("#status", Static)
+        except Exception:  # noqa: BLE001 - not mounted yet
+            return
+        status.update(self.status_text())
+        status.set_class(bool(self.errors), "-errors")
+
+    # --- actions --------------------------------------------------------------------------
+    def action_save(self) -> None:
+        text = self.editor.text
+        atomic_write_text(self.path, text)
+        self.saved_text = text
+        self.is_new = False
+        self.notify(f"saved {self.path}")
+        self._update_status()
+
+    def action_next_problem(self) -> None:
+        panel = self.query_one(DiagnosticsPanel)
+        if not panel.diagnostics:
+            return
+        panel.highlighted = 0 if panel.highlighted is None else (panel.highlighted + 1) % len(panel.diagnostics)
+        panel.action_select()
+
+    def output_path(self, suffix: str) -> Path:
+        return self.path.with_suffix(suffix)
+
+    def action_render(self, kind: str) -> None:
+        if self._render_worker is not None and self._render_worker.state in (WorkerState.PENDING, WorkerState.RUNNING):
+            self.notify("a render is already running (Esc cancels it)", severity="warning")
+            return
+        out = self.output_path(".wav" if kind == "audio" else ".mp4")
+        self._cancel.clear()
+        self.render_error = None
+        self._show_progress(f"{kind} → {out.name}")
+        self._render_worker = self._render(kind, self.editor.text, out)
+
+    def action_sheet(self) -> None:
+        if self._render_worker is not None and self._render_worker.state in (WorkerState.PENDING, WorkerState.RUNNING):
+            self.notify("a render is already running (Esc cancels it)", severity="warning")
+            return
+        out = self.output_path(".pdf")
+        self._cancel.clear()
+        self._show_progress(f"sheet → {out.name}")
+        self._render_worker = self._render("sheet", self.editor.text, out)
+
+    def action_cancel_render(self) -> None:
+        if self._render_worker is not None and self._render_worker.state in (WorkerState.PENDING, WorkerState.RUNNING):
+            self._cancel.set()
+            self._render_worker.cancel()
+            self.query_one("#render-label", Label).update("cancelling…")
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        if action == "cancel_render":
+            running = self._render_worker is not None and self._render_worker.state in (
+                WorkerState.PENDING, WorkerState.RUNNING)
+            return running  # False hides it from the footer while nothing is rendering
+        return True
+
+    def _show_progress(self, label: str) -> None:
+        self.query_one("#render-row").display = True
+        self.query_one("#render-label", Label).update(label)
+        self.query_one(ProgressBar).update(progress=0.0)
+        self.refresh_bindings()
+
+    def _progress_fn(self, weights: dict[str, float], stage: str, before: float) -> Callable[[float], None]:
+        share = weights.get(stage, 0.0)
+
+        def fn(f: float) -> None:
+            if self._cancel.is_set():
+                raise RenderCancelled()
+            value = before + share * max(0.0, min(1.0, float(f)))
+            self.call_from_thread(self.query_one(ProgressBar).update, progress=value)
+
+        return fn
+
+    @work(thread=True, exclusive=True, group="render")
+    def _render(self, kind: str, text: str, out: Path) -> None:
+        """Compile ``text`` and render it to ``out``; results come back on the UI thread."""
+        started = time.perf_counter()
+        try:
+            result = self._render_blocking(kind, text, out)
+        except RenderCancelled:
+            self.call_from_thread(self._render_finished, kind, None, "cancelled", time.perf_counter() - started)
+            return
+        except PercscoreError as e:
+            first = e.diagnostics[0] if e.diagnostics else None
+            where = f" at {first.line}:{first.col}" if first and first.line else ""
+            msg = f"the score has errors{where}: {first.message if first else e}"
+            self.call_from_thread(self._render_finished, kind, None, msg, time.perf_counter() - started)
+            return
+        except ImportError as e:
+            self.call_from_thread(self._render_finished, kind, None, f"{kind} rendering is unavailable: {e}",
+                                  time.perf_counter() - started)
+            return
+        except Exception as e:  # noqa: BLE001 - report, never crash the editor
+            self.call_from_thread(self._render_finished, kind, None, f"internal error: {type(e).__name__}: {e}",
+                                  time.perf_counter() - started)
+            return
+        self.call_from_thread(self._render_finished, kind, result, None, time.perf_counter() - started)
+
+    def _render_blocking(self, kind: str, text: str, out: Path) -> Performance | None:
+        from percscore import dsl, pipeline
+
+        name, base = str(self.path), self.path.parent
+        if kind == "sheet":
+            from percscore import sheets
+
+            timeline = dsl.compile_text(text, name, base)
+            self._progress_fn({"sheet": 0.2}, "sheet", 0.0)(1.0)
+            sheets.write_sheet([timeline], out)
+            self._progress_fn({"write": 1.0}, "write", 0.0)(1.0)
+            return None
+        weights = STAGE_WEIGHTS[kind]
+        done = 0.0
+
+        def stage(name_: str) -> Callable[[float], None]:
+            nonlocal done
+            fn = self._progress_fn(weights, name_, done)
+            done += weights.get(name_, 0.0)
+            return fn
+
+        p = stage("compile")
+        timeline = dsl.compile_text(text, name, base)
+        _plan, trajectory = pipeline.plan(timeline)
+        p(1.0)
+        performance = pipeline.simulate(timeline, trajectory, progress=stage("physics"))
+        audio = pipeline.synthesize(performance, progress=stage("sound"))
+        from percscore import sound
+
+        if kind == "audio":
+            w = stage("write")
+            sound.write_audio(out, audio)
+            w(1.0)
+        else:
+            from percscore import video
+
+            video.render_video(performance, out, audio=audio, progress=stage("video"))
+            w = stage("write")
+            sound.write_audio(self.output_path(".wav"), audio)
+            w(1.0)
+        return performance
+
+    def _render_finished(self, kind: str, performance: Performance | None, error: str | None,
+                         seconds: float) -> None:
+        self.query_one("#render-row").display = False
+        self.refresh_bindings()
+        if error is not None:
+            self.render_error = error
+            self.notify(f"{kind}: {error}", severity="warning" if error == "cancelled" else "error", timeout=8)
+            return
+        out = self.output_path({"audio": ".wav", "video": ".mp4", "sheet": ".pdf"}[kind])
+        self.last_output = out
+        if kind in ("audio", "video"):
+            self.last_audio = self.output_path(".wav")
+            self.performance = performance
+            hint = " (F2 plays it, F3 shows the evaluation)"
+        else:
+            hint = ""
+        self.notify(f"wrote {out.name} in {seconds:.1f} s{hint}", timeout=8)
+
+    def action_play(self) -> None:
+        if self.last_audio is None or not self.last_audio.exists():
+            wav = self.output_path(".wav")
+            if wav.exists():
+                self.last_audio = wav
+            else:
+                self.notify("nothing to play yet: render the audio first (F5)", severity="warning")
+                return
+        player = find_player()
+        if player is None:
+            names = ", ".join(n for n, _ in PLAYERS)
+            self.notify(f"no system audio player found (looked for {names}); the audio is in {self.last_audio}",
+                        severity="warning", timeout=10)
+            return
+        self._stop_player()
+        name, argv = player
+        self._player = subprocess.Popen([*argv, str(self.last_audio)], stdin=subprocess.DEVNULL,
+                                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.notify(f"playing {self.last_audio.name} with {name}")
+
+    def _stop_player(self) -> None:
+        if self._player is not None and self._player.poll() is None:
+            self._player.terminate()
+        self._player = None
+
+    def action_summary(self) -> None:
+        if self.performance is None:
+            self.notify("no simulation yet: render audio (F5) or video (F8) first", severity="warning")
+            return
+        s = summarize(self.performance)
+        self.push_screen(SummaryScreen(f"Evaluation: {self.path.name}", s.lines()))
+
+    async def action_quit(self) -> None:
+        if not self.modified:
+            self._stop_background()
+            self.exit()
+            return
+
+        def answered(choice: str | None) -> None:
+            if choice == "save":
+                self.action_save()
+            if choice in ("save", "discard"):
+                self._stop_background()
+                self.exit()
+
+        self.push_screen(QuitScreen(self.path.name), answered)
+
+    def _stop_background(self) -> None:
+        self._cancel.set()
+        self._stop_player()

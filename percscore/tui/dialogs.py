@@ -1,0 +1,67 @@
+"""Modal screens: the unsaved-changes prompt and the evaluation summary."""
+
+from __future__ import annotations
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Button, Label, Static
+
+
+class QuitScreen(ModalScreen[str]):
+    """Ask what to do with unsaved changes.  Dismisses with "save", "discard" or "cancel"."""
+
+    BINDINGS = [
+        Binding("escape", "choose('cancel')", "Cancel"),
+        Binding("s", "choose('save')", "Save & quit", show=False),
+        Binding("d", "choose('discard')", "Discard", show=False),
+    ]
+
+    def __init__(self, name: str) -> None:
+        super().__init__()
+        self._file = name
+
+    def compose(self) -> ComposeResult:
+        with Vertical(id="dialog"):
+            yield Label(f"{self._file} has unsaved changes.", id="question")
+            yield Label("Save them before quitting?")
+            with Horizontal(id="buttons"):
+                yield Button("Save & quit", variant="primary", id="save")
+                yield Button("Discard", variant="error", id="discard")
+                yield Button("Cancel", id="cancel")
+
+    def on_mount(self) -> None:
+        self.query_one("#save", Button).focus()
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        event.stop()
+        self.dismiss(event.button.id or "cancel")
+
+    def action_choose(self, choice: str) -> None:
+        self.dismiss(choice)
+
+
+class SummaryScreen(ModalScreen[None]):
+    """The evaluation summary of the last simulation (impact timing, counts)."""
+
+    BINDINGS = [Binding("escape,q,enter", "close", "Close")]
+
+    def __init__(self, title: str, lines: list[str]) -> None:
+        super().__init__()
+        self._title = title
+        self._lines = lines
+
+    def compose(self) -> ComposeResult:
+        with Vertical(id="dialog"):
+            yield Label(self._title, id="question")
+            yield Static("\n".join(self._lines), id="summary-text")
+            with Horizontal(id="buttons"):
+                yield Button("Close", id="close")
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        event.stop()
+        self.dismiss(None)
+
+    def action_close(self) -> None:
+        self.dismiss(None)

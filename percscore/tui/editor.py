@@ -1,0 +1,81 @@
+"""The score editor: textual's TextArea with line numbers and .pscore highlighting.
+
+TextArea highlights through tree-sitter queries when it knows the language; there is no
+tree-sitter grammar for .pscore, so this subclass fills the same per-line highlight map
+(``TextArea._highlights``: line -> ``(start_byte, end_byte, name)``) from the regex
+scanner in :mod:`percscore.tui.highlight`, and a registered :class:`TextAreaTheme` maps
+the names to styles.  TextArea calls ``_build_highlight_map`` after every edit and when
+the document is replaced, which is exactly when the map must be rebuilt.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from rich.style import Style
+from textual.widgets import TextArea
+from textual.widgets.text_area import TextAreaTheme
+
+from percscore.tui.highlight import Span, highlight_line
+
+THEME_NAME = "percscore"
+
+# One colour per field of a stroke so a token like ``>R8c@A`` reads at a glance; R and L in
+# contrasting hues because the hands are what a composer checks most.
+SYNTAX_STYLES: dict[str, Style] = {
+    "comment": Style(color="#7f8c8d", italic=True),
+    "string": Style(color="#98c379"),
+    "keyword": Style(color="#c678dd", bold=True),
+    "directive": Style(color="#e5c07b", bold=True),
+    "value": Style(color="#d19a66"),
+    "name": Style(color="#abb2bf", underline=True),
+    "barline": Style(color="#5c6370", bold=True),
+    "bracket": Style(color="#56b6c2", bold=True),
+    "rest": Style(color="#5c6370"),
+    "mode": Style(color="#ff6b6b", bold=True),
+    "hand.R": Style(color="#61afef", bold=True),
+    "hand.L": Style(color="#e06c75", bold=True),
+    "duration": Style(color="#dcdfe4"),
+    "location": Style(color="#56b6c2", italic=True),
+    "drum": Style(color="#e5c07b"),
+    "dynamic": Style(color="#c678dd", italic=True),
+    "invalid": Style(color="#ffffff", bgcolor="#8b0000"),
+}
+
+THEME = TextAreaTheme(name=THEME_NAME, syntax_styles=SYNTAX_STYLES)
+
+
+@lru_cache(maxsize=4096)
+def _byte_spans(line: str) -> tuple[tuple[int, int, str], ...]:
+    """``highlight_line`` in UTF-8 byte offsets, as TextArea's highlight map wants them."""
+    spans: list[Span] = highlight_line(line)
+    if line.isascii():
+        return tuple((s.start, s.end, s.name) for s in spans)
+    offsets = [0]
+    for ch in line:
+        offsets.append(offsets[-1] + len(ch.encode("utf-8")))
+    return tuple((offsets[s.start], offsets[s.end], s.name) for s in spans)
+
+
+class ScoreEditor(TextArea):
+    """A TextArea for .pscore text: line numbers, notation highlighting, spaces for tabs."""
+
+    DEFAULT_CSS = """
+    ScoreEditor { border: none; padding: 0; }
+    """
+
+    def __init__(self, text: str = "", **kwargs) -> None:
+        super().__init__(text, show_line_numbers=True, tab_behavior="indent", soft_wrap=False,
+                         highlight_cursor_line=True, **kwargs)
+        self.indent_width = 2
+        self.register_theme(THEME)
+        self.theme = THEME_NAME
+
+    def _build_highlight_map(self) -> None:
+        self._line_cache.clear()
+        highlights = self._highlights
+        highlights.clear()
+        for row in range(self.document.line_count):
+            spans = _byte_spans(self.document.get_line(row))
+            if spans:
+                highlights[row] = list(spans)

@@ -1,0 +1,130 @@
+"""The ``.pscore`` notation: parse, check and compile a score to a Timeline.
+
+Entry points (used by the pipeline, the CLI and the TUI):
+
+* :func:`compile_file` / :func:`compile_text` -> :class:`~percscore.types.Timeline`
+  (raise :class:`~percscore.errors.PercscoreError` with every diagnostic found);
+* :func:`check_file` / :func:`check_text` -> list of errors *and* warnings (never raise
+  for bad input);
+* :func:`timeline_document`: the compiled JSON fields of DESIGN.md §4.
+
+The language is documented in docs/notation.md; the grammar is grammar/percscore.lark.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from percscore.dsl.compiler import Source, build_timeline, decode_source, display_path, load, read_source
+from percscore.dsl.report import Reporter
+from percscore.errors import Diagnostic, PercscoreError
+from percscore.types import Timeline
+
+__all__ = ["compile_file", "compile_file_with_warnings", "compile_text", "check_file", "check_text", "timeline_document"]
+
+
+def _compile(text: str | None, src: Source, rep: Reporter) -> Timeline | None:
+    if text is None:
+        return None
+    items = load(text, src, rep, ())
+    if items is None or rep.errors:
+        return None
+    return build_timeline(items, rep, main_display=src.display, base_dir=src.real.parent)
+
+
+def _source(path: str | Path) -> Source:
+    return Source(display_path(path), Path(path))
+
+
+def compile_file(path: str | Path) -> Timeline:
+    """Read, parse and schedule a ``.pscore`` file.  Raises PercscoreError on bad input."""
+    return compile_file_with_warnings(path)[0]
+
+
+def compile_file_with_warnings(path: str | Path) -> tuple[Timeline, list[Diagnostic]]:
+    """:func:`compile_file` plus its warnings as printable diagnostics (source line, caret)."""
+    rep = Reporter()
+    src = _source(path)
+    tl = _compile(read_source(src, rep), src, rep)
+    rep.raise_if_errors()
+    assert tl is not None
+    return tl, rep.warnings
+
+
+def compile_text(text: str, filename: str = "<input>", base_dir: Path | None = None) -> Timeline:
+    """Compile score text; ``base_dir`` resolves includes and the library (default: the
+    folder of ``filename``, else the current folder)."""
+    rep = Reporter()
+    tl = _compile(text, _text_source(filename, base_dir), rep)
+    rep.raise_if_errors()
+    assert tl is not None
+    return tl
+
+
+def _text_source(filename: str, base_dir: Path | None) -> Source:
+    if base_dir is None:
+        base_dir = Path(filename).parent if not filename.startswith("<") else Path(".")
+    return Source(display_path(filename) if not filename.startswith("<") else filename,
+                  Path(base_dir) / Path(filename).name)
+
+
+def _diagnostics(run) -> list[Diagnostic]:
+    rep = Reporter()
+    try:
+        run(rep)
+    except PercscoreError as e:  # pragma: no cover - _compile reports, it does not raise
+        return list(e.diagnostics)
+    return list(rep.diagnostics)
+
+
+def check_file(path: str | Path) -> list[Diagnostic]:
+    """Every error and warning of a score file, in source order; empty when clean."""
+    src = _source(path)
+    return _diagnostics(lambda rep: _compile(read_source(src, rep), src, rep))
+
+
+def check_text(text: str, filename: str = "<input>", base_dir: Path | None = None) -> list[Diagnostic]:
+    """Like :func:`check_file` for text held in memory (the TUI's editor)."""
+    src = _text_source(filename, base_dir)
+    return _diagnostics(lambda rep: _compile(text, src, rep))
+
+
+def check_bytes(data: bytes, filename: str = "<input>", base_dir: Path | None = None) -> list[Diagnostic]:
+    """Like :func:`check_text` for raw bytes (encoding checked)."""
+    src = _text_source(filename, base_dir)
+    return _diagnostics(lambda rep: _compile(decode_source(data, src.display, rep), src, rep))
+
+
+def timeline_document(timeline: Timeline) -> dict[str, Any]:
+    """The DESIGN.md §4 compiled document (without "schema" and "units", which
+    ``percscore.pipeline.compiled_document`` adds)."""
+    tl = timeline
+    return {
+        "title": tl.title,
+        "composer": tl.composer,
+        "grip": tl.grip,
+        "seed": tl.seed,
+        "meter": list(tl.meter),
+        "tempo_bpm": tl.tempo_bpm,
+        "duration_s": tl.duration_s,
+        "setup": tl.setup,
+        "performer": {"height_m": tl.performer_height_m, "mass_kg": tl.performer_mass_kg},
+        "library": tl.library,
+        "source": tl.source,
+        "drums": [{"id": d.id, "pitch": d.pitch, "frequency_hz": d.frequency_hz, "size_in": d.size_in}
+                  for d in tl.drums],
+        "bars": [{"number": b.number, "time_s": b.time_s, "beats": b.beats, "meter": list(b.meter)}
+                 for b in tl.bars],
+        "tempo": [{"time_s": p.time_s, "beat": p.beat, "bpm": p.bpm} for p in tl.tempo],
+        "strokes": [
+            {"index": s.index, "time_s": s.time_s, "bar": s.bar, "beat": s.beat, "hand": s.hand,
+             "grip": s.grip, "mode": s.mode, "location": s.location, "drum": s.drum,
+             "dynamic": s.dynamic, "intensity": s.intensity, "duration_s": s.duration_s,
+             "tempo_bpm": s.tempo_bpm, "roll": s.roll, "roll_id": s.roll_id,
+             "offset_q": s.offset_q, "written_q": s.written_q,
+             "tuplet": list(s.tuplet) if s.tuplet else None, "line": s.line, "col": s.col}
+            for s in tl.strokes
+        ],
+        "warnings": [{"file": w.file, "line": w.line, "col": w.col, "message": w.message} for w in tl.warnings],
+    }

@@ -1,0 +1,831 @@
+"""Score (AST) -> Timeline: includes, header, expansion and scheduling.
+
+Three passes, each reporting every problem it can before giving up:
+
+1. **load**: read the file (size and encoding checked first), parse it, splice each
+   ``include`` in place (relative to the including file; cycles and missing files are
+   errors at the include).
+2. **header**: title, drums, performer, ... from the top level; patterns by name.
+3. **schedule**: walk the music in order with the defaults in force, expanding repeats,
+   tuplets, patterns and rolls (sizes are computed *before* expanding, so an absurd
+   repeat count is an error, not a hang), integrating the tempo map exactly, checking
+   each bar against the meter, and emitting strokes at absolute times.
+
+Musical positions are exact fractions of a quarter note; only times are floats.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field, replace
+from fractions import Fraction
+from pathlib import Path, PurePosixPath
+from typing import Iterator
+
+import numpy as np
+
+from percscore import instrument
+from percscore.dsl import ast
+from percscore.dsl import constants as C
+from percscore.dsl.parser import parse_text
+from percscore.dsl.report import Reporter, did_you_mean, suggest
+from percscore.dsl.tempo import DynamicsMap, TempoMap
+from percscore.types import (
+    DYNAMICS, GRIPS, LOCATIONS, MODES, Bar, Drum, Stroke, TempoPoint, Timeline, Warning_,
+    dynamic_intensity, intensity_dynamic,
+)
+
+SETUPS = ("low-left", "low-right")
+_HEADER_ONLY = (ast.Title, ast.Composer, ast.DrumDecl, ast.Seed, ast.Performer, ast.Setup, ast.Library)
+KEYWORDS = ("title", "composer", "meter", "tempo", "drum", "seed", "performer", "setup", "library",
+            "include", "mode", "location", "dynamic", "grip", "sticking", "accel", "rit", "cresc",
+            "dim", "roll", "repeat", "tuplet", "triplet", "pattern")
+
+
+# ============================================================================ loading
+
+
+@dataclass
+class Source:
+    """A file to read: ``display`` is the path as the user named it, ``real`` on disk."""
+
+    display: str
+    real: Path
+
+
+def display_path(path: str | Path) -> str:
+    """The path as shown in messages and stored in the Timeline: never absolute."""
+    p = str(path)
+    if os.path.isabs(p):
+        try:
+            p = os.path.relpath(p)
+        except ValueError:  # another drive (Windows)
+            p = Path(p).name
+    return PurePosixPath(Path(p).as_posix()).as_posix()
+
+
+def decode_source(data: bytes, display: str, rep: Reporter) -> str | None:
+    """Bytes -> text, or None with a positioned error for binary or non-UTF-8 data."""
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    bad: int | None = None
+    nul = data.find(b"\x00")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        bad, text = e.start, None
+    if nul >= 0 and (bad is None or nul < bad):
+        bad = nul
+    if bad is not None:
+        prefix = data[:bad].decode("utf-8", errors="replace")
+        line = prefix.count("\n") + 1
+        col = bad - (data.rfind(b"\n", 0, bad) + 1) + 1
+        rep.add_source(display, prefix)
+        rep.error(ast.Span(display, line, col), f"this is not a text file (byte {bad} is 0x{data[bad]:02x})",
+                  hint="a .pscore score is UTF-8 text")
+        return None
+    assert text is not None
+    return text.replace("\r\n", "\n").replace("\r", "\n")
+
+
+def read_source(src: Source, rep: Reporter, at: ast.Span | None = None) -> str | None:
+    """Read a score file; problems become errors at ``at`` (the include) or the file."""
+    def fail(msg: str, hint: str | None = None) -> None:
+        if at is not None:
+            rep.error(at, msg, hint=hint)
+        else:
+            rep.error(None, msg, hint=hint, file=src.display)
+
+    try:
+        st = src.real.stat()
+    except FileNotFoundError:
+        fail(f"no such file: {src.display}")
+        return None
+    except OSError as e:
+        fail(f"cannot read {src.display}: {e.strerror or e}")
+        return None
+    if src.real.is_dir():
+        fail(f"{src.display} is a folder, not a score file")
+        return None
+    if st.st_size > C.MAX_FILE_BYTES:
+        fail(f"{src.display} is {st.st_size / 1e6:.1f} MB; a score must be under {C.MAX_FILE_BYTES // (1024 * 1024)} MB",
+             hint="is this the right file?")
+        return None
+    try:
+        data = src.real.read_bytes()
+    except OSError as e:
+        fail(f"cannot read {src.display}: {e.strerror or e}")
+        return None
+    return decode_source(data, src.display, rep)
+
+
+def load(text: str, src: Source, rep: Reporter, stack: tuple[Path, ...] = ()) -> list[ast.Node] | None:
+    """Parse ``text`` and splice its includes; None when it did not parse."""
+    score = parse_text(text, src.display, rep)
+    if score is None:
+        return None
+    out: list[ast.Node] = []
+    for item in score.items:
+        if not isinstance(item, ast.Include):
+            out.append(item)
+            continue
+        inc = item.path
+        if not inc:
+            rep.error(item.span, "include needs a file name", hint='write e.g. include "patterns.pscore"')
+            continue
+        real = (src.real.parent / inc)
+        disp = display_path(PurePosixPath(Path(src.display).parent.as_posix()) / inc) if not os.path.isabs(inc) else display_path(inc)
+        try:
+            key = real.resolve()
+        except OSError:
+            key = real
+        if key in stack or key == _safe_resolve(src.real):
+            chain = " -> ".join([display_path(p) for p in stack[-3:]] + [disp])
+            rep.error(item.span, f"include cycle: {disp} includes itself", hint=f"chain: {chain}")
+            continue
+        if len(stack) >= C.MAX_INCLUDE_DEPTH:
+            rep.error(item.span, f"includes nested more than {C.MAX_INCLUDE_DEPTH} deep")
+            continue
+        sub = Source(disp, real)
+        sub_text = read_source(sub, rep, at=item.span)
+        if sub_text is None:
+            continue
+        items = load(sub_text, sub, rep, stack + (_safe_resolve(src.real),))
+        if items is not None:
+            out.extend(items)
+    return out
+
+
+def _safe_resolve(p: Path) -> Path:
+    try:
+        return p.resolve()
+    except OSError:
+        return p
+
+
+# ============================================================================ header
+
+
+@dataclass
+class Header:
+    title: str = ""
+    composer: str = ""
+    seed: int = C.DEFAULT_SEED
+    height_m: float = C.DEFAULT_HEIGHT_M
+    mass_kg: float = C.DEFAULT_MASS_KG
+    setup: str = "low-left"
+    library: str | None = None
+    drums: list[Drum] = field(default_factory=list)
+    drum_spans: dict[str, ast.Span] = field(default_factory=dict)
+
+
+def _fmt_sizes() -> str:
+    return ", ".join(f"{s}in" for s in instrument.DRUM_RANGES)
+
+
+def read_header(items: list[ast.Node], rep: Reporter, base_dir: Path, main_display: str) -> Header:
+    h = Header()
+    seen: dict[type, ast.Span] = {}
+    for it in items:
+        if isinstance(it, (ast.Title, ast.Composer, ast.Seed, ast.Setup, ast.Library, ast.Performer)):
+            if type(it) in seen and not isinstance(it, ast.Performer):
+                prev = seen[type(it)]
+                rep.error(it.span, f"{type(it).__name__.lower()} is given twice",
+                          hint=f"the first is at line {prev.line}")
+            seen[type(it)] = it.span
+        if isinstance(it, ast.Title):
+            h.title = it.text
+        elif isinstance(it, ast.Composer):
+            h.composer = it.text
+        elif isinstance(it, ast.Seed):
+            if it.value < 0 or it.value >= 2 ** 32:
+                rep.error(it.span, f"seed {it.value} must be between 0 and {2 ** 32 - 1}")
+            else:
+                h.seed = it.value
+        elif isinstance(it, ast.Performer):
+            if it.height_m is not None:
+                lo, hi = C.HEIGHT_RANGE_M
+                if not lo <= it.height_m <= hi:
+                    rep.error(it.span, f"performer height {it.height_m:g} m is outside {lo:g}–{hi:g} m",
+                              hint="height is in metres, e.g. performer height 1.80")
+                else:
+                    h.height_m = it.height_m
+            if it.mass_kg is not None:
+                lo, hi = C.MASS_RANGE_KG
+                if not lo <= it.mass_kg <= hi:
+                    rep.error(it.span, f"performer mass {it.mass_kg:g} kg is outside {lo:g}–{hi:g} kg",
+                              hint="mass is in kilograms, e.g. performer mass 72")
+                else:
+                    h.mass_kg = it.mass_kg
+        elif isinstance(it, ast.Setup):
+            if it.value not in SETUPS:
+                rep.error(it.span, f"unknown setup '{it.value}'{did_you_mean(it.value, SETUPS)}",
+                          hint="low-left: lowest drum at the player's left (American); low-right: German")
+            else:
+                h.setup = it.value
+        elif isinstance(it, ast.Library):
+            real = base_dir / it.path
+            if not it.path or not real.exists():
+                rep.error(it.span, f"gesture library not found: {it.path!r}",
+                          hint="the path is relative to the score file")
+            else:
+                h.library = display_path(PurePosixPath(Path(it.span.file).parent.as_posix()) / it.path) \
+                    if not os.path.isabs(it.path) else display_path(it.path)
+        elif isinstance(it, ast.DrumDecl):
+            _declare_drum(it, h, rep)
+    if len(h.drums) > 4:
+        rep.error(items[[i for i, x in enumerate(items) if isinstance(x, ast.DrumDecl)][4]].span,
+                  f"{len(h.drums)} drums declared; a timpani set here has 1 to 4")
+    if not h.title:
+        h.title = Path(main_display).stem
+    return h
+
+
+def _declare_drum(it: ast.DrumDecl, h: Header, rep: Reporter) -> None:
+    if it.id in h.drum_spans:
+        rep.error(it.span, f"drum '{it.id}' is declared twice", hint=f"the first is at line {h.drum_spans[it.id].line}")
+        return
+    if it.id in DYNAMICS or it.id in KEYWORDS:
+        rep.error(it.span, f"'{it.id}' cannot name a drum (it is a keyword or a dynamic)")
+        return
+    ok = True
+    if it.size_in not in instrument.DRUM_RANGES:
+        near = min(instrument.DRUM_RANGES, key=lambda s: abs(s - it.size_in))
+        rep.error(it.size_span, f"there is no {it.size_in}in timpano; sizes are {_fmt_sizes()}",
+                  hint=f"did you mean {near}in?")
+        ok = False
+    try:
+        instrument.midi_number(it.pitch)
+    except ValueError:
+        rep.error(it.pitch_span, f"'{it.pitch}' is not a pitch", hint="write a note name and octave, e.g. F2, Bb2, F#3")
+        return
+    if not ok:
+        return
+    if not instrument.in_range(it.size_in, it.pitch):
+        lo, hi = instrument.DRUM_RANGES[it.size_in]
+        fits = [f"{s}in ({a}–{b})" for s, (a, b) in instrument.DRUM_RANGES.items() if instrument.in_range(s, it.pitch)]
+        hint = ("a drum that reaches it: " + ", ".join(fits)) if fits else "no timpano of the set reaches that pitch"
+        rep.error(it.pitch_span, f"{it.pitch} is outside the {it.size_in}in drum's range {lo}–{hi}", hint=hint)
+        return
+    h.drums.append(Drum(id=it.id, size_in=it.size_in, pitch=it.pitch,
+                        frequency_hz=instrument.pitch_frequency(it.pitch)))
+    h.drum_spans[it.id] = it.span
+
+
+# ============================================================================ sizes
+
+
+class _TooBig(Exception):
+    pass
+
+
+@dataclass
+class _Sizer:
+    """Counts strokes/events a node expands to, without expanding (patterns memoized)."""
+
+    patterns: dict[str, ast.PatternDef]
+    memo: dict[str, tuple[int, int]] = field(default_factory=dict)
+    active: set[str] = field(default_factory=set)
+
+    def size(self, nodes: tuple[ast.Node, ...] | list[ast.Node]) -> tuple[int, int]:
+        strokes = events = 0
+        for n in nodes:
+            s, e = self.node(n)
+            strokes, events = strokes + s, events + e
+            if strokes > C.MAX_STROKES * 10 or events > C.MAX_EVENTS * 10:
+                return strokes, events  # already hopeless; stop counting
+        return strokes, events
+
+    def node(self, n: ast.Node) -> tuple[int, int]:
+        if isinstance(n, ast.StrokeTok):
+            return 1, 1
+        if isinstance(n, ast.Roll):
+            # A roll's stroke count depends on tempo; bound it by its note subdivision.
+            return 1, 1
+        if isinstance(n, ast.Repeat):
+            s, e = self.size(n.body)
+            c = max(0, min(n.count, C.MAX_REPEAT))
+            return s * c, e * c
+        if isinstance(n, ast.Tuplet):
+            return self.size(n.body)
+        if isinstance(n, ast.Word) and n.name in self.patterns:
+            if n.name in self.memo:
+                return self.memo[n.name]
+            if n.name in self.active:
+                return 0, 0  # a cycle: reported by the scheduler
+            self.active.add(n.name)
+            r = self.size(self.patterns[n.name].body)
+            self.active.discard(n.name)
+            self.memo[n.name] = r
+            return r
+        return 0, 1
+
+
+# ============================================================================ schedule
+
+
+def _fmt_beats(x: Fraction) -> str:
+    """3½, 2¼, 1⅓ ... or 7/5 for the rest."""
+    glyphs = {Fraction(1, 2): "½", Fraction(1, 4): "¼", Fraction(3, 4): "¾", Fraction(1, 3): "⅓",
+              Fraction(2, 3): "⅔", Fraction(1, 8): "⅛", Fraction(3, 8): "⅜", Fraction(5, 8): "⅝",
+              Fraction(7, 8): "⅞"}
+    whole = math.floor(x)
+    frac = x - whole
+    if frac == 0:
+        return str(whole)
+    if frac in glyphs:
+        return (str(whole) if whole else "") + glyphs[frac]
+    return f"{x.numerator}/{x.denominator}"
+
+
+def _plural(x: Fraction, word: str) -> str:
+    return f"{_fmt_beats(x)} {word}" + ("" if x == 1 else "s")
+
+
+@dataclass
+class _State:
+    mode: str = C.DEFAULT_MODE
+    location: str = C.DEFAULT_LOCATION
+    drum: str = ""
+    grip: str = C.DEFAULT_GRIP
+    duration_q: Fraction = C.DEFAULT_DURATION_Q
+    next_hand: str = "R"
+
+
+@dataclass
+class _Pending:
+    """A stroke emitted by the walk, before its times are known."""
+
+    q: Fraction
+    dur_q: Fraction
+    written_q: Fraction
+    hand: str
+    mode: str
+    location: str
+    drum: str
+    grip: str
+    intensity: float
+    tuplet: tuple[int, int] | None
+    roll_id: int | None
+    span: ast.Span
+
+
+class Scheduler:
+    """Walks the music in score order; see the module docstring."""
+
+    def __init__(self, items: list[ast.Node], header: Header, rep: Reporter) -> None:
+        self.rep = rep
+        self.h = header
+        self.items = items
+        self.patterns: dict[str, ast.PatternDef] = {}
+        self.st = _State(drum=header.drums[0].id if header.drums else "")
+        self.q = Fraction(0)
+        self.meter = C.DEFAULT_METER
+        self.bar_start = Fraction(0)
+        self.bar_no = 1
+        self.bar_meter = self.meter
+        self.bars: list[tuple[int, Fraction, Fraction, tuple[int, int]]] = []
+        self.tempo = TempoMap(C.DEFAULT_TEMPO_QBPM)
+        self.tempo_written = False
+        self.dyn = DynamicsMap(dynamic_intensity(C.DEFAULT_DYNAMIC))
+        self.pending: list[_Pending] = []
+        self.rolls: list[tuple[int, ast.Roll, Fraction, Fraction, dict]] = []
+        self.n_rolls = 0
+        self.events = 0
+        self.has_barlines = False
+        self.sizer = _Sizer(self.patterns)
+        self.first_grip: str | None = None
+        self.last_span: ast.Span | None = None
+        self.pattern_stack: list[str] = []
+
+    # --- helpers ---------------------------------------------------------------------
+    @property
+    def bar_len(self) -> Fraction:
+        n, d = self.bar_meter
+        return Fraction(4 * n, d)
+
+    @property
+    def beat_q(self) -> Fraction:
+        return Fraction(4, self.meter[1])
+
+    def span_q(self, amount: float, unit: str, span: ast.Span) -> Fraction | None:
+        if not (amount > 0) or not math.isfinite(amount):
+            self.rep.error(span, f"the span must be more than 0 {unit}")
+            return None
+        a = Fraction(amount).limit_denominator(1000)
+        return a * (Fraction(4 * self.meter[0], self.meter[1]) if unit == "bars" else self.beat_q)
+
+    def check_bpm(self, spec: ast.TempoSpec) -> float | None:
+        q = spec.quarter_bpm
+        if not (C.MIN_BPM <= q <= C.MAX_BPM):
+            extra = "" if spec.unit_q == 1 else f" (= {q:g} quarter notes per minute)"
+            self.rep.error(spec.span, f"tempo {spec.bpm:g}{extra} is outside {C.MIN_BPM:g}–{C.MAX_BPM:g} beats per minute",
+                           hint="write e.g. tempo 80; for very fast strokes use a roll")
+            return None
+        return q
+
+    # --- the walk --------------------------------------------------------------------
+    def run(self) -> None:
+        # Patterns are known by name before the walk: define-before-use is not required.
+        for it in self.items:
+            if isinstance(it, ast.PatternDef):
+                self._define(it)
+        self.has_barlines = self._any_barline(self.items)
+        self.walk(self.items, top=True, factor=Fraction(1), tuplet=None)
+        self.finish_bars()
+
+    def _define(self, it: ast.PatternDef) -> None:
+        if it.name in self.patterns:
+            self.rep.error(it.span, f"pattern '{it.name}' is defined twice",
+                           hint=f"the first is at line {self.patterns[it.name].span.line}")
+        elif it.name in DYNAMICS or it.name in KEYWORDS or it.name in ("R", "L"):
+            self.rep.error(it.span, f"'{it.name}' cannot name a pattern (it is a keyword, a dynamic or a hand)")
+        else:
+            self.patterns[it.name] = it
+
+    def _any_barline(self, nodes) -> bool:
+        for n in nodes:
+            if isinstance(n, ast.BarLine):
+                return True
+            body = getattr(n, "body", None)
+            if body is not None and self._any_barline(body):
+                return True
+        return False
+
+    def walk(self, nodes, *, top: bool, factor: Fraction, tuplet: tuple[int, int] | None) -> None:
+        for n in nodes:
+            self.events += 1
+            if self.events > C.MAX_EVENTS:
+                raise _TooBig()
+            self.node(n, top=top, factor=factor, tuplet=tuplet)
+
+    def node(self, n: ast.Node, *, top: bool, factor: Fraction, tuplet) -> None:
+        rep, st = self.rep, self.st
+        if isinstance(n, _HEADER_ONLY):
+            if not top:
+                rep.error(n.span, f"'{type(n).__name__.lower()}' belongs in the header, not inside a block")
+            return
+        if isinstance(n, ast.PatternDef):
+            if not top:
+                rep.error(n.span, "patterns are defined at the top level, not inside a block")
+            return
+        if isinstance(n, ast.StrokeTok):
+            self.stroke(n, factor, tuplet)
+        elif isinstance(n, ast.Rest):
+            d = n.duration_q if n.duration_q is not None else st.duration_q
+            st.duration_q = d
+            self.q += d * factor
+            self.last_span = n.span
+            self.auto_bars()
+        elif isinstance(n, ast.BarLine):
+            self.barline(n)
+        elif isinstance(n, ast.Roll):
+            self.roll(n, factor, tuplet)
+        elif isinstance(n, ast.Repeat):
+            self.repeat(n, factor, tuplet)
+        elif isinstance(n, ast.Tuplet):
+            self.walk(n.body, top=False, factor=factor * Fraction(n.normal, n.actual), tuplet=(n.actual, n.normal))
+        elif isinstance(n, ast.Word):
+            self.word(n, factor, tuplet)
+        elif isinstance(n, ast.Directive):
+            self.directive(n)
+        elif isinstance(n, ast.Meter):
+            self.set_meter(n)
+        elif isinstance(n, ast.Tempo):
+            bpm = self.check_bpm(n.spec)
+            if bpm is not None:
+                self.tempo.set(self.q, bpm)
+        elif isinstance(n, ast.TempoRamp):
+            self.tempo_ramp(n)
+        elif isinstance(n, ast.DynamicRamp):
+            self.dyn_ramp(n)
+
+    def stroke(self, n: ast.StrokeTok, factor: Fraction, tuplet) -> None:
+        st = self.st
+        d = n.duration_q if n.duration_q is not None else st.duration_q
+        st.duration_q = d
+        hand = n.hand or st.next_hand
+        st.next_hand = "L" if hand == "R" else "R"
+        drum = self.resolve_drum(n.drum, n.span) if n.drum else st.drum
+        if self.first_grip is None:
+            self.first_grip = st.grip
+        self.pending.append(_Pending(self.q, d * factor, d * factor, hand, n.mode or st.mode,
+                                     n.location or st.location, drum, st.grip, self.intensity(n.dynamic, self.q),
+                                     tuplet, None, n.span))
+        self.q += d * factor
+        self.last_span = n.span
+        self.check_strokes(n.span)
+        self.auto_bars()
+
+    def intensity(self, dynamic: str | None, q: Fraction) -> float:
+        """A stroke's own ``!dyn`` wins over the dynamics in force (steps and hairpins)."""
+        return dynamic_intensity(dynamic) if dynamic else self.dyn.at(q)
+
+    def check_strokes(self, span: ast.Span) -> None:
+        if len(self.pending) > C.MAX_STROKES:
+            self.rep.error(span, f"the score expands to more than {C.MAX_STROKES} strokes",
+                           hint="lower a repeat count or a roll speed")
+            raise _TooBig()
+
+    def roll(self, n: ast.Roll, factor: Fraction, tuplet) -> None:
+        st = self.st
+        s = n.stroke
+        d = s.duration_q if s.duration_q is not None else st.duration_q
+        st.duration_q = d
+        written = d * factor
+        hand = s.hand or st.next_hand
+        drum = self.resolve_drum(s.drum, s.span) if s.drum else st.drum
+        if self.first_grip is None:
+            self.first_grip = st.grip
+        rid = self.n_rolls
+        self.n_rolls += 1
+        if n.per_second is not None:
+            if not C.MIN_ROLL_RATE <= n.per_second <= C.MAX_ROLL_RATE:
+                self.rep.error(n.span, f"roll speed {n.per_second:g}/s is outside {C.MIN_ROLL_RATE:g}–{C.MAX_ROLL_RATE:g} strokes per second")
+                count = 1
+            else:
+                secs = self.tempo.time_at(self.q + written) - self.tempo.time_at(self.q)
+                count = max(1, round(secs * n.per_second))
+        else:
+            note = n.per_note or C.DEFAULT_ROLL_NOTE
+            count = max(1, round(written / (Fraction(4, note) * factor)))
+        if len(self.pending) + count > C.MAX_STROKES:
+            self.rep.error(n.span, f"this roll makes the score more than {C.MAX_STROKES} strokes")
+            raise _TooBig()
+        sub = written / count
+        for k in range(count):
+            self.pending.append(_Pending(self.q + sub * k, sub, written, hand, s.mode or st.mode,
+                                         s.location or st.location, drum, st.grip,
+                                         self.intensity(s.dynamic, self.q + sub * k), tuplet, rid, s.span))
+            hand = "L" if hand == "R" else "R"
+        st.next_hand = hand
+        self.q += written
+        self.last_span = n.span
+        self.auto_bars()
+
+    def repeat(self, n: ast.Repeat, factor: Fraction, tuplet) -> None:
+        if n.count < 1:
+            self.rep.error(n.count_span, f"repeat count {n.count} must be at least 1")
+            return
+        if n.count > C.MAX_REPEAT:
+            self.rep.error(n.count_span, f"repeat count {n.count} is more than {C.MAX_REPEAT}",
+                           hint=f"a score is limited to {C.MAX_STROKES} strokes")
+            return
+        s, e = self.sizer.size(n.body)
+        if len(self.pending) + s * n.count > C.MAX_STROKES or self.events + e * n.count > C.MAX_EVENTS:
+            self.rep.error(n.count_span, f"repeat {n.count} expands to {s * n.count} strokes; the limit is {C.MAX_STROKES}",
+                           hint="lower the repeat count")
+            raise _TooBig()
+        for _ in range(n.count):
+            self.walk(n.body, top=False, factor=factor, tuplet=tuplet)
+
+    def word(self, n: ast.Word, factor: Fraction, tuplet) -> None:
+        if n.name in DYNAMICS:
+            self.dyn.set(self.q, dynamic_intensity(n.name))
+            return
+        if n.name in self.patterns:
+            if n.name in self.pattern_stack:
+                self.rep.error(n.span, f"pattern '{n.name}' uses itself",
+                               hint="chain: " + " -> ".join(self.pattern_stack + [n.name]))
+                raise _TooBig()
+            if len(self.pattern_stack) >= C.MAX_PATTERN_DEPTH:
+                self.rep.error(n.span, f"patterns nested more than {C.MAX_PATTERN_DEPTH} deep")
+                raise _TooBig()
+            s, e = self.sizer.size(self.patterns[n.name].body)
+            if len(self.pending) + s > C.MAX_STROKES:
+                self.rep.error(n.span, f"pattern '{n.name}' expands to {s} strokes; the limit is {C.MAX_STROKES}")
+                raise _TooBig()
+            self.pattern_stack.append(n.name)
+            self.walk(self.patterns[n.name].body, top=False, factor=factor, tuplet=tuplet)
+            self.pattern_stack.pop()
+            return
+        name = n.name
+        if name[:1] in ("R", "L") and len(name) > 1 and (name[1].isdigit() or name[1] in "ocr"):
+            self.rep.error(n.span, f"'{name}' is not a stroke",
+                           hint="a stroke is [mode][hand][note value][location][@drum][!dynamic], e.g. >R8c")
+            return
+        choices = list(self.patterns) + list(DYNAMICS) + list(KEYWORDS) + list(MODES)
+        s = suggest(name, choices)
+        msg = f"unknown name '{name}'" + (f"; did you mean '{s}'?" if s else "")
+        hint = None
+        if s in MODES:
+            hint = f"to play {s} strokes, write: mode {s}"
+        elif not s:
+            hint = "a bare word is a dynamic (pp p mp mf f ff) or a pattern's name"
+        self.rep.error(n.span, msg, hint=hint)
+
+    def resolve_drum(self, name: str, span: ast.Span) -> str:
+        ids = [d.id for d in self.h.drums]
+        if name in ids:
+            return name
+        if not ids:
+            self.rep.error(span, f"unknown drum '{name}': the score declares no drums",
+                           hint="declare one in the header, e.g. drum A 29in F2")
+        else:
+            self.rep.error(span, f"unknown drum '{name}'{did_you_mean(name, ids)}",
+                           hint="declared drums: " + ", ".join(ids))
+        return self.st.drum
+
+    def directive(self, n: ast.Directive) -> None:
+        rep, st, v = self.rep, self.st, n.value
+        sp = n.value_span
+        if n.kind == "mode":
+            if v in MODES:
+                st.mode = v
+            else:
+                rep.error(sp, f"unknown playing mode '{v}'{did_you_mean(v, MODES)}", hint="modes are " + ", ".join(MODES))
+        elif n.kind == "location":
+            v2 = C.LOCATION_LETTERS.get(v, v)
+            if v2 in LOCATIONS:
+                st.location = v2
+            else:
+                rep.error(sp, f"unknown location '{v}'{did_you_mean(v, LOCATIONS)}",
+                          hint="locations are one-third (o), center (c) and rim (r)")
+        elif n.kind == "dynamic":
+            if v in DYNAMICS:
+                self.dyn.set(self.q, dynamic_intensity(v))
+            else:
+                rep.error(sp, f"unknown dynamic '{v}'{did_you_mean(v, DYNAMICS)}", hint="dynamics are " + " ".join(DYNAMICS))
+        elif n.kind == "drum":
+            st.drum = self.resolve_drum(v, sp)
+        elif n.kind == "grip":
+            if v in GRIPS:
+                st.grip = v
+            else:
+                rep.error(sp, f"unknown grip '{v}'{did_you_mean(v, GRIPS)}", hint="grips are french and german")
+        elif n.kind == "sticking":
+            if v in ("R", "L"):
+                st.next_hand = v
+            else:
+                rep.error(sp, f"sticking takes a hand, R or L, not '{v}'",
+                          hint="sticking L: the next stroke without a hand is played by the left hand")
+
+    def set_meter(self, n: ast.Meter) -> None:
+        if not (1 <= n.num <= 32) or n.den not in (1, 2, 4, 8, 16, 32):
+            self.rep.error(n.span, f"'{n.num}/{n.den}' is not a meter",
+                           hint="the top is 1–32 beats, the bottom a note value: 4/4, 3/4, 6/8")
+            return
+        if self.q != self.bar_start:
+            self.rep.error(n.span, "a meter change must come at the start of a bar", hint="put it right after a '|'")
+            return
+        self.meter = (n.num, n.den)
+        self.bar_meter = self.meter
+
+    def tempo_ramp(self, n: ast.TempoRamp) -> None:
+        if n.start is not None:
+            b0 = self.check_bpm(n.start)
+        else:
+            b0 = self.tempo.bpm_at(self.q)
+        b1 = self.check_bpm(n.target)
+        length = self.span_q(n.amount, n.unit, n.amount_span)
+        if b0 is None or b1 is None or length is None:
+            return
+        if n.kind == "accel" and not b1 > b0:
+            self.rep.error(n.target.span, f"accel to {n.target.bpm:g} does not speed up from {b0:g}",
+                           hint="use rit to slow down")
+            return
+        if n.kind == "rit" and not b1 < b0:
+            self.rep.error(n.target.span, f"rit to {n.target.bpm:g} does not slow down from {b0:g}",
+                           hint="use accel to speed up")
+            return
+        self.tempo.ramp(self.q, b0, b1, length, n.curve)
+
+    def dyn_ramp(self, n: ast.DynamicRamp) -> None:
+        if n.target not in DYNAMICS:
+            self.rep.error(n.target_span, f"unknown dynamic '{n.target}'{did_you_mean(n.target, DYNAMICS)}",
+                           hint="dynamics are " + " ".join(DYNAMICS))
+            return
+        length = self.span_q(n.amount, n.unit, n.amount_span)
+        if length is None:
+            return
+        now, target = self.dyn.at(self.q), dynamic_intensity(n.target)
+        if n.kind == "cresc" and not target > now:
+            self.rep.error(n.target_span, f"cresc to {n.target} is not louder than {intensity_dynamic(now)}", hint="use dim to get softer")
+            return
+        if n.kind == "dim" and not target < now:
+            self.rep.error(n.target_span, f"dim to {n.target} is not softer than {intensity_dynamic(now)}", hint="use cresc to get louder")
+            return
+        self.dyn.ramp(self.q, target, length)
+
+    # --- bars ------------------------------------------------------------------------
+    def auto_bars(self) -> None:
+        if self.has_barlines:
+            return
+        while self.q >= self.bar_start + self.bar_len:
+            self.close_bar(self.bar_start + self.bar_len)
+
+    def close_bar(self, end: Fraction) -> None:
+        self.bars.append((self.bar_no, self.bar_start, end - self.bar_start, self.bar_meter))
+        self.bar_no += 1
+        self.bar_start = end
+        self.bar_meter = self.meter
+
+    def barline(self, n: ast.BarLine) -> None:
+        length = self.q - self.bar_start
+        if length == 0:
+            self.rep.error(n.span, f"bar {self.bar_no} is empty", hint="remove the extra '|' or fill the bar with a rest")
+        elif length != self.bar_len:
+            n_, d_ = self.bar_meter
+            beat = Fraction(4, d_)
+            self.rep.error(n.span, f"bar {self.bar_no} has {_plural(length / beat, 'beat')} but the meter {n_}/{d_} needs {n_}",
+                           hint=("add " if length < self.bar_len else "remove ") + _plural(abs(self.bar_len - length) / beat, "beat"))
+        self.close_bar(self.q)
+
+    def finish_bars(self) -> None:
+        length = self.q - self.bar_start
+        if length == 0:
+            return
+        if self.has_barlines and length != self.bar_len and self.last_span is not None:
+            n_, d_ = self.bar_meter
+            beat = Fraction(4, d_)
+            self.rep.error(self.last_span, f"the last bar (bar {self.bar_no}) has {_plural(length / beat, 'beat')} but the meter {n_}/{d_} needs {n_}",
+                           hint="complete it, e.g. with a rest such as z4, and end it with '|'")
+        self.close_bar(self.q)
+
+
+# ============================================================================ timeline
+
+
+def _timing_warnings(strokes: list[Stroke], drums: tuple[Drum, ...], setup: str, rep: Reporter,
+                     spans: list[ast.Span]) -> None:
+    """A hand faster than ~15 strokes/s; a drum change faster than an arm can travel."""
+    places = {p.drum.id: p for p in instrument.place_drums(drums, setup)} if drums else {}
+    last: dict[str, int] = {}
+    warned_rate: set[int] = set()
+    for i, s in enumerate(strokes):
+        j = last.get(s.hand)
+        last[s.hand] = i
+        if j is None:
+            continue
+        prev = strokes[j]
+        dt = s.time_s - prev.time_s
+        if dt <= 0:
+            continue
+        rate = 1.0 / dt
+        if rate > C.MAX_HAND_RATE_HZ and (prev.roll_id is None or prev.roll_id != s.roll_id or prev.roll_id not in warned_rate):
+            if s.roll_id is not None:
+                warned_rate.add(s.roll_id)
+            if j not in warned_rate or s.roll_id is not None:
+                rep.warning(spans[i], f"the {'right' if s.hand == 'R' else 'left'} hand strikes {rate:.1f} times a second here "
+                                      f"(more than about {C.MAX_HAND_RATE_HZ:g})",
+                            hint="slow the tempo or share the strokes between the hands")
+            warned_rate.add(i)
+        if prev.drum != s.drum and s.drum in places and prev.drum in places:
+            a = instrument.strike_point(places[prev.drum], prev.location, s.hand)
+            b = instrument.strike_point(places[s.drum], s.location, s.hand)
+            speed = float(np.linalg.norm(b - a)) / dt
+            if speed > C.MAX_TRAVEL_MPS:
+                rep.warning(spans[i], f"the {'right' if s.hand == 'R' else 'left'} hand must move from drum {prev.drum} to {s.drum} "
+                                      f"at {speed:.1f} m/s (more than about {C.MAX_TRAVEL_MPS:g} m/s)",
+                            hint="give the hand more time, or play this stroke with the other hand")
+
+
+def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, base_dir: Path) -> Timeline | None:
+    header = read_header(items, rep, base_dir, main_display)
+    if not header.drums and not any(isinstance(i, ast.DrumDecl) for i in items):
+        did, size, pitch = C.DEFAULT_DRUM
+        header.drums.append(Drum(id=did, size_in=size, pitch=pitch, frequency_hz=instrument.pitch_frequency(pitch)))
+    sch = Scheduler(items, header, rep)
+    # The first tempo written before any music sets the timeline's nominal tempo.
+    try:
+        sch.run()
+    except _TooBig:
+        return None
+    if rep.errors:
+        return None
+    if not sch.pending:
+        rep.error(ast.Span(main_display, 1, 1), "the score has no strokes",
+                  hint="write at least one stroke, e.g. R4 (right hand, quarter note)")
+        return None
+    tm = sch.tempo
+    # Bars and their times.
+    bars = tuple(Bar(number=no, time_s=tm.time_at(start), beats=float(length / Fraction(4, m[1])), meter=m)
+                 for no, start, length, m in sch.bars)
+    strokes: list[Stroke] = []
+    spans: list[ast.Span] = []
+    bi = 0
+    for k, p in enumerate(sch.pending):
+        while bi + 1 < len(sch.bars) and sch.bars[bi + 1][1] <= p.q:
+            bi += 1
+        no, start, _, m = sch.bars[bi]
+        t0 = tm.time_at(p.q)
+        intensity = p.intensity
+        strokes.append(Stroke(
+            index=k, time_s=t0, bar=no, beat=float(1 + (p.q - start) / Fraction(4, m[1])), hand=p.hand,
+            grip=p.grip, mode=p.mode, location=p.location, drum=p.drum,
+            dynamic=intensity_dynamic(intensity), intensity=float(intensity),
+            duration_s=tm.time_at(p.q + p.dur_q) - t0, tempo_bpm=tm.bpm_at(p.q), roll=p.roll_id is not None,
+            offset_q=float(p.q), written_q=float(p.written_q), tuplet=p.tuplet, roll_id=p.roll_id,
+            line=p.span.line, col=p.span.col, file=p.span.file))
+        spans.append(p.span)
+    drums = tuple(header.drums)
+    _timing_warnings(strokes, drums, header.setup, rep, spans)
+    tempo_pts = tuple(TempoPoint(time_s=t, beat=q, bpm=b) for t, q, b in tm.points(sch.q))
+    warnings = tuple(Warning_(file=d.file, line=d.line, col=d.col, message=d.message) for d in rep.warnings)
+    return Timeline(
+        title=header.title, composer=header.composer, grip=sch.first_grip or sch.st.grip, seed=header.seed,
+        meter=sch.bars[0][3] if sch.bars else sch.meter, tempo_bpm=tm.bpm_at(Fraction(0)), drums=drums,
+        strokes=tuple(strokes), duration_s=tm.time_at(sch.q), bars=bars, tempo=tempo_pts, warnings=warnings,
+        performer_height_m=header.height_m, performer_mass_kg=header.mass_kg, setup=header.setup,
+        library=header.library, source=main_display)

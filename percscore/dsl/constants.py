@@ -1,0 +1,73 @@
+"""Limits and defaults of the notation, each with the reason for its value."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+# Reading ------------------------------------------------------------------------------
+# A 16-bar exercise is a few hundred bytes; the largest realistic score (a full concerto
+# timpani part written out stroke by stroke) is well under 1 MB.  5 MB rejects a wrong
+# file (an audio file, a log) before it is read, so `check` answers at once.
+MAX_FILE_BYTES = 5 * 1024 * 1024
+# Syntax errors reported per file before giving up (later ones are mostly cascades).
+MAX_ERRORS = 20
+# Include nesting: deep enough for any real project, shallow enough to catch runaway.
+MAX_INCLUDE_DEPTH = 16
+
+# Expansion ----------------------------------------------------------------------------
+# Total strokes after repeats, patterns and rolls are expanded.  200 000 strokes is about
+# 4 hours of sixteenths at 120 bpm — far beyond any simulation anyone will run — while
+# expanding that many takes well under a second, so `repeat 1000000000` is an error, not
+# a hang.
+MAX_STROKES = 200_000
+# Events of any kind (strokes, rests, bar lines, directives) after expansion.
+MAX_EVENTS = 1_000_000
+# Pattern nesting depth (a pattern using a pattern ...), also catches self-reference.
+MAX_PATTERN_DEPTH = 32
+
+# Values -------------------------------------------------------------------------------
+NOTE_VALUES = (1, 2, 4, 8, 16, 32)  # whole .. thirty-second
+MAX_DOTS = 3
+# Tempo limits (quarter-note beats per minute).  Metronomes span 20–300 (Maelzel's went
+# 40–208); slower is a fermata, faster is a roll and should be written as one.
+MIN_BPM = 10.0
+MAX_BPM = 400.0
+# Roll speed: strokes per second.  A timpani roll is 6–12 strokes/s per hand pair at the
+# extremes; allow 1..40 so a typo (400/s) is caught.
+MIN_ROLL_RATE = 1.0
+MAX_ROLL_RATE = 40.0
+# Default roll subdivision when no speed is written: thirty-second notes.
+DEFAULT_ROLL_NOTE = 32
+# Repeat count ceiling (before the stroke total is checked).
+MAX_REPEAT = 100_000
+# Performer body: plausible adult range (m, kg).
+HEIGHT_RANGE_M = (1.2, 2.3)
+MASS_RANGE_KG = (35.0, 200.0)
+
+# Defaults -----------------------------------------------------------------------------
+DEFAULT_TEMPO_QBPM = 80.0  # quarter = 80 when the score gives no tempo
+DEFAULT_METER = (4, 4)
+DEFAULT_DURATION_Q = Fraction(1)  # a quarter note until a stroke says otherwise
+DEFAULT_MODE = "legato"
+DEFAULT_LOCATION = "one-third"
+DEFAULT_DYNAMIC = "mf"
+DEFAULT_GRIP = "french"
+DEFAULT_SEED = 0
+DEFAULT_HEIGHT_M = 1.75
+DEFAULT_MASS_KG = 70.0
+# When a score declares no drum, it plays one 29" drum tuned to F2 (the lowest note of
+# the 29", the most common single drum of a set).
+DEFAULT_DRUM = ("T", 29, "F2")
+
+# Playability warnings -----------------------------------------------------------------
+# One hand above ~15 strokes/s is beyond a single-stroke roll of a fast professional
+# (single strokes top out near 12–15 Hz per hand).
+MAX_HAND_RATE_HZ = 15.0
+# A mallet tip moving between drums faster than ~3 m/s between strokes leaves no time
+# for the preparatory lift: the fastest arm transfers in percussion are a few m/s.
+MAX_TRAVEL_MPS = 3.0
+
+# Symbols ------------------------------------------------------------------------------
+MODE_SYMBOLS = {"~": "legato", "-": "tenuto", ">": "accent", "^": "vertical-accent",
+                ".": "staccato", "*": "piston"}
+LOCATION_LETTERS = {"o": "one-third", "c": "center", "r": "rim"}

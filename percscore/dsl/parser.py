@@ -1,0 +1,400 @@
+"""Text -> :class:`~percscore.dsl.ast.Score`: lark parse, syntax errors, token checks.
+
+Syntax errors are collected (lark's ``on_error`` resumes after each bad token) and turned
+into messages that name what was expected in a composer's words.  Multi-field tokens
+(strokes, tempos, drum sizes) are split and checked here, so ``R5`` or ``R4x`` gets a
+message about the note value or the location rather than a grammar error.
+"""
+
+from __future__ import annotations
+
+import re
+from fractions import Fraction
+from typing import Any
+
+import lark
+from lark import Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+
+from percscore.dsl import ast
+from percscore.dsl.constants import LOCATION_LETTERS, MAX_DOTS, MAX_ERRORS, MODE_SYMBOLS, NOTE_VALUES
+from percscore.dsl.grammar import parser as _parser
+from percscore.dsl.report import Reporter, did_you_mean
+from percscore.types import DYNAMICS
+
+# What each terminal is, in the words of an error message.
+_TERMINAL_NAMES: dict[str, str] = {
+    "STROKE": "a stroke (e.g. R4)",
+    "REST": "a rest (e.g. z4)",
+    "WORD": "a name",
+    "STRING": 'a quoted text ("...")',
+    "TEMPO": "a tempo (e.g. 80 or 4.=60)",
+    "METER": "a meter (e.g. 4/4)",
+    "SIZE": "a drum size (23in, 26in, 29in or 32in)",
+    "COUNT": "a whole number",
+    "NUMBER": "a number",
+    "RATIO": "a ratio (e.g. 3:2)",
+    "SPEED": "a roll speed (e.g. 32 or 14/s)",
+    "UNIT": "'bars' or 'beats'",
+    "CURVE": "'linear' or 'exp'",
+    "RAMP": "'accel' or 'rit'",
+    "HAIRPIN": "'cresc' or 'dim'",
+    "PERF_KEY": "'height' or 'mass'",
+    "LBRACE": "'{'",
+    "RBRACE": "'}'",
+    "VBAR": "'|'",
+    "$END": "the end of the file",
+}
+
+_STROKE_RE = re.compile(
+    r"(?P<mode>[~\-^>.*])?(?P<hand>[RL])?(?P<digits>[0-9]*)(?P<dots>\.*)(?P<loc>[a-z])?"
+    r"(?:@(?P<drum>[A-Za-z_][A-Za-z0-9_]*))?(?:!(?P<dyn>[A-Za-z]+))?$"
+)
+_TEMPO_RE = re.compile(r"(?:(?P<unit>[0-9]+)(?P<dots>\.*)=)?(?P<bpm>[0-9]+(?:\.[0-9]+)?)$")
+
+
+def _describe_terminal(name: str) -> str:
+    if name in _TERMINAL_NAMES:
+        return _TERMINAL_NAMES[name]
+    return f"'{name.lower()}'"
+
+
+def _describe_token(tok: Token) -> str:
+    if tok.type == "$END":
+        return "the end of the file"
+    v = str(tok)
+    if len(v) > 30:
+        v = v[:27] + "..."
+    return f"'{v}'"
+
+
+def note_value_q(digits: str, dots: str, span: ast.Span, rep: Reporter, what: str) -> Fraction | None:
+    """Quarter-note length of a written note value (``"8"``, ``"."`` -> 3/4), or None."""
+    if not digits:
+        if dots:
+            rep.error(span, f"a dot must follow a note value in '{what}'", hint="write e.g. R4. for a dotted quarter")
+        return None
+    d = int(digits)
+    if d not in NOTE_VALUES:
+        rep.error(span, f"'{digits}' is not a note value in '{what}'",
+                  hint="note values are 1 (whole), 2, 4, 8, 16 and 32; add dots for dotted notes")
+        return None
+    if len(dots) > MAX_DOTS:
+        rep.error(span, f"too many dots in '{what}' (at most {MAX_DOTS})")
+        return None
+    base = Fraction(4, d)
+    return base * (2 - Fraction(1, 2 ** len(dots)))
+
+
+class _Builder(Transformer):
+    """Parse tree -> AST nodes.  Token mistakes are reported, the node still returned."""
+
+    def __init__(self, file: str, rep: Reporter) -> None:
+        super().__init__()
+        self.file = file
+        self.rep = rep
+
+    # --- spans -------------------------------------------------------------------------
+    def tspan(self, tok: Token) -> ast.Span:
+        end = tok.end_column if tok.end_line == tok.line else None
+        return ast.Span(self.file, tok.line or 1, tok.column or 1, end)
+
+    def mspan(self, meta: Any) -> ast.Span:
+        if getattr(meta, "empty", True):
+            return ast.Span(self.file, 1, 1)
+        end = meta.end_column if meta.end_line == meta.line else None
+        return ast.Span(self.file, meta.line, meta.column, end)
+
+    # --- tokens ------------------------------------------------------------------------
+    def parse_tempo(self, tok: Token) -> ast.TempoSpec:
+        sp = self.tspan(tok)
+        m = _TEMPO_RE.match(str(tok))
+        if not m:
+            self.rep.error(sp, f"'{tok}' is not a tempo", hint="write beats per minute, e.g. 80, or a beat unit and bpm, e.g. 4.=60")
+            return ast.TempoSpec(80.0, Fraction(1), sp)
+        unit = Fraction(1)
+        if m.group("unit"):
+            u = note_value_q(m.group("unit"), m.group("dots"), sp, self.rep, str(tok))
+            unit = u if u is not None else Fraction(1)
+        return ast.TempoSpec(float(m.group("bpm")), unit, sp)
+
+    def parse_stroke(self, tok: Token) -> ast.StrokeTok:
+        sp = self.tspan(tok)
+        text = str(tok)
+        m = _STROKE_RE.match(text)
+        if not m:  # the terminal's regex and this one agree; kept for safety
+            self.rep.error(sp, f"'{text}' is not a stroke", hint="a stroke is [mode][hand][note value][location], e.g. >R8c")
+            return ast.StrokeTok(None, None, None, None, None, None, text, sp)
+        mode = MODE_SYMBOLS[m.group("mode")] if m.group("mode") else None
+        dur = note_value_q(m.group("digits"), m.group("dots"), sp, self.rep, text)
+        loc = None
+        if m.group("loc"):
+            letter = m.group("loc")
+            if letter in LOCATION_LETTERS:
+                loc = LOCATION_LETTERS[letter]
+            else:
+                self.rep.error(sp, f"unknown location '{letter}' in '{text}'",
+                               hint="locations are o (one-third), c (center) and r (rim)")
+        dyn = m.group("dyn")
+        if dyn is not None and dyn not in DYNAMICS:
+            self.rep.error(sp, f"unknown dynamic '{dyn}' in '{text}'{did_you_mean(dyn, DYNAMICS)}",
+                           hint="dynamics are " + " ".join(DYNAMICS))
+            dyn = None
+        return ast.StrokeTok(mode, m.group("hand"), dur, loc, m.group("drum"), dyn, text, sp)
+
+    @staticmethod
+    def text(tok: Token) -> str:
+        return str(tok)[1:-1]
+
+    # --- rules -------------------------------------------------------------------------
+    def start(self, items: list) -> tuple:
+        return tuple(i for i in items if i is not None)
+
+    @v_args(meta=True)
+    def title(self, meta, c):
+        return ast.Title(self.text(c[0]), self.mspan(meta))
+
+    @v_args(meta=True)
+    def composer(self, meta, c):
+        return ast.Composer(self.text(c[0]), self.mspan(meta))
+
+    @v_args(meta=True)
+    def meter(self, meta, c):
+        num, den = (int(x) for x in str(c[0]).split("/"))
+        return ast.Meter(num, den, self.tspan(c[0]))
+
+    @v_args(meta=True)
+    def tempo(self, meta, c):
+        return ast.Tempo(self.parse_tempo(c[0]), self.mspan(meta))
+
+    @v_args(meta=True)
+    def drum_decl(self, meta, c):
+        size = int(str(c[1])[:-2])
+        return ast.DrumDecl(str(c[0]), size, str(c[2]), self.mspan(meta), self.tspan(c[1]), self.tspan(c[2]))
+
+    @v_args(meta=True)
+    def seed(self, meta, c):
+        return ast.Seed(int(str(c[0])), self.tspan(c[0]))
+
+    @v_args(meta=True)
+    def performer(self, meta, c):
+        height = mass = None
+        for key, value in c:
+            if key == "height":
+                height = value
+            else:
+                mass = value
+        return ast.Performer(height, mass, self.mspan(meta))
+
+    def perf_field(self, c):
+        return (str(c[0]), float(str(c[1])))
+
+    @v_args(meta=True)
+    def setup(self, meta, c):
+        return ast.Setup(str(c[0]), self.tspan(c[0]))
+
+    @v_args(meta=True)
+    def library(self, meta, c):
+        return ast.Library(self.text(c[0]), self.tspan(c[0]))
+
+    @v_args(meta=True)
+    def include(self, meta, c):
+        return ast.Include(self.text(c[0]), self.tspan(c[0]))
+
+    def _directive(self, kind: str, meta, c):
+        return ast.Directive(kind, str(c[0]), self.mspan(meta), self.tspan(c[0]))
+
+    @v_args(meta=True)
+    def mode_dir(self, meta, c):
+        return self._directive("mode", meta, c)
+
+    @v_args(meta=True)
+    def location_dir(self, meta, c):
+        return self._directive("location", meta, c)
+
+    @v_args(meta=True)
+    def dynamic_dir(self, meta, c):
+        return self._directive("dynamic", meta, c)
+
+    @v_args(meta=True)
+    def drum_dir(self, meta, c):
+        return self._directive("drum", meta, c)
+
+    @v_args(meta=True)
+    def grip_dir(self, meta, c):
+        return self._directive("grip", meta, c)
+
+    @v_args(meta=True)
+    def sticking_dir(self, meta, c):
+        return self._directive("sticking", meta, c)
+
+    @v_args(meta=True)
+    def tempo_ramp(self, meta, c):
+        kind, start, target, amount, unit, curve = c
+        return ast.TempoRamp(
+            str(kind), self.parse_tempo(start) if start is not None else None, self.parse_tempo(target),
+            float(str(amount)), "bars" if str(unit).startswith("bar") else "beats",
+            str(curve) if curve is not None else "linear", self.mspan(meta), self.tspan(amount))
+
+    @v_args(meta=True)
+    def dyn_ramp(self, meta, c):
+        kind, target, amount, unit = c
+        return ast.DynamicRamp(str(kind), str(target), float(str(amount)),
+                               "bars" if str(unit).startswith("bar") else "beats",
+                               self.mspan(meta), self.tspan(target), self.tspan(amount))
+
+    def stroke(self, c):
+        return self.parse_stroke(c[0])
+
+    def rest(self, c):
+        tok = c[0]
+        sp = self.tspan(tok)
+        s = str(tok)[1:]
+        digits = s.rstrip(".")
+        return ast.Rest(note_value_q(digits, s[len(digits):], sp, self.rep, str(tok)), sp)
+
+    @v_args(meta=True)
+    def barline(self, meta, c):
+        return ast.BarLine(self.mspan(meta))
+
+    def word(self, c):
+        return ast.Word(str(c[0]), self.tspan(c[0]))
+
+    @v_args(meta=True)
+    def roll(self, meta, c):
+        stroke = self.parse_stroke(c[0])
+        per_note = per_second = None
+        if c[1] is not None:
+            s = str(c[1])
+            sp = self.tspan(c[1])
+            if s.endswith("/s"):
+                per_second = float(s[:-2])
+            elif "." in s or int(s) not in NOTE_VALUES:
+                self.rep.error(sp, f"'{s}' is not a roll speed",
+                               hint="write a note value (8, 16 or 32) or strokes per second (e.g. 14/s)")
+            else:
+                per_note = int(s)
+        return ast.Roll(stroke, per_note, per_second, self.mspan(meta))
+
+    @v_args(meta=True)
+    def repeat(self, meta, c):
+        return ast.Repeat(int(str(c[0])), c[1], self.mspan(meta), self.tspan(c[0]))
+
+    @v_args(meta=True)
+    def tuplet(self, meta, c):
+        if len(c) == 1:  # triplet
+            return ast.Tuplet(3, 2, c[0], self.mspan(meta))
+        a, n = (int(x) for x in str(c[0]).split(":"))
+        if a < 1 or n < 1:
+            self.rep.error(self.tspan(c[0]), f"tuplet ratio '{c[0]}' must have positive numbers",
+                           hint="e.g. tuplet 3:2 { ... } plays 3 notes in the time of 2")
+            a, n = 1, 1
+        return ast.Tuplet(a, n, c[1], self.mspan(meta))
+
+    @v_args(meta=True)
+    def pattern_def(self, meta, c):
+        return ast.PatternDef(str(c[0]), c[1], self.mspan(meta))
+
+    def block(self, c):
+        return tuple(i for i in c if i is not None)
+
+
+def _brace_problem(text: str) -> tuple[int, str] | None:
+    """First unbalanced brace: (offset, "open"|"close"), ignoring comments and strings."""
+    stack: list[int] = []
+    i, n = 0, len(text)
+    while i < n:
+        ch = text[i]
+        if ch == "#":
+            j = text.find("\n", i)
+            i = n if j < 0 else j
+            continue
+        if ch == '"':
+            j = text.find('"', i + 1)
+            nl = text.find("\n", i + 1)
+            i = n if j < 0 else (j + 1 if nl < 0 or j < nl else nl)
+            continue
+        if ch == "{":
+            stack.append(i)
+        elif ch == "}":
+            if not stack:
+                return i, "close"
+            stack.pop()
+        i += 1
+    return (stack[-1], "open") if stack else None
+
+
+def _offset_span(text: str, file: str, offset: int) -> ast.Span:
+    line = text.count("\n", 0, offset) + 1
+    col = offset - (text.rfind("\n", 0, offset) + 1) + 1
+    return ast.Span(file, line, col, col + 1)
+
+
+def _syntax_message(e: UnexpectedInput) -> tuple[str, str | None]:
+    if isinstance(e, UnexpectedCharacters):
+        ch = e.char
+        shown = repr(ch) if not ch.isprintable() or ch.isspace() else f"'{ch}'"
+        allowed = sorted(_describe_terminal(t) for t in (e.allowed or ()))
+        hint = ("expected " + ", ".join(allowed[:6])) if allowed and len(allowed) <= 6 else None
+        return f"unexpected character {shown}", hint
+    assert isinstance(e, UnexpectedToken)
+    expected = sorted({_describe_terminal(t) for t in e.expected if not t.startswith("__")})
+    found = _describe_token(e.token)
+    if len(expected) <= 6:
+        return f"expected {' or '.join(expected)}, found {found}", None
+    return f"unexpected {found}", None
+
+
+def parse_text(text: str, file: str, rep: Reporter) -> ast.Score | None:
+    """Parse one file's text.  Errors go to ``rep``; returns None when it did not parse."""
+    rep.add_source(file, text)
+    errors: list[tuple[ast.Span, str, str | None]] = []
+    seen_lines: set[int] = set()
+
+    def on_error(e: UnexpectedInput) -> bool:
+        line = getattr(e, "line", 1) or 1
+        if isinstance(e, UnexpectedToken) and e.token.type == "$END":
+            return False
+        if line not in seen_lines:  # one error per line: later ones are cascades
+            seen_lines.add(line)
+            col = getattr(e, "column", 1) or 1
+            end = None
+            if isinstance(e, UnexpectedToken) and e.token.end_line == e.token.line:
+                end = e.token.end_column
+            msg, hint = _syntax_message(e)
+            errors.append((ast.Span(file, line, col, end), msg, hint))
+        return len(errors) < MAX_ERRORS
+
+    tree = None
+    try:
+        tree = _parser().parse(text, on_error=on_error)
+    except UnexpectedInput as e:
+        if isinstance(e, (UnexpectedToken, UnexpectedEOF)) and getattr(getattr(e, "token", None), "type", "$END") == "$END":
+            problem = _brace_problem(text)
+            if problem and problem[1] == "open":
+                errors.append((_offset_span(text, file, problem[0]), "this '{' is never closed",
+                               "add a matching '}' at the end of the block"))
+            else:
+                msg, hint = _syntax_message(e) if isinstance(e, UnexpectedToken) else ("unexpected end of file", None)
+                lines = text.split("\n")
+                errors.append((ast.Span(file, len(lines), len(lines[-1]) + 1), msg.replace("found the end of the file", "but the file ends here"), hint))
+        elif len(errors) < MAX_ERRORS:
+            line = getattr(e, "line", 1) or 1
+            msg, hint = _syntax_message(e)
+            errors.append((ast.Span(file, line, getattr(e, "column", 1) or 1), msg, hint))
+    # A stray '}' reads better as what it is than as "expected ... found '}'".
+    problem = _brace_problem(text)
+    if problem and problem[1] == "close" and errors:
+        sp = _offset_span(text, file, problem[0])
+        errors = [x for x in errors if x[0].line != sp.line]
+        errors.append((sp, "this '}' closes no block", "remove it, or add the '{' it was meant to close"))
+    errors.sort(key=lambda x: (x[0].line, x[0].col))
+    for sp, msg, hint in errors:
+        rep.error(sp, msg, hint=hint)
+    if errors or tree is None:
+        return None
+    try:
+        items = _Builder(file, rep).transform(tree)
+    except VisitError as e:  # a builder bug must not look like a crash to the user
+        raise e.orig_exc from None
+    return ast.Score(file, items)

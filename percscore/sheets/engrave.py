@@ -197,41 +197,34 @@ def _meter_ts(m: tuple[int, int]) -> meter.TimeSignature:
     return meter.TimeSignature(f"{m[0]}/{m[1]}")
 
 
-def _tempo_segments(timeline: Timeline) -> list[tuple[Fraction, float, str | None, Fraction | None, float | None]]:
-    """Tempo marks to print: (offset_q, bpm, ramp_word, ramp_end_q, ramp_end_bpm).
+def _tempo_segments(timeline: Timeline) -> list[tuple[Fraction, float | None, str | None, Fraction | None]]:
+    """Tempo marks to print: (offset_q, bpm or None, ramp word or None, ramp end offset_q).
 
     A ``TempoPoint`` pair whose mean tempo (from the elapsed time) differs from the first
-    point's bpm is a gradual change: the first point prints its bpm, then "accel."/"rit.",
-    and the second point prints the tempo reached.
+    point's bpm is a gradual change: "accel."/"rit." at the first point, a dashed line to
+    the second, whose bpm is then printed as the tempo reached.  A bpm equal to the one in
+    force is not printed again.
     """
     pts = sorted(timeline.tempo, key=lambda p: p.beat)
     if not pts:
-        return [(Fraction(0), timeline.tempo_bpm, None, None, None)]
-    out: list[tuple[Fraction, float, str | None, Fraction | None, float | None]] = []
-    last_bpm: float | None = None
+        return [(Fraction(0), timeline.tempo_bpm, None, None)]
+    out: list[tuple[Fraction, float | None, str | None, Fraction | None]] = []
+    shown: float | None = None
     for i, p in enumerate(pts):
-        ramp_word = ramp_end = ramp_bpm = None
+        word = end = None
         if i + 1 < len(pts):
             nxt = pts[i + 1]
-            dt = nxt.time_s - p.time_s
-            db = nxt.beat - p.beat
+            dt, db = nxt.time_s - p.time_s, nxt.beat - p.beat
             if dt > 0 and db > 0 and abs(nxt.bpm - p.bpm) > 1e-6:
                 mean_bpm = 60.0 * db / dt
                 if abs(mean_bpm - p.bpm) > _RAMP_TOL * p.bpm:
-                    ramp_word = "accel." if nxt.bpm > p.bpm else "rit."
-                    ramp_end, ramp_bpm = q(nxt.beat), nxt.bpm
-        if last_bpm is None or abs(p.bpm - last_bpm) > 1e-6 or ramp_word:
-            out.append((q(p.beat), p.bpm, ramp_word, ramp_end, ramp_bpm))
-        last_bpm = p.bpm
-    # Points reached at the end of a ramp are printed by the ramp itself; drop duplicates.
-    seen: set[Fraction] = set()
-    dedup = []
-    for seg in out:
-        if seg[0] in seen:
-            continue
-        seen.add(seg[0])
-        dedup.append(seg)
-    return dedup
+                    word = "accel." if nxt.bpm > p.bpm else "rit."
+                    end = q(nxt.beat)
+        bpm = p.bpm if shown is None or abs(p.bpm - shown) > 1e-6 else None
+        if bpm is not None or word:
+            out.append((q(p.beat), bpm, word, end))
+        shown = p.bpm
+    return out
 
 
 def _hairpins(events: Sequence[_Event]) -> list[tuple[int, int, str]]:
@@ -417,10 +410,11 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
         part.insert(0, wedge)
 
     # Tempo marks and gradual changes.
-    for off, bpm, word, ramp_end, ramp_bpm in _tempo_segments(timeline):
+    for off, bpm, word, ramp_end in _tempo_segments(timeline):
         m, o = where(off)
-        m.insert(o, tempo.MetronomeMark(number=_round_bpm(bpm), referent=note.Note(type="quarter")))
-        if word and ramp_end is not None and ramp_bpm is not None:
+        if bpm is not None:
+            m.insert(o, tempo.MetronomeMark(number=_round_bpm(bpm), referent=note.Note(type="quarter")))
+        if word and ramp_end is not None:
             te = expressions.TextExpression(word)
             te.placement = "above"
             te.style.fontStyle = "italic"
@@ -431,8 +425,6 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
                 line = spanner.Line([start, stop], lineType="dashed", startTick="none", endTick="none")
                 line.placement = "above"
                 part.insert(0, line)
-            m2, o2 = where(ramp_end)
-            m2.insert(o2, tempo.MetronomeMark(number=_round_bpm(ramp_bpm), referent=note.Note(type="quarter")))
 
     for b, m in zip(bars, measures):
         _fill_rests(m, b.length)

@@ -232,7 +232,7 @@ def png_bytes(svg: str, *, width_px: int = 1240) -> bytes:
     """Rasterise one SVG page (for docs and for checking that glyphs are drawn)."""
     import cairosvg
 
-    return cairosvg.svg2png(bytestring=svg.encode("utf-8"), output_width=width_px)
+    return cairosvg.svg2png(bytestring=svg.encode("utf-8"), output_width=width_px, background_color="white")
 
 
 def mxl_bytes(musicxml: bytes, *, name: str = "score.musicxml") -> bytes:

@@ -1,0 +1,120 @@
+"""``percscore bench``: fixed scenarios, each stage measured as a ratio, and peak memory.
+
+Entry point: :func:`run_benchmarks` (``quick=True`` shrinks every scenario, for tests and
+a fast look).  It returns the flat JSON document that ``percscore bench --json`` prints;
+the keys the issue asks for are always present at the top level:
+
+``compile_strokes_per_s``, ``physics_realtime_factor``, ``physics_vs_bare_ratio``,
+``sound_realtime_factor``, ``video_fps``, ``video_vs_bare_ratio``,
+``end_to_end_realtime_factor``, ``peak_memory_mb`` — plus the raw times behind them, the
+scenario sizes, and the machine (``machine``: cores, CPU model, library versions).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+from percscore.bench import scenarios, stages
+from percscore.bench.measure import current_rss_mb, machine_info, peak_rss_mb
+
+SCHEMA = "percscore.bench/1"
+
+KEY_FIGURES = ("compile_strokes_per_s", "physics_realtime_factor", "physics_vs_bare_ratio",
+               "sound_realtime_factor", "video_fps", "video_vs_bare_ratio", "end_to_end_realtime_factor",
+               "peak_memory_mb")
+
+# The issue's targets on the reference 2-core machine (reported beside the figures).
+TARGETS = {
+    "compile_strokes_per_s": (">=", 50_000.0),
+    "physics_realtime_factor": (">=", 10.0),
+    "physics_vs_bare_ratio": (">=", 1.0 / 3.0),  # "within 3x of bare stepping"
+    "sound_realtime_factor": (">=", 200.0),
+    "video_fps": (">=", 45.0),
+    "end_to_end_realtime_factor": (">=", 1.0),
+    "memory_10min_estimate_mb": ("<=", 1024.0),
+}
+
+
+@dataclass(frozen=True)
+class Sizes:
+    """Scenario sizes: strokes to compile, seconds of music to simulate/synthesize, seconds of
+    video to draw, seconds of music end to end, and the video frame size."""
+
+    compile_strokes: int
+    physics_s: float
+    video_s: float
+    end_to_end_s: float
+    width: int = 1280
+    height: int = 720
+    fps: int = 30
+
+
+FULL = Sizes(compile_strokes=10_000, physics_s=60.0, video_s=10.0, end_to_end_s=60.0)
+QUICK = Sizes(compile_strokes=400, physics_s=2.0, video_s=0.5, end_to_end_s=2.0, width=320, height=180)
+
+
+def _memory_10min_estimate(perf, audio_seconds: float, baseline_mb: float, sample_rate: int = 48000) -> float:
+    """MiB a 10-minute piece needs at its peak, extrapolated from this run's arrays.
+
+    What grows with the length of a piece is the Performance (recorded frames) and the
+    Audio (float64 stereo, plus the same again while the synthesizer mixes); everything
+    else (libraries, the GL context, one video frame) is the process's baseline.
+    """
+    seconds = max(1e-9, float(perf.t[-1] - perf.t[0]))
+    perf_bytes = sum(getattr(perf, f).nbytes for f in ("t", "geom_pos", "geom_mat", "tip", "tip_target",
+                                                        "wrist", "elbow"))
+    audio_bytes_per_s = 2 * 8 * sample_rate * 2  # stereo float64, result + one working copy
+    per_s = perf_bytes / seconds + audio_bytes_per_s
+    return baseline_mb + per_s * 600.0 / (1024.0 * 1024.0)
+
+
+def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = None) -> dict:
+    """Run every scenario; the flat result document (see the module docstring)."""
+    log = log or (lambda msg: None)
+    sz = QUICK if quick else FULL
+    doc: dict = {"schema": SCHEMA, "quick": quick, "machine": machine_info(),
+                 "scenarios": {"compile_strokes": sz.compile_strokes, "physics_s": sz.physics_s,
+                               "video_s": sz.video_s, "end_to_end_s": sz.end_to_end_s,
+                               "video_size": f"{sz.width}x{sz.height}", "video_fps_setting": sz.fps,
+                               "drums": len(scenarios.DRUM_IDS)}}
+    rss: dict[str, float] = {"start_mb": current_rss_mb()}
+    t_all = time.perf_counter()
+
+    log(f"compile: {sz.compile_strokes} strokes")
+    doc.update(stages.bench_compile(scenarios.compile_score(sz.compile_strokes)))
+    rss["after_compile_mb"] = current_rss_mb()
+
+    log(f"physics: {sz.physics_s:g} s two-arm exercise on four drums")
+    perf, phys = stages.simulate_exercise(scenarios.exercise(sz.physics_s))
+    doc.update(phys)
+    doc.update(stages.bench_bare_physics(perf))
+    doc["physics_vs_bare_ratio"] = doc["physics_realtime_factor"] / doc["bare_mj_step_realtime_factor"]
+    rss["after_physics_mb"] = current_rss_mb()
+
+    log("sound: four drums")
+    doc.update(stages.bench_sound(perf))
+    rss["after_sound_mb"] = current_rss_mb()
+
+    log(f"video: {sz.video_s:g} s at {sz.width}x{sz.height}")
+    doc.update(stages.bench_video(stages.slice_performance(perf, sz.video_s), width=sz.width,
+                                  height=sz.height, fps=sz.fps))
+    rss["after_video_mb"] = current_rss_mb()
+    doc["memory_10min_estimate_mb"] = _memory_10min_estimate(perf, doc["sound_audio_s"], rss["after_compile_mb"])
+    del perf
+
+    log(f"end to end: {sz.end_to_end_s:g} s exercise to MP4 with sound")
+    doc.update(stages.bench_end_to_end(scenarios.exercise(sz.end_to_end_s), width=sz.width, height=sz.height,
+                                       fps=sz.fps))
+    rss["after_end_to_end_mb"] = current_rss_mb()
+
+    doc["rss_mb"] = rss
+    doc["peak_memory_mb"] = peak_rss_mb()
+    doc["bench_wall_s"] = time.perf_counter() - t_all
+    doc["targets"] = {k: {"op": op, "value": v, "met": (doc[k] >= v) if op == ">=" else (doc[k] <= v)}
+                      for k, (op, v) in TARGETS.items() if k in doc}
+    return doc
+
+
+__all__ = ["FULL", "KEY_FIGURES", "QUICK", "SCHEMA", "Sizes", "TARGETS", "run_benchmarks"]

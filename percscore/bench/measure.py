@@ -1,0 +1,88 @@
+"""Measuring tools: wall time, peak memory, and the machine a figure came from.
+
+Times are wall-clock seconds from ``time.perf_counter``.  On a shared, noisy machine a
+single timing says little; the benchmarks therefore report *ratios* (simulated seconds per
+wall second, ours ÷ a bare loop timed right beside it) and take the best of a few repeats
+for short measurements, because noise only ever makes a run slower.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import resource
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, TypeVar
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Best, median and first wall time (s) over ``repeats`` runs, and the last run's result."""
+
+    best_s: float
+    median_s: float
+    repeats: int
+    result: Any
+    first_s: float = 0.0
+
+
+def timed(fn: Callable[[], T], *, repeats: int = 1) -> Timing:
+    """Run ``fn`` ``repeats`` times; best and median wall time."""
+    times = []
+    result = None
+    for _ in range(max(1, repeats)):
+        t = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t)
+    first = times[0]
+    times.sort()
+    return Timing(best_s=times[0], median_s=times[len(times) // 2], repeats=len(times), result=result,
+                  first_s=first)
+
+
+def peak_rss_mb() -> float:
+    """Peak resident set size of this process so far, in MiB (getrusage; Linux reports KiB)."""
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / (1024.0 * 1024.0) if sys.platform == "darwin" else peak / 1024.0
+
+
+def current_rss_mb() -> float:
+    """Resident set size now, in MiB (from /proc on Linux; the peak elsewhere)."""
+    try:
+        with open("/proc/self/statm") as f:
+            pages = int(f.read().split()[1])
+        return pages * os.sysconf("SC_PAGE_SIZE") / (1024.0 * 1024.0)
+    except (OSError, ValueError, IndexError):
+        return peak_rss_mb()
+
+
+def cpu_model() -> str:
+    """The CPU's model name from /proc/cpuinfo (or platform.processor())."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def machine_info() -> dict[str, Any]:
+    """Where a benchmark ran: cores, CPU, OS, and the versions of the engines involved."""
+    info: dict[str, Any] = {
+        "nproc": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count(),
+        "cpu_model": cpu_model(),
+        "platform": platform.platform(terse=True),
+        "python": platform.python_version(),
+    }
+    for mod in ("numpy", "scipy", "mujoco", "moderngl", "av"):
+        try:
+            info[mod] = __import__(mod).__version__
+        except (ImportError, AttributeError):
+            info[mod] = None
+    return info

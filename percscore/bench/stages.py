@@ -1,0 +1,201 @@
+"""One benchmark per pipeline stage, each a ratio that means something on a noisy machine.
+
+Every function returns a flat dict of figures (units in the key names) and, where a bare
+baseline exists, times it right beside ours on the same input so that machine noise hits
+both:
+
+* compile — strokes per wall second, best of 3, for a score written out stroke by stroke;
+* physics — simulated s per wall s, and ÷ bare ``mujoco.mj_step`` on the same model and
+  time step (the engine's own limit: no control, no recording);
+* sound — audio s per wall s for a four-drum performance, and ÷ the bare filter bank
+  (the same modes and excitations through one ``scipy.signal.lfilter`` per mode);
+* video — frames per wall second at 1280×720 with encoding, and ÷ a bare loop of
+  clear + readback + the same H.264 encoder;
+* end to end — a score file to MP4 with sound, the user's path (``percscore render``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tempfile
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+from percscore.bench.measure import timed
+from percscore.types import Impact, Performance
+
+
+def bench_compile(text: str, *, repeats: int = 3) -> dict:
+    """Compile ``text`` (a .pscore score) ``repeats`` times; strokes per second of the best run."""
+    from percscore import dsl
+
+    tm = timed(lambda: dsl.compile_text(text, "bench-compile.pscore"), repeats=repeats)
+    n = len(tm.result.strokes)
+    return {"compile_strokes": n, "compile_best_s": tm.best_s, "compile_median_s": tm.median_s,
+            "compile_strokes_per_s": n / tm.best_s}
+
+
+def simulate_exercise(text: str) -> tuple[Performance, dict]:
+    """Compile + plan + simulate ``text``; the Performance and the timing figures."""
+    from percscore import pipeline
+    from percscore import dsl
+
+    timeline = dsl.compile_text(text, "bench-exercise.pscore")
+    tm_plan = timed(lambda: pipeline.plan(timeline))
+    _, trajectory = tm_plan.result
+    tm = timed(lambda: pipeline.simulate(timeline, trajectory))
+    perf = tm.result
+    sim_s = float(perf.t[-1] - perf.t[0])
+    return perf, {"physics_simulated_s": sim_s, "physics_wall_s": tm.best_s,
+                  "physics_realtime_factor": sim_s / tm.best_s, "plan_wall_s": tm_plan.best_s,
+                  "physics_impacts": len(perf.impacts), "physics_strokes": len(timeline.strokes),
+                  "physics_timestep_s": perf.sim_timestep_s}
+
+
+def bench_bare_physics(perf: Performance, *, block_steps: int = 1000) -> dict:
+    """Bare ``mj_step`` on the model ``perf`` was simulated with, for as long a simulated time.
+
+    The model is rebuilt from the performance's timeline by the physics stage's own scene
+    builder (same arms, drums, contacts, time step); it starts from MuJoCo's reset state with
+    zero controls and is stepped in blocks with ``mj_step(m, d, nstep)`` — nothing else
+    runs, so this is the ceiling any controller on this model can reach.
+    """
+    import mujoco
+
+    from percscore.physics.model import build_scene
+
+    scene = build_scene(perf.timeline)
+    m = scene.model
+    d = mujoco.MjData(m)
+    steps = int(round(float(perf.t[-1] - perf.t[0]) / m.opt.timestep))
+
+    def run() -> None:
+        mujoco.mj_resetData(m, d)
+        left = steps
+        while left > 0:
+            n = min(block_steps, left)
+            mujoco.mj_step(m, d, nstep=n)
+            left -= n
+
+    tm = timed(run)
+    sim_s = steps * m.opt.timestep
+    return {"bare_mj_step_wall_s": tm.best_s, "bare_mj_step_realtime_factor": sim_s / tm.best_s,
+            "bare_timestep_s": float(m.opt.timestep)}
+
+
+def bench_sound(perf: Performance, *, sample_rate: int = 48000) -> dict:
+    """Synthesize ``perf`` (dry room) and time the bare filter bank on the same excitations."""
+    from percscore import pipeline
+
+    # best of 2: the first run also fills the synthesizer's per-drum caches (calibration)
+    tm = timed(lambda: pipeline.synthesize(perf, sample_rate=sample_rate), repeats=2)
+    audio = tm.result
+    banks = _bare_bank_inputs(perf, len(audio.samples), sample_rate)
+    bare = timed(lambda: _run_bare_banks(banks))
+    out = {"sound_audio_s": audio.duration_s, "sound_wall_s": tm.best_s,
+           "sound_realtime_factor": audio.duration_s / tm.best_s, "sound_first_run_s": tm.first_s, "sound_drums": len(perf.timeline.drums),
+           "bare_filter_bank_wall_s": bare.best_s,
+           "bare_filter_bank_realtime_factor": audio.duration_s / bare.best_s}
+    out["sound_vs_bare_ratio"] = out["sound_realtime_factor"] / out["bare_filter_bank_realtime_factor"]
+    return out
+
+
+def _bare_bank_inputs(perf: Performance, n_samples: int, sample_rate: int) -> list[tuple]:
+    """Per drum: the modes and the excitations the synthesizer builds, prepared in advance.
+
+    Built from the sound stage's own pieces (mode table, force pulse, mode gains at the
+    contact point, pickup weights), so the bare bank filters exactly the same signal.
+    """
+    import math
+
+    from percscore.instrument import head_radius_m, place_drums
+    from percscore.sound import bank, excitation, modes
+    from percscore.sound.synth import pickup_gains
+
+    tl = perf.timeline
+    places = {p.drum.id: p for p in place_drums(tl.drums, tl.setup)}
+    out = []
+    for drum in tl.drums:
+        ms = modes.drum_modes(drum.frequency_hz, head_radius_m(drum.size_in), sample_rate)
+        c = places[drum.id].center
+        theta0 = math.atan2(c[1], c[0])  # the orientation the synthesizer uses; cost does not depend on it
+        ex = []
+        for imp in (i for i in perf.impacts if i.drum == drum.id):
+            start, pulse = excitation.pulse_samples(imp, sample_rate)
+            g = modes.excitation_gains(ms, surface=imp.surface, r_over_r=imp.r_over_R,
+                                       theta_rel_rad=imp.theta_rad - theta0)
+            ex.append(bank.Excitation(start=start, pulse=pulse, gains=g))
+        out.append((ms.freq_hz, ms.t60_s, pickup_gains(ms, drum.frequency_hz), ex, n_samples, sample_rate))
+    return out
+
+
+def _run_bare_banks(banks: list[tuple]) -> None:
+    from percscore.sound.bank import render_bank_lfilter
+
+    for args in banks:
+        render_bank_lfilter(*args)
+
+
+def slice_performance(perf: Performance, seconds: float) -> Performance:
+    """The first ``seconds`` of ``perf`` (frames and impacts), for a shorter video."""
+    F = int(np.searchsorted(perf.t, perf.t[0] + seconds, side="right"))
+    F = max(1, min(F, len(perf.t)))
+    end = float(perf.t[F - 1])
+    impacts: tuple[Impact, ...] = tuple(i for i in perf.impacts if i.time_s <= end)
+    return dataclasses.replace(
+        perf, t=perf.t[:F], geom_pos=perf.geom_pos[:F], geom_mat=perf.geom_mat[:F], tip=perf.tip[:, :F],
+        tip_target=perf.tip_target[:, :F], wrist=perf.wrist[:, :F], elbow=perf.elbow[:, :F], impacts=impacts)
+
+
+def bench_video(perf: Performance, *, width: int = 1280, height: int = 720, fps: int = 30) -> dict:
+    """``render_video`` of ``perf`` (no sound) vs a bare clear + readback + encode loop."""
+    from percscore import video
+    from percscore.video.encode import Mp4Writer
+
+    n = video.video_frame_count(perf, fps)
+    with tempfile.TemporaryDirectory(prefix="percscore-bench-") as tmp:
+        ours = timed(lambda: video.render_video(perf, Path(tmp) / "ours.mp4", width=width, height=height, fps=fps))
+
+        def bare() -> None:
+            # the same context kind, framebuffer layout and encoder as render_video; the
+            # picture is the renderer's background colour (benchmarks/video_bench.py's bare loop)
+            ctx = video.create_context()
+            try:
+                fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=3)],
+                                      depth_attachment=ctx.depth_renderbuffer((width, height)))
+                buf = np.empty((height, width, 3), dtype=np.uint8)
+                w = Mp4Writer(Path(tmp) / "bare.mp4", width, height, Fraction(fps), n_frames=n)
+                for _ in range(n):
+                    fbo.use()
+                    ctx.clear(0.86, 0.88, 0.91, 1.0, depth=1.0)
+                    fbo.read_into(buf, components=3, alignment=1)
+                    w.add(buf)
+                w.close()
+            finally:
+                ctx.release()
+
+        base = timed(bare)
+    out = {"video_frames": n, "video_width": width, "video_height": height, "video_wall_s": ours.best_s,
+           "video_fps": n / ours.best_s, "bare_video_wall_s": base.best_s, "bare_video_fps": n / base.best_s}
+    out["video_vs_bare_ratio"] = out["video_fps"] / out["bare_video_fps"]
+    return out
+
+
+def bench_end_to_end(text: str, *, width: int = 1280, height: int = 720, fps: int = 30) -> dict:
+    """Score text -> MP4 with sound through ``percscore render``'s own code path."""
+    from percscore.cli.commands.render import Job, render_one
+    from percscore import dsl
+
+    with tempfile.TemporaryDirectory(prefix="percscore-bench-") as tmp:
+        score = Path(tmp) / "bench-e2e.pscore"
+        score.write_text(text, encoding="utf-8")
+        music_s = dsl.compile_file(score).duration_s
+        out = Path(tmp) / "bench-e2e.mp4"
+        job = Job(score=str(score), output=str(out), audio=None, impacts=None, perf=None, midi=None,
+                  control="hybrid", rate=48000, room="dry", size=(width, height), fps=fps, camera="front")
+        tm = timed(lambda: render_one(job, lambda label: None))
+        size = out.stat().st_size
+    return {"end_to_end_music_s": music_s, "end_to_end_wall_s": tm.best_s,
+            "end_to_end_realtime_factor": music_s / tm.best_s, "end_to_end_mp4_bytes": size}

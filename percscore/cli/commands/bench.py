@@ -1,0 +1,85 @@
+"""``percscore bench``: measure every stage on fixed scenarios, as ratios, with peak memory."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+NAME = "bench"
+ORDER = 90
+HELP = "benchmark every stage on fixed scenarios (speed as ratios, peak memory)"
+DESCRIPTION = """\
+Run fixed scenarios through each stage and report figures that mean something on a noisy
+machine: compile speed (strokes/s, 10 000-stroke score), physics (simulated s per wall s
+for a 60 s two-arm exercise, and ours ÷ bare mj_step on the same model), sound (audio s
+per wall s on four drums, and ÷ the bare filter bank), video (fps at 1280x720 with
+encoding, and ÷ a bare clear + readback + encode loop), end to end (60 s exercise to MP4
+with sound, real-time factor), and the process's peak memory.
+
+The full run takes a few minutes on two cores; --quick shrinks every scenario (seconds)."""
+EPILOG = """\
+examples:
+  percscore bench
+  percscore bench --json > bench.json
+  percscore bench --quick --json
+"""
+
+# (key, label, format) of the summary table, in pipeline order.
+_ROWS = (
+    ("compile_strokes_per_s", "compile", "{:,.0f} strokes/s"),
+    ("physics_realtime_factor", "physics", "{:.2f}x real time"),
+    ("physics_vs_bare_ratio", "physics / bare mj_step", "{:.3f}"),
+    ("sound_realtime_factor", "sound", "{:.1f}x real time"),
+    ("sound_vs_bare_ratio", "sound / bare filter bank", "{:.3f}"),
+    ("video_fps", "video", "{:.1f} fps"),
+    ("video_vs_bare_ratio", "video / bare loop", "{:.3f}"),
+    ("end_to_end_realtime_factor", "end to end", "{:.2f}x real time"),
+    ("peak_memory_mb", "peak memory", "{:.0f} MiB"),
+    ("memory_10min_estimate_mb", "10-min piece (estimate)", "{:.0f} MiB"),
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print the full result as JSON on stdout")
+    p.add_argument("--quick", action="store_true", help="tiny scenarios (seconds instead of minutes)")
+    p.add_argument("-o", "--output", metavar="JSON", help="also write the JSON result to this file")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+
+
+def format_table(doc: dict) -> str:
+    """The human-readable summary: one line per figure, with its target when it has one."""
+    lines = []
+    m = doc["machine"]
+    lines.append(f"machine: {m['nproc']} cores, {m['cpu_model']}; python {m['python']}, mujoco {m['mujoco']}")
+    sc = doc["scenarios"]
+    lines.append(f"scenarios: {sc['compile_strokes']} strokes; {sc['physics_s']:g} s exercise on {sc['drums']} drums; "
+                 f"{sc['video_s']:g} s of video at {sc['video_size']}; {sc['end_to_end_s']:g} s end to end"
+                 + ("  (--quick)" if doc["quick"] else ""))
+    for key, label, fmt in _ROWS:
+        if key not in doc:
+            continue
+        text = fmt.format(doc[key])
+        t = doc.get("targets", {}).get(key)
+        if t:
+            text += f"   (target {t['op']} {t['value']:g}: {'met' if t['met'] else 'NOT met'})"
+        lines.append(f"  {label:<26} {text}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    from percscore.bench import run_benchmarks
+    from percscore.io import atomic_write_text, canonical_json
+
+    def log(msg: str) -> None:
+        if not args.quiet:
+            print(f"bench: {msg}", file=sys.stderr, flush=True)
+
+    doc = run_benchmarks(quick=args.quick, log=log)
+    text = canonical_json(doc)
+    if args.output:
+        atomic_write_text(args.output, text)
+    if args.json:
+        sys.stdout.write(text)
+    else:
+        print(format_table(doc))
+    return 0

@@ -10,6 +10,7 @@ from __future__ import annotations
 ADDRESS_IMPACT = "/percscore/impact"
 ADDRESS_TIP = "/percscore/tip"
 ADDRESS_START = "/percscore/start"
+ADDRESS_DRUM = "/percscore/drum"
 ADDRESS_STOP = "/percscore/stop"
 
 # Stroke index sent for a stray hit (an impact that realises no scored stroke).  OSC 1.0

@@ -13,6 +13,7 @@ from pythonosc.osc_message import OscMessage
 from pythonosc.osc_message_builder import OscMessageBuilder
 
 from percscore.live.constants import (
+    ADDRESS_DRUM,
     ADDRESS_IMPACT,
     ADDRESS_START,
     ADDRESS_STOP,
@@ -22,16 +23,16 @@ from percscore.live.constants import (
 )
 from percscore.types import Impact, Performance
 
-# Order of simultaneous events: transport start first, impacts before tip samples (an
-# impact is the time-critical one), stop last.
-_PRIORITY = {"start": 0, "impact": 1, "tip": 2, "stop": 3}
+# Order of simultaneous events: transport start and the drum set first, impacts before tip
+# samples (an impact is the time-critical one), stop last.
+_PRIORITY = {"start": 0, "drum": 1, "impact": 2, "tip": 3, "stop": 4}
 
 
 @dataclass(frozen=True)
 class OscEvent:
     """One message to send ``offset_s`` seconds after the performance's t = 0.
 
-    ``kind`` is "start", "impact", "tip" or "stop"; ``stroke`` is the scored stroke an
+    ``kind`` is "start", "drum", "impact", "tip" or "stop"; ``stroke`` is the scored stroke an
     impact realises (None for a stray hit and for other kinds); ``message`` is the encoded
     OSC message (``message.dgram`` is what goes on the wire).
     """
@@ -47,6 +48,7 @@ class OscEvent:
 @dataclass(frozen=True)
 class Schedule:
     """Every event of one pass, sorted by (offset, priority); ``period_s`` is the pass length (s)."""
+
 
     events: tuple[OscEvent, ...]
     period_s: float
@@ -91,7 +93,9 @@ def build_schedule(performance: Performance, *, tip_rate_hz: float = 0.0,
     touches the head, which is when a sound engine should start the note).  With
     ``tip_rate_hz`` > 0, ``/percscore/tip`` (hand (s), time (f, s), x, y, z (f, m, lab
     frame)) is sent for every hand at that rate, sampled from ``performance.tip``.
-    ``/percscore/start`` (title (s), period (f, s)) opens the pass at t = 0 and
+    ``/percscore/start`` (title (s), period (f, s)) opens the pass at t = 0, followed by one
+    ``/percscore/drum`` per drum (id (s), size in inches (i), pitch (s), frequency (f, Hz)) so
+    a receiver can tune its voices, and
     ``/percscore/stop`` (period (f, s)) closes it at ``period_s`` (default: the last
     recorded frame, or the last impact if later).
     """
@@ -105,6 +109,8 @@ def build_schedule(performance: Performance, *, tip_rate_hz: float = 0.0,
         (0.0, "start", ADDRESS_START, (title, period), None),
         (period, "stop", ADDRESS_STOP, (period,), None),
     ]
+    for d in performance.timeline.drums:
+        raw.append((0.0, "drum", ADDRESS_DRUM, (d.id, int(d.size_in), d.pitch, float(d.frequency_hz)), None))
     for imp in performance.impacts:
         raw.append((float(imp.time_s), "impact", ADDRESS_IMPACT, impact_args(imp), imp.stroke))
     if tip_rate_hz > 0 and len(performance.t):

@@ -7,7 +7,7 @@ import pytest
 from pythonosc.osc_message import OscMessage
 
 from percscore.live import build_schedule, impact_args
-from percscore.live.constants import ADDRESS_IMPACT, ADDRESS_START, ADDRESS_STOP, ADDRESS_TIP, STRAY_STROKE
+from percscore.live.constants import ADDRESS_DRUM, ADDRESS_IMPACT, ADDRESS_START, ADDRESS_STOP, ADDRESS_TIP, STRAY_STROKE
 
 from conftest import make_performance
 
@@ -37,6 +37,7 @@ def test_start_first_stop_last():
     perf = make_performance([0.0, 0.2])
     ev = build_schedule(perf).events
     assert ev[0].address == ADDRESS_START and ev[0].offset_s == 0.0
+    assert ev[1].address == ADDRESS_DRUM and ev[1].args == ("D1", 29, "G2", 98.0)
     assert ev[-1].address == ADDRESS_STOP
     assert ev[-1].offset_s == pytest.approx(perf.t[-1])
 

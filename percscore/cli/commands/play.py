@@ -23,7 +23,8 @@ sent the moment it happens as an OSC message
 
 to HOST:PORT (UDP), so Pure Data, SuperCollider or Max can play the percussionist live
 (thesis §5.3.1; docs/live.md has receiving patches). --tip-rate adds /percscore/tip
-(hand time x y z) at that rate; /percscore/start and /percscore/stop frame each pass.
+(hand time x y z) at that rate; /percscore/start and /percscore/stop frame each pass,
+and /percscore/drum (id size_in pitch frequency) announces each drum at its start.
 
 The synthesized sound plays on the default output device when the optional 'sounddevice'
 package and a device are available; otherwise percscore says so and sends events only.

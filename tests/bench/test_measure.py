@@ -1,0 +1,34 @@
+"""Measuring tools: repeats, results, memory and machine description."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from percscore.bench.measure import current_rss_mb, machine_info, peak_rss_mb, timed
+
+
+def test_timed_runs_repeats_and_keeps_result():
+    calls = []
+    tm = timed(lambda: calls.append(1) or len(calls), repeats=3)
+    assert len(calls) == 3 and tm.result == 3 and tm.repeats == 3
+    assert 0 < tm.best_s <= tm.median_s
+    assert tm.first_s >= tm.best_s
+
+
+def test_memory_readings_see_a_large_allocation():
+    r0 = current_rss_mb()
+    block = np.ones(64 * 1024 * 1024 // 8)  # 64 MiB, written, so resident
+    r1 = current_rss_mb()
+    assert block[-1] == 1.0
+    assert r1 - r0 >= 60.0
+    assert peak_rss_mb() >= r1 - 0.5  # the peak is never below what is resident now
+
+
+def test_machine_info_describes_this_machine():
+    info = machine_info()
+    assert info["nproc"] == len(os.sched_getaffinity(0))
+    assert isinstance(info["cpu_model"], str) and info["cpu_model"]
+    assert info["numpy"] == np.__version__
+    assert info["mujoco"]

@@ -1,0 +1,274 @@
+"""Analysis of timpani gestures, after the thesis's chapter 4.
+
+Features (§4.3.2, FIG 4.8): per stroke, a 16-dimensional vector of eight extrema and the
+instants at which they occur, computed on the tip *height* only:
+
+====  =========================================================================
+idx   feature
+====  =========================================================================
+0, 1  E1 phase, height (m): the highest point in the first 40 % of the beat-to-beat
+      preparation (previous impact of the same hand -> this impact)
+2, 3  E2 phase, height: the lowest point between E1 and E3 (the air-beat / the rest)
+4, 5  E3 phase, height: the highest point in the last 50 %
+6, 7  time (s, from the impact), value (m/s) of the most negative vertical velocity in
+      the 60 ms before the impact (the arrival)
+8, 9  time, value of the largest vertical velocity in the 60 ms after it (the leave)
+10,11 time, value (m/s²) of the lowest vertical acceleration in [-60, -8) ms (the push)
+12,13 time, value of the largest acceleration in [-8, +8] ms (the bounce)
+14,15 time, value of the lowest acceleration in (+8, +60] ms (the braking of the rebound)
+====  =========================================================================
+
+Phases are fractions of the beat-to-beat gesture; velocity and acceleration are central
+differences of the height at the sample rate (no smoothing), as for captured data.
+
+Public functions (the evaluation stage classifies *simulated* strokes with these):
+
+``stroke_features(height, impact_times, *, rate_hz=250.0, t0=0.0, refine=False) -> (K-1, 16)``
+    One row per impact after the first (row k describes the stroke at ``impact_times[k+1]``).
+    ``height`` (T,) m sampled at ``rate_hz`` from ``t0`` s; rows whose ±60 ms window leaves
+    the series are NaN.  ``refine=True`` snaps each impact to the lowest sample within
+    ±8 ms (for contact onsets reported by a simulator).
+``unit_features(unit) -> (16,)`` and ``library_features(library, grip=None) -> (X, labels)``.
+``fit_mode_classifier(library, grip, *, seed=0) -> ModeClassifier``  (``.predict(X)`` takes
+    (N, 16) rows and returns mode names; RBF-SVM with scikit-learn's default parameters on
+    standardised features, the thesis's feature subset: velocity+acceleration for French,
+    position+acceleration for German, §4.3.4).
+``fit_grip_classifier(library, *, seed=0) -> ModeClassifier`` (position extrema, §4.3.3).
+``grip_stats(library) -> dict``: the statistics of TAB 4.3 per grip.
+``evaluate(library, *, repeats=10, seed=0) -> dict``: the recognition protocol of §4.3.3-4
+    (RBF-SVM and k-NN; train on 1/8 for grips, 1/4 for modes within a grip; repeated seeded
+    stratified splits), with confusion matrices like TAB 4.4-4.9.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from percscore.gestures.constants import (GRIP_TRAIN_FRACTION, MODE_TRAIN_FRACTION, PROFILE_HALF_S,
+                                          RATE_HZ, TAB_4_3)
+from percscore.gestures.library import GestureLibrary, GestureUnit
+from percscore.types import GRIPS, MODES
+
+N_FEATURES = 16
+POSITION = (0, 1, 2, 3, 4, 5)
+VELOCITY = (6, 7, 8, 9)
+ACCELERATION = (10, 11, 12, 13, 14, 15)
+FEATURE_NAMES = ("E1_t", "E1_z", "E2_t", "E2_z", "E3_t", "E3_z",
+                 "vmin_t", "vmin", "vmax_t", "vmax",
+                 "a_push_t", "a_push", "a_bounce_t", "a_bounce", "a_brake_t", "a_brake")
+# Feature subsets of the thesis: grips on position extrema (TAB 4.4), French modes on
+# velocity + acceleration (TAB 4.5), German modes on position + acceleration (TAB 4.6).
+GRIP_FEATURES = POSITION
+MODE_FEATURES = {"french": VELOCITY + ACCELERATION, "german": POSITION + ACCELERATION}
+BOUNCE_HALF_S = 0.008
+KNN_NEIGHBOURS = 5
+
+
+def _extrema(g: np.ndarray) -> np.ndarray:
+    """(6,) E1..E3 phase/height of one beat-to-beat gesture g (n+1,) (impact to impact)."""
+    n = len(g) - 1
+    ph = np.arange(n + 1) / n
+    i1 = int(np.argmax(np.where((ph > 0) & (ph <= 0.4), g, -np.inf)))
+    i3 = int(np.argmax(np.where((ph >= 0.5) & (ph < 1), g, -np.inf)))
+    i2 = i1 + int(np.argmin(g[i1:i3 + 1]))
+    return np.array([ph[i1], g[i1], ph[i2], g[i2], ph[i3], g[i3]])
+
+
+def _profile(z: np.ndarray, i: int, rate_hz: float) -> np.ndarray:
+    """(10,) velocity/acceleration extrema of the ±60 ms around sample i of z."""
+    k = int(round(PROFILE_HALF_S * rate_hz))
+    b = max(1, int(round(BOUNCE_HALF_S * rate_hz)))
+    if i - k - 2 < 0 or i + k + 2 >= len(z):
+        return np.full(10, np.nan)
+    seg = z[i - k - 2: i + k + 3]
+    v = np.gradient(seg) * rate_hz
+    a = np.gradient(v) * rate_hz
+    v, a = v[2:-2], a[2:-2]  # samples -k..k
+    lag = (np.arange(-k, k + 1)) / rate_hz
+    c = k  # index of the impact
+
+    def pick(arr: np.ndarray, lo: int, hi: int, fn) -> tuple[float, float]:
+        j = lo + int(fn(arr[lo:hi]))
+        return lag[j], arr[j]
+
+    out = [*pick(v, 0, c + 1, np.argmin), *pick(v, c, 2 * k + 1, np.argmax),
+           *pick(a, 0, c - b, np.argmin), *pick(a, c - b, c + b + 1, np.argmax),
+           *pick(a, c + b + 1, 2 * k + 1, np.argmin)]
+    return np.array(out, dtype=float)
+
+
+def stroke_features(height: np.ndarray, impact_times: Sequence[float], *, rate_hz: float = RATE_HZ,
+                    t0: float = 0.0, refine: bool = False) -> np.ndarray:
+    """(K-1, 16) features of each stroke after the first (see the module docstring).
+
+    height : (T,) m, tip height sampled at ``rate_hz`` starting at ``t0`` s;
+    impact_times : (K,) s, the impacts of *one hand*, increasing.
+    """
+    z = np.asarray(height, dtype=float)
+    idx = [int(round((float(t) - t0) * rate_hz)) for t in impact_times]
+    if refine:
+        w = max(1, int(round(BOUNCE_HALF_S * rate_hz)))
+        idx = [int(max(0, i - w) + np.argmin(z[max(0, i - w): i + w + 1])) if 0 <= i < len(z) else i for i in idx]
+    rows = []
+    for a, b in zip(idx[:-1], idx[1:]):
+        if a < 0 or b >= len(z) or b - a < 4:
+            rows.append(np.full(N_FEATURES, np.nan))
+            continue
+        rows.append(np.concatenate([_extrema(z[a: b + 1]), _profile(z, b, rate_hz)]))
+    return np.array(rows).reshape(-1, N_FEATURES)
+
+
+def unit_features(unit: GestureUnit) -> np.ndarray:
+    """(16,) features of a library unit (its preparation and its impact profile)."""
+    return stroke_features(unit.pos[:, 2], [0.0, unit.i_impact / unit.rate_hz], rate_hz=unit.rate_hz)[0]
+
+
+def library_features(library: GestureLibrary, grip: str | None = None) -> tuple[np.ndarray, list[GestureUnit]]:
+    """(N, 16) features of every unit (of one grip, if given) and the units in the same order."""
+    units = library.units_for(grip=grip)
+    X = np.array([unit_features(u) for u in units]).reshape(-1, N_FEATURES)
+    return X, units
+
+
+# --- statistics of TAB 4.3 ------------------------------------------------------------------
+
+def _gesture_stats(gestures: list[np.ndarray]) -> dict[str, float]:
+    z = np.concatenate([g[:-1] for g in gestures])
+    ext = np.array([_extrema(g) for g in gestures])
+    out = {"M": float(z.mean()), "Var": float(z.var()), "SD": float(z.std()),
+           "RoM": float(np.mean([g.max() - g.min() for g in gestures])), "n": len(gestures)}
+    for e in range(3):
+        out[f"E{e + 1}_t"] = float(ext[:, 2 * e].mean())
+        out[f"E{e + 1}_z"] = float(ext[:, 2 * e + 1].mean())
+    return out
+
+
+def grip_stats(library: GestureLibrary) -> dict[str, dict[str, float]]:
+    """TAB 4.3 per grip over the units' beat-to-beat gestures: mean height ``M`` (m), its
+    variance ``Var`` (m²) and standard deviation ``SD`` (m), mean range of motion ``RoM`` (m),
+    and the mean phase ``E*_t`` / height ``E*_z`` (m) of the extrema."""
+    out = {}
+    for grip in GRIPS:
+        gs = [u.beat_to_beat()[:, 2] for u in library.units_for(grip=grip)]
+        if gs:
+            out[grip] = _gesture_stats(gs)
+    return out
+
+
+def trajectory_stats(height: np.ndarray, impact_times: Sequence[float], *, rate_hz: float = RATE_HZ) -> dict[str, float]:
+    """TAB 4.3 statistics of one hand's series between its consecutive impacts."""
+    idx = [int(round(t * rate_hz)) for t in impact_times]
+    gs = [np.asarray(height)[a: b + 1] for a, b in zip(idx[:-1], idx[1:]) if b - a >= 4 and b < len(height)]
+    return _gesture_stats(gs) if gs else {}
+
+
+# --- classifiers ----------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ModeClassifier:
+    """A fitted classifier over 16-dim stroke features (it picks its own feature subset)."""
+
+    columns: tuple[int, ...]
+    classes: tuple[str, ...]
+    model: object  # a fitted scikit-learn Pipeline
+
+    def predict(self, features: np.ndarray) -> np.ndarray:
+        """features : (N, 16) or (16,) -> (N,) class names."""
+        X = np.atleast_2d(np.asarray(features, dtype=float))[:, list(self.columns)]
+        return np.asarray(self.model.predict(X))
+
+
+def _svm():
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import SVC
+
+    # Default RBF parameters, as the thesis (§4.3.5.2: "no optimization process").
+    return make_pipeline(StandardScaler(), SVC(kernel="rbf"))
+
+
+def _knn():
+    from sklearn.neighbors import KNeighborsClassifier
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+
+    return make_pipeline(StandardScaler(), KNeighborsClassifier(n_neighbors=KNN_NEIGHBOURS))
+
+
+def fit_mode_classifier(library: GestureLibrary, grip: str, *, kind: str = "svm") -> ModeClassifier:
+    """Train on every unit of ``grip`` in the library; classes are the modes it holds."""
+    X, units = library_features(library, grip)
+    if not units:
+        raise ValueError(f"the library has no {grip} units")
+    y = np.array([u.mode for u in units])
+    cols = MODE_FEATURES[grip]
+    model = (_svm() if kind == "svm" else _knn()).fit(X[:, list(cols)], y)
+    return ModeClassifier(columns=cols, classes=tuple(sorted(set(y))), model=model)
+
+
+def fit_grip_classifier(library: GestureLibrary, *, kind: str = "svm") -> ModeClassifier:
+    X, units = library_features(library)
+    y = np.array([u.grip for u in units])
+    model = (_svm() if kind == "svm" else _knn()).fit(X[:, list(GRIP_FEATURES)], y)
+    return ModeClassifier(columns=GRIP_FEATURES, classes=tuple(sorted(set(y))), model=model)
+
+
+def _recognition(X: np.ndarray, y: np.ndarray, classes: list[str], train_fraction: float, kind: str,
+                 repeats: int, seed: int) -> dict:
+    """Mean accuracy and row-normalised confusion (fractions) over seeded stratified splits."""
+    from sklearn.model_selection import StratifiedShuffleSplit
+
+    ok = ~np.isnan(X).any(axis=1)
+    X, y = X[ok], y[ok]
+    conf = np.zeros((len(classes), len(classes)))
+    accs = []
+    split = StratifiedShuffleSplit(n_splits=repeats, train_size=train_fraction, random_state=seed)
+    for tr, te in split.split(X, y):
+        m = (_svm() if kind == "svm" else _knn()).fit(X[tr], y[tr])
+        pred = m.predict(X[te])
+        accs.append(float(np.mean(pred == y[te])))
+        for a, p in zip(y[te], pred):
+            conf[classes.index(a), classes.index(p)] += 1
+    conf = conf / np.maximum(conf.sum(axis=1, keepdims=True), 1)
+    return {"accuracy": float(np.mean(accs)), "accuracy_sd": float(np.std(accs)), "classes": classes,
+            "matrix": conf.tolist(), "queries_per_split": int(len(y) - round(train_fraction * len(y)))}
+
+
+def evaluate(library: GestureLibrary, *, repeats: int = 10, seed: int = 0) -> dict:
+    """The thesis's recognition protocol and TAB 4.3 statistics on a library.
+
+    Returns ``{"grip_accuracy", "mode_accuracy": {grip: ...}, "knn": {...}, "confusion":
+    {"svm_grips", "svm_modes_<grip>", "knn_grips", ...}, "stats": grip_stats, "reference":
+    TAB 4.3}`` with accuracies as fractions.
+    """
+    out: dict = {"confusion": {}, "mode_accuracy": {}, "knn": {"mode_accuracy": {}},
+                 "stats": grip_stats(library), "reference": TAB_4_3, "repeats": repeats, "seed": seed}
+    X, units = library_features(library)
+    grips = sorted({u.grip for u in units}, key=GRIPS.index)
+    if len(grips) == 2:
+        y = np.array([u.grip for u in units])
+        for kind in ("svm", "knn"):
+            r = _recognition(X[:, list(GRIP_FEATURES)], y, grips, GRIP_TRAIN_FRACTION, kind, repeats, seed)
+            out["confusion"][f"{kind}_grips"] = r
+            if kind == "svm":
+                out["grip_accuracy"] = r["accuracy"]
+            else:
+                out["knn"]["grip_accuracy"] = r["accuracy"]
+    else:
+        out["grip_accuracy"] = None
+        out["knn"]["grip_accuracy"] = None
+    for grip in grips:
+        sel = [i for i, u in enumerate(units) if u.grip == grip]
+        y = np.array([units[i].mode for i in sel])
+        modes = sorted(set(y), key=MODES.index)
+        if len(modes) < 2:
+            continue
+        Xg = X[sel][:, list(MODE_FEATURES[grip])]
+        for kind in ("svm", "knn"):
+            r = _recognition(Xg, y, modes, MODE_TRAIN_FRACTION, kind, repeats, seed)
+            out["confusion"][f"{kind}_modes_{grip}"] = r
+            (out["mode_accuracy"] if kind == "svm" else out["knn"]["mode_accuracy"])[grip] = r["accuracy"]
+    return out

@@ -1,0 +1,240 @@
+"""Continuous mallet-tip paths: warped, placed units and holds joined by C1 crossfades.
+
+A hand's path is a sequence of *sources* (a placed unit or a held rest point), each valid
+on a time interval, and a crossfade window between each consecutive pair.  Outside the
+windows exactly one source is active; inside a window the tip is
+
+    x(t) = (1 - s) a(t) + s b(t),      x'(t) = (1 - s) a'(t) + s b'(t) + s' (b(t) - a(t))
+
+with the smoothstep s = 3u² - 2u³ (s' = 0 at both ends), so position and velocity are
+continuous wherever both sources are C1 — which a cubic-spline unit under a C1 time warp
+is.  Velocities are analytic derivatives, never finite differences.
+
+Time warp of a unit (``Warp``): with d = t - t_impact, the unit's own time tau equals d
+within ±u of the impact (the beat-centered profile is kept as captured); beyond, the rate
+dtau/dt changes smoothly (a smoothstep ramp over L seconds) from 1 to a constant q on each
+side (q > 1: the unit runs faster than captured, q < 1: slower).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+
+def smoothstep(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(s, ds/du) of the cubic smoothstep, u clipped to [0, 1]."""
+    u = np.clip(u, 0.0, 1.0)
+    return u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u)
+
+
+@dataclass(frozen=True)
+class Side:
+    """One side of the warp: unwarped half-width u (s), ramp L (s), far rate q (tau per t)."""
+
+    u: float
+    L: float
+    q: float
+
+    def tau(self, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(tau, dtau/dd) for d >= 0."""
+        u, L, q = self.u, self.L, self.q
+        tau = np.array(d, dtype=float)
+        rate = np.ones_like(tau)
+        if L > 0:
+            m = (d > u) & (d <= u + L)
+            s = (d[m] - u) / L
+            # integral of 1 + (q - 1) * smoothstep over the ramp
+            tau[m] = d[m] + (q - 1.0) * L * (s**3 - 0.5 * s**4)
+            rate[m] = 1.0 + (q - 1.0) * s * s * (3.0 - 2.0 * s)
+        m = d > u + L
+        tau[m] = u + L * (1.0 + q) / 2.0 + q * (d[m] - u - L)
+        rate[m] = q
+        return tau, rate
+
+    def reach(self, d: float) -> float:
+        """tau at d (scalar)."""
+        return float(self.tau(np.array([d]))[0][0])
+
+    @staticmethod
+    def solve(u: float, span: float, natural: float, ramp: float) -> "Side":
+        """The side mapping ``span`` seconds of score time onto ``natural`` seconds of unit."""
+        L = max(0.0, min(ramp, 0.5 * (span - u)))
+        den = span - u - 0.5 * L
+        q = (natural - u - 0.5 * L) / den if den > 1e-9 else 1.0
+        return Side(u=u, L=L, q=q)
+
+    def with_rate(self, q: float) -> "Side":
+        return Side(u=self.u, L=self.L, q=q)
+
+
+@dataclass(frozen=True)
+class Warp:
+    pre: Side
+    post: Side
+
+    def tau(self, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        d = np.asarray(d, dtype=float)
+        tau = np.empty_like(d)
+        rate = np.empty_like(d)
+        pos = d >= 0
+        tau[pos], rate[pos] = self.post.tau(d[pos])
+        tn, rn = self.pre.tau(-d[~pos])
+        tau[~pos], rate[~pos] = -tn, rn
+        return tau, rate
+
+    def inverse(self, tau: float) -> float:
+        """d such that tau(d) = tau (scalar; tau is strictly increasing in d)."""
+        side, sign = (self.post, 1.0) if tau >= 0 else (self.pre, -1.0)
+        target = abs(tau)
+        lo, hi = 0.0, 1.0
+        while side.reach(hi) < target:
+            hi *= 2.0
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if side.reach(mid) < target:
+                lo = mid
+            else:
+                hi = mid
+        return sign * 0.5 * (lo + hi)
+
+
+class Source(Protocol):
+    """Something that gives a tip position and velocity over [t_lo, t_hi]."""
+
+    t_lo: float
+    t_hi: float
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+@dataclass(frozen=True)
+class HoldSource:
+    point: np.ndarray
+    t_lo: float = -np.inf
+    t_hi: float = np.inf
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        n = len(t)
+        return np.tile(self.point, (n, 1)), np.zeros((n, 3))
+
+
+@dataclass(frozen=True)
+class Ramp:
+    """The strike point the unit is placed on, moving from ``start`` to ``end`` between t0 and
+    t1 (a smoothstep), so a change of drum happens during the preparatory arc."""
+
+    start: np.ndarray
+    end: np.ndarray
+    t0: float
+    t1: float
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self.t1 <= self.t0 or np.allclose(self.start, self.end):
+            return np.tile(self.end, (len(t), 1)), np.zeros((len(t), 3))
+        s, ds = smoothstep((t - self.t0) / (self.t1 - self.t0))
+        delta = self.end - self.start
+        return self.start + s[:, None] * delta, (ds / (self.t1 - self.t0))[:, None] * delta
+
+    @property
+    def peak_speed(self) -> float:
+        if self.t1 <= self.t0:
+            return 0.0 if np.allclose(self.start, self.end) else np.inf
+        return 1.5 * float(np.linalg.norm(self.end - self.start)) / (self.t1 - self.t0)
+
+
+@dataclass(frozen=True)
+class UnitSource:
+    """A library unit, time-warped around ``t_impact``, rotated, scaled and placed.
+
+    ``spline`` maps unit time tau (s, 0 at the impact) to the tip displacement (3,) m from
+    the unit's impact point in the unit frame; the tip is
+    ``ramp(t) + scale * R @ spline(tau(t - t_impact))``.
+    """
+
+    spline: CubicSpline = field(repr=False)
+    tau_range: tuple[float, float]
+    rotation: np.ndarray
+    scale: float
+    ramp: Ramp
+    t_impact: float
+    warp: Warp
+    t_lo: float
+    t_hi: float
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        tau, rate = self.warp.tau(np.asarray(t, dtype=float) - self.t_impact)
+        tau = np.clip(tau, *self.tau_range)
+        p = self.spline(tau)
+        v = self.spline(tau, 1) * rate[:, None]
+        M = self.scale * self.rotation
+        base, vbase = self.ramp.evaluate(np.asarray(t, dtype=float))
+        return base + p @ M.T, vbase + v @ M.T
+
+
+@dataclass(frozen=True)
+class Window:
+    """Crossfade from source i-1 to source i over [t0, t1]."""
+
+    t0: float
+    t1: float
+
+
+@dataclass(frozen=True)
+class HandPath:
+    """One hand's continuous tip path: ``sources[i]`` alone between windows[i-1] and windows[i]."""
+
+    hand: str
+    sources: tuple[Source, ...]
+    windows: tuple[Window, ...]  # len(sources) - 1
+
+    def __post_init__(self) -> None:
+        if len(self.windows) != len(self.sources) - 1:
+            raise ValueError("a path needs one window between each pair of sources")
+        for a, b in zip(self.windows[:-1], self.windows[1:]):
+            if b.t0 < a.t1 - 1e-12:
+                raise ValueError("crossfade windows overlap")
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(pos (n, 3) m, vel (n, 3) m/s) at times ``t`` (n,) s, any instants."""
+        t = np.asarray(t, dtype=float)
+        pos = np.zeros((len(t), 3))
+        vel = np.zeros((len(t), 3))
+        for i, src in enumerate(self.sources):
+            w = np.ones(len(t))
+            dw = np.zeros(len(t))
+            if i > 0:
+                win = self.windows[i - 1]
+                s, ds = smoothstep((t - win.t0) / (win.t1 - win.t0))
+                dw = ds / (win.t1 - win.t0)
+                w = s
+            if i < len(self.sources) - 1:
+                win = self.windows[i]
+                s, ds = smoothstep((t - win.t0) / (win.t1 - win.t0))
+                # product rule for w = rise * (1 - fall)
+                dw = dw * (1.0 - s) - w * ds / (win.t1 - win.t0)
+                w = w * (1.0 - s)
+            m = w > 0
+            if not m.any():
+                continue
+            p, v = src.evaluate(t[m])
+            pos[m] += w[m, None] * p
+            vel[m] += w[m, None] * v + dw[m, None] * p
+        return pos, vel
+
+    def junctions(self) -> list[float]:
+        """Every instant where the path's construction changes (window edges, warp and ramp
+        breakpoints): where C1 continuity must be checked."""
+        out: list[float] = []
+        for w in self.windows:
+            out += [w.t0, w.t1]
+        for s in self.sources:
+            if isinstance(s, UnitSource):
+                for side, sign in ((s.warp.pre, -1.0), (s.warp.post, 1.0)):
+                    out += [s.t_impact + sign * side.u, s.t_impact + sign * (side.u + side.L)]
+                if s.ramp.t1 > s.ramp.t0:
+                    out += [s.ramp.t0, s.ramp.t1]
+        return sorted(set(out))

@@ -1,0 +1,207 @@
+"""A parametric model of real timpani strokes, used to make the bundled gesture library.
+
+No capture data can be shipped, so the default units are *modelled*: each take is a single
+stroke roll of one hand (the thesis's capture protocol, §4.2: "a single stroke roll for each
+gesture", five or more beats per hand) whose tip height follows the extrema the thesis
+measured (TAB 4.3) and whose impact neighbourhood follows the playing mode (§4.1.3):
+
+* French grip: rise to an E1 peak, dip (the "air-beat", when the other hand strikes), rise
+  to E3, strike.  German grip: a small rebound E1, a rest just above the head until ~2/3 of
+  the gesture (E2), a short late lift E3, strike.
+* Accents: stiffer, faster arrival, more vertical amplitude, less longitudinal motion.
+  Vertical accents and staccato: a forward projection of the tip in the retraction.
+  Staccato leaves the head fast; tenuto stays on it longer (slow leave).  Piston: a small,
+  vertical wrist stroke.
+* Instances vary like a player's repetitions (seeded): heights, timings, speeds, tempo.
+
+A gesture between two impacts is built as quintic Hermite segments through the keypoints
+(impact, E1, E2, E3, impact), with the tip's velocity and acceleration *at the impacts* set
+by the mode (approach speed and push before, rebound speed and deceleration after).  So the
+±60 ms beat-centered profile (§4.3.4), whose extrema discriminate the modes, is modelled
+explicitly.  The captured-like tip bounces: the impact sample is a local minimum at head
+height (``percscore.instrument.HEAD_HEIGHT_M``).
+
+Unit frame: x = the performer's right, y = forward (from the performer towards the drum),
+z = up, heights absolute (m); the take's impact points scatter by a few millimetres around
+(0, 0, HEAD_HEIGHT_M).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from percscore.gestures.constants import HEAD_Z_M, RATE_HZ, TAB_4_3
+
+
+@dataclass(frozen=True)
+class ModeShape:
+    """How a playing mode changes the grip's stroke.
+
+    dz : (3,) m added to the E1, E2, E3 heights; dt : (3,) added to their phases; v_in/v_out : m/s tip speed arriving at /
+    leaving the head; a_in/a_out : m/s² vertical acceleration just before / after impact
+    (negative = downward: a pushed arrival, a braked rebound); ly : m backward excursion at
+    the top of the gesture; proj : m forward projection of the tip in the retraction.
+    """
+
+    dz: tuple[float, float, float]
+    dt: tuple[float, float, float]
+    v_in: float
+    v_out: float
+    a_in: float
+    a_out: float
+    ly: float
+    proj: float
+
+
+# Per grip and mode.  Speeds sit in the 1.5-6.5 m/s range of real timpani downstrokes and
+# rise from legato/staccato to accents (DESIGN.md §3); height offsets average to ~0 over the
+# modes so that the grip statistics stay on TAB 4.3.
+MODE_SHAPES: dict[str, dict[str, ModeShape]] = {
+    "french": {
+        "legato":          ModeShape((0.00, 0.00, 0.00), (0.00, 0.0, 0.00), 3.0, 2.4, -8.0, -30.0, 0.10, 0.00),
+        "tenuto":          ModeShape((-0.03, -0.02, -0.03), (0.03, 0.0, 0.00), 2.8, 0.6, -4.0, 25.0, 0.10, 0.00),
+        "accent":          ModeShape((0.07, 0.00, 0.08), (0.00, 0.0, 0.01), 5.2, 3.2, -45.0, -70.0, 0.04, 0.00),
+        "vertical-accent": ModeShape((0.09, 0.03, 0.10), (0.00, 0.0, -0.01), 5.8, 4.0, -25.0, -50.0, 0.05, 0.06),
+        "staccato":        ModeShape((0.02, 0.01, 0.02), (-0.03, 0.0, 0.00), 3.6, 5.0, -15.0, -110.0, 0.08, 0.05),
+        "piston":          ModeShape((-0.14, -0.03, -0.15), (0.00, 0.0, 0.00), 1.7, 2.3, -2.0, -25.0, 0.02, 0.00),
+    },
+    "german": {
+        "legato":          ModeShape((0.00, 0.00, 0.00), (0.00, 0.0, 0.00), 2.4, 1.8, -6.0, -25.0, 0.05, 0.00),
+        "tenuto":          ModeShape((-0.04, -0.01, -0.02), (0.04, 0.0, 0.00), 2.0, 0.6, -3.0, 25.0, 0.05, 0.00),
+        "accent":          ModeShape((0.02, 0.00, 0.07), (0.00, 0.0, 0.02), 4.2, 2.4, -35.0, -55.0, 0.02, 0.00),
+        "vertical-accent": ModeShape((0.06, 0.02, 0.11), (0.00, 0.0, -0.02), 4.8, 3.3, -20.0, -40.0, 0.03, 0.04),
+        "staccato":        ModeShape((0.05, 0.00, 0.00), (-0.03, 0.0, 0.00), 2.9, 4.0, -12.0, -90.0, 0.04, 0.03),
+        "piston":          ModeShape((-0.06, -0.02, -0.12), (0.00, 0.0, 0.00), 1.8, 1.8, -2.0, -12.0, 0.01, 0.00),
+    },
+}
+
+# Calibration of the model on TAB 4.3 (see scripts/make_gesture_library.py and
+# tests/gestures/test_analysis.py, which measure the result): the keypoint heights are
+# offset from the table's extrema so that the *mean* height also lands on it (the quintic
+# segments otherwise linger a little high near the strike), and the curvature at the maxima
+# / minima is a fraction of a cubic's (minima flat: the German rest "seeks" E2 slowly).
+HEIGHT_OFFSET_M = {"french": -0.03, "german": 0.025}
+CURVATURE_AT_MAX = {"french": 1.0, "german": 1.0}
+CURVATURE_AT_MIN = {"french": 0.5, "german": 0.5}
+
+# Per-hand inter-onset interval of the modelled takes (s): a roll at ~120 alternating beats
+# per minute, each hand striking about once a second.
+TAKE_IOI_S = {"french": 1.0, "german": 0.95}
+
+# Repetition variability of one player (standard deviations).
+SD_HEIGHT_M = 0.015
+SD_PHASE = 0.012
+SD_SPEED_FRAC = 0.05
+SD_ACCEL_FRAC = 0.10
+SD_IOI_FRAC = 0.06
+SD_IMPACT_XY_M = 0.004
+MEASUREMENT_NOISE_M = 0.00005  # residual marker jitter after the usual low-pass filtering (~0.05 mm)
+
+
+def _quintic(z0: float, v0: float, a0: float, z1: float, v1: float, a1: float, h: float,
+             s: np.ndarray) -> np.ndarray:
+    """Quintic Hermite on [0, h] through (z, v, a) at both ends, at times ``s`` (s)."""
+    u = s / h
+    # Basis of the quintic Hermite interpolant.
+    h0 = 1 - 10 * u**3 + 15 * u**4 - 6 * u**5
+    h1 = u - 6 * u**3 + 8 * u**4 - 3 * u**5
+    h2 = 0.5 * u**2 - 1.5 * u**3 + 1.5 * u**4 - 0.5 * u**5
+    h3 = 10 * u**3 - 15 * u**4 + 6 * u**5
+    h4 = -4 * u**3 + 7 * u**4 - 3 * u**5
+    h5 = 0.5 * u**3 - u**4 + 0.5 * u**5
+    return z0 * h0 + v0 * h * h1 + a0 * h * h * h2 + z1 * h3 + v1 * h * h4 + a1 * h * h * h5
+
+
+def _gesture_height(n: int, period: float, keys: list[tuple[float, float]], v_out: float, a_out: float,
+                    v_in: float, a_in: float, c_max: float, c_min: float) -> np.ndarray:
+    """Tip height over one beat-to-beat gesture, samples 0..n (both impacts included).
+
+    ``keys``: [(phase, z)] for impact, E1, E2, E3, impact; the extrema have zero velocity and
+    an acceleration of ``c_max`` / ``c_min`` times a cubic's curvature at maxima / minima.
+    """
+    t = np.arange(n + 1) / RATE_HZ
+    times = [p * period for p, _ in keys]
+    zs = [z for _, z in keys]
+    vel = [v_out, 0.0, 0.0, 0.0, -v_in]
+    out = np.empty(n + 1)
+    for i in range(4):
+        lo, hi = times[i], times[i + 1]
+        h = hi - lo
+        # A cubic through the segment with zero end slopes has curvature 6*dz/h^2 at its ends;
+        # each segment takes its own fraction of it at an extremum end (the acceleration may
+        # jump at an extremum: captured tips are C1, not C2, there).
+        curv = 6.0 * abs(zs[i + 1] - zs[i]) / h**2
+        rising = zs[i + 1] > zs[i]
+        a0 = a_out if i == 0 else (curv * c_min if rising else -curv * c_max)
+        a1 = a_in if i == 3 else (-curv * c_max if rising else curv * c_min)
+        m = (t >= lo) & (t <= hi) if i == 3 else (t >= lo) & (t < hi)
+        out[m] = _quintic(zs[i], vel[i], a0, zs[i + 1], vel[i + 1], a1, h, t[m] - lo)
+    return out
+
+
+def generate_take(grip: str, mode: str, location: str, hand: str, *, n_impacts: int,
+                  rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """One modelled take: a roll of ``n_impacts`` strokes of one hand.
+
+    Returns ``pos`` (T, 3) m in the unit frame (see module docstring) sampled at
+    ``RATE_HZ``, and ``impacts`` (n_impacts,) sample indices of the impacts (local minima of
+    the height at head level).
+    """
+    ref = TAB_4_3[grip]
+    shape = MODE_SHAPES[grip][mode]
+    # Location and hand: small, systematic differences (an arm reaching to the rim carries a
+    # little more longitudinal motion; the performer's left hand is a little less ample).
+    ly_loc = {"one-third": 0.0, "center": -0.01, "rim": 0.015}[location]
+    amp_hand = 1.0 if hand == "R" else 0.97
+    side = 1.0 if hand == "R" else -1.0
+
+    def jit(sd: float) -> float:
+        return float(rng.normal(0.0, sd))
+
+    # Per-impact parameters (speeds/accelerations belong to a stroke, not to a gesture).
+    v_in = [shape.v_in * amp_hand * (1 + jit(SD_SPEED_FRAC)) for _ in range(n_impacts)]
+    v_out = [shape.v_out * amp_hand * (1 + jit(SD_SPEED_FRAC)) for _ in range(n_impacts)]
+    a_in = [shape.a_in * (1 + jit(SD_ACCEL_FRAC)) for _ in range(n_impacts)]
+    a_out = [shape.a_out * (1 + jit(SD_ACCEL_FRAC)) for _ in range(n_impacts)]
+    impact_xy = [(jit(SD_IMPACT_XY_M), jit(SD_IMPACT_XY_M)) for _ in range(n_impacts)]
+
+    zs, xs, ys, impacts = [], [], [], [0]
+    for j in range(n_impacts - 1):
+        period = TAKE_IOI_S[grip] * (1 + jit(SD_IOI_FRAC))
+        n = int(round(period * RATE_HZ))
+        period = n / RATE_HZ
+        keys = [(0.0, HEAD_Z_M)]
+        for e in range(3):
+            p = ref[f"E{e + 1}_t"] + shape.dt[e] + jit(SD_PHASE)
+            z_ref = ref[f"E{e + 1}_z"] + HEIGHT_OFFSET_M[grip] + shape.dz[e]
+            z = HEAD_Z_M + (z_ref - HEAD_Z_M) * amp_hand + jit(SD_HEIGHT_M)
+            keys.append((p, z))
+        keys.append((1.0, HEAD_Z_M))
+        z = _gesture_height(n, period, keys, v_out[j], a_out[j], v_in[j + 1], a_in[j + 1],
+                            CURVATURE_AT_MAX[grip], CURVATURE_AT_MIN[grip])
+        phi = np.arange(n + 1) / n
+        ly = (shape.ly + ly_loc) * amp_hand * (1 + jit(0.1))
+        # Backward loop at the top of the gesture, forward projection after the impact.
+        y = -ly * np.sin(np.pi * phi) ** 2
+        if shape.proj > 0:
+            tp = 0.09
+            y = y + shape.proj * (1 + jit(0.1)) * (phi / tp) * np.exp(1 - phi / tp) * (1 - phi) ** 2
+        x = side * 0.03 * amp_hand * np.sin(np.pi * phi) ** 2
+        # Impact points drift a few mm from stroke to stroke; blend the drift over the gesture.
+        (x0, y0), (x1, y1) = impact_xy[j], impact_xy[j + 1]
+        w = 0.5 - 0.5 * np.cos(np.pi * phi)
+        x = x + x0 + (x1 - x0) * w
+        y = y + y0 + (y1 - y0) * w
+        sl = slice(0, n) if j < n_impacts - 2 else slice(0, n + 1)
+        zs.append(z[sl])
+        xs.append(x[sl])
+        ys.append(y[sl])
+        impacts.append(impacts[-1] + n)
+    pos = np.stack([np.concatenate(xs), np.concatenate(ys), np.concatenate(zs)], axis=1)
+    noise = rng.normal(0.0, MEASUREMENT_NOISE_M, size=pos.shape)
+    imp = np.array(impacts, dtype=np.int64)
+    noise[imp, 2] = np.abs(noise[imp, 2]) * 0.0  # the head stops the tip: impacts lie on it
+    pos = pos + noise
+    return pos, imp

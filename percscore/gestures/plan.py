@@ -1,0 +1,415 @@
+"""From a Timeline to a GesturePlan and a C1 TipTrajectory (thesis §6.1).
+
+For each hand, in time order:
+
+1. **Pick** a unit per stroke from the library (grip × mode × location × hand; a unit of
+   the other hand is mirrored, another location of the same mode is used if the library
+   lacks this one).  The choice is seeded by ``timeline.seed`` and never repeats the
+   previous instance when there is another one.
+2. **Beat-center** it: its span runs from the articulation point before its impact to the
+   one after — midway between this hand's consecutive impacts, or a hold where the hand
+   rests (a gap the unit could fill only by slowing down more than ``MAX_STRETCH``).
+3. **Warp** its preparation and retraction to those half-gaps (``blend.Side``), keeping the
+   ±60 ms around the impact as captured.  Where the gap is too short even at
+   ``MAX_SPEEDUP``, only the part of the unit nearest the impact is used: a smaller, faster
+   stroke, as players make at speed.
+4. **Place** it: rotate its forward axis onto the line from the performer to the strike
+   point, scale its excursion for the dynamic, and translate its impact onto the strike
+   point ``instrument.strike_point(place, location, hand)``.  A change of drum moves the
+   placement smoothly during the preparatory arc; a move faster than
+   ``MAX_MOVE_SPEED_MPS`` is a PercscoreError pointing at the stroke.
+5. **Join** consecutive pieces with C1 crossfades (``blend.HandPath``).
+
+Impacts land on the 250 Hz grid: each stroke's time is rounded to the nearest sample (the
+rounding, at most 2 ms, shows as ``Unit.t_impact`` versus ``Stroke.time_s``); at that
+sample the target is exactly on the strike point, at head height, moving down (the
+"virtual penetration" of ``constants.VIRTUAL_BEFORE_S``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from percscore.errors import Diagnostic, PercscoreError
+from percscore.gestures import constants as C
+from percscore.gestures.blend import HandPath, HoldSource, Ramp, Side, UnitSource, Warp, Window
+from percscore.gestures.library import GestureLibrary, GestureUnit, bundled
+from percscore.instrument import DrumPlacement, place_drums, strike_point
+from percscore.types import HANDS, LOCATIONS, GesturePlan, Stroke, Timeline, TipTrajectory, Unit
+
+MIN_BLEND_HALF_S = 0.02
+
+
+@dataclass(frozen=True)
+class PlannedUnit:
+    """The planner's record of one stroke (more than ``types.Unit``, for tests and tools).
+
+    stretch_pre/post: time-stretch factor applied beyond the unwarped profile (1 = as
+    captured, 2 = twice as slow, 0.5 = twice as fast); truncated_*: only the part of the unit
+    nearest the impact is used on that side; hold_before/after: the hand rests there.
+    """
+
+    stroke: int
+    hand: str
+    unit_id: str
+    mirrored: bool
+    t_score: float
+    t_impact: float
+    t_start: float
+    t_end: float
+    target: tuple[float, float, float]
+    scale: float
+    stretch_pre: float
+    stretch_post: float
+    truncated_pre: bool
+    truncated_post: bool
+    hold_before: bool
+    hold_after: bool
+    move_speed_mps: float
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    plan: GesturePlan
+    trajectory: TipTrajectory
+    paths: dict[str, HandPath]
+    details: tuple[PlannedUnit, ...]
+
+
+# --- helpers ----------------------------------------------------------------------------------
+
+def _source_line(stroke: Stroke) -> str | None:
+    try:
+        lines = Path(stroke.file).read_text(encoding="utf-8").splitlines()
+        return lines[stroke.line - 1] if 0 < stroke.line <= len(lines) else None
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+
+
+def _error(stroke: Stroke, message: str, hint: str | None = None) -> PercscoreError:
+    return PercscoreError(Diagnostic(file=stroke.file, line=stroke.line, col=stroke.col, message=message,
+                                     hint=hint, source_line=_source_line(stroke)))
+
+
+def dynamic_scale(intensity: float) -> float:
+    """Excursion scale of a unit played at ``intensity`` (library units are at mf)."""
+    def f(i: float) -> float:
+        return C.DYNAMIC_SCALE_PP + (C.DYNAMIC_SCALE_FF - C.DYNAMIC_SCALE_PP) * i
+    return f(float(np.clip(intensity, 0.0, 1.0))) / f(C.LIBRARY_DYNAMIC_INTENSITY)
+
+
+def _rotation(target: np.ndarray) -> np.ndarray:
+    """Unit frame (x right, y forward) -> lab, forward = from the performer to the target."""
+    fx, fy = float(target[0]), float(target[1])
+    n = math.hypot(fx, fy)
+    fx, fy = (fx / n, fy / n) if n > 1e-9 else (0.0, 1.0)
+    return np.array([[fy, fx, 0.0], [-fx, fy, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rest_point(place: DrumPlacement, hand: str, grip: str) -> np.ndarray:
+    """Where a waiting hand holds its tip: above its one-third spot, drawn back a little."""
+    p = strike_point(place, "one-third", hand)
+    back = -p[:2] / max(1e-9, float(np.hypot(p[0], p[1])))
+    return np.array([p[0] + back[0] * C.REST_PULLBACK_M, p[1] + back[1] * C.REST_PULLBACK_M,
+                     C.REST_HEIGHT_M[grip]])
+
+
+def _hermite(p0: float, m0: float, p1: float, m1: float, h: float, s: np.ndarray, nu: int) -> np.ndarray:
+    """Cubic Hermite on [0, h] (value if nu == 0, derivative if nu == 1) at local times s."""
+    u = s / h
+    if nu == 0:
+        return (p0 * (2 * u**3 - 3 * u**2 + 1) + m0 * h * (u**3 - 2 * u**2 + u)
+                + p1 * (-2 * u**3 + 3 * u**2) + m1 * h * (u**3 - u**2))
+    return (p0 * (6 * u**2 - 6 * u) + m0 * h * (3 * u**2 - 4 * u + 1)
+            + p1 * (-6 * u**2 + 6 * u) + m1 * h * (3 * u**2 - 2 * u)) / h
+
+
+class UnitCurve:
+    """A unit as a C1 function of its own time tau (s, 0 at the impact): displacement (3,)
+    from its impact point, with the height made to cross the head downward at the impact
+    (``constants.VIRTUAL_BEFORE_S``/``VIRTUAL_AFTER_S``).
+
+    Called like a scipy ``CubicSpline``: ``curve(tau)`` and ``curve(tau, 1)``.
+    """
+
+    def __init__(self, unit: GestureUnit, mirrored: bool) -> None:
+        d = unit.pos - unit.pos[unit.i_impact]
+        if mirrored:
+            d = d * np.array([-1.0, 1.0, 1.0])
+        i0 = unit.i_impact
+        tau = (np.arange(len(d)) - i0) / unit.rate_hz
+        self.spline = CubicSpline(tau, d)
+        self.tau_range = (float(tau[0]), float(tau[-1]))
+        # approach speed: slope of the last captured sample before the impact (m/s, > 0 down)
+        self.v_in = max(0.0, float(d[i0 - 1, 2] - d[i0, 2]) * unit.rate_hz) if i0 > 0 else 0.0
+        self.b = min(C.VIRTUAL_BEFORE_S, 0.5 * -tau[0])
+        self.a = min(C.VIRTUAL_AFTER_S, 0.5 * tau[-1])
+        zb, za = self.spline(-self.b), self.spline(self.a)
+        vb, va = self.spline(-self.b, 1), self.spline(self.a, 1)
+        self._pre = (float(zb[2]), float(vb[2]), 0.0, -self.v_in, self.b)
+        self._post = (0.0, -self.v_in, float(za[2]), float(va[2]), self.a)
+
+    def __call__(self, tau: np.ndarray, nu: int = 0) -> np.ndarray:
+        tau = np.asarray(tau, dtype=float)
+        out = np.array(self.spline(tau, nu))
+        m = (tau >= -self.b) & (tau < 0)
+        if m.any():
+            out[m, 2] = _hermite(*self._pre[:4], self._pre[4], tau[m] + self.b, nu)
+        m = (tau >= 0) & (tau <= self.a)
+        if m.any():
+            out[m, 2] = _hermite(*self._post[:4], self._post[4], tau[m], nu)
+        return out
+
+
+def _choose(candidates: tuple[GestureUnit, ...], rng: np.random.Generator, previous: str | None) -> GestureUnit:
+    if len(candidates) == 1:
+        return candidates[0]
+    i = int(rng.integers(len(candidates)))
+    if candidates[i].id == previous:
+        i = (i + 1 + int(rng.integers(len(candidates) - 1))) % len(candidates)
+    return candidates[i]
+
+
+def _candidates(library: GestureLibrary, stroke: Stroke) -> tuple[tuple[GestureUnit, ...], bool]:
+    """Units for a stroke and whether they must be mirrored (a unit of the other hand)."""
+    other = "L" if stroke.hand == "R" else "R"
+    for loc in [stroke.location] + [x for x in LOCATIONS if x != stroke.location]:
+        for hand, mirrored in ((stroke.hand, False), (other, True)):
+            c = library.select(stroke.grip, stroke.mode, loc, hand)
+            if c:
+                return c, mirrored
+    have = sorted({u.mode for u in library.units if u.grip == stroke.grip})
+    name = library.name or library.source or "the gesture library"
+    raise _error(stroke, f"{name} has no {stroke.grip} {stroke.mode} gesture units",
+                 hint=f"it has {stroke.grip} units for: {', '.join(have) or 'nothing'}")
+
+
+# --- the planner -----------------------------------------------------------------------------
+
+@lru_cache(maxsize=8)
+def _load_cached(path: str, mtime: float) -> GestureLibrary:
+    return GestureLibrary.load(path)
+
+
+def resolve_library(timeline: Timeline, library: GestureLibrary | str | Path | None) -> GestureLibrary:
+    """The library to use: the argument, else the score's ``library`` header (relative to the
+    score's folder, then to the working directory), else the bundled one."""
+    if isinstance(library, GestureLibrary):
+        return library
+    ref = library if library is not None else timeline.library
+    if ref is None:
+        return bundled()
+    p = Path(ref)
+    if not p.is_absolute() and timeline.source:
+        beside = Path(timeline.source).parent / p
+        if beside.exists():
+            p = beside
+    if not p.exists():
+        raise PercscoreError(Diagnostic(file=timeline.source, line=0, col=0,
+                                        message=f"gesture library {str(ref)!r} not found"))
+    return _load_cached(str(p), p.stat().st_mtime)
+
+
+def make_plan(timeline: Timeline, library: GestureLibrary | str | Path | None = None) -> PlanResult:
+    """Plan and blend every hand; see the module docstring."""
+    lib = resolve_library(timeline, library)
+    rate = lib.rate_hz
+    places = {p.drum.id: p for p in place_drums(timeline.drums, timeline.setup)}
+    curves: dict[tuple[str, bool], UnitCurve] = {}
+
+    def curve(unit: GestureUnit, mirrored: bool) -> UnitCurve:
+        key = (unit.id, mirrored)
+        if key not in curves:
+            curves[key] = UnitCurve(unit, mirrored)
+        return curves[key]
+
+    by_hand: dict[str, list[Stroke]] = {h: [] for h in HANDS}
+    for s in timeline.strokes:
+        by_hand[s.hand].append(s)
+    ends = [timeline.duration_s]
+    plans: dict[str, list] = {}
+    for hi, hand in enumerate(HANDS):
+        strokes = sorted(by_hand[hand], key=lambda s: (s.time_s, s.index))
+        rng = np.random.default_rng([int(timeline.seed) & 0xFFFFFFFF, hi])
+        chosen = []
+        prev_id = None
+        for k, s in enumerate(strokes):
+            if s.drum not in places:
+                raise _error(s, f"stroke on undeclared drum {s.drum!r}")
+            n = int(round(s.time_s * rate))
+            if k and n - chosen[-1][2] < C.MIN_SAME_HAND_IOI_S * rate:
+                gap = (n - chosen[-1][2]) / rate * 1000
+                raise _error(s, f"hand {hand} strikes again {gap:.0f} ms after its previous stroke",
+                             hint=f"one hand cannot repeat faster than every {C.MIN_SAME_HAND_IOI_S * 1000:.0f} ms; "
+                                  "give the stroke to the other hand or slow down")
+            cands, mirrored = _candidates(lib, s)
+            u = _choose(cands, rng, prev_id)
+            prev_id = u.id
+            target = strike_point(places[s.drum], s.location, hand)
+            chosen.append((s, u, n, mirrored, target))
+        plans[hand] = chosen
+        if chosen:
+            s, u, n, _, _ = chosen[-1]
+            ends.append(n / rate + u.post_s + C.REST_BLEND_S / 2 + 0.05)
+    n_samples = int(math.ceil(max(ends) * rate)) + 1
+    t = np.arange(n_samples) / rate
+    end_t = float(t[-1])
+
+    paths: dict[str, HandPath] = {}
+    details: list[PlannedUnit] = []
+    for hand in HANDS:
+        chosen = plans[hand]
+        if not chosen:
+            grip = timeline.grip
+            pl = sorted(places.values(), key=lambda p: p.center[0])
+            place = (pl[-1] if hand == "R" else pl[0]) if pl else None
+            point = rest_point(place, hand, grip) if place else np.array([0.3 if hand == "R" else -0.3, 0.5, 1.0])
+            paths[hand] = HandPath(hand=hand, sources=(HoldSource(point=point),), windows=())
+            continue
+        path, det = _plan_hand(hand, chosen, places, curve, rate, end_t)
+        paths[hand] = path
+        details.extend(det)
+
+    tip = np.zeros((len(HANDS), n_samples, 3))
+    vel = np.zeros((len(HANDS), n_samples, 3))
+    for i, hand in enumerate(HANDS):
+        tip[i], vel[i] = paths[hand].evaluate(t)
+    details.sort(key=lambda d: d.stroke)
+    order = sorted(details, key=lambda d: (d.t_impact, d.stroke))
+    traj = TipTrajectory(
+        t=t, hands=HANDS, tip=tip, vel=vel,
+        impact_t=np.array([d.t_impact for d in order]),
+        impact_hand=np.array([HANDS.index(d.hand) for d in order], dtype=np.int64),
+        impact_stroke=np.array([d.stroke for d in order], dtype=np.int64),
+        impact_point=np.array([d.target for d in order]).reshape(-1, 3),
+        rate_hz=rate,
+    )
+    plan = GesturePlan(units=tuple(Unit(stroke=d.stroke, hand=d.hand, unit_id=d.unit_id, t_start=d.t_start,
+                                        t_impact=d.t_impact, t_end=d.t_end) for d in details))
+    return PlanResult(plan=plan, trajectory=traj, paths=paths, details=tuple(details))
+
+
+def _fit_half(side_fn, h: float, limit: float) -> float:
+    """Largest half-width <= h with side_fn(h) <= limit (side_fn increasing)."""
+    for _ in range(40):
+        if side_fn(h) <= limit:
+            return h
+        h *= 0.8
+    return h
+
+
+def _plan_hand(hand, chosen, places, curve, rate, end_t):
+    natural = Side(u=C.PROFILE_HALF_S, L=0.0, q=1.0)
+    K = len(chosen)
+    times = [n / rate for (_, _, n, _, _) in chosen]
+    # Per stroke: pre/post sides, flags, and the window/hold structure after it.
+    pre = [natural] * K
+    post = [natural] * K
+    trunc_pre = [False] * K
+    trunc_post = [False] * K
+    hold_after = [False] * K
+    gaps = []  # per interior gap: ("blend", c, h) or ("hold", (c1, h1), (c2, h2))
+    for k in range(K - 1):
+        (s0, u0, *_), (s1, u1, *_) = chosen[k], chosen[k + 1]
+        G = times[k + 1] - times[k]
+        u = min(C.PROFILE_HALF_S, 0.45 * G / 2)
+        sp = Side.solve(u, G / 2, u0.post_s, C.WARP_RAMP_S)
+        sq = Side.solve(u, G / 2, u1.pre_s, C.WARP_RAMP_S)
+        too_slow = min(sp.q, sq.q) < 1.0 / C.MAX_STRETCH
+        room = G - u0.post_s - u1.pre_s
+        if too_slow and room >= 2 * MIN_BLEND_HALF_S:
+            post[k] = Side(u=u, L=0.0, q=1.0)
+            pre[k + 1] = Side(u=u, L=0.0, q=1.0)
+            hold_after[k] = True
+            c1, c2 = times[k] + u0.post_s, times[k + 1] - u1.pre_s
+            h1 = min(C.REST_BLEND_S / 2, 0.9 * (u0.post_s - u), room / 2)
+            h2 = min(C.REST_BLEND_S / 2, 0.9 * (u1.pre_s - u), room / 2)
+            gaps.append(("hold", (c1, h1), (c2, h2)))
+            continue
+        if sp.q > C.MAX_SPEEDUP:
+            sp, trunc_post[k] = sp.with_rate(C.MAX_SPEEDUP), True
+        if sq.q > C.MAX_SPEEDUP:
+            sq, trunc_pre[k + 1] = sq.with_rate(C.MAX_SPEEDUP), True
+        post[k], pre[k + 1] = sp, sq
+        c = times[k] + G / 2
+        h = min(C.BLEND_MAX_S / 2, C.BLEND_FRACTION * G / 2, G / 2 - u - 1e-4)
+        # keep both units inside their data while they fade
+        h = _fit_half(lambda x: sp.reach(G / 2 + x), h, 0.98 * 2 * u0.post_s)
+        h = _fit_half(lambda x: sq.reach(G / 2 + x), h, 0.98 * 2 * u1.pre_s)
+        gaps.append(("blend", c, h))
+
+    sources: list = []
+    windows: list[Window] = []
+    details: list[PlannedUnit] = []
+    # Lead-in: hold the rest pose over the first drum, or start inside the first preparation.
+    s0, u0, n0, _, _ = chosen[0]
+    place0 = places[s0.drum]
+    first_hold = times[0] - u0.pre_s >= MIN_BLEND_HALF_S
+    if first_hold:
+        c = times[0] - u0.pre_s
+        h = min(C.REST_BLEND_S / 2, 0.9 * (u0.pre_s - C.PROFILE_HALF_S), c)
+        sources.append(HoldSource(point=rest_point(place0, hand, s0.grip)))
+        windows.append(Window(c - h, c + h))
+    prev_target = chosen[0][4]
+    unit_sources: list[UnitSource] = []
+    for k, (s, u, n, mirrored, target) in enumerate(chosen):
+        cv = curve(u, mirrored)
+        # When this unit becomes active (its incoming window starts), and where it starts.
+        t_on = windows[-1].t0 if (windows and len(windows) == len(sources)) else 0.0
+        ramp = Ramp(start=np.asarray(prev_target, float), end=np.asarray(target, float),
+                    t0=t_on, t1=times[k] - pre[k].u)
+        if ramp.peak_speed > C.MAX_MOVE_SPEED_MPS:
+            dist = float(np.linalg.norm(np.asarray(target) - np.asarray(prev_target)))
+            raise _error(s, f"hand {hand} must move {dist:.2f} m to drum {s.drum!r} in "
+                            f"{max(0.0, ramp.t1 - ramp.t0):.2f} s (peak {ramp.peak_speed:.1f} m/s; "
+                            f"the limit is {C.MAX_MOVE_SPEED_MPS:.1f} m/s)",
+                         hint="leave more time before a change of drum, or give the stroke to the other hand")
+        src = UnitSource(spline=cv, tau_range=cv.tau_range, rotation=_rotation(target),
+                         scale=dynamic_scale(s.intensity), ramp=ramp, t_impact=times[k],
+                         warp=Warp(pre=pre[k], post=post[k]), t_lo=t_on, t_hi=end_t)
+        sources.append(src)
+        unit_sources.append(src)
+        if k < K - 1:
+            g = gaps[k]
+            if g[0] == "blend":
+                _, c, h = g
+                windows.append(Window(c - h, c + h))
+            else:
+                _, (c1, h1), (c2, h2) = g
+                windows.append(Window(c1 - h1, c1 + h1))
+                sources.append(HoldSource(point=rest_point(places[s.drum], hand, s.grip)))
+                windows.append(Window(c2 - h2, c2 + h2))
+        prev_target = target
+        if k == K - 1 and end_t - (times[k] + u.post_s) >= MIN_BLEND_HALF_S:
+            c = times[k] + u.post_s
+            h = min(C.REST_BLEND_S / 2, 0.9 * (u.post_s - C.PROFILE_HALF_S), end_t - c)
+            windows.append(Window(c - h, c + h))
+            sources.append(HoldSource(point=rest_point(places[s.drum], hand, s.grip)))
+        # Beat-centered span of this unit on the time axis.
+        if k == 0:
+            t_start = max(0.0, times[0] - u.pre_s)
+        elif gaps[k - 1][0] == "blend":
+            t_start = gaps[k - 1][1]
+        else:
+            t_start = gaps[k - 1][2][0]
+        if k == K - 1:
+            t_end = min(end_t, times[k] + u.post_s)
+        elif gaps[k][0] == "blend":
+            t_end = gaps[k][1]
+        else:
+            t_end = gaps[k][1][0]
+        details.append(PlannedUnit(
+            stroke=s.index, hand=hand, unit_id=u.id + ("~mirrored" if mirrored else ""), mirrored=mirrored,
+            t_score=s.time_s, t_impact=times[k], t_start=t_start, t_end=t_end,
+            target=tuple(float(x) for x in target), scale=src.scale,
+            stretch_pre=1.0 / pre[k].q, stretch_post=1.0 / post[k].q,
+            truncated_pre=trunc_pre[k], truncated_post=trunc_post[k],
+            hold_before=(k == 0 and first_hold) or (k > 0 and hold_after[k - 1]),
+            hold_after=hold_after[k] or k == K - 1, move_speed_mps=ramp.peak_speed))
+    return HandPath(hand=hand, sources=tuple(sources), windows=tuple(windows)), details

@@ -56,13 +56,13 @@ class Source:
 
 def display_path(path: str | Path) -> str:
     """The path as shown in messages and stored in the Timeline: never absolute."""
-    p = str(path)
-    if os.path.isabs(p):
+    p = Path(path)
+    if p.is_absolute():
         try:
-            p = os.path.relpath(p)
-        except ValueError:  # another drive (Windows)
-            p = Path(p).name
-    return PurePosixPath(Path(p).as_posix()).as_posix()
+            p = p.relative_to(Path.cwd())
+        except ValueError:  # outside the working folder: keep it as the user wrote it
+            pass
+    return p.as_posix()
 
 
 def decode_source(data: bytes, display: str, rep: Reporter) -> str | None:
@@ -120,7 +120,8 @@ def read_source(src: Source, rep: Reporter, at: ast.Span | None = None) -> str |
     return decode_source(data, src.display, rep)
 
 
-def load(text: str, src: Source, rep: Reporter, stack: tuple[Path, ...] = ()) -> list[ast.Node] | None:
+def load(text: str, src: Source, rep: Reporter, stack: tuple[Path, ...] = (),
+         names: tuple[str, ...] = ()) -> list[ast.Node] | None:
     """Parse ``text`` and splice its includes; None when it did not parse."""
     score = parse_text(text, src.display, rep)
     if score is None:
@@ -141,8 +142,8 @@ def load(text: str, src: Source, rep: Reporter, stack: tuple[Path, ...] = ()) ->
         except OSError:
             key = real
         if key in stack or key == _safe_resolve(src.real):
-            chain = " -> ".join([display_path(p) for p in stack[-3:]] + [disp])
-            rep.error(item.span, f"include cycle: {disp} includes itself", hint=f"chain: {chain}")
+            chain = " -> ".join(list(names) + [src.display, disp])
+            rep.error(item.span, f"include cycle: {disp} is already being read", hint=f"chain: {chain}")
             continue
         if len(stack) >= C.MAX_INCLUDE_DEPTH:
             rep.error(item.span, f"includes nested more than {C.MAX_INCLUDE_DEPTH} deep")
@@ -151,7 +152,7 @@ def load(text: str, src: Source, rep: Reporter, stack: tuple[Path, ...] = ()) ->
         sub_text = read_source(sub, rep, at=item.span)
         if sub_text is None:
             continue
-        items = load(sub_text, sub, rep, stack + (_safe_resolve(src.real),))
+        items = load(sub_text, sub, rep, stack + (_safe_resolve(src.real),), names + (src.display,))
         if items is not None:
             out.extend(items)
     return out
@@ -178,6 +179,7 @@ class Header:
     library: str | None = None
     drums: list[Drum] = field(default_factory=list)
     drum_spans: dict[str, ast.Span] = field(default_factory=dict)
+    default_drum: bool = False  # no drum declared: the default one is played
 
 
 def _fmt_sizes() -> str:
@@ -340,7 +342,7 @@ def _fmt_beats(x: Fraction) -> str:
 
 
 def _plural(x: Fraction, word: str) -> str:
-    return f"{_fmt_beats(x)} {word}" + ("" if x == 1 else "s")
+    return f"{_fmt_beats(x)} {word}" + ("" if x <= 1 else "s")
 
 
 @dataclass
@@ -601,6 +603,12 @@ class Scheduler:
             self.pattern_stack.pop()
             return
         name = n.name
+        for kind, words in (("a playing mode", MODES), ("a location", LOCATIONS), ("a grip", GRIPS)):
+            if name in words:
+                directive = {"a playing mode": "mode", "a location": "location", "a grip": "grip"}[kind]
+                self.rep.error(n.span, f"'{name}' is {kind}, not a stroke",
+                               hint=f"to play {name} strokes, write: {directive} {name}")
+                return
         if name[:1] in ("R", "L") and len(name) > 1 and (name[1].isdigit() or name[1] in "ocr"):
             self.rep.error(n.span, f"'{name}' is not a stroke",
                            hint="a stroke is [mode][hand][note value][location][@drum][!dynamic], e.g. >R8c")
@@ -617,11 +625,12 @@ class Scheduler:
 
     def resolve_drum(self, name: str, span: ast.Span) -> str:
         ids = [d.id for d in self.h.drums]
-        if name in ids:
+        if name in ids and not self.h.default_drum:
             return name
-        if not ids:
+        if self.h.default_drum:
             self.rep.error(span, f"unknown drum '{name}': the score declares no drums",
-                           hint="declare one in the header, e.g. drum A 29in F2")
+                           hint=f"declare it in the header, e.g. drum {name} 29in F2 (without drums a score "
+                                "plays one 29in drum tuned to F2)")
         else:
             self.rep.error(span, f"unknown drum '{name}'{did_you_mean(name, ids)}",
                            hint="declared drums: " + ", ".join(ids))
@@ -786,6 +795,7 @@ def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, b
     if not header.drums and not any(isinstance(i, ast.DrumDecl) for i in items):
         did, size, pitch = C.DEFAULT_DRUM
         header.drums.append(Drum(id=did, size_in=size, pitch=pitch, frequency_hz=instrument.pitch_frequency(pitch)))
+        header.default_drum = True
     sch = Scheduler(items, header, rep)
     # The first tempo written before any music sets the timeline's nominal tempo.
     try:

@@ -330,7 +330,24 @@ def _offset_span(text: str, file: str, offset: int) -> ast.Span:
     return ast.Span(file, line, col, col + 1)
 
 
-def _syntax_message(e: UnexpectedInput) -> tuple[str, str | None]:
+# What follows a keyword, when the grammar just says "a name".
+_AFTER_KEYWORD: dict[str, str] = {
+    "mode": "a playing mode (legato, tenuto, accent, vertical-accent, staccato, piston)",
+    "location": "a location (one-third, center, rim)",
+    "dynamic": "a dynamic (pp, p, mp, mf, f, ff)",
+    "drum": "a drum's name",
+    "grip": "a grip (french or german)",
+    "sticking": "a hand (R or L)",
+    "setup": "a set-up (low-left or low-right)",
+    "pattern": "the pattern's name",
+    "cresc": "a dynamic (pp, p, mp, mf, f, ff)",
+    "dim": "a dynamic (pp, p, mp, mf, f, ff)",
+    "to": "a dynamic or a tempo",
+}
+_PREV_WORD = re.compile(r"([A-Za-z]+)[ \t]*$")
+
+
+def _syntax_message(e: UnexpectedInput, text: str = "") -> tuple[str, str | None]:
     if isinstance(e, UnexpectedCharacters):
         ch = e.char
         shown = repr(ch) if not ch.isprintable() or ch.isspace() else f"'{ch}'"
@@ -340,9 +357,46 @@ def _syntax_message(e: UnexpectedInput) -> tuple[str, str | None]:
     assert isinstance(e, UnexpectedToken)
     expected = sorted({_describe_terminal(t) for t in e.expected if not t.startswith("__")})
     found = _describe_token(e.token)
+    if set(e.expected) <= {"WORD", "TEMPO"} and e.token.start_pos is not None:
+        m = _PREV_WORD.search(text[max(0, e.token.start_pos - 40):e.token.start_pos])
+        if m and m.group(1) in _AFTER_KEYWORD:
+            return f"expected {_AFTER_KEYWORD[m.group(1)]} after '{m.group(1)}', found {found}", None
     if len(expected) <= 6:
         return f"expected {' or '.join(expected)}, found {found}", None
     return f"unexpected {found}", None
+
+
+# Stand-in values fed to the parser after a syntax error, so it can go on and find the
+# next real mistake instead of a cascade ("tempo abc R1" -> one error, not three).  They
+# are never compiled: a file with a syntax error stops after parsing.
+_PLACEHOLDERS: tuple[tuple[str, str], ...] = (
+    ("TEMPO", "80"), ("NUMBER", "1"), ("COUNT", "1"), ("METER", "4/4"), ("SIZE", "29in"),
+    ("RATIO", "3:2"), ("SPEED", "32"), ("UNIT", "bars"), ("STRING", '""'), ("WORD", "x"),
+    ("RBRACE", "}"),
+)
+
+
+def _recover(e: UnexpectedToken) -> None:
+    """Feed a stand-in for what was expected, then the offending token again."""
+    ip = e.interactive_parser
+    if ip is None:
+        return
+    for term, value in _PLACEHOLDERS:
+        if term not in e.expected:
+            continue
+        trial = ip.copy()
+        try:
+            trial.feed_token(Token(term, value))
+        except UnexpectedInput:
+            continue
+        again = trial.copy()
+        try:
+            again.feed_token(e.token)
+            trial = again
+        except UnexpectedInput:
+            pass  # the offending token is skipped
+        ip.parser_state = trial.parser_state
+        return
 
 
 def parse_text(text: str, file: str, rep: Reporter) -> ast.Score | None:
@@ -361,8 +415,10 @@ def parse_text(text: str, file: str, rep: Reporter) -> ast.Score | None:
             end = None
             if isinstance(e, UnexpectedToken) and e.token.end_line == e.token.line:
                 end = e.token.end_column
-            msg, hint = _syntax_message(e)
+            msg, hint = _syntax_message(e, text)
             errors.append((ast.Span(file, line, col, end), msg, hint))
+        if isinstance(e, UnexpectedToken) and e.token.type != "RBRACE":
+            _recover(e)
         return len(errors) < MAX_ERRORS
 
     tree = None
@@ -375,12 +431,12 @@ def parse_text(text: str, file: str, rep: Reporter) -> ast.Score | None:
                 errors.append((_offset_span(text, file, problem[0]), "this '{' is never closed",
                                "add a matching '}' at the end of the block"))
             else:
-                msg, hint = _syntax_message(e) if isinstance(e, UnexpectedToken) else ("unexpected end of file", None)
+                msg, hint = _syntax_message(e, text) if isinstance(e, UnexpectedToken) else ("unexpected end of file", None)
                 lines = text.split("\n")
                 errors.append((ast.Span(file, len(lines), len(lines[-1]) + 1), msg.replace("found the end of the file", "but the file ends here"), hint))
         elif len(errors) < MAX_ERRORS:
             line = getattr(e, "line", 1) or 1
-            msg, hint = _syntax_message(e)
+            msg, hint = _syntax_message(e, text)
             errors.append((ast.Span(file, line, getattr(e, "column", 1) or 1), msg, hint))
     # A stray '}' reads better as what it is than as "expected ... found '}'".
     problem = _brace_problem(text)

@@ -46,9 +46,12 @@ class Reporter:
         if span is None:
             d = Diagnostic(file=file, line=0, col=0, message=message, severity=severity, hint=hint)
         else:
+            src = self._line(span.file, span.line)
+            # Diagnostic.format shortens very long lines around the caret; an underline
+            # measured on the full line would then be too long, so keep just the caret.
+            end = span.end_col if src is None or len(src) <= 200 else None
             d = Diagnostic(file=span.file, line=span.line, col=span.col, message=message,
-                           severity=severity, hint=hint, source_line=self._line(span.file, span.line),
-                           end_col=span.end_col)
+                           severity=severity, hint=hint, source_line=src, end_col=end)
         self.diagnostics.append(d)
         return d
 

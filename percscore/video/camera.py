@@ -32,6 +32,11 @@ class Camera:
     height: int
 
     @property
+    def key(self) -> tuple:
+        """Hashable identity of the view (equal keys draw the same static background)."""
+        return (self.width, self.height, self.view.tobytes(), self.proj.tobytes())
+
+    @property
     def view_proj(self) -> np.ndarray:
         return self.proj @ self.view
 

@@ -8,6 +8,8 @@ frames give identical files.
 
 from __future__ import annotations
 
+import queue
+import threading
 from fractions import Fraction
 from pathlib import Path
 
@@ -37,7 +39,7 @@ class Mp4Writer:
     """
 
     def __init__(self, path: str | Path, width: int, height: int, fps: Fraction, *,
-                 audio: Audio | None = None, n_frames: int) -> None:
+                 audio: Audio | None = None, n_frames: int, threaded: bool = True) -> None:
         if width % 2 or height % 2:
             raise ValueError(f"H.264 yuv420p needs an even frame size, got {width}x{height}")
         # bitexact: no encoder-version strings or timestamps that would differ between runs.
@@ -46,7 +48,8 @@ class Mp4Writer:
         self.fps = Fraction(fps)
         vs = self.container.add_stream("libx264", rate=self.fps)
         vs.width, vs.height, vs.pix_fmt = width, height, "yuv420p"
-        vs.time_base = 1 / self.fps
+        vs.codec_context.time_base = 1 / self.fps
+        vs.codec_context.framerate = self.fps
         gop = max(1, int(round(float(self.fps) * C.GOP_S)))
         vs.options = {"preset": C.X264_PRESET, "crf": C.X264_CRF, "g": str(gop), "bf": "2"}
         vs.codec_context.thread_type = "AUTO"
@@ -63,6 +66,10 @@ class Mp4Writer:
             ast.time_base = Fraction(1, self._sr)
             self.audio_stream = ast
             self._a_pos = 0
+        self._thread: threading.Thread | None = None
+        self._error = None
+        if threaded:
+            self._start_worker()
 
     def _feed_audio(self, until_sample: int) -> None:
         ast = self.audio_stream
@@ -81,17 +88,59 @@ class Mp4Writer:
             self._a_pos += n
 
     def add(self, rgb: np.ndarray) -> None:
+        """Queue one (H, W, 3) uint8 RGB frame (copied at once: the caller may reuse it)."""
         frame = av.VideoFrame.from_ndarray(rgb, format="rgb24")
+        if self._thread is None:
+            self._encode(frame)
+            return
+        self._raise_worker_error()
+        self._queue.put(frame)
+
+    def _encode(self, frame: av.VideoFrame) -> None:
         frame.pts = self._k
-        frame.time_base = self.video.time_base
+        frame.time_base = self.video.codec_context.time_base
         for pkt in self.video.encode(frame):
             self.container.mux(pkt)
         self._k += 1
         if self.audio_stream is not None:
             self._feed_audio(int(round(self._k / self.fps * self._sr)))
 
+    # Colour conversion and H.264 encoding run in a worker thread (PyAV releases the GIL
+    # in swscale and x264), so the next frame is drawn while this one is encoded.  Frames
+    # are encoded strictly in order: the output does not depend on the threading.
+    def _start_worker(self) -> None:
+        self._queue: queue.Queue = queue.Queue(maxsize=3)
+        self._error: BaseException | None = None
+
+        def work() -> None:
+            while True:
+                frame = self._queue.get()
+                if frame is None:
+                    return
+                if self._error is None:
+                    try:
+                        self._encode(frame)
+                    except BaseException as e:  # noqa: BLE001 - re-raised in the caller's thread
+                        self._error = e
+
+        self._thread = threading.Thread(target=work, name="percscore-encode", daemon=True)
+        self._thread.start()
+
+    def _raise_worker_error(self) -> None:
+        if self._error is not None:
+            raise self._error
+
+    def _stop_worker(self) -> None:
+        if self._thread is not None:
+            self._queue.put(None)
+            self._thread.join()
+            self._thread = None
+
     def close(self) -> None:
         """Flush both encoders and finish the file (call only after the last frame)."""
+        self._stop_worker()
+        if self._error is not None:
+            raise self._error
         for pkt in self.video.encode(None):
             self.container.mux(pkt)
         if self.audio_stream is not None:
@@ -102,6 +151,7 @@ class Mp4Writer:
 
     def abort(self) -> None:
         """Close the container after a failure (the caller deletes the file)."""
+        self._stop_worker()
         try:
             self.container.close()
         except Exception:  # noqa: BLE001 - the file is discarded anyway

@@ -23,6 +23,15 @@ SPHERE_RINGS = 12
 DRUM_SEGMENTS = 64
 
 
+def indexed(mesh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Merge identical vertices: (unique (M, 9) float32, indices (N,) uint32).
+
+    Drawn indexed, shared vertices are shaded once (Mesa's vertex cache), which is what
+    keeps the instanced body cheap on a software rasteriser."""
+    uniq, inv = np.unique(mesh, axis=0, return_inverse=True)
+    return np.ascontiguousarray(uniq, dtype=np.float32), inv.reshape(-1).astype(np.uint32)
+
+
 def _pack(pos: np.ndarray, nrm: np.ndarray, col: Sequence[float] | np.ndarray = (1.0, 1.0, 1.0)) -> np.ndarray:
     pos = np.asarray(pos, dtype=np.float64).reshape(-1, 3)
     nrm = np.asarray(nrm, dtype=np.float64).reshape(-1, 3)

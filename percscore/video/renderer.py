@@ -1,7 +1,9 @@
 """The moderngl renderer: one headless context, one framebuffer, one readback per frame.
 
-Draw order per frame: floor (with grid), planar shadows, drums and body (instanced, one
-draw per primitive kind), impact markers, mallet-tip trails, text panels.  The projection
+Draw order per frame: the static background (floor with grid, the drums' planar shadows,
+the drums), drawn once per camera position and copied in with its depth, then the body's
+shadows and the body (instanced, one draw per primitive kind), impact markers,
+mallet-tip trails, text panels.  The projection
 is flipped vertically so the framebuffer's first row is the picture's top row: the
 readback is the image as-is, with no extra copy to flip it.
 """
@@ -49,6 +51,9 @@ class Renderer:
         self._color = ctx.renderbuffer((width, height), components=3)
         self._depth = ctx.depth_renderbuffer((width, height))
         self.fbo = ctx.framebuffer(color_attachments=[self._color], depth_attachment=self._depth)
+        self._bg_fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=3)],
+                                       depth_attachment=ctx.depth_renderbuffer((width, height)))
+        self._bg_key: tuple | None = None
         self.buffer = np.empty((height, width, 3), dtype=np.uint8)
 
         self.solid = ctx.program(vertex_shader=shaders.SOLID_VS, fragment_shader=shaders.SOLID_FS)
@@ -60,11 +65,8 @@ class Renderer:
         self._prims = {}
         unit = {"sphere": meshes.unit_sphere(), "cylinder": meshes.unit_cylinder(), "box": meshes.unit_cube()}
         for name, mesh in unit.items():
-            vbo = ctx.buffer(mesh.tobytes())
             ibo = ctx.buffer(reserve=scene.max_instances * INSTANCE_FLOATS * 4, dynamic=True)
-            vao = ctx.vertex_array(self.solid, [(vbo, "3f 3f 3f", "in_pos", "in_norm", "in_col"),
-                                                (ibo, _INSTANCE_FORMAT, *_INSTANCE_ATTRS)])
-            self._prims[name] = (vao, ibo)
+            self._prims[name] = (self._instanced_vao(mesh, ibo), ibo)
         # Static meshes drawn with one identity instance.
         ident = ctx.buffer(_IDENTITY_INSTANCE.tobytes())
         drums = meshes.static_scene(scene.places)
@@ -75,10 +77,11 @@ class Renderer:
         self._floor = self._static_vao(meshes.floor_quad(C.FLOOR_HALF_M), ident)
         # Markers: disc + ring meshes, instanced.
         n_imp = max(1, len(scene.performance.impacts))
-        self._marker_ibo = ctx.buffer(reserve=n_imp * 2 * INSTANCE_FLOATS * 4, dynamic=True)
+        self._disc_ibo = ctx.buffer(reserve=n_imp * INSTANCE_FLOATS * 4, dynamic=True)
+        self._ring_ibo = ctx.buffer(reserve=n_imp * INSTANCE_FLOATS * 4, dynamic=True)
         ring_inner = 1.0 - C.MARKER_RING_WIDTH_M / C.MARKER_RADIUS_M
-        self._disc_vao = self._instanced_vao(meshes.unit_disc(), self._marker_ibo)
-        self._ring_vao = self._instanced_vao(meshes.unit_ring(ring_inner), self._marker_ibo)
+        self._disc_vao = self._instanced_vao(meshes.unit_disc(), self._disc_ibo)
+        self._ring_vao = self._instanced_vao(meshes.unit_ring(ring_inner), self._ring_ibo)
         # Trails: 6 vertices per segment, 3 + 3 + 1 + 4 floats each.
         n_pts = int(C.TRAIL_S * scene.performance.frame_rate_hz / C.TRAIL_STRIDE) + 3
         self._trail_vbo = ctx.buffer(reserve=max(1, len(scene.performance.hands)) * n_pts * 6 * 11 * 4, dynamic=True)
@@ -98,15 +101,14 @@ class Renderer:
 
     # --- setup helpers ---------------------------------------------------------------
     def _static_vao(self, mesh: np.ndarray, ident: moderngl.Buffer):
-        vbo = self.ctx.buffer(mesh.tobytes())
-        vao = self.ctx.vertex_array(self.solid, [(vbo, "3f 3f 3f", "in_pos", "in_norm", "in_col"),
-                                                 (ident, _INSTANCE_FORMAT, *_INSTANCE_ATTRS)])
-        return vao
+        return self._instanced_vao(mesh, ident)
 
     def _instanced_vao(self, mesh: np.ndarray, ibo: moderngl.Buffer):
-        vbo = self.ctx.buffer(mesh.tobytes())
+        verts, idx = meshes.indexed(mesh)
+        vbo = self.ctx.buffer(verts.tobytes())
         return self.ctx.vertex_array(self.solid, [(vbo, "3f 3f 3f", "in_pos", "in_norm", "in_col"),
-                                                  (ibo, _INSTANCE_FORMAT, *_INSTANCE_ATTRS)])
+                                                  (ibo, _INSTANCE_FORMAT, *_INSTANCE_ATTRS)],
+                                     index_buffer=self.ctx.buffer(idx.tobytes()), index_element_size=4)
 
     def _set_lighting(self) -> None:
         u = self.solid
@@ -136,81 +138,112 @@ class Renderer:
         return camera_for(self.camera_name, self.scene.places, t, self.width, self.height)
 
     def frame(self, t: float) -> np.ndarray:
-        """Render the picture at ``t`` (s) and read it back into ``self.buffer``."""
+        """Render the picture at ``t`` (s) and read it back into ``self.buffer``.
+
+        Every dynamic buffer is written before the first draw: on a software rasteriser
+        writing a buffer that queued draws still read forces a flush and a wait."""
         ctx, scene = self.ctx, self.scene
         cam = self.camera(t)
         vp = (_FLIP @ cam.view_proj).T.astype("f4").tobytes()  # GLSL wants column-major
-        self.fbo.use()
-        ctx.viewport = (0, 0, self.width, self.height)
-        ctx.clear(*C.BACKGROUND, 1.0, depth=1.0)
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.disable(moderngl.CULL_FACE)
-        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
         s = self.solid
-        s["u_view_proj"].write(vp)
-        s["u_eye"].value = tuple(float(x) for x in cam.eye)
-
+        # --- upload -----------------------------------------------------------------
         inst = scene.instances(t)
         counts = {}
         for name, (vao, ibo) in self._prims.items():
-            a = inst[name]
-            counts[name] = len(a)
-            if len(a):
-                ibo.write(a.tobytes())
-        # Floor with grid, then the shadows on it, both without depth writes: nothing
-        # is below the floor, so painter's order suffices and nothing z-fights with it.
+            counts[name] = len(inst[name])
+            if counts[name]:
+                ibo.write(inst[name].tobytes())
+        n_markers = self._upload_markers(t)
+        n_trail = self._upload_trails(t)
+        self._update_info(t)
+        # --- draw -------------------------------------------------------------------
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.CULL_FACE)
+        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        s["u_view_proj"].write(vp)
+        s["u_eye"].value = tuple(float(x) for x in cam.eye)
+        # The static part (floor, drum shadows, drums) depends only on the camera: for a
+        # fixed camera it is drawn once and copied in (colour and depth) every frame.
+        if self._bg_key != cam.key:
+            self._draw_background()
+            self._bg_key = cam.key
+        ctx.copy_framebuffer(self.fbo, self._bg_fbo)
+        self.fbo.use()
+        ctx.viewport = (0, 0, self.width, self.height)
         ctx.disable(moderngl.BLEND)
+        # Body shadows: opaque darkened floor, tested against the drums' depth (so they
+        # pass behind nothing), writing no depth (the floor keeps depth 1).
         ctx.depth_mask = False
-        s["u_mode"].value = 3
-        self._floor.render(moderngl.TRIANGLES)
         s["u_mode"].value = 1
-        if self._drums is not None:
-            self._drums.render(moderngl.TRIANGLES)
         for name, (vao, _) in self._prims.items():
             if counts[name]:
                 vao.render(moderngl.TRIANGLES, instances=counts[name])
         ctx.depth_mask = True
         s["u_mode"].value = 0
-        if self._drums is not None:
-            self._drums.render(moderngl.TRIANGLES)
         for name, (vao, _) in self._prims.items():
             if counts[name]:
                 vao.render(moderngl.TRIANGLES, instances=counts[name])
-
+        # Transparent layers: markers (discs, then their rings), trails, text panels.
         ctx.enable(moderngl.BLEND)
         ctx.depth_mask = False
-        self._draw_markers(t)
-        self._draw_trails(t, vp)
+        if n_markers:
+            s["u_mode"].value = 2
+            self._disc_vao.render(moderngl.TRIANGLES, instances=n_markers)
+            self._ring_vao.render(moderngl.TRIANGLES, instances=n_markers)
+        if n_trail:
+            tp = self.trail_prog
+            tp["u_view_proj"].write(vp)
+            tp["u_viewport"].value = (self.width / 2.0, self.height / 2.0)
+            tp["u_width_px"].value = C.TRAIL_WIDTH_PX * self.height / 720.0
+            self._trail_vao.render(moderngl.TRIANGLES, vertices=n_trail)
         ctx.disable(moderngl.DEPTH_TEST)
-        self._draw_overlay(t)
+        self._draw_overlay()
         ctx.depth_mask = True
         self.fbo.read_into(self.buffer, components=3, alignment=1)
         return self.buffer
 
-    def _draw_markers(self, t: float) -> None:
+    def _draw_background(self) -> None:
+        """Floor with grid, the drums' shadows on it, then the drums, into ``_bg_fbo``.
+
+        Floor and shadows write no depth: nothing is below the floor, so painter's order
+        suffices and nothing z-fights with it; the drums then write depth normally."""
+        ctx, s = self.ctx, self.solid
+        self._bg_fbo.use()
+        ctx.viewport = (0, 0, self.width, self.height)
+        ctx.clear(*C.BACKGROUND, 1.0, depth=1.0)
+        ctx.disable(moderngl.BLEND)
+        ctx.depth_mask = False
+        s["u_mode"].value = 3
+        self._floor.render(moderngl.TRIANGLES)
+        if self._drums is not None:
+            s["u_mode"].value = 1
+            self._drums.render(moderngl.TRIANGLES)
+        ctx.depth_mask = True
+        if self._drums is not None:
+            s["u_mode"].value = 0
+            self._drums.render(moderngl.TRIANGLES)
+
+    def _upload_markers(self, t: float) -> int:
+        """Write the visible markers' disc and ring instances; return how many markers."""
         m = self.scene.markers(t)
         n = len(m.pos)
         if not n:
-            return
+            return 0
         fade = 1.0 - m.age / C.MARKER_FADE_S
         grow = 1.0 + (C.MARKER_RING_GROWTH - 1.0) * (m.age / C.MARKER_FADE_S)
-        a = np.zeros((2 * n, INSTANCE_FLOATS), dtype=np.float32)
-        a[:, 3], a[:, 7], a[:, 11] = 1.0, 1.0, 1.0
-        for k, (scale, alpha) in enumerate(((np.ones(n), 0.9 * fade), (grow, fade))):
-            rows = slice(k * n, (k + 1) * n)
-            a[rows, 0:3] = m.pos
+        for ibo, scale, alpha in ((self._disc_ibo, np.ones(n), 0.9 * fade), (self._ring_ibo, grow, fade)):
+            a = np.zeros((n, INSTANCE_FLOATS), dtype=np.float32)
+            a[:, 3], a[:, 7], a[:, 11] = 1.0, 1.0, 1.0
+            a[:, 0:3] = m.pos
             r = C.MARKER_RADIUS_M * scale
-            a[rows, 12], a[rows, 13], a[rows, 14] = r, r, 1.0
-            a[rows, 15:18] = m.rgb
-            a[rows, 18] = alpha
-        self.solid["u_mode"].value = 2
-        # Discs, then rings, from the same instance buffer (rewritten between the draws).
-        self._marker_ibo.write(a[:n].tobytes())
-        self._disc_vao.render(moderngl.TRIANGLES, instances=n)
-        self._marker_ibo.write(a[n:].tobytes())
-        self._ring_vao.render(moderngl.TRIANGLES, instances=n)
+            a[:, 12], a[:, 13], a[:, 14] = r, r, 1.0
+            a[:, 15:18] = m.rgb
+            a[:, 18] = alpha
+            ibo.write(a.tobytes())
+        return n
 
-    def _draw_trails(self, t: float, vp: bytes) -> None:
+    def _upload_trails(self, t: float) -> int:
+        """Write both hands' trail ribbons (6 vertices per segment); return the vertex count."""
         p = self.scene.performance
         parts = []
         for h, hand in enumerate(p.hands):
@@ -221,37 +254,33 @@ class Renderer:
             alpha = np.clip(1.0 - ages / C.TRAIL_S, 0.0, 1.0) * 0.95
             p0, p1 = pts[:-1], pts[1:]
             a0, a1 = alpha[:-1], alpha[1:]
-            seg = len(p0)
-            v = np.zeros((seg, 6, 11), dtype=np.float32)
-            # corners: (start, -1), (start, +1), (end, -1), (end, +1) -> two triangles
-            corner_pos = [p0, p0, p1, p1, p0, p1]
-            corner_side = [-1.0, 1.0, -1.0, -1.0, 1.0, 1.0]
-            corner_alpha = [a0, a0, a1, a1, a0, a1]
             d = p1 - p0
-            for c in range(6):
-                v[:, c, 0:3] = corner_pos[c]
-                v[:, c, 3:6] = corner_pos[c] + d
-                v[:, c, 6] = corner_side[c]
+            v = np.zeros((len(p0), 6, 11), dtype=np.float32)
+            # Corners (start, -1), (start, +1), (end, -1) and (end, -1), (start, +1),
+            # (end, +1): two triangles per segment; each knows its segment's direction.
+            for c, (pos, side, alp) in enumerate(((p0, -1.0, a0), (p0, 1.0, a0), (p1, -1.0, a1),
+                                                 (p1, -1.0, a1), (p0, 1.0, a0), (p1, 1.0, a1))):
+                v[:, c, 0:3] = pos
+                v[:, c, 3:6] = pos + d
+                v[:, c, 6] = side
                 v[:, c, 7:10] = rgb
-                v[:, c, 10] = corner_alpha[c]
+                v[:, c, 10] = alp
             parts.append(v.reshape(-1, 11))
         if not parts:
-            return
+            return 0
         data = np.concatenate(parts)
         self._trail_vbo.write(data.tobytes())
-        tp = self.trail_prog
-        tp["u_view_proj"].write(vp)
-        tp["u_viewport"].value = (self.width / 2.0, self.height / 2.0)
-        tp["u_width_px"].value = C.TRAIL_WIDTH_PX * self.height / 720.0
-        self._trail_vao.render(moderngl.TRIANGLES, vertices=len(data))
+        return len(data)
 
-    def _draw_overlay(self, t: float) -> None:
+    def _update_info(self, t: float) -> None:
         state = info_state(self.scene.performance.timeline, t)
         if state != self._info_key:
             if self._info_tex is not None:
                 self._info_tex.release()
             self._info_tex = self._texture(info_panel(state, self.height))
             self._info_key = state
+
+    def _draw_overlay(self) -> None:
         m = int(round(C.PANEL_MARGIN_PX * self.height / 720))
         tex = self._info_tex
         self._blit(tex, m, m)

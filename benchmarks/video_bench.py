@@ -1,0 +1,106 @@
+"""Video benchmark: frames per second of draw + readback + encode at 720p.
+
+Reports, for the same frame size and encoder settings:
+
+* ``full``: the renderer's frame (scene, shadows, markers, trails, text) read back and
+  encoded to H.264 — what ``render_video`` does per frame;
+* ``draw+readback``: the same without encoding;
+* ``bare``: clear + readback + encode of an empty framebuffer (the floor of the cost);
+
+and the ratio full / bare (1.0 would mean the scene costs nothing over moving pixels).
+Uses the real chain (score -> gestures -> physics) when those stages are installed and a
+score is given, else the analytic performance of ``tests/video/synthetic.py``.
+
+    .venv/bin/python benchmarks/video_bench.py [--size 1280x720] [--frames 150] [--score FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _performance(score: str | None):
+    if score:
+        from percscore import pipeline
+
+        tl = pipeline.compile_file(score)
+        _, traj = pipeline.plan(tl)
+        return pipeline.simulate(tl, traj)
+    sys.path.insert(0, str(ROOT / "tests" / "video"))
+    from synthetic import make_performance
+
+    return make_performance(duration=6.0)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", default="1280x720")
+    ap.add_argument("--frames", type=int, default=150)
+    ap.add_argument("--fps", type=int, default=30)
+    ap.add_argument("--camera", default="front")
+    ap.add_argument("--score", default=None, help="a .pscore to simulate (default: synthetic scene)")
+    args = ap.parse_args()
+    w, h = (int(x) for x in args.size.split("x"))
+    fps = Fraction(args.fps)
+
+    import moderngl
+
+    from percscore.video import Renderer, Scene, create_context
+    from percscore.video.encode import Mp4Writer
+
+    perf = _performance(args.score)
+    scene = Scene(perf)
+    n = args.frames
+    times = [float(k / fps) % max(1e-6, scene.duration_s) for k in range(n)]
+    ctx = create_context()
+    print(f"GL renderer: {ctx.info['GL_RENDERER']}; {os.cpu_count()} CPUs; {w}x{h}; {n} frames")
+
+    with tempfile.TemporaryDirectory() as d:
+        r = Renderer(scene, w, h, args.camera, ctx=ctx)
+        r.frame(0.0)  # warm up shaders
+        # draw + readback only
+        t0 = time.perf_counter()
+        for t in times:
+            r.frame(t)
+        dr = n / (time.perf_counter() - t0)
+        # full
+        wr = Mp4Writer(Path(d) / "full.mp4", w, h, fps, n_frames=n)
+        t0 = time.perf_counter()
+        for t in times:
+            wr.add(r.frame(t))
+        wr.close()
+        full = n / (time.perf_counter() - t0)
+        # bare: clear + readback + encode
+        fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((w, h), components=3)],
+                              depth_attachment=ctx.depth_renderbuffer((w, h)))
+        buf = np.empty((h, w, 3), np.uint8)
+        wr = Mp4Writer(Path(d) / "bare.mp4", w, h, fps, n_frames=n)
+        t0 = time.perf_counter()
+        for k in range(n):
+            fbo.use()
+            ctx.clear(0.86, 0.88, 0.91, 1.0, depth=1.0)
+            fbo.read_into(buf, components=3, alignment=1)
+            wr.add(buf)
+        wr.close()
+        bare = n / (time.perf_counter() - t0)
+        r.release()
+    del moderngl
+    print(f"draw+readback : {dr:7.1f} fps")
+    print(f"full          : {full:7.1f} fps  (draw + readback + H.264 encode)")
+    print(f"bare          : {bare:7.1f} fps  (clear + readback + H.264 encode)")
+    print(f"ratio full/bare fps: {full / bare:.2f}   real-time factor at {args.fps} fps: {full / args.fps:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

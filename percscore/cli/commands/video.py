@@ -1,0 +1,149 @@
+"""``percscore video``: draw a saved performance (.npz) as MP4 with its sound, a GIF or a still."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import zipfile
+from pathlib import Path
+
+from percscore.errors import Diagnostic, PercscoreError
+
+NAME = "video"
+ORDER = 36
+HELP = "draw a saved performance (.npz) as an MP4 with sound, a GIF, or a still PNG"
+DESCRIPTION = """\
+Redraw a performance saved by 'percscore render --perf' (no re-simulation): the
+percussionist and mallets as shaded solids, the drums, mallet-tip trails of the last
+second, impact markers coloured by location class (or playing mode) with a legend, and an
+overlay with the title, bar:beat, tempo and dynamic.
+
+The default output is an MP4 (H.264 video, AAC audio from --audio) that plays in any
+player. --gif writes an animated GIF instead (no sound); --still T writes the frame at
+T seconds as a PNG. Files are written atomically; the same input gives the same bytes."""
+EPILOG = """\
+examples:
+  percscore video perf.npz --audio take.wav -o take.mp4
+  percscore video perf.npz --audio take.wav -o take.mp4 --camera top --size 1920x1080 --fps 60
+  percscore video perf.npz -o frame.png --still 3.2 --camera side
+  percscore video perf.npz -o loop.gif --gif --size 480x270 --fps 15
+  percscore video perf.npz -o modes.mp4 --color-by mode
+"""
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1280x720, got {text!r}") from None
+    if not (16 <= w <= 7680 and 16 <= h <= 4320) or w % 2 or h % 2:
+        raise argparse.ArgumentTypeError("size must be even numbers between 16x16 and 7680x4320")
+    return w, h
+
+
+def _fps(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of frames per second, got {text!r}") from None
+    if not 1 <= v <= 240:
+        raise argparse.ArgumentTypeError("frame rate must be between 1 and 240")
+    return v
+
+
+def _seconds(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a time in seconds such as 3.2, got {text!r}") from None
+    if not v >= 0:
+        raise argparse.ArgumentTypeError("time must be 0 or more seconds")
+    return v
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("performance", metavar="PERF", help="saved performance (.npz, from 'render --perf')")
+    p.add_argument("-o", "--output", metavar="OUT",
+                   help="output file (.mp4, .gif with --gif, .png with --still); default PERF's name")
+    p.add_argument("--audio", metavar="WAV", help="sound track (.wav/.flac, e.g. from 'render' or 'synth')")
+    p.add_argument("--camera", choices=("front", "side", "top", "orbit"), default="front",
+                   help="camera preset (default front)")
+    p.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH", help="frame size (default 1280x720)")
+    p.add_argument("--fps", type=_fps, default=30, help="frame rate (default 30)")
+    p.add_argument("--still", type=_seconds, metavar="T", help="write only the frame at T seconds, as PNG")
+    p.add_argument("--gif", action="store_true", help="write an animated GIF (no sound) instead of MP4")
+    p.add_argument("--color-by", choices=("location", "mode"), default="location",
+                   help="colour impact markers by location class (default) or playing mode")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+
+
+def _load_performance(path: str):
+    from percscore.types import Performance
+
+    p = Path(path)
+    if not p.is_file():
+        raise PercscoreError(Diagnostic(path, 0, 0, "no such performance file"))
+    try:
+        return Performance.load(p)
+    except (ValueError, KeyError, TypeError, OSError, zipfile.BadZipFile) as e:
+        raise PercscoreError(Diagnostic(path, 0, 0, f"not a readable percscore performance ({e})")) from None
+
+
+def _load_audio(path: str):
+    import numpy as np
+    import soundfile as sf
+
+    from percscore.types import Audio
+
+    if not Path(path).is_file():
+        raise PercscoreError(Diagnostic(path, 0, 0, "no such audio file"))
+    try:
+        data, rate = sf.read(path, dtype="float64", always_2d=True)
+    except (RuntimeError, sf.LibsndfileError) as e:
+        raise PercscoreError(Diagnostic(path, 0, 0, f"cannot read audio ({e})")) from None
+    if data.shape[1] == 1:
+        data = np.repeat(data, 2, axis=1)
+    elif data.shape[1] != 2:
+        raise PercscoreError(Diagnostic(path, 0, 0, f"expected mono or stereo audio, got {data.shape[1]} channels"))
+    if rate not in (8000, 11025, 16000, 22050, 24000, 32000, 44100, 48000, 64000, 88200, 96000):
+        raise PercscoreError(Diagnostic(path, 0, 0, f"sample rate {rate} Hz cannot be stored as AAC; "
+                                                    "use 44100 or 48000 Hz"))
+    return Audio(samples=data, sample_rate=int(rate))
+
+
+def _output(args: argparse.Namespace) -> Path:
+    want = ".png" if args.still is not None else ".gif" if args.gif else ".mp4"
+    if args.output is None:
+        return Path(Path(args.performance).stem + want)
+    out = Path(args.output)
+    if out.suffix.lower() != want:
+        raise PercscoreError(Diagnostic(args.output, 0, 0, f"output must end in {want} "
+                                        + ("with --still" if want == ".png" else "with --gif" if want == ".gif"
+                                           else "(use --gif for .gif, --still for .png)")))
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    from percscore.progress import stage_bars
+
+    out = _output(args)
+    perf = _load_performance(args.performance)
+    w, h = args.size
+    from percscore import video
+
+    if args.still is not None:
+        end = float(perf.t[-1]) if len(perf.t) else 0.0
+        if args.still > end + 1e-9:
+            raise PercscoreError(Diagnostic(args.performance, 0, 0,
+                                            f"--still {args.still:g} s is past the performance's end ({end:.2f} s)"))
+        video.render_still(perf, args.still, out, width=w, height=h, camera=args.camera, color_by=args.color_by)
+    else:
+        audio = _load_audio(args.audio) if args.audio else None
+        if audio is not None and args.gif:
+            print("percscore video: note: a GIF has no sound; --audio only sets its length", file=sys.stderr)
+        with stage_bars(not args.quiet) as bar:
+            video.render_video(perf, out, audio=audio, width=w, height=h, fps=args.fps, camera=args.camera,
+                               progress=bar("video"), color_by=args.color_by)
+    if not args.quiet:
+        print(f"wrote {out}", file=sys.stderr)
+    return 0

@@ -279,7 +279,11 @@ def _declare_drum(it: ast.DrumDecl, h: Header, rep: Reporter) -> None:
 
 
 class _TooBig(Exception):
-    pass
+    """Expansion stopped (already reported)."""
+
+
+class _TooDeep(Exception):
+    """The sizer went deeper than MAX_WALK_DEPTH (patterns using patterns ...)."""
 
 
 @dataclass
@@ -289,15 +293,31 @@ class _Sizer:
     patterns: dict[str, ast.PatternDef]
     memo: dict[str, tuple[int, int]] = field(default_factory=dict)
     active: set[str] = field(default_factory=set)
+    level: int = 0
 
     def size(self, nodes: tuple[ast.Node, ...] | list[ast.Node]) -> tuple[int, int]:
-        strokes = events = 0
-        for n in nodes:
-            s, e = self.node(n)
-            strokes, events = strokes + s, events + e
-            if strokes > C.MAX_STROKES * 10 or events > C.MAX_EVENTS * 10:
-                return strokes, events  # already hopeless; stop counting
-        return strokes, events
+        self.level += 1
+        try:
+            if self.level > C.MAX_WALK_DEPTH:
+                raise _TooDeep()
+            strokes = events = 0
+            for n in nodes:
+                s, e = self.node(n)
+                strokes, events = strokes + s, events + e
+                if strokes > C.MAX_STROKES * 10 or events > C.MAX_EVENTS * 10:
+                    return strokes, events  # already hopeless; stop counting
+            return strokes, events
+        finally:
+            self.level -= 1
+
+    def checked_size(self, nodes, span: ast.Span, rep: Reporter) -> tuple[int, int]:
+        try:
+            return self.size(nodes)
+        except _TooDeep:
+            self.active.clear()
+            rep.error(span, f"blocks and patterns nested more than {C.MAX_WALK_DEPTH} deep",
+                      hint="a pattern that uses patterns that use patterns ...: flatten it")
+            raise _TooBig() from None
 
     def node(self, n: ast.Node) -> tuple[int, int]:
         if isinstance(n, ast.StrokeTok):
@@ -400,6 +420,7 @@ class Scheduler:
         self.first_grip: str | None = None
         self.last_span: ast.Span | None = None
         self.pattern_stack: list[str] = []
+        self.depth = 0
 
     # --- helpers ---------------------------------------------------------------------
     @property
@@ -455,7 +476,19 @@ class Scheduler:
                 return True
         return False
 
-    def walk(self, nodes, *, top: bool, factor: Fraction, tuplet: tuple[int, int] | None) -> None:
+    def walk(self, nodes, *, top: bool, factor: Fraction, tuplet: tuple[int, int] | None,
+             at: ast.Span | None = None) -> None:
+        self.depth += 1
+        if self.depth > C.MAX_WALK_DEPTH:
+            self.rep.error(at, f"blocks and patterns nested more than {C.MAX_WALK_DEPTH} deep",
+                           hint="a pattern that uses patterns that use patterns ...: flatten it")
+            raise _TooBig()
+        try:
+            self._walk(nodes, top=top, factor=factor, tuplet=tuplet)
+        finally:
+            self.depth -= 1
+
+    def _walk(self, nodes, *, top: bool, factor: Fraction, tuplet: tuple[int, int] | None) -> None:
         for n in nodes:
             self.events += 1
             if self.events > C.MAX_EVENTS:
@@ -487,7 +520,8 @@ class Scheduler:
         elif isinstance(n, ast.Repeat):
             self.repeat(n, factor, tuplet)
         elif isinstance(n, ast.Tuplet):
-            self.walk(n.body, top=False, factor=factor * Fraction(n.normal, n.actual), tuplet=(n.actual, n.normal))
+            self.walk(n.body, top=False, factor=factor * Fraction(n.normal, n.actual), tuplet=(n.actual, n.normal),
+                      at=n.span)
         elif isinstance(n, ast.Word):
             self.word(n, factor, tuplet)
         elif isinstance(n, ast.Directive):
@@ -574,13 +608,13 @@ class Scheduler:
             self.rep.error(n.count_span, f"repeat count {n.count} is more than {C.MAX_REPEAT}",
                            hint=f"a score is limited to {C.MAX_STROKES} strokes")
             return
-        s, e = self.sizer.size(n.body)
+        s, e = self.sizer.checked_size(n.body, n.span, self.rep)
         if len(self.pending) + s * n.count > C.MAX_STROKES or self.events + e * n.count > C.MAX_EVENTS:
             self.rep.error(n.count_span, f"repeat {n.count} expands to {s * n.count} strokes; the limit is {C.MAX_STROKES}",
                            hint="lower the repeat count")
             raise _TooBig()
         for _ in range(n.count):
-            self.walk(n.body, top=False, factor=factor, tuplet=tuplet)
+            self.walk(n.body, top=False, factor=factor, tuplet=tuplet, at=n.span)
 
     def word(self, n: ast.Word, factor: Fraction, tuplet) -> None:
         if n.name in DYNAMICS:
@@ -594,12 +628,12 @@ class Scheduler:
             if len(self.pattern_stack) >= C.MAX_PATTERN_DEPTH:
                 self.rep.error(n.span, f"patterns nested more than {C.MAX_PATTERN_DEPTH} deep")
                 raise _TooBig()
-            s, e = self.sizer.size(self.patterns[n.name].body)
+            s, e = self.sizer.checked_size(self.patterns[n.name].body, n.span, self.rep)
             if len(self.pending) + s > C.MAX_STROKES:
                 self.rep.error(n.span, f"pattern '{n.name}' expands to {s} strokes; the limit is {C.MAX_STROKES}")
                 raise _TooBig()
             self.pattern_stack.append(n.name)
-            self.walk(self.patterns[n.name].body, top=False, factor=factor, tuplet=tuplet)
+            self.walk(self.patterns[n.name].body, top=False, factor=factor, tuplet=tuplet, at=n.span)
             self.pattern_stack.pop()
             return
         name = n.name

@@ -22,6 +22,11 @@ MAX_INCLUDE_DEPTH = 16
 MAX_STROKES = 200_000
 # Events of any kind (strokes, rests, bar lines, directives) after expansion.
 MAX_EVENTS = 1_000_000
+# Blocks nested inside blocks ({ { { ... } } }): real scores use 2 or 3; the cap keeps the
+# tree walkers' recursion far from Python's limit.
+MAX_NESTING = 48
+# Total depth of blocks and pattern uses during expansion (same reason).
+MAX_WALK_DEPTH = 96
 # Pattern nesting depth (a pattern using a pattern ...), also catches self-reference.
 MAX_PATTERN_DEPTH = 32
 

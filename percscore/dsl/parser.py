@@ -17,7 +17,7 @@ from lark import Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from percscore.dsl import ast
-from percscore.dsl.constants import LOCATION_LETTERS, MAX_DOTS, MAX_ERRORS, MODE_SYMBOLS, NOTE_VALUES
+from percscore.dsl.constants import LOCATION_LETTERS, MAX_DOTS, MAX_ERRORS, MAX_NESTING, MODE_SYMBOLS, NOTE_VALUES
 from percscore.dsl.grammar import parser as _parser
 from percscore.dsl.report import Reporter, did_you_mean
 from percscore.types import DYNAMICS
@@ -300,7 +300,8 @@ class _Builder(Transformer):
 
 
 def _brace_problem(text: str) -> tuple[int, str] | None:
-    """First unbalanced brace: (offset, "open"|"close"), ignoring comments and strings."""
+    """First unbalanced brace: (offset, "open"|"close"|"deep"), ignoring comments and
+    strings; "deep" is the first '{' nested more than MAX_NESTING levels."""
     stack: list[int] = []
     i, n = 0, len(text)
     while i < n:
@@ -316,6 +317,8 @@ def _brace_problem(text: str) -> tuple[int, str] | None:
             continue
         if ch == "{":
             stack.append(i)
+            if len(stack) > MAX_NESTING:
+                return i, "deep"
         elif ch == "}":
             if not stack:
                 return i, "close"
@@ -402,6 +405,11 @@ def _recover(e: UnexpectedToken) -> None:
 def parse_text(text: str, file: str, rep: Reporter) -> ast.Score | None:
     """Parse one file's text.  Errors go to ``rep``; returns None when it did not parse."""
     rep.add_source(file, text)
+    problem = _brace_problem(text)
+    if problem and problem[1] == "deep":
+        rep.error(_offset_span(text, file, problem[0]), f"blocks nested more than {MAX_NESTING} deep",
+                  hint="flatten the repeats, or use a pattern")
+        return None
     errors: list[tuple[ast.Span, str, str | None]] = []
     seen_lines: set[int] = set()
 

@@ -69,6 +69,9 @@ BAD = [
     ("bad-character", "R4 L R L | ?", 1, 12, "unexpected character '?'"),
     ("mode-number", "mode 4\nR1 |", 1, 6, "expected a playing mode"),
     ("missing-include", 'include "nope.pscore"\nR1 |', 1, 9, "no such file:"),
+    ("deep-blocks", "repeat 1 { " * 60 + "R1 |" + " }" * 60, 1, 11 * 48 + 10, "blocks nested more than 48 deep"),
+    ("deep-patterns", "".join(f"pattern p{i} {{ p{i + 1} }}\n" for i in range(200)) + "pattern p200 { R1 | }\np0",
+     202, 1, "nested more than 96 deep"),
     ("tuplet-zero", "tuplet 0:2 { R8 } R1 |", 1, 8, "must have positive numbers"),
 ]
 
@@ -89,9 +92,10 @@ def test_bad_input_is_a_positioned_error(name, text, line, col, words, write_sco
     assert (d.line, d.col) == (line, col), d.format()
     text_out = d.format()
     assert text_out.startswith(f"{path.name if False else d.file}:{line}:{col}: error: ")
-    # The caret sits under the column named.
+    # The caret sits under the column named (long lines are shown shortened).
     lines = text_out.split("\n")
-    assert lines[2].index("^") - 4 == col - 1
+    if len(d.source_line or "") <= 200:
+        assert lines[2].index("^") - 4 == col - 1
     with pytest.raises(PercscoreError) as ei:
         dsl.compile_file(path)
     assert any(words in x.message for x in ei.value.diagnostics)

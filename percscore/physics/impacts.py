@@ -1,0 +1,170 @@
+"""Contact episodes between mallets and drums, and their matching to scored strokes.
+
+The recorder is fed one simulation step at a time while a mallet is near a drum (the
+simulation switches to its fine timestep there), so each episode's normal-force series is
+sampled at the simulation rate — the excitation the sound stage uses.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from percscore import instrument
+from percscore.types import Impact, Stroke, Timeline
+
+# An episode ends after this many consecutive steps without force (a felt ball chattering
+# on a membrane for one step is still the same stroke).
+GAP_STEPS = 3
+# Matching window around a scored stroke (s): at most this far, and at most this fraction
+# of the interval to the same hand's neighbouring strokes.
+MATCH_WINDOW_S = 0.060
+MATCH_WINDOW_FRACTION = 0.45
+
+
+@dataclass
+class _Episode:
+    hand: str
+    drum: str
+    surface: str
+    t0: float
+    v_in: float
+    forces: list[float] = field(default_factory=list)
+    wpos: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    wsum: float = 0.0
+    missing: int = 0
+    depth: float = 0.0
+
+
+class ContactRecorder:
+    """Accumulates contact episodes from consecutive fine steps."""
+
+    def __init__(self, m: mujoco.MjModel, geom_drum: dict[int, tuple[str, str]],
+                 mallet_hand: dict[int, str], head_geoms: dict[str, int]) -> None:
+        self.m = m
+        self.geom_drum = geom_drum
+        self.mallet_hand = mallet_hand
+        self.head_geoms = head_geoms
+        self.active: dict[tuple[str, str, str], _Episode] = {}
+        self.done: list[_Episode] = []
+        self._f6 = np.zeros(6)
+        self._v6 = np.zeros(6)
+        self.max_depth = 0.0
+        self.max_depth_where: tuple[str, str] | None = None
+
+    def step(self, d: mujoco.MjData, dt: float) -> None:
+        """Record the contacts of the step just taken (their state is at d.time - dt)."""
+        t = d.time - dt
+        seen: dict[tuple[str, str, str], list] = {}
+        con = d.contact
+        for i in range(d.ncon):
+            if con.efc_address[i] < 0:
+                continue
+            g1, g2 = int(con.geom1[i]), int(con.geom2[i])
+            if g1 in self.geom_drum and g2 in self.mallet_hand:
+                drum_g, mal_g, sign = g1, g2, 1.0
+            elif g2 in self.geom_drum and g1 in self.mallet_hand:
+                drum_g, mal_g, sign = g2, g1, -1.0
+            else:
+                continue
+            mujoco.mj_contactForce(self.m, d, i, self._f6)
+            fn = float(self._f6[0])
+            if fn <= 1e-9:
+                continue
+            drum, surface = self.geom_drum[drum_g]
+            hand = self.mallet_hand[mal_g]
+            key = (hand, drum, surface)
+            n_out = sign * np.array(con.frame[i][:3])   # frame normal points geom1 -> geom2
+            dist = float(con.dist[i])
+            if -dist > self.max_depth:
+                self.max_depth, self.max_depth_where = -dist, (drum, surface)
+            s = seen.setdefault(key, [0.0, np.zeros(3), n_out, dist])
+            s[0] += fn
+            s[1] = s[1] + fn * np.array(con.pos[i])
+        for key, (fn, wp, n_out, dist) in seen.items():
+            ep = self.active.get(key)
+            if ep is None:
+                hand = key[0]
+                mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_GEOM, self.head_geoms[hand], self._v6, 0)
+                v_in = float(-np.dot(self._v6[3:], n_out))
+                # The surface was crossed during the previous step: back-date the onset by
+                # the penetration over the approach speed (at most one step).
+                back = min(dt, max(0.0, -dist) / max(v_in, 1e-3))
+                ep = _Episode(hand=key[0], drum=key[1], surface=key[2], t0=t - back, v_in=v_in)
+                self.active[key] = ep
+            ep.forces.extend([0.0] * ep.missing)
+            ep.missing = 0
+            ep.forces.append(fn)
+            ep.wpos = ep.wpos + wp
+            ep.wsum += fn
+        for key in list(self.active):
+            if key not in seen:
+                ep = self.active[key]
+                ep.missing += 1
+                if ep.missing >= GAP_STEPS:
+                    self.done.append(self.active.pop(key))
+
+    def finish(self) -> list[_Episode]:
+        self.done.extend(self.active.values())
+        self.active.clear()
+        return sorted(self.done, key=lambda e: (e.t0, e.hand, e.drum))
+
+
+def episodes_to_impacts(episodes: list[_Episode], placements: dict[str, instrument.DrumPlacement],
+                        dt: float) -> list[Impact]:
+    """Unmatched Impact records (stroke None) from closed episodes."""
+    out = []
+    for ep in episodes:
+        f = np.array(ep.forces, dtype=np.float64)
+        pos = ep.wpos / max(ep.wsum, 1e-12)
+        r, th = instrument.polar_on_head(placements[ep.drum], pos)
+        out.append(Impact(
+            stroke=None, hand=ep.hand, drum=ep.drum, surface=ep.surface, time_s=float(ep.t0),
+            score_time_s=None, location=None, r_over_R=float(r), theta_rad=float(th),
+            normal_velocity_mps=float(ep.v_in), peak_force_n=float(f.max()), impulse_ns=float(f.sum() * dt),
+            contact_ms=float(len(f) * dt * 1000.0), force_n=f, force_rate_hz=1.0 / dt,
+        ))
+    return out
+
+
+def match_impacts(impacts: list[Impact], timeline: Timeline) -> tuple[list[Impact], tuple[int, ...]]:
+    """Link each scored stroke to the impact that realises it.
+
+    For each stroke, the candidates are that hand's impacts within the matching window;
+    the one on the scored drum's membrane is preferred, then the strongest.  An impact
+    realises at most one stroke; the rest are strays (``stroke=None``).  Returns the
+    impacts sorted by time and the strokes without an impact.
+    """
+    from dataclasses import replace
+
+    by_hand: dict[str, list[Stroke]] = {}
+    for s in timeline.strokes:
+        by_hand.setdefault(s.hand, []).append(s)
+    taken: dict[int, Stroke] = {}
+    missing = []
+    for hand, strokes in by_hand.items():
+        strokes = sorted(strokes, key=lambda s: s.time_s)
+        for k, s in enumerate(strokes):
+            lo_gap = s.time_s - strokes[k - 1].time_s if k > 0 else math.inf
+            hi_gap = strokes[k + 1].time_s - s.time_s if k + 1 < len(strokes) else math.inf
+            before = min(MATCH_WINDOW_S, MATCH_WINDOW_FRACTION * lo_gap)
+            after = min(MATCH_WINDOW_S, MATCH_WINDOW_FRACTION * hi_gap)
+            cands = [i for i, im in enumerate(impacts)
+                     if i not in taken and im.hand == hand and s.time_s - before <= im.time_s <= s.time_s + after]
+            if not cands:
+                missing.append(s.index)
+                continue
+            best = max(cands, key=lambda i: (impacts[i].drum == s.drum and impacts[i].surface == "membrane",
+                                             impacts[i].peak_force_n))
+            taken[best] = s
+    out = []
+    for i, im in enumerate(impacts):
+        s = taken.get(i)
+        if s is not None:
+            im = replace(im, stroke=s.index, score_time_s=s.time_s, location=s.location)
+        out.append(im)
+    out.sort(key=lambda im: (im.time_s, im.hand))
+    return out, tuple(sorted(missing))

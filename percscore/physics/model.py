@@ -1,0 +1,353 @@
+"""The MuJoCo scene: an upper-body percussionist, two mallets and the timpani set.
+
+The MJCF is generated from code (no model files to drift out of sync with the constants):
+segment sizes and masses come from :mod:`anthropometry_constants` scaled by the score's
+performer height and mass, the drums from :func:`percscore.instrument.place_drums`.
+
+Frames: lab frame of ``percscore.types`` (performer at the origin facing +y, x to the
+performer's right, z up).  In the reference posture (all joints 0) the arms hang with
+the thumbs forward, every arm body frame parallel to the lab frame, so each hinge axis
+below is a lab direction.  Collision: only mallet geoms collide, and only with the drums
+(contype/conaffinity bits), so the arms never snag on each other or on the kettles.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from percscore import instrument
+from percscore.physics import anthropometry_constants as A
+from percscore.physics import model_constants as C
+from percscore.types import GeomInfo, Timeline
+
+# MuJoCo geom type -> GeomInfo.kind
+_KINDS = {
+    int(mujoco.mjtGeom.mjGEOM_PLANE): "plane", int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere",
+    int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsule", int(mujoco.mjtGeom.mjGEOM_ELLIPSOID): "ellipsoid",
+    int(mujoco.mjtGeom.mjGEOM_CYLINDER): "cylinder", int(mujoco.mjtGeom.mjGEOM_BOX): "box",
+}
+SKIN = "0.87 0.72 0.60 1"
+CLOTH = "0.20 0.24 0.32 1"
+
+
+@dataclass(frozen=True)
+class HandIndex:
+    """Indices of one arm in the compiled model.
+
+    qpos/dof : (7,) addresses of the arm joints (ARM_JOINTS order); act : (7,) actuators;
+    fulcrum_qpos/fulcrum_dof : the passive mallet pivot; head_geom : felt ball;
+    mallet_geoms : geoms of the mallet; wrist_body/elbow_body/hand_body : bodies whose
+    origins are those joint centres; head_body : the mallet body (the ball is its geom).
+    """
+
+    hand: str
+    qpos: np.ndarray
+    dof: np.ndarray
+    act: np.ndarray
+    fulcrum_qpos: int
+    fulcrum_dof: int
+    head_geom: int
+    mallet_geoms: tuple[int, ...]
+    shoulder_body: int
+    elbow_body: int
+    wrist_body: int
+    mallet_body: int
+    lower: np.ndarray
+    upper: np.ndarray
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A compiled scene. ``geoms`` describes every geom id 0..ngeom-1 in order."""
+
+    model: mujoco.MjModel
+    xml: str
+    placements: tuple[instrument.DrumPlacement, ...]
+    hands: dict[str, HandIndex]
+    trunk_qpos: np.ndarray
+    trunk_dof: np.ndarray
+    trunk_act: np.ndarray
+    trunk_lower: np.ndarray
+    trunk_upper: np.ndarray
+    geoms: tuple[GeomInfo, ...]
+    geom_drum: dict[int, tuple[str, str]]   # geom id -> (drum id, surface)
+    height_m: float
+    mass_kg: float
+    grip: str
+
+
+def _f(*xs: float) -> str:
+    return " ".join(f"{x:.6g}" for x in xs)
+
+
+def _segment_inertial(mass: float, length: float, com: float, gyr: float) -> str:
+    it = mass * (gyr * length) ** 2
+    il = mass * (gyr * A.LONGITUDINAL_GYRATION_RATIO * length) ** 2
+    return f'<inertial pos="{_f(0, 0, -com * length)}" mass="{mass:.6g}" diaginertia="{_f(it, it, il)}"/>'
+
+
+def _joint(name: str, axis: tuple[float, float, float], rng: tuple[float, float]) -> str:
+    return (f'<joint name="{name}" type="hinge" axis="{_f(*axis)}" limited="true" '
+            f'range="{_f(math.radians(rng[0]), math.radians(rng[1]))}" armature="0.002" damping="0.05"/>')
+
+
+def shaft_direction() -> np.ndarray:
+    """Unit vector of the mallet shaft in the hand frame (butt -> head)."""
+    b = math.radians(C.MALLET_HAND_ANGLE_DEG)
+    return np.array([0.0, math.sin(b), -math.cos(b)])
+
+
+def _arm_xml(hand: str, H: float, M: float, grip: str) -> str:
+    s = 1.0 if hand == "R" else -1.0   # mirror: right arm at +x
+    lua, lfa, lh = A.UPPER_ARM_LENGTH * H, A.FOREARM_LENGTH * H, A.HAND_LENGTH * H
+    lim = C.JOINT_LIMITS_DEG
+    # Axes (see module docstring): flexion about +x moves a hanging segment forward;
+    # abduction about -y (right) / +y (left) lifts it outwards; internal rotation about
+    # +z (right) / -z (left); pronation likewise about the forearm's long axis; wrist
+    # flexion towards the palm (palm faces the body midline) about +y (right) / -y (left);
+    # radial deviation (towards the thumb, forward) about +x.
+    sd = shaft_direction()
+    grip_pt = np.array([0.0, 0.0, -A.GRIP_POINT * lh])
+    butt = -C.MALLET_GRIP_FROM_BUTT_M * sd
+    head = (C.MALLET_SHAFT_LENGTH_M - C.MALLET_GRIP_FROM_BUTT_M) * sd
+    # Fulcrum axis: the mallet rocks between thumb and index in the plane that is vertical
+    # in the grip's playing posture — about the palm normal (x) for French (palm
+    # vertical), about the axis normal to shaft and palm normal for German (palm down).
+    fax = np.array([1.0, 0.0, 0.0]) if grip == "french" else np.cross([1.0, 0.0, 0.0], sd)
+    fax = fax / np.linalg.norm(fax)
+    # Mallet inertia about the fulcrum sets the pivot spring for FULCRUM_FREQ_HZ.
+    lh_ = C.MALLET_SHAFT_LENGTH_M - C.MALLET_GRIP_FROM_BUTT_M
+    i_f = (C.MALLET_HEAD_MASS_KG * lh_ ** 2
+           + C.MALLET_SHAFT_MASS_KG * (C.MALLET_SHAFT_LENGTH_M ** 2 / 12 + (C.MALLET_SHAFT_LENGTH_M / 2 - C.MALLET_GRIP_FROM_BUTT_M) ** 2))
+    w = 2 * math.pi * C.FULCRUM_FREQ_HZ
+    k_f, c_f = i_f * w * w, 2 * C.FULCRUM_DAMPING_RATIO * i_f * w
+    fl = math.radians(C.FULCRUM_LIMIT_DEG)
+    mallet_rgba = "0.55 0.38 0.20 1"
+    felt_rgba = "0.93 0.91 0.85 1"
+    return f"""
+      <body name="{hand}_upper" pos="{_f(s * A.SHOULDER_WIDTH * H / 2, 0, (A.SHOULDER_HEIGHT - A.HIP_HEIGHT) * H)}" gravcomp="1">
+        {_joint(f"{hand}_sh_flex", (1, 0, 0), lim["sh_flex"])}
+        {_joint(f"{hand}_sh_abd", (0, -s, 0), lim["sh_abd"])}
+        {_joint(f"{hand}_sh_rot", (0, 0, s), lim["sh_rot"])}
+        {_segment_inertial(A.UPPER_ARM_MASS * M, lua, A.UPPER_ARM_COM, A.UPPER_ARM_GYRATION)}
+        <geom name="{hand}_upper_g" type="capsule" fromto="{_f(0, 0, 0, 0, 0, -lua)}" size="{A.UPPER_ARM_RADIUS * H:.5g}" rgba="{CLOTH}"/>
+        <body name="{hand}_fore" pos="{_f(0, 0, -lua)}" gravcomp="1">
+          {_joint(f"{hand}_elbow", (1, 0, 0), lim["elbow"])}
+          {_joint(f"{hand}_pro_sup", (0, 0, s), lim["pro_sup"])}
+          {_segment_inertial(A.FOREARM_MASS * M, lfa, A.FOREARM_COM, A.FOREARM_GYRATION)}
+          <geom name="{hand}_fore_g" type="capsule" fromto="{_f(0, 0, 0, 0, 0, -lfa)}" size="{A.FOREARM_RADIUS * H:.5g}" rgba="{SKIN}"/>
+          <body name="{hand}_hand" pos="{_f(0, 0, -lfa)}" gravcomp="1">
+            {_joint(f"{hand}_wr_flex", (0, s, 0), lim["wr_flex"])}
+            {_joint(f"{hand}_wr_dev", (1, 0, 0), lim["wr_dev"])}
+            {_segment_inertial(A.HAND_MASS * M, lh, A.HAND_COM, A.HAND_GYRATION)}
+            <geom name="{hand}_hand_g" type="capsule" fromto="{_f(0, 0, 0, 0, 0, -lh * 0.8)}" size="{A.HAND_RADIUS * H * 1.6:.5g}" rgba="{SKIN}"/>
+            <body name="{hand}_mallet" pos="{_f(*grip_pt)}" gravcomp="1">
+              <joint name="{hand}_fulcrum" type="hinge" axis="{_f(*fax)}" limited="true" range="{_f(-fl, fl)}" stiffness="{k_f:.6g}" damping="{c_f:.6g}"/>
+              <geom name="{hand}_shaft" type="capsule" fromto="{_f(*butt, *head)}" size="{C.MALLET_SHAFT_RADIUS_M}" mass="{C.MALLET_SHAFT_MASS_KG}" rgba="{mallet_rgba}" contype="2" conaffinity="1" margin="0" gap="{C.NEAR_MARGIN_M}" friction="{C.FELT_FRICTION} 0.005 0.0001"/>
+              <geom name="{hand}_head" type="sphere" pos="{_f(*head)}" size="{C.MALLET_HEAD_RADIUS_M}" mass="{C.MALLET_HEAD_MASS_KG}" rgba="{felt_rgba}" contype="2" conaffinity="1" margin="0" gap="{C.NEAR_MARGIN_M}" friction="{C.FELT_FRICTION} 0.005 0.0001"/>
+            </body>
+          </body>
+        </body>
+      </body>"""
+
+
+def _drum_xml(p: instrument.DrumPlacement) -> str:
+    cx, cy, cz = p.center
+    R = p.radius_m
+    did = p.drum.id
+    hoop_r = instrument.HOOP_WIDTH_M / 2
+    hoop_ring = R + hoop_r
+    hoop_z = cz + instrument.HOOP_HEIGHT_ABOVE_HEAD_M - hoop_r
+    n = C.HOOP_SEGMENTS
+    half = math.pi * hoop_ring / n   # half chord length, so neighbours just touch
+    parts = []
+    mem = f'solref="{_f(*C.MEMBRANE_SOLREF)}" solimp="{_f(*C.MEMBRANE_SOLIMP)}"'
+    hoop = f'solref="{_f(*C.HOOP_SOLREF)}" solimp="{_f(*C.HOOP_SOLIMP)}"'
+    bowl = f'solref="{_f(*C.BOWL_SOLREF)}" solimp="{_f(*C.HOOP_SOLIMP)}"'
+    # gap: contacts closer than NEAR_MARGIN_M are reported (to switch to the fine step) but
+    # not enforced (MuJoCo >= 3.3: margin inflates the geom, gap only widens detection).
+    common = (f'contype="1" conaffinity="2" priority="1" condim="3" margin="0" '
+              f'gap="{C.NEAR_MARGIN_M}"')
+    parts.append(f'<geom name="drum_{did}_membrane" type="cylinder" pos="{_f(cx, cy, cz - C.MEMBRANE_THICKNESS_M / 2)}" '
+                 f'size="{_f(R, C.MEMBRANE_THICKNESS_M / 2)}" rgba="0.95 0.93 0.86 1" {common} {mem} '
+                 f'friction="{C.FELT_FRICTION} 0.005 0.0001"/>')
+    for k in range(n):
+        a = 2 * math.pi * (k + 0.5) / n
+        px, py = cx + hoop_ring * math.cos(a), cy + hoop_ring * math.sin(a)
+        tx, ty = -math.sin(a), math.cos(a)
+        parts.append(f'<geom name="drum_{did}_hoop{k:02d}" type="capsule" '
+                     f'fromto="{_f(px - tx * half, py - ty * half, hoop_z, px + tx * half, py + ty * half, hoop_z)}" '
+                     f'size="{hoop_r:.5g}" rgba="0.78 0.78 0.80 1" {common} {hoop} friction="0.2 0.005 0.0001"/>')
+    depth = C.BOWL_DEPTH_FRACTION * R
+    top = cz - C.BOWL_RIM_DROP_M
+    wall_h = 0.55 * depth   # the ellipsoid below (semi-axis 0.45 depth) stays under the lip
+    parts.append(f'<geom name="drum_{did}_bowlwall" type="cylinder" pos="{_f(cx, cy, top - wall_h / 2)}" '
+                 f'size="{_f(R * 0.99, wall_h / 2)}" rgba="0.72 0.45 0.22 1" {common} {bowl} friction="0.2 0.005 0.0001"/>')
+    parts.append(f'<geom name="drum_{did}_bowlbottom" type="ellipsoid" pos="{_f(cx, cy, top - wall_h)}" '
+                 f'size="{_f(R * 0.99, R * 0.99, depth - wall_h)}" rgba="0.72 0.45 0.22 1" {common} {bowl} friction="0.2 0.005 0.0001"/>')
+    return "\n    ".join(parts)
+
+
+def build_xml(timeline: Timeline, placements: tuple[instrument.DrumPlacement, ...]) -> str:
+    H, M = float(timeline.performer_height_m), float(timeline.performer_mass_kg)
+    trunk_len = (A.SHOULDER_HEIGHT - A.HIP_HEIGHT) * H
+    head_z = (A.CHIN_HEIGHT - A.HIP_HEIGHT) * H + A.HEAD_RADIUS * H
+    m_trunk, m_head = A.TRUNK_MASS * M, A.HEAD_NECK_MASS * M
+    com_z = (m_trunk * A.TRUNK_COM * trunk_len + m_head * head_z) / (m_trunk + m_head)
+    gyr = A.TRUNK_GYRATION * trunk_len
+    it = (m_trunk + m_head) * gyr ** 2
+    tl = C.TRUNK_LIMITS_DEG
+    tj = "\n".join(
+        f'<joint name="{n}" type="hinge" axis="{_f(*ax)}" limited="true" '
+        f'range="{_f(math.radians(tl[n][0]), math.radians(tl[n][1]))}" '
+        f'damping="{C.TRUNK_DAMPING_NMS_PER_RAD}" armature="0.05"/>'
+        for n, ax in zip(C.TRUNK_JOINTS, ((-1, 0, 0), (0, 1, 0), (0, 0, 1)))
+    )
+    arms = "".join(_arm_xml(h, H, M, timeline.grip) for h in ("R", "L"))
+    drums = "\n    ".join(_drum_xml(p) for p in placements)
+    return f"""<mujoco model="percussionist">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{C.COARSE_TIMESTEP_S}" integrator="implicitfast" cone="pyramidal">
+    <flag warmstart="enable"/>
+  </option>
+  <default><geom contype="0" conaffinity="0" condim="3"/></default>
+  <worldbody>
+    <geom name="floor" type="plane" size="3 3 0.1" rgba="0.35 0.33 0.31 1" contype="1" conaffinity="2"/>
+    <body name="pelvis" pos="{_f(0, 0, A.HIP_HEIGHT * H)}">
+      <geom name="pelvis_g" type="capsule" fromto="{_f(-0.09 * H / 1.75, 0, 0, 0.09 * H / 1.75, 0, 0)}" size="{0.07 * H / 1.75:.4g}" rgba="{CLOTH}"/>
+      <body name="thorax" gravcomp="1">
+        {tj}
+        <inertial pos="{_f(0, 0, com_z)}" mass="{m_trunk + m_head:.6g}" diaginertia="{_f(it, it, it * 0.4)}"/>
+        <geom name="trunk_g" type="capsule" fromto="{_f(0, 0, 0.06 * H / 1.75, 0, 0, trunk_len - 0.09 * H / 1.75)}" size="{0.12 * H / 1.75:.4g}" rgba="{CLOTH}"/>
+        <geom name="shoulders_g" type="capsule" fromto="{_f(-A.SHOULDER_WIDTH * H / 2, 0, trunk_len, A.SHOULDER_WIDTH * H / 2, 0, trunk_len)}" size="{0.045 * H / 1.75:.4g}" rgba="{CLOTH}"/>
+        <geom name="head_g" type="sphere" pos="{_f(0, 0, head_z)}" size="{A.HEAD_RADIUS * H:.4g}" rgba="{SKIN}"/>
+        {arms}
+      </body>
+    </body>
+    {drums}
+  </worldbody>
+  <actuator>
+{_actuators_xml()}
+  </actuator>
+</mujoco>
+"""
+
+
+def _actuators_xml() -> str:
+    # Placeholder unit gains; build_scene sets k_s, k_d from the joint inertia.
+    out = []
+    for j in C.TRUNK_JOINTS:
+        lim = C.TORQUE_LIMIT_NM["trunk"]
+        out.append(f'    <general name="{j}_servo" joint="{j}" gainprm="1" biastype="affine" biasprm="0 -1 -0.1" '
+                   f'forcelimited="true" forcerange="{_f(-lim, lim)}"/>')
+    for h in ("R", "L"):
+        for j in C.ARM_JOINTS:
+            lim = C.TORQUE_LIMIT_NM[_joint_group(j)]
+            out.append(f'    <general name="{h}_{j}_servo" joint="{h}_{j}" gainprm="1" biastype="affine" biasprm="0 -1 -0.1" '
+                       f'forcelimited="true" forcerange="{_f(-lim, lim)}"/>')
+    return "\n".join(out)
+
+
+def _joint_group(j: str) -> str:
+    if j.startswith("sh_"):
+        return "shoulder"
+    if j == "elbow":
+        return "elbow"
+    if j == "pro_sup":
+        return "forearm"
+    return "wrist"
+
+
+def _group_of(name: str) -> str:
+    if name == "floor":
+        return "floor"
+    if name.startswith("drum_"):
+        return "hoop" if "_hoop" in name else ("bowl" if "_bowl" in name else "drum")
+    if name.endswith(("_shaft", "_head")):
+        return "mallet"
+    return "body"
+
+
+def build_scene(timeline: Timeline) -> Scene:
+    """Compile the scene for a timeline (drums, grip, performer size)."""
+    placements = instrument.place_drums(timeline.drums, timeline.setup)
+    xml = build_xml(timeline, placements)
+    m = mujoco.MjModel.from_xml_string(xml)
+
+    def jid(name: str) -> int:
+        return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+
+    def bid(name: str) -> int:
+        return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+
+    def gid(name: str) -> int:
+        return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, name)
+
+    hands = {}
+    for h in ("R", "L"):
+        j = [jid(f"{h}_{n}") for n in C.ARM_JOINTS]
+        fj = jid(f"{h}_fulcrum")
+        hands[h] = HandIndex(
+            hand=h,
+            qpos=np.array([m.jnt_qposadr[i] for i in j]), dof=np.array([m.jnt_dofadr[i] for i in j]),
+            act=np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{h}_{n}_servo") for n in C.ARM_JOINTS]),
+            fulcrum_qpos=int(m.jnt_qposadr[fj]), fulcrum_dof=int(m.jnt_dofadr[fj]),
+            head_geom=gid(f"{h}_head"), mallet_geoms=(gid(f"{h}_shaft"), gid(f"{h}_head")),
+            shoulder_body=bid(f"{h}_upper"), elbow_body=bid(f"{h}_fore"), wrist_body=bid(f"{h}_hand"),
+            mallet_body=bid(f"{h}_mallet"),
+            lower=np.array([m.jnt_range[i][0] for i in j]), upper=np.array([m.jnt_range[i][1] for i in j]),
+        )
+    tj = [jid(n) for n in C.TRUNK_JOINTS]
+    trunk_qpos = np.array([m.jnt_qposadr[i] for i in tj])
+    trunk_dof = np.array([m.jnt_dofadr[i] for i in tj])
+    trunk_act = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{n}_servo") for n in C.TRUNK_JOINTS])
+
+    geoms, geom_drum = [], {}
+    for g in range(m.ngeom):
+        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
+        group = _group_of(name)
+        geoms.append(GeomInfo(name=name, kind=_KINDS[int(m.geom_type[g])],
+                              size=tuple(float(x) for x in m.geom_size[g]),
+                              rgba=tuple(float(x) for x in m.geom_rgba[g]), group=group))
+        if name.startswith("drum_"):
+            drum_id, rest = name[5:].rsplit("_", 1)
+            surface = "membrane" if rest == "membrane" else ("hoop" if rest.startswith("hoop") else "bowl")
+            geom_drum[g] = (drum_id, surface)
+
+    _set_servo_gains(m, hands, trunk_dof, trunk_act)
+    return Scene(model=m, xml=xml, placements=placements, hands=hands, trunk_qpos=trunk_qpos,
+                 trunk_dof=trunk_dof, trunk_act=trunk_act,
+                 trunk_lower=np.array([m.jnt_range[i][0] for i in tj]),
+                 trunk_upper=np.array([m.jnt_range[i][1] for i in tj]),
+                 geoms=tuple(geoms), geom_drum=geom_drum, height_m=float(timeline.performer_height_m),
+                 mass_kg=float(timeline.performer_mass_kg), grip=timeline.grip)
+
+
+# A typical playing posture (arm forward, elbow bent) at which the servo inertias are read.
+PLAY_POSTURE_DEG = {"sh_flex": 30.0, "sh_abd": 15.0, "sh_rot": 10.0, "elbow": 70.0, "pro_sup": 0.0,
+                    "wr_flex": 0.0, "wr_dev": 0.0}
+
+
+def _set_servo_gains(m: mujoco.MjModel, hands: dict[str, HandIndex], trunk_dof: np.ndarray,
+                     trunk_act: np.ndarray) -> None:
+    """k_s = I w^2, k_d = 2 zeta I w per joint, I = joint-space inertia diagonal at the
+    playing posture (so the servos of light distal joints are not over-stiff)."""
+    d = mujoco.MjData(m)
+    for h in hands.values():
+        d.qpos[h.qpos] = np.radians([PLAY_POSTURE_DEG[j] for j in C.ARM_JOINTS])
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    servos = [(dof, act, "trunk") for dof, act in zip(trunk_dof, trunk_act)]
+    for h in hands.values():
+        servos += [(h.dof[k], h.act[k], _joint_group(j)) for k, j in enumerate(C.ARM_JOINTS)]
+    for dof, a, group in servos:
+        inertia = M[dof, dof]
+        w = 2 * math.pi * C.SERVO_FREQ_HZ[group]
+        kp, kd = inertia * w * w, 2 * C.SERVO_DAMPING_RATIO * inertia * w
+        m.actuator_gainprm[a, 0] = kp
+        m.actuator_biasprm[a, :3] = (0.0, -kp, -kd)

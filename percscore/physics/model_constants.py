@@ -1,0 +1,94 @@
+"""Physical and numerical constants of the percussionist scene, each with its source.
+
+Angles are in degrees here (readable), converted to radians where used.
+"""
+
+from __future__ import annotations
+
+# --- joint limits of the arm (deg), for the right arm; the left arm mirrors them -------
+# Ranges of motion after the AAOS tables (American Academy of Orthopaedic Surgeons,
+# *Joint Motion: Method of Measuring and Recording*, 1965) as quoted by Kapandji,
+# *The Physiology of the Joints* vol. 1, trimmed to what a standing timpanist uses.
+# Positive directions: shoulder flexion raises the arm forward, abduction raises it to the
+# side, rotation is internal; elbow flexion; pronation turns the thumb inwards; wrist
+# flexion bends to the palm; deviation is radial (towards the thumb).
+JOINT_LIMITS_DEG: dict[str, tuple[float, float]] = {
+    "sh_flex": (-50.0, 170.0),
+    "sh_abd": (-20.0, 150.0),
+    "sh_rot": (-60.0, 90.0),
+    "elbow": (0.0, 150.0),
+    "pro_sup": (-85.0, 90.0),
+    "wr_flex": (-70.0, 75.0),
+    "wr_dev": (-35.0, 20.0),
+}
+ARM_JOINTS: tuple[str, ...] = tuple(JOINT_LIMITS_DEG)
+
+# Soft trunk: flexion (x), lateral bend (y), axial rotation (z), driven by slow, soft
+# servos (SERVO_FREQ_HZ["trunk"]) standing in for the postural muscles, so the player can
+# lean towards a far drum while arm reactions still sway it a little.  Limits after
+# Kapandji vol. 3.
+TRUNK_JOINTS: tuple[str, ...] = ("trunk_flex", "trunk_lat", "trunk_rot")
+TRUNK_LIMITS_DEG = {"trunk_flex": (-20.0, 40.0), "trunk_lat": (-25.0, 25.0), "trunk_rot": (-35.0, 35.0)}
+TRUNK_DAMPING_NMS_PER_RAD = 20.0
+
+# --- mallet (DESIGN.md §3: shaft 0.35-0.38 m, felt head 35-40 mm, 50-70 g in all) --------
+MALLET_SHAFT_LENGTH_M = 0.36
+MALLET_SHAFT_RADIUS_M = 0.0055    # 11 mm maple/bamboo shaft
+MALLET_SHAFT_MASS_KG = 0.032
+MALLET_HEAD_RADIUS_M = 0.019      # 38 mm felt ball
+MALLET_HEAD_MASS_KG = 0.028       # wooden core + felt: 60 g in all
+# The player holds the mallet about a fifth of its length from the butt end.
+MALLET_GRIP_FROM_BUTT_M = 0.075
+# Angle between the hand's long axis and the shaft, towards the thumb (deg): the shaft
+# leaves the fist between thumb and index roughly at 50 degrees to the metacarpals.
+MALLET_HAND_ANGLE_DEG = 65.0
+
+# Finger fulcrum: the mallet pivots between thumb and index on a stiff, damped spring
+# (the finger action the thesis's captures lacked, §6.3.1.2).  Natural frequency ~30 Hz
+# with the mallet's ~3e-3 kg m^2 about the fulcrum; light damping so the head rebounds.
+FULCRUM_FREQ_HZ = 30.0
+FULCRUM_DAMPING_RATIO = 0.35
+FULCRUM_LIMIT_DEG = 25.0
+
+# --- drums -------------------------------------------------------------------------------
+MEMBRANE_THICKNESS_M = 0.004      # collision slab under the head surface
+HOOP_SEGMENTS = 24                # the counterhoop ring, approximated by capsules
+BOWL_DEPTH_FRACTION = 1.15        # kettle depth / head radius (a 29" kettle is ~0.45 m deep)
+BOWL_RIM_DROP_M = 0.02            # the bowl's lip sits this far below the head
+
+# Contact softness (MuJoCo solref = (timeconst, dampratio), solimp = (d0, dwidth, width)).
+# Tuned on the model (tests/physics/test_contact.py): a mf felt stroke on the membrane
+# stays in contact 3-6 ms, the drumstick figure of DESIGN.md §3.  The hoop and bowl are
+# metal: much stiffer, so their contacts are ~1 ms.
+MEMBRANE_SOLREF = (0.0045, 0.35)
+MEMBRANE_SOLIMP = (0.90, 0.95, 0.004)
+HOOP_SOLREF = (0.0012, 0.5)
+HOOP_SOLIMP = (0.95, 0.99, 0.001)
+BOWL_SOLREF = (0.0015, 0.5)
+FELT_FRICTION = 0.4
+
+# --- simulation -----------------------------------------------------------------------
+TASK_RATE_HZ = 250.0              # target X_t is read at this rate (thesis ALG 5.2)
+COARSE_TIMESTEP_S = 0.0005        # away from the drums: 8 steps per task tick
+FINE_TIMESTEP_S = 0.0001          # near a drum: the contact force series at 10 kHz
+# A mallet comes "near" a drum when a contact between them is closer than this (m); the
+# mallet geoms carry this margin (= gap, so near contacts are reported, not enforced).
+NEAR_MARGIN_M = 0.06
+
+# Instability guards: joint speeds beyond this (rad/s) are no human motion; a contact
+# deeper than this (m) means the solver lost the membrane.
+MAX_JOINT_SPEED = 150.0
+MAX_PENETRATION_M = 0.015
+
+# --- controller ----------------------------------------------------------------------------
+# PD gains are set per joint from the joint-space inertia at the rest posture:
+# k_s = I w^2, k_d = 2 zeta I w  (a critically-ish damped servo of bandwidth w).
+SERVO_FREQ_HZ = {"trunk": 4.0, "shoulder": 9.0, "elbow": 10.0, "forearm": 12.0, "wrist": 12.0}
+SERVO_DAMPING_RATIO = 0.9
+# Peak joint torques (N m) a strong adult produces (Winter ch. 5; Kapandji): the PD output
+# is clipped here, which is also what keeps a wild target from launching the arm.
+TORQUE_LIMIT_NM = {"trunk": 250.0, "shoulder": 80.0, "elbow": 60.0, "forearm": 12.0, "wrist": 15.0}
+
+# Damped least squares: damping lambda (m) and iterations per task tick.
+IK_DAMPING = 0.02
+IK_ITERATIONS = 2

@@ -1,0 +1,191 @@
+"""The simulation loop: targets at the task rate, IK + PD control, adaptive stepping.
+
+Per task tick (250 Hz, thesis ALG 5.2's outer loop):
+
+1. read the mallet-tip targets X_t for both hands (advanced in time and dipped below the
+   head around each scheduled impact — see :mod:`percscore.physics.control`);
+2. the controller turns them into joint targets q_t, q̇_t and a feed-forward torque, which
+   become the ``ctrl`` of MuJoCo's per-joint servo actuators: MuJoCo applies
+   τ = k_s (q_t − q) + k_d (q̇_t − q̇) + τ_ff at every simulation step in C, so no
+   Python runs per step away from the drums;
+3. advance one tick: 8 coarse steps in one ``mj_step(m, d, 8)`` call while both mallets
+   are far from every drum, or 40 fine steps (0.1 ms) one by one while a mallet is within
+   ``NEAR_MARGIN_M`` of a drum, recording each contact's normal force at 10 kHz.  If a
+   contact ever appears at the end of a coarse tick (it should not: the margin covers a
+   tick of the fastest stroke) the tick is rewound and redone fine.
+
+Why two timesteps: a 3-6 ms contact needs ≥ 30 force samples for the sound stage's
+excitation, i.e. ≤ 0.1-0.2 ms steps, but 0.1 ms everywhere would cost 5x the time for the
+~95 % of a performance when no mallet is near a drum.  The contact model (solref time
+constant 4.5 ms) is soft enough to be stable at both steps, so the membrane behaves the
+same whichever step is in force.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from percscore.errors import Diagnostic, PercscoreError
+from percscore.physics import model_constants as C
+from percscore.physics.control import Controller, make_controller, prepare_targets
+from percscore.physics.impacts import ContactRecorder, episodes_to_impacts, match_impacts
+from percscore.physics.model import Scene, build_scene
+from percscore.progress import ProgressFn
+from percscore.types import Performance, Timeline, TipTrajectory
+
+CONTROLS = ("hybrid", "id")
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Knobs for experiments and tests; the defaults are the tuned model.
+
+    ``time_advance_s``: None = the tuned per-controller lag compensation;
+    ``max_joint_speed``: the runaway guard (rad/s); ``fine_timestep_s``: contact step.
+    """
+
+    time_advance_s: float | None = None
+    impact_dip_m: float | None = None
+    max_joint_speed: float = C.MAX_JOINT_SPEED
+    fine_timestep_s: float = C.FINE_TIMESTEP_S
+    coarse_timestep_s: float = C.COARSE_TIMESTEP_S
+
+
+def _instability(timeline: Timeline, t: float, reason: str) -> PercscoreError:
+    """An error naming the time, bar and beat of the nearest scored stroke."""
+    strokes = timeline.strokes
+    if strokes:
+        s = min(strokes, key=lambda s: abs(s.time_s - t))
+        where = f"bar {s.bar}, beat {s.beat:g}"
+        diag = Diagnostic(file=s.file or timeline.source, line=s.line, col=s.col,
+                          message=f"the simulated percussionist became unstable at {t:.3f} s ({where}): {reason}",
+                          hint="slow the tempo or soften the dynamics around this stroke; "
+                               "report it if the passage is playable")
+    else:
+        diag = Diagnostic(file=timeline.source, line=0, col=0,
+                          message=f"the simulated percussionist became unstable at {t:.3f} s: {reason}")
+    return PercscoreError(diag)
+
+
+def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
+             progress: ProgressFn | None = None, settings: SimSettings | None = None) -> Performance:
+    """Play ``trajectory`` with the MuJoCo percussionist of ``timeline``'s setup.
+
+    control : "hybrid" (online IK + inverse-dynamics feed-forward + PD, the default) or
+        "id" (joint PD tracking of an offline IK of the whole target, the thesis baseline).
+    Returns a :class:`~percscore.types.Performance` with frames at the trajectory's rate.
+    Raises PercscoreError if the simulation becomes unstable (NaN, runaway joint speed,
+    a mallet sinking into a drum), naming the time, bar and beat.
+    """
+    if control not in CONTROLS:
+        raise ValueError(f"control must be one of {CONTROLS}, not {control!r}")
+    settings = settings or SimSettings()
+    scene = build_scene(timeline)
+    m = scene.model
+    d = mujoco.MjData(m)
+    rate = float(trajectory.rate_hz)
+    T = len(trajectory.t)
+    if not (np.isfinite(trajectory.tip).all() and np.isfinite(trajectory.vel).all()):
+        bad = int(np.argwhere(~np.isfinite(trajectory.tip).all(axis=(0, 2)) | ~np.isfinite(trajectory.vel).all(axis=(0, 2)))[0, 0])
+        raise _instability(timeline, float(trajectory.t[bad]), "the mallet-tip target is not a finite number")
+
+    targets = prepare_targets(scene, timeline, trajectory, control, settings)
+    ctl: Controller = make_controller(control, scene, targets)
+    q0 = ctl.initial_posture()
+    d.qpos[ctl.layer.qadr] = q0
+    mujoco.mj_forward(m, d)
+
+    n_coarse = max(1, int(round(1.0 / (rate * settings.coarse_timestep_s))))
+    n_fine = max(1, int(round(1.0 / (rate * settings.fine_timestep_s))))
+    dt_c, dt_f = 1.0 / (rate * n_coarse), 1.0 / (rate * n_fine)
+
+    mallet_hand = {g: h for h, hi in scene.hands.items() for g in hi.mallet_geoms}
+    recorder = ContactRecorder(m, scene.geom_drum, mallet_hand, {h: hi.head_geom for h, hi in scene.hands.items()})
+    drum_geoms = np.zeros(m.ngeom, dtype=bool)
+    drum_geoms[list(scene.geom_drum)] = True
+    state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    state = np.zeros(mujoco.mj_stateSize(m, state_spec))
+    badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
+    arm_dofs = ctl.layer.dadr
+
+    G = m.ngeom
+    geom_pos = np.zeros((T, G, 3))
+    geom_mat = np.zeros((T, G, 3, 3))
+    tip = np.zeros((2, T, 3))
+    wrist = np.zeros((2, T, 3))
+    elbow = np.zeros((2, T, 3))
+    heads = [scene.hands[h].head_geom for h in ("R", "L")]
+    wrists = [scene.hands[h].wrist_body for h in ("R", "L")]
+    elbows = [scene.hands[h].elbow_body for h in ("R", "L")]
+    joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, int(m.dof_jntid[k])) for k in range(m.nv)]
+
+    def near() -> bool:
+        if d.ncon == 0:
+            return False
+        g = d.contact.geom[: d.ncon]
+        return bool(drum_geoms[g].any())
+
+    def active_contact() -> bool:
+        if d.ncon == 0:
+            return False
+        g = d.contact.geom[: d.ncon]
+        on = drum_geoms[g].any(axis=1) & (d.contact.dist[: d.ncon] < 0)
+        return bool(on.any())
+
+    def fine_tick() -> None:
+        m.opt.timestep = dt_f
+        for _ in range(n_fine):
+            mujoco.mj_step(m, d)
+            recorder.step(d, dt_f)
+
+    for k in range(T):
+        # record frame k: the state at t_k
+        geom_pos[k] = d.geom_xpos
+        geom_mat[k] = d.geom_xmat.reshape(G, 3, 3)
+        hp = d.geom_xpos[heads]
+        tip[:, k] = hp
+        tip[:, k, 2] -= C.MALLET_HEAD_RADIUS_M
+        wrist[:, k] = d.xpos[wrists]
+        elbow[:, k] = d.xpos[elbows]
+        if k == T - 1:
+            break
+        ctl.apply(d, k)
+        if near():
+            fine_tick()
+        else:
+            mujoco.mj_getState(m, d, state, state_spec)
+            m.opt.timestep = dt_c
+            mujoco.mj_step(m, d, n_coarse)
+            if active_contact():
+                mujoco.mj_setState(m, d, state, state_spec)
+                fine_tick()
+        # guards
+        t_now = float(d.time)
+        if d.warning[badqacc].number > 0 or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            raise _instability(timeline, t_now, "the equations of motion produced NaN accelerations")
+        qv = np.abs(d.qvel[arm_dofs])
+        j = int(np.argmax(qv))
+        if qv[j] > settings.max_joint_speed:
+            raise _instability(timeline, t_now, f"runaway joint speed {qv[j]:.0f} rad/s at {joint_names[arm_dofs[j]]}")
+        if recorder.max_depth > C.MAX_PENETRATION_M:
+            drum, surface = recorder.max_depth_where
+            raise _instability(timeline, t_now, f"a mallet sank {recorder.max_depth * 1000:.0f} mm into drum {drum}'s {surface}")
+        if progress is not None and k % 25 == 0:
+            progress(k / T)
+    m.opt.timestep = dt_c
+    placements = {p.drum.id: p for p in scene.placements}
+    impacts, missing = match_impacts(episodes_to_impacts(recorder.finish(), placements, dt_f), timeline)
+    if progress is not None:
+        progress(1.0)
+    hand_rows = [0 if h == "R" else 1 for h in trajectory.hands]
+    return Performance(
+        timeline=timeline, control=control, t=np.asarray(trajectory.t, dtype=np.float64).copy(),
+        geoms=scene.geoms, geom_pos=geom_pos, geom_mat=geom_mat, hands=tuple(trajectory.hands),
+        tip=tip[hand_rows], tip_target=np.asarray(trajectory.tip, dtype=np.float64).copy(),
+        wrist=wrist[hand_rows], elbow=elbow[hand_rows], impacts=tuple(impacts), missing=missing,
+        frame_rate_hz=rate, sim_timestep_s=dt_f,
+    )

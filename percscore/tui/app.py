@@ -254,6 +254,11 @@ class PreviewApp(App[None]):
             return
         self.diagnostics = list(diagnostics)
         self.query_one(DiagnosticsPanel).show(self.diagnostics, file=self.display_name)
+        self.editor.set_problems([
+            (d.line - 1, (d.col or 1) - 1, (d.end_col or (d.col or 1) + 1) - 1, d.severity)
+            for d in self.diagnostics
+            if d.line and d.file in ("", self.display_name) and d.severity in ("error", "warning")
+        ])
         self._update_status()
 
     def _add_diagnostics(self, generation: int, diagnostics: list[Diagnostic]) -> None:
@@ -324,16 +329,17 @@ class PreviewApp(App[None]):
         parts.append(f"{ne} error{'s' * (ne != 1)}, {nw} warning{'s' * (nw != 1)}")
         if self.checked_generation != self.edit_generation:
             parts[-1] += " (checking…)"
+        row, col = self.editor.cursor_location
+        parts.append(f"Ln {row + 1}, Col {col + 1}")
         if self.timeline is not None:
             tl = self.timeline
             parts.append(f"{len(tl.strokes)} strokes, {tl.duration_s:.1f} s")
             hl = self.highlighted_strokes()
             if hl:
                 s = hl[0]
-                parts.append(f"bar {s.bar} beat {s.beat:g} {s.hand} {s.mode} {s.location} {s.drum} {s.dynamic}")
-        row, col = self.editor.cursor_location
-        parts.append(f"Ln {row + 1}, Col {col + 1}")
-        return "  │  ".join(parts)
+                parts.append(f"bar {s.bar} beat {s.beat:g}: {s.hand} {s.mode} {s.location} @{s.drum} {s.dynamic}"
+                             f" ♩={s.tempo_bpm:.0f}")
+        return " │ ".join(parts)
 
     def _update_status(self) -> None:
         try:

@@ -40,6 +40,9 @@ SYNTAX_STYLES: dict[str, Style] = {
     "drum": Style(color="#e5c07b"),
     "dynamic": Style(color="#c678dd", italic=True),
     "invalid": Style(color="#ffffff", bgcolor="#8b0000"),
+    # where the checker reported a problem (drawn over the token's own colour)
+    "problem.error": Style(bgcolor="#6b1f1f", underline=True),
+    "problem.warning": Style(bgcolor="#5a4a12", underline=True),
 }
 
 THEME = TextAreaTheme(name=THEME_NAME, syntax_styles=SYNTAX_STYLES)
@@ -71,6 +74,14 @@ class ScoreEditor(TextArea):
         self.register_theme(THEME)
         self.theme = THEME_NAME
 
+    def set_problems(self, problems: list[tuple[int, int, int, str]]) -> None:
+        """Mark checker findings: ``(row, start_col, end_col, severity)``, 0-based, end
+        exclusive (characters).  Marks are dropped on the next edit and re-set when the
+        new check reports, so they never point at text that has moved."""
+        self._problems = list(problems)
+        self._build_highlight_map()
+        self.refresh()
+
     def _build_highlight_map(self) -> None:
         self._line_cache.clear()
         highlights = self._highlights
@@ -79,3 +90,14 @@ class ScoreEditor(TextArea):
             spans = _byte_spans(self.document.get_line(row))
             if spans:
                 highlights[row] = list(spans)
+        for row, a, b, severity in getattr(self, "_problems", ()):
+            if row < self.document.line_count:
+                line = self.document.get_line(row)
+                a, b = min(a, len(line)), min(max(b, a + 1), len(line))
+                if a < b:  # applied last, so it is drawn over the token's colour
+                    highlights[row].append((len(line[:a].encode()), len(line[:b].encode()),
+                                            f"problem.{severity}"))
+
+    def edit(self, *args, **kwargs):
+        self._problems = []
+        return super().edit(*args, **kwargs)

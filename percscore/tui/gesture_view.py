@@ -59,7 +59,7 @@ class GesturePanel(Widget):
     GesturePanel { height: 2; }
     """
 
-    trajectory: reactive[TipTrajectory | None] = reactive(None)
+    trajectory: reactive[TipTrajectory | None] = reactive(None, always_update=True)  # arrays: no ==
     span: reactive[tuple[float, float] | None] = reactive(None)
     message: reactive[str] = reactive("gestures: waiting for the first compile")
     stale: reactive[bool] = reactive(False)
@@ -85,11 +85,10 @@ class GesturePanel(Widget):
             marks[idx[(idx >= 0) & (idx < 2 * width)]] = True
             plot = braille_plot(values, lo, hi, rows, marks)
             for r, line in enumerate(plot):
-                label = f"{hand} " if r == 0 else ""
+                # the hand, and with room the height scale (m) at the top and bottom rows
+                label = f"{hand}{hi:.1f}" if r == 0 and rows > 1 else hand if r == 0 else ""
                 if r == rows - 1 and rows > 1:
-                    label = f"{lo:.1f}"
-                elif r == 0 and rows > 2:
-                    label = f"{hand}{hi:.1f}"[:LABEL]
+                    label = f" {lo:.1f}"
                 out.append(label.ljust(LABEL)[:LABEL], style=HAND_STYLE.get(hand))
                 for ch, m in line:
                     out.append(ch, style=IMPACT_STYLE if m else HAND_STYLE.get(hand))

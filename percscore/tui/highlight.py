@@ -22,6 +22,8 @@ STYLE_NAMES: tuple[str, ...] = (
     "comment", "string", "keyword", "directive", "value", "name", "barline", "bracket",
     "rest", "mode", "hand.R", "hand.L", "duration", "location", "drum", "dynamic", "invalid",
 )
+#: Names the editor adds on top, where the checker reported a problem.
+PROBLEM_NAMES: tuple[str, ...] = ("problem.error", "problem.warning")
 
 # Header keywords and the ones that open a block (grammar: header, include, pattern_def,
 # repeat, tuplet, roll).  Highlighted as "keyword".

@@ -36,6 +36,7 @@ LOCATION_LETTER = {"one-third": "o", "center": "c", "rim": "r"}
 
 CELL = 3  # characters per onset: symbol, location, gap
 LABEL = 4  # the lane label column ("R   ")
+TEMPO_JUMP_BPM = 8  # a mid-bar tempo change this large is marked where it happens
 _T_EPS = 1e-6  # s; strokes closer than this are one onset (simultaneous hands)
 
 HAND_STYLE = {"R": Style(color="#61afef", bold=True), "L": Style(color="#e06c75", bold=True)}
@@ -111,7 +112,7 @@ class TimelinePanel(Widget):
             self.t0 = t0
             self.t1 = t1
 
-    timeline: reactive[Timeline | None] = reactive(None, layout=False)
+    timeline: reactive[Timeline | None] = reactive(None, always_update=True)
     highlight: reactive[frozenset[int]] = reactive(frozenset())
     stale: reactive[bool] = reactive(False)
 
@@ -190,6 +191,7 @@ class TimelinePanel(Widget):
 
         prev: dict[str, str] = {}
         last_tempo = None
+        bar_x = {c.bar: c.x for c in self._cols if c.bar is not None}
         for c in self._cols:
             if c.bar is not None:
                 for r in range(4):
@@ -205,8 +207,14 @@ class TimelinePanel(Widget):
                 put(lane, c.x + 1, loc, CURSOR_STYLE if hl else LOC_STYLE.get(loc))
             s = c.strokes[0]
             bpm = round(s.tempo_bpm)
-            if bpm != last_tempo:
-                put(0, c.x, f"♩={bpm}", TEMPO_STYLE, only_if_free=True)
+            # Tempo at the score's first onset, then at a bar's first onset when it has
+            # moved, or mid-bar on a jump: one mark per stroke of an accelerando is noise.
+            first_in_bar = c.x == bar_x.get(s.bar, -1) + 1
+            if last_tempo is None or (bpm != last_tempo and first_in_bar) \
+                    or abs(bpm - last_tempo) >= TEMPO_JUMP_BPM:
+                # after the bar number when it starts a bar
+                x = c.x + len(str(s.bar)) + 1 if first_in_bar else c.x
+                put(0, x, f"♩={bpm}", TEMPO_STYLE, only_if_free=True)
                 last_tempo = bpm
             marks = []
             if s.dynamic != prev.get("dyn"):

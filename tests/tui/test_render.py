@@ -1,0 +1,91 @@
+"""Renders from the preview: a real (tiny) simulation and synthesis in the background, the
+progress bar moving, a finished file on disk, the evaluation summary, and cancellation."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from pathlib import Path
+
+import soundfile
+from conftest import RENDER_SCORE, settle
+from textual.widgets import ProgressBar
+
+from percscore.tui.app import PreviewApp
+from percscore.tui.dialogs import SummaryScreen
+from percscore.tui.summary import summarize
+
+
+async def _watch_render(pilot, timeout: float = 90.0) -> list[float]:
+    """Progress values seen while the render row is shown, until the render ends."""
+    app = pilot.app
+    seen: list[float] = []
+    deadline = time.monotonic() + timeout
+    await pilot.pause()
+    while time.monotonic() < deadline:
+        row_shown = app.query_one("#render-row").display
+        if row_shown:
+            seen.append(float(app.query_one(ProgressBar).progress))
+        worker = app._render_worker
+        if worker is not None and worker.is_finished and not row_shown:
+            return seen
+        await pilot.pause(0.02)
+    raise AssertionError("render did not finish")
+
+
+def test_render_audio_shows_progress_then_a_file_and_the_summary(tmp_path: Path) -> None:
+    score = tmp_path / "tiny.pscore"
+    score.write_text(RENDER_SCORE, encoding="utf-8")
+    wav = tmp_path / "tiny.wav"
+
+    async def go() -> None:
+        app = PreviewApp(score, check_debounce_s=0.05)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await settle(pilot)
+            assert app.errors == []
+            await pilot.press("f3")  # no simulation yet: says so, opens nothing
+            assert not isinstance(app.screen, SummaryScreen)
+            await pilot.press("f5")
+            seen = await _watch_render(pilot)
+            assert app.render_error is None
+            assert any(0.0 < v < 1.0 for v in seen), seen  # the bar moved while it ran
+            assert seen == sorted(seen)  # and never went backwards
+            info = soundfile.info(str(wav))
+            assert info.frames > 0 and info.channels == 2
+            assert info.duration >= app.timeline.duration_s
+            assert not [p.name for p in tmp_path.iterdir() if ".part" in p.name]
+            # the evaluation summary of that simulation
+            await pilot.press("f3")
+            await pilot.pause()
+            assert isinstance(app.screen, SummaryScreen)
+            text = "\n".join(app.screen._lines)
+            s = summarize(app.performance)
+            assert s.strokes == 3
+            assert f"scored strokes      3" in text
+            assert f"impacts simulated   {s.impacts}  (matched {s.matched}, stray {s.stray})" in text
+            await pilot.press("escape")
+            await pilot.pause()
+            assert not isinstance(app.screen, SummaryScreen)
+
+    asyncio.run(go())
+
+
+def test_cancelling_a_render_leaves_no_file(tmp_path: Path) -> None:
+    score = tmp_path / "tiny.pscore"
+    score.write_text(RENDER_SCORE, encoding="utf-8")
+
+    async def go() -> None:
+        app = PreviewApp(score, check_debounce_s=0.05)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await settle(pilot)
+            await pilot.press("f5")
+            deadline = time.monotonic() + 60
+            while app.query_one(ProgressBar).progress <= 0.0 and time.monotonic() < deadline:
+                await pilot.pause(0.01)  # cancel once the simulation has started
+            await pilot.press("escape")
+            await _watch_render(pilot)
+            assert app.render_error == "cancelled"
+            assert app.performance is None
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["tiny.pscore"]
+
+    asyncio.run(go())

@@ -228,22 +228,37 @@ def _tempo_segments(timeline: Timeline) -> list[tuple[Fraction, float | None, st
 
 
 def _hairpins(events: Sequence[_Event]) -> list[tuple[int, int, str]]:
-    """Runs (first, last event index, "crescendo"|"diminuendo") of steadily moving intensity."""
-    lvl = [max(s.intensity for s in e.strokes) for e in events]
-    out = []
+    """Runs (first event, event the wedge ends on, "crescendo"|"diminuendo") of steadily
+    moving intensity.
+
+    Each event contributes its onset intensity; a roll also contributes the intensity of
+    its last stroke, so a roll that swells gets a wedge of its own.  A wedge whose run ends
+    inside a roll stops at the next note (where the target dynamic is reached).
+    """
+    pts: list[tuple[int, float, bool]] = []  # (event index, level, is a roll's end)
+    for k, e in enumerate(events):
+        pts.append((k, e.strokes[0].intensity, False))
+        if e.roll and len(e.strokes) > 1:
+            pts.append((k, e.strokes[-1].intensity, True))
+    out: list[tuple[int, int, str]] = []
     i = 0
-    while i + 1 < len(lvl):
-        d = lvl[i + 1] - lvl[i]
+    while i + 1 < len(pts):
+        d = pts[i + 1][1] - pts[i][1]
         if abs(d) <= _INTENSITY_EPS:
             i += 1
             continue
         sign = 1 if d > 0 else -1
         j = i + 1
-        while j + 1 < len(lvl) and sign * (lvl[j + 1] - lvl[j]) > _INTENSITY_EPS:
+        while j + 1 < len(pts) and sign * (pts[j + 1][1] - pts[j][1]) > _INTENSITY_EPS:
             j += 1
-        # A jump of one whole dynamic step between two notes is a new marking, not a hairpin.
-        if j - i >= 2 or abs(lvl[j] - lvl[i]) < 0.2 - _INTENSITY_EPS:
-            out.append((i, j, "crescendo" if sign > 0 else "diminuendo"))
+        first, last = pts[i][0], pts[j][0]
+        if pts[i][2]:
+            first += 1  # the run starts where a roll ended: at the next note
+        if pts[j][2] and last + 1 < len(events):
+            last += 1
+        # A jump between two plain notes is a new marking, not a hairpin.
+        if last > first and (j - i >= 2 or any(events[k].roll for k in (first, last))):
+            out.append((first, last, "crescendo" if sign > 0 else "diminuendo"))
         i = j
     return out
 
@@ -265,6 +280,9 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
     md.title = timeline.title or "Exercise"
     if timeline.composer:
         md.composer = timeline.composer
+    else:
+        # Without any creator music21 writes itself in as the composer.
+        md.addContributor(metadata.Contributor(role="transcriber", name="percscore"))
     md.movementName = md.title
     score.metadata = md
     # Page header as MusicXML credits (verovio and MuseScore both lay them out): the
@@ -371,7 +389,8 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
             m.insert(off, te)
         prev_drum = s0.drum
 
-    # Legato slurs over runs of consecutive legato events (broken by rests and rolls).
+    # Legato slurs over runs of consecutive legato events, one per bar at most (a slur over
+    # a whole legato exercise would be unreadable), broken by rests and rolls.
     run: list[int] = []
 
     def close_run() -> None:
@@ -381,7 +400,8 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
 
     for i, e in enumerate(events):
         legato = not e.roll and all(s.mode == "legato" for s in e.strokes)
-        contiguous = bool(run) and events[run[-1]].offset + events[run[-1]].duration == e.offset
+        contiguous = (bool(run) and events[run[-1]].offset + events[run[-1]].duration == e.offset
+                      and _bar_index(bars, events[run[-1]].offset) == _bar_index(bars, e.offset))
         if legato and (not run or contiguous):
             run.append(i)
         else:
@@ -396,7 +416,7 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
     inside = {k for i, j, _ in pins for k in range(i + 1, j)}
     last_dyn: str | None = None
     for k, e in enumerate(events):
-        s0 = max(e.strokes, key=lambda s: s.intensity)
+        s0 = e.strokes[0]
         on_level = abs(s0.intensity - dynamic_intensity(s0.dynamic)) < 0.05
         if k in inside:
             continue
@@ -453,6 +473,13 @@ def _fill_rests(m: stream.Measure, length: Fraction) -> None:
         if pos == 0 and not m.paddingLeft:
             r.fullMeasure = True
         m.insert(float(pos), r)
+
+
+def _bar_index(bars: Sequence[_BarSpan], offset: Fraction) -> int:
+    for k, b in enumerate(bars):
+        if b.start <= offset < b.start + b.length:
+            return k
+    return len(bars) - 1
 
 
 def _round_bpm(bpm: float) -> float | int:

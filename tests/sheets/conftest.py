@@ -124,3 +124,80 @@ def rich_timeline() -> Timeline:
         {"q": 1, "mode": "vertical-accent", "dynamic": "mf", "intensity": 0.6, "drum": "26"},
         {"q": 2, "roll": 8, "dynamic": "f"},
     ], tempo=[(0.0, 96.0), (4.0, 120.0)])
+
+
+def music21_part(path, *, with_chord: bool = False) -> dict:
+    """Write a timpani part with music21 (as a notation program would) and return what it
+    contains: the expected onsets (quarters from the start) and pitches of the strokes.
+
+    3/4 with a one-beat pickup, two drums (G2, C3), an eighth-note pair, a note tied over
+    a bar line, a tremolo roll tied over a bar line, accents / staccato / marcato,
+    dynamics with a crescendo, a tempo change, a multi-measure rest (two empty bars) and
+    a triplet.
+    """
+    from music21 import articulations, dynamics, expressions, meter, note, stream, tempo, tie
+
+    p = stream.Part()
+    p.partName = "Timpani"
+
+    def n(pitch, ql, *, arts=(), trem=None, tie_type=None):
+        x = note.Note(pitch, quarterLength=ql)
+        for a in arts:
+            x.articulations.append(a())
+        if trem:
+            x.expressions.append(expressions.Tremolo(numberOfMarks=trem))
+        if tie_type:
+            x.tie = tie.Tie(tie_type)
+        return x
+
+    m0 = stream.Measure(number=0)
+    m0.timeSignature = meter.TimeSignature("3/4")
+    m0.insert(0, tempo.MetronomeMark(number=100, referent=note.Note(type="quarter")))
+    m0.insert(0, dynamics.Dynamic("mf"))
+    m0.append(n("G2", 1))
+    m0.paddingLeft = 2.0
+    m1 = stream.Measure(number=1)
+    m1.insert(0, dynamics.Dynamic("p"))
+    for x in (n("C3", 1, arts=[articulations.Accent]), n("G2", 0.5), n("G2", 0.5), n("C3", 1, tie_type="start")):
+        m1.append(x)
+    m2 = stream.Measure(number=2)
+    m2.append(n("C3", 1, tie_type="stop"))
+    m2.append(n("G2", 2, trem=3, tie_type="start"))
+    m3 = stream.Measure(number=3)
+    m3.append(n("G2", 1, trem=3, tie_type="stop"))
+    m3.append(n("C3", 1, arts=[articulations.Staccato]))
+    m3.append(n("G2", 1, arts=[articulations.StrongAccent]))
+    m4 = stream.Measure(number=4)
+    r = note.Rest(quarterLength=3)
+    m4.append(r)
+    m5 = stream.Measure(number=5)
+    m5.append(note.Rest(quarterLength=3))
+    m6 = stream.Measure(number=6)
+    m6.insert(0, tempo.MetronomeMark(number=80, referent=note.Note(type="quarter")))
+    m6.insert(0, dynamics.Dynamic("f"))
+    trip = [n("G2", Fraction(1, 3)), n("C3", Fraction(1, 3)), n("G2", Fraction(1, 3))]
+    for x in trip:
+        m6.append(x)
+    last = n("C3", 2, arts=[articulations.Accent])
+    if with_chord:
+        from music21 import chord
+
+        last = chord.Chord(["G2", "C3"], quarterLength=2)
+    m6.append(last)
+    for m in (m0, m1, m2, m3, m4, m5, m6):
+        p.append(m)
+    from music21 import spanner
+
+    # Shown as one multi-measure rest, as notation programs write empty bars.
+    p.insert(0, spanner.MultiMeasureRest(m4.notesAndRests[0], m5.notesAndRests[0]))
+    cresc = dynamics.Crescendo(m1.notes[1], m3.notes[-1])
+    p.insert(0, cresc)
+    m6.rightBarline = "final"
+    sc = stream.Score([p])
+    from music21 import metadata
+
+    sc.metadata = metadata.Metadata(title="Imported part", composer="A. Composer")
+    sc.write("musicxml", str(path))
+    onsets = [0, 1, 2, 2.5, 3, 5, 8, 9, 16, 16 + 1 / 3, 16 + 2 / 3, 17]
+    pitches = ["G2", "C3", "G2", "G2", "C3", "G2", "C3", "G2", "G2", "C3", "G2", "C3"]
+    return {"onsets": onsets, "pitches": pitches, "tempo_changes": [(0, 100.0), (16, 80.0)]}

@@ -42,6 +42,11 @@ MODE_TRAIN_FRACTION = 1.0 / 4.0
 # the part of the unit nearest the impact (a smaller, faster stroke, as players do at speed).
 MAX_STRETCH = 1.8
 MAX_SPEEDUP = 1.8
+# At speed, strokes shrink: players lower the stick height as the tempo rises (Dahl 2004,
+# "Playing the accent", Acta Acustica 90).  A stroke whose shorter neighbouring gap is below
+# the unit's natural gap / MAX_SPEEDUP has its excursion scaled by that ratio, down to
+# FAST_MIN_SCALE.
+FAST_MIN_SCALE = 0.3
 # Length of the smooth change of warp rate next to the unwarped profile (s).
 WARP_RAMP_S = 0.08
 # Crossfade between consecutive units, centred on the articulation point (s, at most), and

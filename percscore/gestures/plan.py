@@ -11,8 +11,9 @@ For each hand, in time order:
    rests (a gap the unit could fill only by slowing down more than ``MAX_STRETCH``).
 3. **Warp** its preparation and retraction to those half-gaps (``blend.Side``), keeping the
    ±60 ms around the impact as captured.  Where the gap is too short even at
-   ``MAX_SPEEDUP``, only the part of the unit nearest the impact is used: a smaller, faster
-   stroke, as players make at speed.
+   ``MAX_SPEEDUP``, only the part of the unit nearest the impact is used, and its excursion
+   shrinks with the time available (``FAST_MIN_SCALE``): a smaller stroke, as players make
+   at speed.
 4. **Place** it: rotate its forward axis onto the line from the performer to the strike
    point, scale its excursion for the dynamic, and translate its impact onto the strike
    point ``instrument.strike_point(place, location, hand)``.  A change of drum moves the
@@ -360,6 +361,8 @@ def _plan_hand(hand, chosen, places, curve, rate, end_t):
     unit_sources: list[UnitSource] = []
     for k, (s, u, n, mirrored, target) in enumerate(chosen):
         cv = curve(u, mirrored)
+        g_eff = min(times[k] - times[k - 1] if k else math.inf, times[k + 1] - times[k] if k < K - 1 else math.inf)
+        fast = float(np.clip(g_eff / ((u.pre_s + u.post_s) / C.MAX_SPEEDUP), C.FAST_MIN_SCALE, 1.0))
         # When this unit becomes active (its incoming window starts), and where it starts.
         t_on = windows[-1].t0 if (windows and len(windows) == len(sources)) else 0.0
         ramp = Ramp(start=np.asarray(prev_target, float), end=np.asarray(target, float),
@@ -371,7 +374,7 @@ def _plan_hand(hand, chosen, places, curve, rate, end_t):
                             f"the limit is {C.MAX_MOVE_SPEED_MPS:.1f} m/s)",
                          hint="leave more time before a change of drum, or give the stroke to the other hand")
         src = UnitSource(spline=cv, tau_range=cv.tau_range, rotation=_rotation(target),
-                         scale=dynamic_scale(s.intensity), ramp=ramp, t_impact=times[k],
+                         scale=dynamic_scale(s.intensity) * fast, ramp=ramp, t_impact=times[k],
                          warp=Warp(pre=pre[k], post=post[k]), t_lo=t_on, t_hi=end_t)
         sources.append(src)
         unit_sources.append(src)

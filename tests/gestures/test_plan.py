@@ -1,0 +1,243 @@
+"""Planner and blender: C1 junctions, impacts on time and on target, warps, holds, errors."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from percscore.errors import PercscoreError
+from percscore.gestures import build
+from percscore.gestures import constants as C
+from percscore.gestures.plan import make_plan
+from percscore.instrument import HEAD_HEIGHT_M, place_drums, strike_point
+
+from gesture_helpers import alternating, c1_jumps, make_timeline
+
+RATE = C.RATE_HZ
+
+
+def test_every_example_is_c1_at_every_junction(planned_examples):
+    worst_p = worst_v = 0.0
+    n_junctions = 0
+    for name, (tl, r) in planned_examples.items():
+        for hand, path in r.paths.items():
+            js = path.junctions()
+            n_junctions += len(js)
+            dp, dv = c1_jumps(path, js)
+            worst_p, worst_v = max(worst_p, dp), max(worst_v, dv)
+        # One sample's motion: the median tip displacement between consecutive samples.
+        step = np.linalg.norm(np.diff(r.trajectory.tip, axis=1), axis=2)
+        one_sample = float(np.median(step[step > 0]))
+        assert worst_p < 1e-3 * one_sample, (name, worst_p, one_sample)
+    assert n_junctions > 500
+    # velocity jumps: far below the change of velocity over one sample at 250 Hz (~0.1 m/s+)
+    assert worst_v < 1e-3, worst_v
+
+
+def test_sampled_velocity_is_the_derivative_of_the_path(planned_examples):
+    """vel at every grid sample equals the numerical derivative of the continuous path."""
+    h = 1e-6
+    for name in ("mixed-modes-6.4a", "rolls-dynamics", "two-drums"):
+        tl, r = planned_examples[name]
+        tr = r.trajectory
+        for i, hand in enumerate(tr.hands):
+            p1, _ = r.paths[hand].evaluate(tr.t + h)
+            p0, _ = r.paths[hand].evaluate(tr.t - h)
+            num = (p1 - p0) / (2 * h)
+            assert np.abs(num - tr.vel[i]).max() < 2e-3, name
+            # and the sampled positions are the path's
+            assert np.array_equal(r.paths[hand].evaluate(tr.t)[0], tr.tip[i])
+
+
+def test_impacts_at_their_sample_on_target_moving_down(planned_examples):
+    for name, (tl, r) in planned_examples.items():
+        tr = r.trajectory
+        places = {p.drum.id: p for p in place_drums(tl.drums, tl.setup)}
+        by_index = {s.index: s for s in tl.strokes}
+        assert sorted(tr.impact_stroke.tolist()) == sorted(by_index)
+        assert np.all(np.diff(tr.impact_t) >= 0)
+        for k in range(len(tr.impact_t)):
+            s = by_index[int(tr.impact_stroke[k])]
+            n = int(round(s.time_s * RATE))
+            assert tr.impact_t[k] == tr.t[n]  # on the grid, the nearest sample
+            assert abs(tr.impact_t[k] - s.time_s) <= 0.5 / RATE + 1e-12
+            h = int(tr.impact_hand[k])
+            assert tr.hands[h] == s.hand
+            target = strike_point(places[s.drum], s.location, s.hand)
+            np.testing.assert_allclose(tr.impact_point[k], target, atol=1e-12)
+            np.testing.assert_allclose(tr.tip[h, n], target, atol=1e-9)
+            assert tr.tip[h, n, 2] == pytest.approx(HEAD_HEIGHT_M, abs=1e-9)
+            assert tr.vel[h, n, 2] < -0.5, (name, k)  # moving down into the head
+            # the impact is the first sample at or below the head since the previous one
+            assert tr.tip[h, n - 1, 2] > HEAD_HEIGHT_M
+
+
+def _expected_time(tl, q):
+    """Integrate 60/bpm over quarters, bpm exponential between the tempo points."""
+    pts = tl.tempo
+    total = 0.0
+    for a, b in zip(pts[:-1], pts[1:]):
+        lo, hi = a.beat, min(b.beat, q)
+        if hi <= lo:
+            break
+        r = b.bpm / a.bpm
+
+        def bpm(x, a=a, b=b, r=r):
+            return a.bpm * r ** ((x - a.beat) / (b.beat - a.beat))
+
+        total += quad(lambda x: 60.0 / bpm(x), lo, hi)[0]
+    if q > pts[-1].beat:
+        total += (q - pts[-1].beat) * 60.0 / pts[-1].bpm
+    return total
+
+
+def test_accelerando_impacts_follow_the_integrated_tempo_curve(planned_examples):
+    tl, r = planned_examples["accel-decel-legato"]
+    tr = r.trajectory
+    t_of = {int(s): float(t) for s, t in zip(tr.impact_stroke, tr.impact_t)}
+    iois = []
+    for s in tl.strokes:
+        expected = _expected_time(tl, s.offset_q)
+        assert abs(t_of[s.index] - expected) <= 0.5 / RATE + 1e-9, (s.index, t_of[s.index], expected)
+        iois.append(t_of[s.index])
+    d = np.diff(iois)
+    # quarters at 72 bpm = 0.833 s; at the 144 bpm peak about half of that
+    assert d[0] == pytest.approx(60 / 72, abs=0.005) and d.min() < 0.47
+
+
+def test_warps_stay_sane_and_long_gaps_hold(planned_examples):
+    for name, (tl, r) in planned_examples.items():
+        for d in r.details:
+            for s in (d.stretch_pre, d.stretch_post):
+                assert 1 / C.MAX_SPEEDUP - 1e-9 <= s <= C.MAX_STRETCH + 1e-9, (name, d)
+    # a 4 s rest inside a phrase: the hand holds its rest pose instead of stretching the unit
+    ev = alternating(4, 0.5) + [(6.0, "R", "A", "legato", "one-third", "mf"), (6.5, "L", "A", "legato", "one-third", "mf")]
+    r = make_plan(make_timeline(ev))
+    d = {x.stroke: x for x in r.details}
+    assert d[2].hold_after and d[4].hold_before
+    # during the hold the right hand is still, above the drum, at the French rest height
+    tr = r.trajectory
+    i0, i1 = int(3.0 * RATE), int(4.5 * RATE)
+    seg = tr.tip[0, i0:i1]
+    assert np.abs(tr.vel[0, i0:i1]).max() == 0.0
+    assert seg[:, 2] == pytest.approx(C.REST_HEIGHT_M["french"])
+
+
+def test_fast_strokes_use_the_part_of_the_unit_nearest_the_impact():
+    r = make_plan(make_timeline(alternating(24, 0.1, mode="legato")))  # each hand every 0.2 s
+    assert all(d.truncated_pre or d.truncated_post for d in r.details[1:-1])
+    peaks = []
+    tr = r.trajectory
+    for a, b in zip(tr.impact_t[2:-4:2], tr.impact_t[4:-2:2]):
+        seg = tr.tip[0, int(a * RATE): int(b * RATE) + 1, 2]
+        peaks.append(seg.max() - HEAD_HEIGHT_M)
+    # small strokes (a few cm to ~15 cm), not the 0.5 m arcs of slow strokes
+    assert 0.02 < np.mean(peaks) < 0.2
+    assert np.abs(tr.vel).max() < 12.0
+
+
+def test_idle_hand_and_lead_in_hold_a_rest_pose():
+    ev = [(2.0, "R", "A", "legato", "one-third", "mf"), (3.0, "R", "A", "legato", "one-third", "mf")]
+    r = make_plan(make_timeline(ev))
+    tr = r.trajectory
+    li = tr.hands.index("L")
+    assert np.ptp(tr.tip[li], axis=0).max() == 0.0
+    assert tr.tip[li, 0, 2] == pytest.approx(C.REST_HEIGHT_M["french"])
+    ri = tr.hands.index("R")
+    assert np.abs(tr.vel[ri, : int(0.5 * RATE)]).max() == 0.0  # still before the preparation
+    assert tr.tip[ri, 0, 2] == pytest.approx(C.REST_HEIGHT_M["french"])
+
+
+def test_dynamics_scale_height_and_speed():
+    def peak_and_speed(dyn):
+        r = make_plan(make_timeline(alternating(8, 0.5, dyn=dyn)))
+        tr = r.trajectory
+        return tr.tip[:, :, 2].max(), -tr.vel[:, :, 2].min()
+
+    pz, pv = peak_and_speed("pp")
+    fz, fv = peak_and_speed("ff")
+    assert fz - HEAD_HEIGHT_M > 1.6 * (pz - HEAD_HEIGHT_M)
+    assert fv > 1.6 * pv
+
+
+def test_german_strokes_are_lower_than_french():
+    ev = alternating(10, 0.5)
+    fr = make_plan(make_timeline(ev, grip="french")).trajectory
+    ge = make_plan(make_timeline(ev, grip="german")).trajectory
+    assert fr.tip[:, :, 2].mean() - ge.tip[:, :, 2].mean() > 0.1
+
+
+def test_drum_change_moves_in_the_preparation_and_impossible_moves_are_errors():
+    places = {p.drum.id: p for p in place_drums(make_timeline([]).drums)}
+    dist = np.linalg.norm(strike_point(places["A"], "one-third", "R") - strike_point(places["B"], "one-third", "R"))
+    assert dist > 0.3
+    ok = [(1.0, "R", "A", "legato", "one-third", "mf"), (1.8, "R", "B", "legato", "one-third", "mf")]
+    r = make_plan(make_timeline(ok))
+    assert 0 < r.details[1].move_speed_mps < C.MAX_MOVE_SPEED_MPS
+    bad = [(1.0, "R", "A", "legato", "one-third", "mf"), (1.1, "R", "B", "accent", "one-third", "mf")]
+    with pytest.raises(PercscoreError) as e:
+        make_plan(make_timeline(bad, file="score.pscore"))
+    d = e.value.diagnostics[0]
+    assert (d.file, d.line, d.col) == ("score.pscore", 4, 5)  # the second stroke
+    assert "must move" in d.message and "m/s" in d.message
+
+
+def test_same_hand_too_fast_is_an_error():
+    ev = [(1.0, "L", "A", "legato", "one-third", "mf"), (1.02, "L", "A", "legato", "one-third", "mf")]
+    with pytest.raises(PercscoreError) as e:
+        build(make_timeline(ev))
+    assert e.value.diagnostics[0].line == 4 and "20 ms" in e.value.diagnostics[0].message
+
+
+def test_deterministic_and_seeded_choices():
+    ev = alternating(30, 0.4)
+    a = make_plan(make_timeline(ev, seed=3))
+    b = make_plan(make_timeline(ev, seed=3))
+    c = make_plan(make_timeline(ev, seed=4))
+    assert [u.unit_id for u in a.plan.units] == [u.unit_id for u in b.plan.units]
+    assert np.array_equal(a.trajectory.tip, b.trajectory.tip)
+    assert [u.unit_id for u in a.plan.units] != [u.unit_id for u in c.plan.units]
+    for hand in ("R", "L"):
+        ids = [u.unit_id for u in a.plan.units if u.hand == hand]
+        assert all(x != y for x, y in zip(ids, ids[1:]))  # never the same instance twice in a row
+        assert len(set(ids)) >= 5
+
+
+def test_plan_units_are_beat_centered(planned_examples):
+    tl, r = planned_examples["validation-legato"]
+    units = r.plan.units
+    assert [u.stroke for u in units] == sorted(s.index for s in tl.strokes)
+    for u in units:
+        assert u.t_start <= u.t_impact <= u.t_end
+    by_hand = {}
+    for u in units:
+        by_hand.setdefault(u.hand, []).append(u)
+    for us in by_hand.values():
+        for a, b in zip(us, us[1:]):
+            if not r.details[a.stroke].hold_after:
+                assert a.t_end == pytest.approx(b.t_start)  # the articulation point is shared
+                assert a.t_end == pytest.approx((a.t_impact + b.t_impact) / 2)
+
+
+def test_library_from_the_score_header_and_missing_units(tmp_path, lib):
+    from percscore.gestures.library import GestureLibrary
+
+    only_legato = GestureLibrary(takes=tuple(t for t in lib.takes if t.mode == "legato" and t.grip == "french"),
+                                 name="legato-only")
+    p = tmp_path / "legato.lib"
+    only_legato.save(p)
+    score = tmp_path / "s.pscore"
+    score.write_text("x\n" * 10)
+    tl = make_timeline(alternating(4, 0.5), library="legato.lib", file=str(score))
+    plan, _ = build(tl)
+    assert all(u.unit_id.startswith("french/legato/") for u in plan.units)
+    tl = make_timeline(alternating(4, 0.5, mode="staccato"), library="legato.lib", file=str(score))
+    with pytest.raises(PercscoreError) as e:
+        build(tl)
+    assert "no french staccato" in e.value.diagnostics[0].message and e.value.diagnostics[0].line == 3
+    tl = make_timeline(alternating(4, 0.5), library="nope.lib", file=str(score))
+    with pytest.raises(PercscoreError, match="not found"):
+        build(tl)

@@ -29,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
     timeline, warnings = dsl.compile_file_with_warnings(args.file)
     for w in warnings:
         print(w.format(), file=sys.stderr)
-    text = canonical_json(pipeline.compiled_document(timeline, None))
+    text = canonical_json(pipeline.compiled_document(timeline, pipeline.plan(timeline)[0]))
     if args.output:
         atomic_write_text(args.output, text)
     else:

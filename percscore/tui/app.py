@@ -384,6 +384,7 @@ class PreviewApp(App[None]):
             return
         out = self.output_path(".pdf")
         self._cancel.clear()
+        self.render_error = None
         self._show_progress(f"sheet → {out.name}")
         self._render_worker = self._render("sheet", self.editor.text, out)
 

@@ -68,6 +68,12 @@ def test_selecting_a_problem_moves_the_cursor_there(tmp_path: Path) -> None:
             await pilot.pause()
             assert app.editor.cursor_location == (d.line - 1, d.col - 1)
             assert app.focused is app.editor
+            # F4 steps to the next problem from the editor
+            app.editor.cursor_location = (0, 0)
+            await pilot.press("f4")
+            await pilot.pause()
+            d2 = app.query_one(DiagnosticsPanel).diagnostics[1]
+            assert app.editor.cursor_location == (d2.line - 1, d2.col - 1) != (0, 0)
 
     asyncio.run(go())
 

@@ -23,9 +23,10 @@ CAMERAS: tuple[str, ...] = ("front", "side", "top", "orbit")
 
 @dataclass(frozen=True)
 class Camera:
-    """eye : (3,) m; view, proj : (4, 4) column-vector matrices (clip = proj @ view @ p)."""
+    """eye, target : (3,) m; view, proj : (4, 4) column-vector matrices (clip = proj @ view @ p)."""
 
     eye: np.ndarray
+    target: np.ndarray
     view: np.ndarray
     proj: np.ndarray
     width: int
@@ -137,4 +138,4 @@ def camera_for(preset: str, places: Sequence[DrumPlacement], t: float, width: in
         up = (0.0, 1.0, 0.0)
     view = look_at(eye, target, up)
     proj = perspective(C.FOV_Y_DEG, aspect, C.NEAR_M, C.FAR_M)
-    return Camera(eye=np.asarray(eye, dtype=np.float64), view=view, proj=proj, width=width, height=height)
+    return Camera(eye=np.asarray(eye, dtype=np.float64), target=np.asarray(target, dtype=np.float64), view=view, proj=proj, width=width, height=height)

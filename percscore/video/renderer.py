@@ -173,19 +173,19 @@ class Renderer:
         ctx.disable(moderngl.BLEND)
         # Body shadows: opaque darkened floor, tested against the drums' depth (so they
         # pass behind nothing), writing no depth (the floor keeps depth 1).
-        ctx.depth_mask = False
+        self.fbo.depth_mask = False
         s["u_mode"].value = 1
         for name, (vao, _) in self._prims.items():
             if counts[name]:
                 vao.render(moderngl.TRIANGLES, instances=counts[name])
-        ctx.depth_mask = True
+        self.fbo.depth_mask = True
         s["u_mode"].value = 0
         for name, (vao, _) in self._prims.items():
             if counts[name]:
                 vao.render(moderngl.TRIANGLES, instances=counts[name])
         # Transparent layers: markers (discs, then their rings), trails, text panels.
         ctx.enable(moderngl.BLEND)
-        ctx.depth_mask = False
+        self.fbo.depth_mask = False
         if n_markers:
             s["u_mode"].value = 2
             self._disc_vao.render(moderngl.TRIANGLES, instances=n_markers)
@@ -198,7 +198,7 @@ class Renderer:
             self._trail_vao.render(moderngl.TRIANGLES, vertices=n_trail)
         ctx.disable(moderngl.DEPTH_TEST)
         self._draw_overlay()
-        ctx.depth_mask = True
+        self.fbo.depth_mask = True
         self.fbo.read_into(self.buffer, components=3, alignment=1)
         return self.buffer
 
@@ -212,13 +212,13 @@ class Renderer:
         ctx.viewport = (0, 0, self.width, self.height)
         ctx.clear(*C.BACKGROUND, 1.0, depth=1.0)
         ctx.disable(moderngl.BLEND)
-        ctx.depth_mask = False
+        self._bg_fbo.depth_mask = False
         s["u_mode"].value = 3
         self._floor.render(moderngl.TRIANGLES)
         if self._drums is not None:
             s["u_mode"].value = 1
             self._drums.render(moderngl.TRIANGLES)
-        ctx.depth_mask = True
+        self._bg_fbo.depth_mask = True
         if self._drums is not None:
             s["u_mode"].value = 0
             self._drums.render(moderngl.TRIANGLES)

@@ -94,11 +94,11 @@ LOCATION_COLORS = {
 STRAY_COLOR = (0.45, 0.45, 0.45)
 # ... or by playing mode.
 MODE_COLORS = {
-    "legato": (0.00, 0.62, 0.45),
-    "tenuto": (0.34, 0.71, 0.91),
+    "legato": (0.34, 0.71, 0.91),
+    "tenuto": (0.94, 0.89, 0.26),
     "accent": (0.84, 0.37, 0.00),
     "vertical-accent": (0.80, 0.47, 0.65),
-    "staccato": (0.94, 0.89, 0.26),
+    "staccato": (0.00, 0.62, 0.45),
     "piston": (0.35, 0.35, 0.35),
 }
 

@@ -46,9 +46,10 @@ from percscore.physics.model import Scene
 from percscore.types import Timeline, TipTrajectory
 
 # Lag compensation per controller (s), and the impact dip (m) and its half-width (s).
-TIME_ADVANCE_S = {"hybrid": 0.004, "id": 0.012}
+TIME_ADVANCE_S = {"hybrid": -0.002, "id": 0.006}
 IMPACT_DIP_M = 0.006
 IMPACT_DIP_HALF_WIDTH_S = 0.015
+IMPACT_DIP_RELEASE_S = 0.004
 # Where a hand without any stroke rests its mallet tip (lab frame, m; x mirrored for L).
 REST_TIP = (0.30, 0.30, 1.00)
 # Hybrid only: gain of the Cartesian feedback term, and the smoothing of q̈_t (0..1].
@@ -102,12 +103,14 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                 continue
             row = traj.hands.index(h)
             p, pv = _hermite(traj.t, traj.tip[row], traj.vel[row], tq)
-            w = IMPACT_DIP_HALF_WIDTH_S
             for ti in traj.impact_t[traj.impact_hand == row]:
+                # cos² bump, slow in (IMPACT_DIP_HALF_WIDTH_S) and quick out (..._RELEASE_S):
+                # once the felt has hit, the arm must not press on and strike twice.
+                w = np.where(tq < ti, IMPACT_DIP_HALF_WIDTH_S, IMPACT_DIP_RELEASE_S)
                 u = (tq - ti) / w
                 on = np.abs(u) < 1
                 p[on, 2] -= dip * np.cos(0.5 * math.pi * u[on]) ** 2
-                pv[on, 2] += dip * 0.5 * math.pi / w * np.sin(math.pi * u[on])
+                pv[on, 2] += dip * 0.5 * math.pi / w[on] * np.sin(math.pi * u[on])
             x[:, col], v[:, col] = p, pv
         out.append((x, v))
     return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt)

@@ -60,8 +60,8 @@ BOWL_RIM_DROP_M = 0.02            # the bowl's lip sits this far below the head
 # Tuned on the model (tests/physics/test_contact.py): a mf felt stroke on the membrane
 # stays in contact 3-6 ms, the drumstick figure of DESIGN.md §3.  The hoop and bowl are
 # metal: much stiffer, so their contacts are ~1 ms.
-MEMBRANE_SOLREF = (0.0045, 0.35)
-MEMBRANE_SOLIMP = (0.90, 0.95, 0.004)
+MEMBRANE_SOLREF = (0.011, 0.15)
+MEMBRANE_SOLIMP = (0.30, 0.95, 0.006)
 HOOP_SOLREF = (0.0012, 0.5)
 HOOP_SOLIMP = (0.95, 0.99, 0.001)
 BOWL_SOLREF = (0.0015, 0.5)

@@ -67,6 +67,16 @@ MODE_ARTICULATION: dict[str, type[articulations.Articulation]] = {
     "staccato": articulations.Staccato,
 }
 
+# Display positions on the one-line percussion staff (MusicXML counts a one-line staff's
+# line as E4, the bottom line of a five-line treble staff): one drum sits on the line;
+# with several, the lower drums hang below it and the higher ones stand above, low to high.
+PERCUSSION_POSITIONS: dict[int, tuple[str, ...]] = {
+    1: ("E4",),
+    2: ("D4", "F4"),
+    3: ("D4", "E4", "F4"),
+    4: ("C4", "D4", "F4", "G4"),
+}
+
 # Three tremolo strokes = an unmeasured (buzz-free, single-stroke) timpani roll.
 ROLL_TREMOLO_MARKS = 3
 
@@ -177,7 +187,7 @@ def _make_note(timeline: Timeline, e: _Event, dur: Fraction, staff: str) -> note
         if p not in pitches:
             pitches.append(p)
     if staff == "percussion":
-        n: note.GeneralNote = note.Unpitched(displayName="B4")
+        n: note.GeneralNote = note.Unpitched(displayName=_percussion_position(timeline, e.strokes[0].drum))
         n.quarterLength = dur
     elif len(pitches) == 1:
         n = note.Note(_m21_pitch(pitches[0]))
@@ -186,6 +196,17 @@ def _make_note(timeline: Timeline, e: _Event, dur: Fraction, staff: str) -> note
         n = chord.Chord([_m21_pitch(p) for p in pitches])
         n.quarterLength = dur
     return n
+
+
+def _percussion_position(timeline: Timeline, drum_id: str) -> str:
+    order = sorted(timeline.drums, key=lambda d: (d.frequency_hz, d.id))
+    k = [d.id for d in order].index(drum_id)
+    slots = PERCUSSION_POSITIONS.get(len(order))
+    if slots is None:  # five or more drums: a line per step, centred on the line
+        steps = ["A3", "B3", "C4", "D4", "E4", "F4", "G4", "A4", "B4", "C5", "D5"]
+        start = max(0, 4 - len(order) // 2)
+        slots = tuple(steps[start:start + len(order)])
+    return slots[min(k, len(slots) - 1)]
 
 
 def _m21_pitch(p: str) -> str:
@@ -359,7 +380,7 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
 
     # Articulations, sticking, location, piston word, drum names.
     prev_loc: str | None = None
-    prev_drum: str | None = None
+    named: set[str] = set()  # percussion staff: each drum is named where it first plays
     for e, h in zip(events, heads):
         s0 = e.strokes[0]
         if not e.roll:
@@ -382,12 +403,12 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
             te.placement = "below"
             m.insert(off, te)
             prev_loc = s0.location
-        if staff == "percussion" and s0.drum != prev_drum:
+        if staff == "percussion" and len(timeline.drums) > 1 and s0.drum not in named:
+            named.add(s0.drum)
             m, off = where(e.offset)
             te = expressions.TextExpression(s0.drum)
             te.placement = "above"
             m.insert(off, te)
-        prev_drum = s0.drum
 
     # Legato slurs over runs of consecutive legato events, one per bar at most (a slur over
     # a whole legato exercise would be unreadable), broken by rests and rolls.

@@ -114,6 +114,7 @@ def svg_pages(musicxml: bytes, *, legend: bool = True) -> list[str]:
     pages = []
     for i in range(1, tk.getPageCount() + 1):
         svg = _outline_music_text(tk.renderToSVG(i))
+        svg = _emphasise_title(svg)
         svg = _physical_size(svg)
         if legend and i == 1:
             svg = _add_legend(svg)
@@ -156,6 +157,25 @@ def _outline_music_text(svg: str) -> str:
     return _TEXT.sub(fix, svg)
 
 
+# verovio sets every header credit in one size; the title is drawn this much larger.
+TITLE_SCALE = 1.6
+
+
+def _emphasise_title(svg: str) -> str:
+    """Enlarge and embolden the centred title line of the page header (first page only)."""
+    head = svg.find('class="pgHead')
+    if head < 0:
+        return svg
+    mid = svg.find('text-anchor="middle"', head)
+    if mid < 0:
+        return svg
+    m = re.compile(r'<tspan font-size="([0-9.]+)px">').search(svg, mid)
+    if m is None:
+        return svg
+    size = float(m.group(1)) * TITLE_SCALE
+    return svg[: m.start()] + f'<tspan font-size="{size:.0f}px" font-weight="bold">' + svg[m.end():]
+
+
 def _physical_size(svg: str) -> str:
     """Give the page its A4 size in millimetres (verovio writes unitless pixels)."""
     return re.sub(
@@ -189,7 +209,7 @@ def _legend_svg() -> str:
         parts.append(f'<text x="{x + 60}" y="{row1}" font-size="34">{name}</text>')
         x += 170 + 17 * len(name)
     d, _ = _glyph(_SMUFL_LEGEND["roll"])
-    parts.append(f'<path transform="translate({x},{row1 + 10}) scale({s},{-s})" d="{d}" />')
+    parts.append(f'<path transform="translate({x + 10},{row1 - 12}) scale({s * 0.6},{-s * 0.6})" d="{d}" />')
     parts.append(f'<text x="{x + 60}" y="{row1}" font-size="34">roll</text>')
     x = left
     items2 = [("R  L", "right / left hand (above the note)"),

@@ -272,3 +272,38 @@ def evaluate(library: GestureLibrary, *, repeats: int = 10, seed: int = 0) -> di
             out["confusion"][f"{kind}_modes_{grip}"] = r
             (out["mode_accuracy"] if kind == "svm" else out["knn"]["mode_accuracy"])[grip] = r["accuracy"]
     return out
+
+
+# --- trajectories (planned or simulated) ----------------------------------------------------
+
+def analyze_trajectory(traj, library: GestureLibrary | None = None) -> dict:
+    """Features, TAB 4.3 statistics and recognised grip/mode of each stroke of a TipTrajectory.
+
+    The classifiers are trained on ``library`` (default: the bundled one).  A stroke is
+    described by its hand's beat-to-beat preparation from the previous impact, so each
+    hand's first stroke has no row.  Returns ``{"stats": {hand: {...}}, "strokes": [{"stroke",
+    "hand", "grip", "mode", "features"}]}``.
+    """
+    from percscore.gestures.library import bundled
+
+    lib = library or bundled()
+    grip_clf = fit_grip_classifier(lib)
+    mode_clf = {g: fit_mode_classifier(lib, g) for g in GRIPS if lib.units_for(grip=g)}
+    out: dict = {"stats": {}, "strokes": []}
+    for h, hand in enumerate(traj.hands):
+        sel = np.flatnonzero(np.asarray(traj.impact_hand) == h)
+        if len(sel) < 2:
+            continue
+        times = np.asarray(traj.impact_t)[sel]
+        z = traj.tip[h, :, 2]
+        out["stats"][hand] = trajectory_stats(z, times, rate_hz=traj.rate_hz)
+        X = stroke_features(z, times, rate_hz=traj.rate_hz)
+        for k, row in zip(sel[1:], X):
+            if np.isnan(row).any():
+                continue
+            grip = str(grip_clf.predict(row)[0])
+            mode = str(mode_clf[grip].predict(row)[0]) if grip in mode_clf else None
+            out["strokes"].append({"stroke": int(traj.impact_stroke[k]), "hand": hand, "grip": grip,
+                                   "mode": mode, "features": dict(zip(FEATURE_NAMES, map(float, row)))})
+    out["strokes"].sort(key=lambda d: d["stroke"])
+    return out

@@ -63,13 +63,14 @@ REST_PULLBACK_M = 0.06
 
 # Virtual penetration: captured tips bounce off the head (a local minimum at the impact), but
 # a *target* must cross the head moving down, so the controller drives the mallet into it.
-# Around the impact the planner replaces the height by two cubic Hermite pieces: from the
-# captured approach VIRTUAL_BEFORE_S before the impact, through the head at the impact
-# instant at the measured approach speed (the last captured sample's slope), down ~1 cm
-# below the head and back onto the captured rebound VIRTUAL_AFTER_S after it.  C1, and the
-# profile outside those 32 ms is untouched.
-VIRTUAL_BEFORE_S = 0.008
-VIRTUAL_AFTER_S = 0.024
+# Between the samples next to the impact the planner replaces the height by two cubic
+# Hermite pieces: from the captured approach one sample before, through the head at the
+# impact instant at the measured approach speed (the last captured sample's slope), a
+# millimetre or two below it, and back onto the captured rebound one sample after.  C1;
+# every 250 Hz sample keeps its captured value, so the sampled target has the captured
+# beat-centered profile (and the analysis recognises its mode, docs/gestures.md).
+VIRTUAL_BEFORE_S = 0.004
+VIRTUAL_AFTER_S = 0.004
 
 # Fastest a hand may be asked to move between strike points (peak lateral tip speed, m/s).
 # Real downstrokes peak at ~1.5-6.5 m/s (DESIGN.md §3); a sideways carry is slower.

@@ -39,7 +39,7 @@ def test_every_example_is_c1_at_every_junction(planned_examples):
 
 def test_sampled_velocity_is_the_derivative_of_the_path(planned_examples):
     """vel at every grid sample equals the numerical derivative of the continuous path."""
-    h = 1e-6
+    h = 1e-7
     for name in ("mixed-modes-6.4a", "rolls-dynamics", "two-drums"):
         tl, r = planned_examples[name]
         tr = r.trajectory
@@ -47,7 +47,7 @@ def test_sampled_velocity_is_the_derivative_of_the_path(planned_examples):
             p1, _ = r.paths[hand].evaluate(tr.t + h)
             p0, _ = r.paths[hand].evaluate(tr.t - h)
             num = (p1 - p0) / (2 * h)
-            assert np.abs(num - tr.vel[i]).max() < 2e-3, name
+            assert np.abs(num - tr.vel[i]).max() < 1e-3, name
             # and the sampled positions are the path's
             assert np.array_equal(r.paths[hand].evaluate(tr.t)[0], tr.tip[i])
 

@@ -27,6 +27,7 @@ _TERMINAL_NAMES: dict[str, str] = {
     "STROKE": "a stroke (e.g. R4)",
     "REST": "a rest (e.g. z4)",
     "WORD": "a name",
+    "PITCH": "a pitch (e.g. F2, Bb2, F#3)",
     "STRING": 'a quoted text ("...")',
     "TEMPO": "a tempo (e.g. 80 or 4.=60)",
     "METER": "a meter (e.g. 4/4)",

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from percscore import pipeline
-from percscore.io import canonical_json
+from percscore.cli.commands.compile import compiled_text as document_text
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
@@ -28,7 +28,7 @@ def compiled_text(path: Path) -> str:
     os.chdir(ROOT)
     try:
         tl = pipeline.compile_file(path.relative_to(ROOT))
-        return canonical_json(pipeline.compiled_document(tl, None))
+        return document_text(tl)
     finally:
         os.chdir(old)
 

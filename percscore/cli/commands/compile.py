@@ -22,14 +22,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", metavar="OUT.json", help="write here (default: standard output)")
 
 
+def compiled_text(timeline) -> str:
+    """The bytes `compile` writes for a timeline (golden tests compare against these)."""
+    from percscore import pipeline
+    from percscore.io import canonical_json
+
+    return canonical_json(pipeline.compiled_document(timeline, pipeline.plan(timeline)[0]))
+
+
 def run(args: argparse.Namespace) -> int:
-    from percscore import dsl, pipeline
-    from percscore.io import atomic_write_text, canonical_json
+    from percscore import dsl
+    from percscore.io import atomic_write_text
 
     timeline, warnings = dsl.compile_file_with_warnings(args.file)
     for w in warnings:
         print(w.format(), file=sys.stderr)
-    text = canonical_json(pipeline.compiled_document(timeline, pipeline.plan(timeline)[0]))
+    text = compiled_text(timeline)
     if args.output:
         atomic_write_text(args.output, text)
     else:

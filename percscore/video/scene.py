@@ -47,6 +47,23 @@ class Markers:
     impact: np.ndarray  # (n,) index into performance.impacts
 
 
+def _z_extent(g, mat: np.ndarray) -> float:
+    """Half-height (m) of a geom's extent along lab z, for rotation ``mat`` (3, 3)."""
+    r, h = float(g.size[0]), float(g.size[1])
+    rz = np.abs(mat[2])  # |z component| of each local axis
+    if g.kind == "sphere":
+        return r
+    if g.kind == "capsule":
+        return rz[2] * h + r
+    if g.kind == "cylinder":
+        return rz[2] * h + r * float(np.sqrt(max(0.0, 1 - rz[2] ** 2)))
+    if g.kind == "box":
+        return float(rz @ np.asarray(g.size, dtype=np.float64))
+    if g.kind == "ellipsoid":
+        return float(np.sqrt(np.sum((mat[2] * np.asarray(g.size, dtype=np.float64)) ** 2)))
+    return 0.0
+
+
 class Scene:
     """Static preparation of a performance for drawing (see the module docstring)."""
 
@@ -89,7 +106,8 @@ class Scene:
                 rgba=np.array([x[2] for x in r], dtype=np.float64).reshape(-1, 4),
                 z_offset=np.array([x[3] for x in r], dtype=np.float64),
             )
-        self.max_instances = max([len(b.geom) for b in self.batches.values()] + [1])
+        self._hip = self._find_hip()
+        self.max_instances = max([len(b.geom) for b in self.batches.values()] + [1]) + 4
         self._prepare_markers()
 
     # --- time ------------------------------------------------------------------------
@@ -127,7 +145,53 @@ class Scene:
                 a[:, 12:15] = b.scale
                 a[:, 15:19] = b.rgba
             out[k] = a
+        if self._hip is not None:
+            cyl, sph = self._legs(i)
+            out["cylinder"] = np.concatenate([out["cylinder"], cyl])
+            out["sphere"] = np.concatenate([out["sphere"], sph])
         return out
+
+    def _find_hip(self) -> int | None:
+        """The body geom the stand-in legs hang from, or None when the body reaches the floor.
+
+        The simulated percussionist is an upper body on a fixed pelvis (the legs do not
+        play); drawn alone it floats.  When the lowest body solid ends above
+        LEGS_MIN_GAP_M, two static legs are drawn from it to the floor: scenery, not
+        simulation."""
+        p = self.performance
+        if len(p.t) == 0:
+            return None
+        best, best_z = None, np.inf
+        for gi, g in enumerate(p.geoms):
+            # The hip is a body solid that stays put (the pelvis), not a hand that dips low.
+            if g.group != "body" or np.ptp(p.geom_pos[:, gi], axis=0).max() > 0.01:
+                continue
+            bottom = float(p.geom_pos[0, gi, 2]) - _z_extent(g, p.geom_mat[0, gi])
+            if bottom < best_z:
+                best, best_z = gi, bottom
+        return best if best is not None and best_z > C.LEGS_MIN_GAP_M else None
+
+    def _legs(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Stand-in legs at frame i: cylinder rows (2, 19) and sphere rows (4, 19)."""
+        hip_c = self.performance.geom_pos[i, self._hip]
+        r = C.LEG_RADIUS_M
+        cyl, sph = [], []
+        for side in (-1.0, 1.0):
+            hip = hip_c + np.array([side * C.HIP_HALF_WIDTH_M, 0.0, 0.0])
+            foot = np.array([hip[0], hip[1], r])
+            half = max(1e-3, (hip[2] - foot[2]) / 2)
+            row = np.zeros(INSTANCE_FLOATS)
+            row[0:3] = (hip + foot) / 2
+            row[3:12] = (1, 0, 0, 0, 1, 0, 0, 0, 1)
+            row[12:15] = (r, r, half)
+            row[15:19] = (*C.LEG_COLOR_BODY, 1.0)
+            cyl.append(row)
+            for end in (hip, foot):
+                srow = row.copy()
+                srow[0:3] = end
+                srow[12:15] = (r, r, r)
+                sph.append(srow)
+        return np.array(cyl, np.float32), np.array(sph, np.float32)
 
     # --- trails ----------------------------------------------------------------------
     def trail(self, hand_index: int, t: float) -> tuple[np.ndarray, np.ndarray]:

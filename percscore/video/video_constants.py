@@ -36,6 +36,14 @@ MARKER_LIFT_M = 0.002
 # The orbit camera goes once around the scene in this time (s).
 ORBIT_PERIOD_S = 24.0
 
+# Stand-in legs under a floating upper body (scene.Scene._find_hip): drawn when the
+# lowest body solid ends more than LEGS_MIN_GAP_M above the floor.  Thigh radius and hip
+# spacing of a 1.75 m adult (Winter: hip width ~0.19 H).
+LEGS_MIN_GAP_M = 0.3
+LEG_RADIUS_M = 0.07
+HIP_HALF_WIDTH_M = 0.09
+LEG_COLOR_BODY = (0.20, 0.21, 0.25)
+
 # --- camera ----------------------------------------------------------------------------
 
 FOV_Y_DEG = 34.0

@@ -1,0 +1,109 @@
+"""The scene's bookkeeping: which geoms are drawn with which primitive, frame sampling,
+marker lifetimes, the stand-in legs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from synthetic import make_performance
+
+from percscore.types import GeomInfo, Performance
+from percscore.video import Scene
+from percscore.video import video_constants as C
+
+
+def test_geoms_map_to_instanced_primitives(perf):
+    s = Scene(perf)
+    kinds = [g.kind for g in perf.geoms if g.group not in ("floor", "drum", "hoop", "bowl")]
+    n_caps = kinds.count("capsule")
+    assert len(s.batches["sphere"].geom) == kinds.count("sphere") + kinds.count("ellipsoid") + 2 * n_caps
+    assert len(s.batches["cylinder"].geom) == kinds.count("cylinder") + n_caps
+    assert len(s.batches["box"].geom) == kinds.count("box")
+    # The simulator's floor plane and drum proxies are replaced by the scene's own.
+    drawn = {perf.geoms[i].name for b in s.batches.values() for i in b.geom}
+    assert "floor" not in drawn and "drum_proxy" not in drawn
+
+
+def test_capsule_caps_sit_at_the_ends_of_its_axis(perf):
+    s = Scene(perf)
+    t = 0.37
+    i = s.frame_index(t)
+    inst = s.instances(t)
+    gi = [g.name for g in perf.geoms].index("forearm_R")
+    radius, half = perf.geoms[gi].size[0], perf.geoms[gi].size[1]
+    axis = perf.geom_mat[i, gi][:, 2]
+    ends = {tuple(np.round(perf.geom_pos[i, gi] + sgn * half * axis, 5)) for sgn in (-1, 1)}
+    spheres = inst["sphere"]
+    found = {tuple(np.round(r[0:3].astype(np.float64), 5)) for r in spheres if abs(r[12] - radius) < 1e-6}
+    assert all(any(np.allclose(e, f, atol=1e-5) for f in found) for e in ends)
+    # Rotation columns are the geom's axes; scale is (r, r, half-length) for the shaft.
+    cyl = inst["cylinder"]
+    row = [r for r in cyl if np.allclose(r[0:3], perf.geom_pos[i, gi], atol=1e-6)][0]
+    assert np.allclose(row[9:12], axis, atol=1e-6)
+    assert np.allclose(row[12:15], (radius, radius, half), atol=1e-6)
+
+
+def test_frame_index_is_the_nearest_recorded_frame(perf):
+    s = Scene(perf)
+    assert s.frame_index(0.0) == 0
+    assert s.frame_index(0.0019) == 0
+    assert s.frame_index(0.0021) == 1
+    assert s.frame_index(1.0) == 250
+    assert s.frame_index(-1.0) == 0
+    assert s.frame_index(99.0) == len(perf.t) - 1
+
+
+def test_markers_live_for_the_fade_time(perf):
+    s = Scene(perf)
+    first = perf.impacts[0]
+    assert len(s.markers(first.time_s - 1e-3).pos) == 0
+    m = s.markers(first.time_s)
+    assert list(m.impact) == [0] and m.age[0] == 0
+    m = s.markers(first.time_s + C.MARKER_FADE_S - 1e-3)
+    assert 0 in m.impact
+    m = s.markers(first.time_s + C.MARKER_FADE_S + 1e-3)
+    assert 0 not in m.impact
+    # All impacts within the fade window, oldest first.
+    m = s.markers(1.6)
+    times = [perf.impacts[k].time_s for k in m.impact]
+    assert times == sorted(times) and all(1.6 - C.MARKER_FADE_S < x <= 1.6 for x in times)
+
+
+def test_trail_covers_the_last_second_on_a_fixed_grid(perf):
+    s = Scene(perf)
+    pts, ages = s.trail(0, 1.5)
+    assert ages.max() == pytest.approx(C.TRAIL_S, abs=1 / perf.frame_rate_hz * C.TRAIL_STRIDE)
+    assert ages[-1] == 0 and np.all(np.diff(ages) < 0)
+    assert np.allclose(pts[-1], perf.tip[0, s.frame_index(1.5)])
+    # The points sit on a fixed grid of sample indices (multiples of the stride), so from
+    # one video frame to the next an old point stays where it was (no shimmer).
+    for t in (1.5, 1.5 + 1 / 250, 1.5 + 3 / 250):
+        i = s.frame_index(t)
+        _, ages = s.trail(0, t)
+        idx = np.round(i - ages * perf.frame_rate_hz).astype(int)
+        assert np.all(idx[:-1] % C.TRAIL_STRIDE == 0) and idx[-1] == i
+
+
+def test_unknown_geom_kind_and_colouring_are_refused(perf):
+    bad = Performance(**{**perf.__dict__, "geoms": perf.geoms[:-1] + (GeomInfo("x", "mesh", (1, 1, 1), (1, 1, 1, 1), "body"),)})
+    with pytest.raises(ValueError, match="mesh"):
+        Scene(bad)
+    with pytest.raises(ValueError, match="color_by"):
+        Scene(perf, color_by="hand")
+
+
+def test_no_stand_in_legs_when_the_body_reaches_the_floor(perf):
+    # The synthetic performer has legs to the floor: nothing is added.
+    s = Scene(perf)
+    assert s._hip is None
+    n = len(s.batches["sphere"].geom)
+    assert len(s.instances(0.5)["sphere"]) == n
+
+
+def test_without_drums_in_the_score_the_simulator_drums_are_drawn():
+    p = make_performance()
+    tl = p.timeline.__class__(**{**p.timeline.__dict__, "drums": (), "strokes": ()})
+    p2 = Performance(**{**p.__dict__, "timeline": tl, "impacts": ()})
+    s = Scene(p2)
+    drawn = {p2.geoms[i].name for b in s.batches.values() for i in b.geom}
+    assert "drum_proxy" in drawn and "floor" not in drawn

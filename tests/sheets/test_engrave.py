@@ -111,7 +111,12 @@ def test_percussion_staff_has_one_line(tmp_path, rich_timeline):
     text = out.read_text()
     assert "<staff-lines>1</staff-lines>" in text and "<unpitched>" in text
     sc = converter.parse(str(out))
-    assert all(isinstance(n, note.Unpitched) for n in _notes(sc))
+    notes = _notes(sc)
+    assert all(isinstance(n, note.Unpitched) for n in notes)
+    # The low drum (29, G2) hangs below the line, the high one (26, C3) stands above it.
+    heights = {s.drum: n.displayStep + str(n.displayOctave)
+               for s, n in zip([s for s in rich_timeline.strokes if not s.roll], notes)}
+    assert heights == {"29": "D4", "26": "F4"}
 
 
 def test_bad_extension_is_a_user_error(tmp_path, rich_timeline):

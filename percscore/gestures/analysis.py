@@ -25,8 +25,8 @@ Public functions (the evaluation stage classifies *simulated* strokes with these
 
 ``stroke_features(height, impact_times, *, rate_hz=250.0, t0=0.0, refine=False) -> (K-1, 16)``
     One row per impact after the first (row k describes the stroke at ``impact_times[k+1]``).
-    ``height`` (T,) m sampled at ``rate_hz`` from ``t0`` s; rows whose ±60 ms window leaves
-    the series are NaN.  ``refine=True`` snaps each impact to the lowest sample within
+    ``height`` (T,) m sampled at ``rate_hz`` from ``t0`` s; the profile columns (6-15) of a
+    stroke whose ±60 ms window leaves the series are NaN (the classifiers skip such rows).  ``refine=True`` snaps each impact to the lowest sample within
     ±8 ms (for contact onsets reported by a simulator).
 ``unit_features(unit) -> (16,)`` and ``library_features(library, grip=None) -> (X, labels)``.
 ``fit_mode_classifier(library, grip, *, seed=0) -> ModeClassifier``  (``.predict(X)`` takes

@@ -198,7 +198,8 @@ class GestureLibrary:
         origins = np.zeros((K, 3))
         chunks, offsets, imp, imp_off = [], [0], [], [0]
         for k, t in enumerate(self.takes):
-            origin = np.round(t.pos[int(t.impacts[0])] if len(t.impacts) else t.pos[0], 4)
+            # (+ 0.0 turns -0.0 into 0.0, so load + save gives the same bytes)
+            origin = np.round(t.pos[int(t.impacts[0])] if len(t.impacts) else t.pos[0], 4) + 0.0
             origins[k] = origin
             q = np.round((t.pos - origin) / QUANTUM_M)
             if np.abs(q).max(initial=0) > np.iinfo(np.int16).max:

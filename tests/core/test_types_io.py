@@ -94,3 +94,14 @@ def test_diagnostic_format_has_position_line_and_caret():
     assert lines[2].index("^") == lines[1].index("stacato")
     assert lines[2].count("~") == 6
     assert str(PercscoreError(d)) == text
+
+
+def test_atomic_write_gives_ordinary_permissions(tmp_path):
+    import os
+    import stat
+
+    target = tmp_path / "out.json"
+    atomic_write_text(target, "{}")
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(target.stat().st_mode) == 0o666 & ~mask

@@ -18,11 +18,9 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path, PurePosixPath
-from typing import Iterator
-
 import numpy as np
 
 from percscore import instrument
@@ -237,8 +235,8 @@ def read_header(items: list[ast.Node], rep: Reporter, base_dir: Path, main_displ
         elif isinstance(it, ast.DrumDecl):
             _declare_drum(it, h, rep)
     if len(h.drums) > 4:
-        rep.error(items[[i for i, x in enumerate(items) if isinstance(x, ast.DrumDecl)][4]].span,
-                  f"{len(h.drums)} drums declared; a timpani set here has 1 to 4")
+        fifth = [x for x in items if isinstance(x, ast.DrumDecl)][4]
+        rep.error(fifth.span, f"{len(h.drums)} drums declared; a timpani set here has 1 to 4")
     if not h.title:
         h.title = Path(main_display).stem
     return h
@@ -792,34 +790,40 @@ class Scheduler:
 
 def _timing_warnings(strokes: list[Stroke], drums: tuple[Drum, ...], setup: str, rep: Reporter,
                      spans: list[ast.Span]) -> None:
-    """A hand faster than ~15 strokes/s; a drum change faster than an arm can travel."""
+    """A hand faster than ~15 strokes/s; a drum change faster than an arm can travel.
+
+    One rate warning per run of too-fast strokes of a hand (a fast roll is one finding,
+    not fifty).  Travel is the straight distance between the two strike points
+    (``instrument.strike_point`` on the drums as placed for the set-up) over the time
+    between the strokes.
+    """
     places = {p.drum.id: p for p in instrument.place_drums(drums, setup)} if drums else {}
-    last: dict[str, int] = {}
-    warned_rate: set[int] = set()
+    last: dict[str, Stroke] = {}
+    fast_run: dict[str, bool] = {"R": False, "L": False}
     for i, s in enumerate(strokes):
-        j = last.get(s.hand)
-        last[s.hand] = i
-        if j is None:
+        prev = last.get(s.hand)
+        last[s.hand] = s
+        if prev is None:
             continue
-        prev = strokes[j]
         dt = s.time_s - prev.time_s
         if dt <= 0:
             continue
+        hand = "right" if s.hand == "R" else "left"
         rate = 1.0 / dt
-        if rate > C.MAX_HAND_RATE_HZ and (prev.roll_id is None or prev.roll_id != s.roll_id or prev.roll_id not in warned_rate):
-            if s.roll_id is not None:
-                warned_rate.add(s.roll_id)
-            if j not in warned_rate or s.roll_id is not None:
-                rep.warning(spans[i], f"the {'right' if s.hand == 'R' else 'left'} hand strikes {rate:.1f} times a second here "
+        if rate > C.MAX_HAND_RATE_HZ:
+            if not fast_run[s.hand]:
+                rep.warning(spans[i], f"the {hand} hand strikes {rate:.1f} times a second here "
                                       f"(more than about {C.MAX_HAND_RATE_HZ:g})",
                             hint="slow the tempo or share the strokes between the hands")
-            warned_rate.add(i)
+            fast_run[s.hand] = True
+        else:
+            fast_run[s.hand] = False
         if prev.drum != s.drum and s.drum in places and prev.drum in places:
             a = instrument.strike_point(places[prev.drum], prev.location, s.hand)
             b = instrument.strike_point(places[s.drum], s.location, s.hand)
             speed = float(np.linalg.norm(b - a)) / dt
             if speed > C.MAX_TRAVEL_MPS:
-                rep.warning(spans[i], f"the {'right' if s.hand == 'R' else 'left'} hand must move from drum {prev.drum} to {s.drum} "
+                rep.warning(spans[i], f"the {hand} hand must move from drum {prev.drum} to {s.drum} "
                                       f"at {speed:.1f} m/s (more than about {C.MAX_TRAVEL_MPS:g} m/s)",
                             hint="give the hand more time, or play this stroke with the other hand")
 

@@ -31,6 +31,8 @@ class Reporter:
     def __init__(self) -> None:
         self.sources: dict[str, list[str]] = {}
         self.diagnostics: list[Diagnostic] = []
+        # Repeats and patterns walk the same token many times: report each finding once.
+        self._seen: set[tuple] = set()
 
     def add_source(self, file: str, text: str) -> None:
         self.sources[file] = text.split("\n")
@@ -42,7 +44,12 @@ class Reporter:
         return lines[line - 1]
 
     def diag(self, span: Span | None, message: str, *, hint: str | None = None,
-             severity: str = "error", file: str = "") -> Diagnostic:
+             severity: str = "error", file: str = "") -> Diagnostic | None:
+        key = (span.file, span.line, span.col) if span else (file, 0, 0)
+        key += (severity,) if severity == "warning" else (severity, message)
+        if key in self._seen:
+            return None
+        self._seen.add(key)
         if span is None:
             d = Diagnostic(file=file, line=0, col=0, message=message, severity=severity, hint=hint)
         else:

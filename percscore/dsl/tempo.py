@@ -18,6 +18,7 @@ accelerando is heard; the linear one by the same number of bpm per beat).
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -69,13 +70,11 @@ class TempoMap:
             return s
 
     def _segment_at(self, q: Fraction) -> _Seg:
-        s = self._covering(q) if q >= self.segs[-1].q0 else None
-        if s is not None:
-            return s
-        for seg in reversed(self.segs):  # an earlier position (tempo points, queries)
-            if seg.q0 <= q:
-                return seg
-        return self.segs[0]
+        if q >= self.segs[-1].q0:
+            return self._covering(q)
+        # An earlier position (the stroke times, computed after the walk).
+        k = bisect.bisect_right(self.segs, q, key=lambda seg: seg.q0) - 1
+        return self.segs[max(k, 0)]
 
     def time_at(self, q: Fraction) -> float:
         s = self._segment_at(q)

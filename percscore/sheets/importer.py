@@ -396,20 +396,25 @@ def _range(size: int) -> tuple[int, int]:
     return midi_number(lo), midi_number(hi)
 
 
+MAX_DRUMS = 4  # the compiler's set holds 1 to 4 timpani
+
+
 def choose_drums(pitches: list[int], notes: list[str]) -> tuple[dict[int, tuple[str, int]], dict[int, int]]:
     """Give every pitch a drum.
 
-    Returns ``(drums, moved)``: ``drums`` maps each (possibly moved) MIDI pitch to
-    (drum id, size in inches); ``moved`` maps an out-of-range pitch to the octave it was
-    moved to.  Sizes are chosen among all assignments of distinct sizes whose TAB 4.1 range
-    covers the pitch, minimising the distance of each pitch from its drum's mid-range
-    (a drum sounds best away from its extremes); with more than four pitches, extra drums
-    of the best-fitting size are added (reported).
+    ``pitches``: the MIDI pitch of every stroke (repeats count: they rank the pitches).
+    Returns ``(drums, moved)``: ``drums`` maps each drum's MIDI pitch to (drum id, size in
+    inches); ``moved`` maps every pitch that is not played as written to the pitch it is
+    played at.  Sizes are chosen among all assignments of distinct sizes whose TAB 4.1
+    range covers the pitch, minimising the distance of each pitch from its drum's
+    mid-range (a drum sounds best away from its extremes); where distinct sizes cannot
+    cover the pitches, two drums of a size are used (reported).  A pitch outside every
+    range is moved by octaves into range; beyond four pitches (a part with retunings) the
+    least used ones are played on the nearest drum (both reported).
     """
     lo_all = min(_range(s)[0] for s in SIZES_LOW_TO_HIGH)
     hi_all = max(_range(s)[1] for s in SIZES_LOW_TO_HIGH)
     moved: dict[int, int] = {}
-    fixed: list[int] = []
     for p in sorted(set(pitches)):
         q_ = p
         while q_ < lo_all:
@@ -420,8 +425,18 @@ def choose_drums(pitches: list[int], notes: list[str]) -> tuple[dict[int, tuple[
             moved[p] = q_
             notes.append(f"{_name(p)} is outside every timpano's range (D2–A3, thesis TAB 4.1); "
                          f"played an octave {'up' if q_ > p else 'down'} as {_name(q_)}")
-        fixed.append(q_)
-    uniq = sorted(set(fixed))
+    counts: dict[int, int] = {}
+    for p in pitches:
+        q_ = moved.get(p, p)
+        counts[q_] = counts.get(q_, 0) + 1
+    ranked = sorted(counts, key=lambda p: (-counts[p], p))
+    keep = sorted(ranked[:MAX_DRUMS])
+    for p in sorted(ranked[MAX_DRUMS:]):
+        near = min(keep, key=lambda k: (abs(k - p), k))
+        notes.append(f"more than {MAX_DRUMS} pitches (the part retunes): {_name(p)} "
+                     f"({counts[p]} strokes) is played on the drum tuned to {_name(near)}")
+        for orig in [o for o in set(pitches) if moved.get(o, o) == p]:
+            moved[orig] = near
 
     def cost(p: int, s: int) -> float:
         lo, hi = _range(s)
@@ -430,22 +445,21 @@ def choose_drums(pitches: list[int], notes: list[str]) -> tuple[dict[int, tuple[
         return abs(p - (lo + hi) / 2)
 
     best: tuple[float, tuple[int, ...]] | None = None
-    if len(uniq) <= len(SIZES_LOW_TO_HIGH):
-        for perm in itertools.permutations(SIZES_LOW_TO_HIGH, len(uniq)):
-            c = sum(cost(p, s) for p, s in zip(uniq, perm))
-            if math.isfinite(c) and (best is None or c < best[0]):
-                best = (c, perm)
+    for perm in itertools.permutations(SIZES_LOW_TO_HIGH, len(keep)):
+        c = sum(cost(p, s) for p, s in zip(keep, perm))
+        if math.isfinite(c) and (best is None or c < best[0]):
+            best = (c, perm)
     if best is not None:
         sizes = list(best[1])
     else:
-        sizes = [min(SIZES_LOW_TO_HIGH, key=lambda s: cost(p, s)) for p in uniq]
-        notes.append(f"{len(uniq)} pitches ({', '.join(_name(p) for p in uniq)}) need more drums than a "
-                     "set of four distinct sizes (a player would retune); declared extra drums of a size")
+        sizes = [min(SIZES_LOW_TO_HIGH, key=lambda s: cost(p, s)) for p in keep]
+        notes.append(f"pitches {', '.join(_name(p) for p in keep)} cannot each have a drum of its own size; "
+                     "two drums of a size are used")
     drums: dict[int, tuple[str, int]] = {}
     used: dict[int, int] = {}
-    for p, s in zip(uniq, sizes):
+    for p, s in zip(keep, sizes):
         used[s] = used.get(s, 0) + 1
-        did = f"d{s}" if used[s] == 1 else f"d{s}{'abcdefgh'[used[s] - 2]}"
+        did = f"d{s}" if used[s] == 1 else f"d{s}{'bcd'[used[s] - 2]}"
         drums[p] = (did, s)
     return drums, moved
 

@@ -56,3 +56,12 @@ def test_import_writes_a_score_that_compiles(tmp_path, capsys):
     assert tl.title == "Imported part" and tl.composer == "A. Composer"
     assert main(["import", str(part), "-o", str(out), "--part", "Viola"]) == 1
     assert "no part named 'Viola'" in capsys.readouterr().err
+
+
+def test_unwritable_output_is_a_user_error(tmp_path, capsys):
+    a = tmp_path / "a.pscore"
+    a.write_text(SCORE)
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    rc = main(["sheet", str(a), "-o", str(blocker / "x.pdf")])
+    assert rc == 1 and "cannot write" in capsys.readouterr().err

@@ -155,3 +155,20 @@ def test_missing_or_wrong_file(tmp_path):
     bad.write_text("<score-partwise><part id='P1'>")
     with pytest.raises(PercscoreError, match="cannot read the MusicXML"):
         import_part(bad)
+
+
+def test_more_pitches_than_drums_go_to_the_nearest_drum():
+    from percscore.instrument import midi_number as m
+
+    notes: list[str] = []
+    # Five pitches; Eb3 is the least used: played on the drum tuned nearest (D3).
+    ps = [m("D2")] * 4 + [m("G2")] * 4 + [m("C3")] * 3 + [m("D3")] * 3 + [m("Eb3")]
+    drums, moved = choose_drums(ps, notes)
+    assert sorted(drums) == [m("D2"), m("G2"), m("C3"), m("D3")]
+    assert moved == {m("Eb3"): m("D3")}
+    assert len({size for _, size in drums.values()}) == 4  # four distinct sizes fit here
+    assert any("Eb3 (1 strokes) is played on the drum tuned to D3" in n for n in notes)
+    # G3 and A3: only the 23" reaches both -> two 23" drums, reported.
+    notes = []
+    drums, _ = choose_drums([m("G3"), m("A3")], notes)
+    assert [size for _, size in drums.values()] == [23, 23] and notes

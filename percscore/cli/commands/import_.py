@@ -35,6 +35,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from percscore import sheets
+    from percscore.errors import PercscoreError
     from percscore.io import atomic_write_text
     from percscore.sheets.importer import ImportWarning_
 
@@ -44,6 +45,9 @@ def run(args: argparse.Namespace) -> int:
     for w in caught:
         if issubclass(w.category, ImportWarning_):
             print(f"{args.part_file}: warning: {w.message}", file=sys.stderr)
-    atomic_write_text(args.output, text)
+    try:
+        atomic_write_text(args.output, text)
+    except OSError as e:
+        raise PercscoreError(f"cannot write '{args.output}': {e.strerror or e}") from None
     print(args.output, file=sys.stderr)
     return 0

@@ -49,7 +49,10 @@ def run(args: argparse.Namespace) -> int:
             errors.extend(e.diagnostics)
     if errors:
         raise PercscoreError(errors)
-    written = sheets.write_sheet(timelines, args.output, staff=args.staff)
+    try:
+        written = sheets.write_sheet(timelines, args.output, staff=args.staff)
+    except OSError as e:
+        raise PercscoreError(f"cannot write '{args.output}': {e.strerror or e}") from None
     for p in written:
         print(p, file=sys.stderr)
     return 0

@@ -208,9 +208,10 @@ def read_csv(path: str | Path, *, markers: dict[str, str] | None = None, rate_hz
 
     objects: dict[str, dict[str, int]] = {}
     for j, name in enumerate(full):
-        m = re.fullmatch(r"(.*?)<([at])-([XYZ])>", name) or None
-        if m:
-            objects.setdefault(m.group(1).split(":")[-1] or "Root", {})[("R" if m.group(2) == "a" else "T") + m.group(3)] = j
+        m = re.fullmatch(r"(?:(.*):)?\s*(\w*)<([at])-([XYZ])>", name)
+        if m:  # Vicon Tracker: <object>:Root<a-X> (rotation) / Root<t-X> (translation)
+            obj = (m.group(1) or m.group(2) or "Root").strip()
+            objects.setdefault(obj, {})[("R" if m.group(3) == "a" else "T") + m.group(4)] = j
             continue
         if ":" in name:
             obj, comp = name.rsplit(":", 1)

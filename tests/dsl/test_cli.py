@@ -58,15 +58,27 @@ def test_check_warnings_and_strict(tmp_path):
     assert run("check", "--strict", "fast.pscore", cwd=tmp_path).returncode == 1
 
 
-def test_check_missing_file_exit_1():
-    r = run("check", "no-such-file.pscore")
-    assert r.returncode == 1 and "no such file" in r.stderr and "Traceback" not in r.stderr
+def test_check_missing_file_exit_1(capsys):
+    code, _, err = _main(capsys, "check", "no-such-file.pscore")
+    assert code == 1 and "no such file" in err
 
 
-def test_usage_errors_exit_2():
-    assert run("check").returncode == 2
-    assert run("compile").returncode == 2
-    assert run("compile", "a.pscore", "--bogus").returncode == 2
+def _main(capsys, *args: str) -> tuple[int, str, str]:
+    """The console script's entry point, in this process (argparse exits via SystemExit)."""
+    from percscore.cli.main import main
+
+    try:
+        code = main(list(args))
+    except SystemExit as e:
+        code = int(e.code or 0)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("args", [("check",), ("compile",), ("compile", "a.pscore", "--bogus")])
+def test_usage_errors_exit_2(capsys, args):
+    code, _, err = _main(capsys, *args)
+    assert code == 2 and "usage:" in err
 
 
 def test_compile_to_stdout_is_the_golden():
@@ -97,13 +109,21 @@ def test_compile_bad_input_writes_nothing(tmp_path):
     assert not (tmp_path / "out.json").exists()
 
 
-def test_help_has_examples():
-    for cmd in ("check", "compile"):
-        r = run(cmd, "--help")
-        assert r.returncode == 0
-        assert "examples:" in r.stdout and f"percscore {cmd} " in r.stdout
+@pytest.mark.parametrize("cmd", ["check", "compile"])
+def test_help_has_examples(capsys, cmd):
+    code, out, _ = _main(capsys, cmd, "--help")
+    assert code == 0
+    assert "examples:" in out and f"percscore {cmd} examples/" in out
 
 
-def test_version():
-    r = run("--version")
-    assert r.returncode == 0 and r.stdout.startswith("percscore ")
+def test_version(capsys):
+    code, out, _ = _main(capsys, "--version")
+    assert code == 0 and out.startswith("percscore ")
+
+
+def test_check_in_process_matches_the_format(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "b.pscore").write_text("drum A 31in F2\nR1 |")
+    code, _, err = _main(capsys, "check", "b.pscore")
+    assert code == 1
+    assert err.splitlines()[0] == "b.pscore:1:8: error: there is no 31in timpano; sizes are 23in, 26in, 29in, 32in"

@@ -18,8 +18,9 @@ with exact quarter-note offsets), then written as .pscore:
   rings on; only the onset is played); a tied roll continues as a roll;
 * dynamics -> dynamic words, hairpins -> ``cresc/dim to X over N beats``;
 * metronome marks -> ``tempo``; an "accel."/"rit." text before a new mark -> a ramp;
-* meters and meter changes, rests and multi-measure rests, and a pickup bar (written as a
-  bar of its own short meter, e.g. ``meter 1/4``, so onsets stay where they were);
+* meters and meter changes, rests and multi-measure rests; a pickup bar, or a bar split at
+  a repeat or fermata, is written as a bar of its own short meter (e.g. ``meter 1/4``), so
+  onsets stay where they were;
 * hands: the part's own R/L sticking when it has one, else automatic sticking
   (:func:`auto_sticking`);
 * location words (o/c/r, center, rim, normal) -> ``location`` directives.
@@ -242,13 +243,12 @@ def read_part(path: str | Path, *, part: str | None = None) -> _Part:
                           + Fraction(el.quarterLength).limit_denominator(10000))
         length = full
         pickup = False
-        if mi == 0 and 0 < content < full:
+        if 0 < content < full:
+            # A pickup, or a bar split at a repeat or a fermata (chorales): kept short.
             length, pickup = content, True
         elif content > full:
             _warn(notes, f"{where}: holds {content} quarters, more than its meter; kept as written")
             length = content
-        elif 0 < content < full and mi != len(measures) - 1:
-            _warn(notes, f"{where}: holds only {content} of {full} quarters; filled with rest")
         b = _Bar(number=m.number, start=pos, length=length, meter=meter, pickup=pickup)
         # Directions: dynamics, tempo, words.
         for el in m.recurse().getElementsByClass((dynamics.Dynamic, tempo.MetronomeMark, tempo.TempoText,
@@ -373,7 +373,7 @@ def read_part(path: str | Path, *, part: str | None = None) -> _Part:
                 # carried into the next bar: stored as a zero-length marker on the bar
                 b.items.append(_Item(pos + o, Fraction(0), True, dynamic=d, bar=m.number))
         b.items.sort(key=lambda it: (it.offset, it.duration == 0))
-        if content < length and not pickup:
+        if content < length:
             b.items.append(_Item(pos + content, length - content, True, written=length - content, bar=m.number))
         bars.append(b)
         pos += length
@@ -661,8 +661,10 @@ def import_part(path: str | Path, *, part: str | None = None) -> str:
         toks: list[str] = []
         if b.pickup:
             num, den = _meter_for(b.length, b.meter)
-            body.append("# pickup bar, as a bar of its own meter (onsets stay where they are)")
-            toks.append(f"meter {num}/{den}")
+            what = "pickup bar" if bi == 0 else f"bar {b.number} is short"
+            body.append(f"# {what}: a bar of its own meter (onsets stay where they are)")
+            if (num, den) != cur_meter:
+                toks.append(f"meter {num}/{den}")
             cur_meter = (num, den)
         elif b.meter != cur_meter:
             toks.append(f"meter {b.meter[0]}/{b.meter[1]}")
@@ -723,9 +725,6 @@ def import_part(path: str | Path, *, part: str | None = None) -> str:
             toks.append("}")
         bar_text = " ".join(toks)
         body.append(bar_text + " |")
-        if b.pickup:
-            body.append(f"meter {b.meter[0]}/{b.meter[1]}")
-            cur_meter = b.meter
 
     for w in wedges:
         notes.append(f"{w[2]} at quarter {_fmt_num(w[0])} could not be placed; dropped")
@@ -739,7 +738,7 @@ def import_part(path: str | Path, *, part: str | None = None) -> str:
         header.append(f'composer "{_clean(pr.composer)}"')
     header.append("grip french")
     header.append(f"tempo {_fmt_num(tempo0)}")
-    header.append(f"meter {meter0[0]}/{meter0[1]}" if not pr.bars[0].pickup else f"meter {meter0[0]}/{meter0[1]}")
+    header.append(f"meter {meter0[0]}/{meter0[1]}")
     header.append("setup low-left")
     for p in order:
         did, size = drums[p]

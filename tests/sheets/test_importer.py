@@ -172,3 +172,24 @@ def test_more_pitches_than_drums_go_to_the_nearest_drum():
     notes = []
     drums, _ = choose_drums([m("G3"), m("A3")], notes)
     assert [size for _, size in drums.values()] == [23, 23] and notes
+
+
+@pytest.mark.parametrize("name", ["bwv69.6.xml", "bwv41.6.mxl"])
+def test_real_timpani_parts_from_the_music21_corpus(name):
+    """Bach chorale timpani parts (shipped with music21): split bars at fermatas, two drums."""
+    from music21 import corpus
+
+    path = corpus.getWork(f"bach/{name}")
+    sc = corpus.parse(f"bach/{name}")
+    part = next(p for p in sc.parts if "timp" in (p.partName or "").lower())
+    want = [(float(n.getOffsetInHierarchy(part)), min(p.midi for p in n.pitches))
+            for n in part.recurse().notes
+            if not n.duration.isGrace and not (n.tie is not None and n.tie.type in ("stop", "continue"))]
+    text, warns = _import(path)
+    tl = compile_text(text, "chorale.pscore")
+    from percscore.instrument import midi_number
+
+    got = [(round(s.offset_q, 6), midi_number(tl.drum(s.drum).pitch)) for s in tl.strokes]
+    assert got == [(round(o, 6), p) for o, p in want]
+    assert all(in_range(d.size_in, d.pitch) for d in tl.drums)
+    assert all("fermata" in w for w in warns)  # the only thing dropped

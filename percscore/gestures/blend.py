@@ -56,8 +56,14 @@ class Side:
         return tau, rate
 
     def reach(self, d: float) -> float:
-        """tau at d (scalar)."""
-        return float(self.tau(np.array([d]))[0][0])
+        """tau at d (scalar, d >= 0)."""
+        u, L, q = self.u, self.L, self.q
+        if d <= u:
+            return d
+        if d <= u + L:
+            s = (d - u) / L
+            return d + (q - 1.0) * L * (s**3 - 0.5 * s**4)
+        return u + L * (1.0 + q) / 2.0 + q * (d - u - L)
 
     @staticmethod
     def solve(u: float, span: float, natural: float, ramp: float) -> "Side":
@@ -203,26 +209,37 @@ class HandPath:
         t = np.asarray(t, dtype=float)
         pos = np.zeros((len(t), 3))
         vel = np.zeros((len(t), 3))
+        ordered = bool(np.all(np.diff(t) >= 0))
+        last = len(self.sources) - 1
         for i, src in enumerate(self.sources):
-            w = np.ones(len(t))
-            dw = np.zeros(len(t))
+            lo = self.windows[i - 1].t0 if i > 0 else -np.inf
+            hi = self.windows[i].t1 if i < last else np.inf
+            # each source is evaluated only where its weight can be non-zero
+            if ordered:
+                a, b = np.searchsorted(t, lo, side="left"), np.searchsorted(t, hi, side="right")
+                idx = slice(a, b)
+                if b <= a:
+                    continue
+            else:
+                idx = np.flatnonzero((t >= lo) & (t <= hi))
+                if not len(idx):
+                    continue
+            ts = t[idx]
+            w = np.ones(len(ts))
+            dw = np.zeros(len(ts))
             if i > 0:
                 win = self.windows[i - 1]
-                s, ds = smoothstep((t - win.t0) / (win.t1 - win.t0))
-                dw = ds / (win.t1 - win.t0)
-                w = s
-            if i < len(self.sources) - 1:
+                s, ds = smoothstep((ts - win.t0) / (win.t1 - win.t0))
+                w, dw = s, ds / (win.t1 - win.t0)
+            if i < last:
                 win = self.windows[i]
-                s, ds = smoothstep((t - win.t0) / (win.t1 - win.t0))
+                s, ds = smoothstep((ts - win.t0) / (win.t1 - win.t0))
                 # product rule for w = rise * (1 - fall)
                 dw = dw * (1.0 - s) - w * ds / (win.t1 - win.t0)
                 w = w * (1.0 - s)
-            m = w > 0
-            if not m.any():
-                continue
-            p, v = src.evaluate(t[m])
-            pos[m] += w[m, None] * p
-            vel[m] += w[m, None] * v + dw[m, None] * p
+            p, v = src.evaluate(ts)
+            pos[idx] += w[:, None] * p
+            vel[idx] += w[:, None] * v + dw[:, None] * p
         return pos, vel
 
     def junctions(self) -> list[float]:

@@ -123,12 +123,12 @@ def rest_point(place: DrumPlacement, hand: str, grip: str) -> np.ndarray:
 
 def _hermite(p0: float, m0: float, p1: float, m1: float, h: float, s: np.ndarray, nu: int) -> np.ndarray:
     """Cubic Hermite on [0, h] (value if nu == 0, derivative if nu == 1) at local times s."""
-    u = s / h
+    # as a polynomial in s: p0 + m0 s + c2 s^2 + c3 s^3
+    c2 = (3.0 * (p1 - p0) / h - 2.0 * m0 - m1) / h
+    c3 = (2.0 * (p0 - p1) / h + m0 + m1) / (h * h)
     if nu == 0:
-        return (p0 * (2 * u**3 - 3 * u**2 + 1) + m0 * h * (u**3 - 2 * u**2 + u)
-                + p1 * (-2 * u**3 + 3 * u**2) + m1 * h * (u**3 - u**2))
-    return (p0 * (6 * u**2 - 6 * u) + m0 * h * (3 * u**2 - 4 * u + 1)
-            + p1 * (-6 * u**2 + 6 * u) + m1 * h * (3 * u**2 - 2 * u)) / h
+        return p0 + s * (m0 + s * (c2 + s * c3))
+    return m0 + s * (2.0 * c2 + 3.0 * c3 * s)
 
 
 class UnitCurve:

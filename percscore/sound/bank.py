@@ -20,6 +20,7 @@ still above −120 dB of the drum's loudest state.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -27,8 +28,8 @@ import numpy as np
 
 BLOCK = 1024
 # Groups of modes by decay, and how far below the loudest state a group is dropped.
-N_DECAY_GROUPS = 4
-SILENCE_REL = 1e-6  # −120 dB
+N_DECAY_GROUPS = 8
+SILENCE_REL = 1e-5  # −100 dB: 24-bit audio at ≈ −12 dBFS peaks puts this near −112 dBFS
 
 
 @dataclass(frozen=True)
@@ -41,13 +42,39 @@ class Excitation:
     gains: np.ndarray
 
 
-def poles(freq_hz: np.ndarray, t60_s: np.ndarray, sample_rate: int) -> np.ndarray:
+def poles(freq_hz: np.ndarray, t60_s: np.ndarray, sample_rate: float) -> np.ndarray:
     """Complex poles (K,) of the modes: |p|^(T60·fs) = 10^-3 (−60 dB), arg p = 2π f / fs."""
     return np.exp((-math.log(1000.0) / t60_s + 2j * np.pi * freq_hz) / sample_rate)
 
 
+@dataclass(frozen=True)
+class _Tables:
+    """Per-bank constants: E (K, B+1) = p^0 … p^B, its real part, p^B, the decay groups
+    (index arrays) and, per group, the float32 table At (2Kg, B) = [Re p^(b+1); −Im p^(b+1)]."""
+
+    E: np.ndarray
+    Er: np.ndarray
+    pB: np.ndarray
+    groups: tuple[np.ndarray, ...]
+    At: tuple[np.ndarray, ...]
+
+
+@functools.lru_cache(maxsize=64)
+def _tables(freq_bytes: bytes, t60_bytes: bytes, sample_rate: float) -> _Tables:
+    freq_hz = np.frombuffer(freq_bytes, dtype=np.float64)
+    t60_s = np.frombuffer(t60_bytes, dtype=np.float64)
+    B = BLOCK
+    alpha = (-math.log(1000.0) / t60_s + 2j * np.pi * freq_hz) / sample_rate
+    E = np.exp(alpha[:, None] * np.arange(B + 1)[None, :])
+    E1 = E[:, 1:]
+    order = np.argsort(t60_s, kind="stable")
+    groups = tuple(np.array_split(order, min(N_DECAY_GROUPS, len(order))))
+    At = tuple(np.concatenate([E1[g].real, -E1[g].imag]).astype(np.float32) for g in groups)
+    return _Tables(E=E, Er=np.ascontiguousarray(E.real), pB=E[:, B].copy(), groups=groups, At=At)
+
+
 def render_bank(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray, excitations: list[Excitation],
-                n_samples: int, sample_rate: int) -> np.ndarray:
+                n_samples: int, sample_rate: float) -> np.ndarray:
     """Mono output (n_samples,) of the bank (K modes) driven by ``excitations``.
 
     ``out_gain`` (K,) real: the pickup c_k of each mode (its radiation weight).
@@ -58,9 +85,8 @@ def render_bank(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray, ex
     y = np.zeros(nb * B)
     if K == 0 or not excitations:
         return y[:n_samples]
-    alpha = (-math.log(1000.0) / t60_s + 2j * np.pi * freq_hz) / sample_rate
-    E = np.exp(alpha[:, None] * np.arange(B + 1)[None, :])  # (K, B+1): p^0 … p^B
-    pB = E[:, B]
+    tab = _tables(freq_hz.tobytes(), t60_s.tobytes(), float(sample_rate))
+    E, Er, pB = tab.E, tab.Er, tab.pB
     c = out_gain.astype(np.complex128)
     drive = np.zeros((K, nb), dtype=np.complex128)  # state gained within block j, at its end
 
@@ -68,6 +94,7 @@ def render_bank(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray, ex
         pulse = np.asarray(ex.pulse, dtype=np.float64)
         if ex.start >= nb * B or not np.any(ex.gains):
             continue
+        cg = out_gain * ex.gains
         pos = ex.start
         off = 0
         while off < len(pulse) and pos < nb * B:
@@ -76,10 +103,16 @@ def render_bank(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray, ex
             L = len(seg)
             # Forced output inside the block: seg convolved with the impulse response
             # h[d] = Re Σ_k c_k g_k p_k^d for d < B − o.
-            h = ((c * ex.gains) @ E[:, : B - o]).real
-            y[j * B + o: (j + 1) * B] += np.convolve(seg, h)[: B - o]
+            h = cg @ Er[:, : B - o]  # c and g are real: Re Σ c g p^d = Σ c g Re p^d
+            # The sum over the current sample counts it in full; the trapezoid rule counts
+            # it half (−½ h[0] u[n]), which makes the response during the contact
+            # independent of the sample rate (the state after the pulse is unaffected:
+            # the pulse vanishes at both ends, where the two rules agree).
+            forced = np.convolve(seg, h)[: B - o]
+            forced[:L] -= 0.5 * h[0] * seg
+            y[j * B + o: (j + 1) * B] += forced
             # State at the block's end: Σ_s g_k p_k^(B−1−o−s) seg[s].
-            drive[:, j] += ex.gains * (E[:, B - 1 - o - np.arange(L)] @ seg)
+            drive[:, j] += ex.gains * (E[:, B - o - L: B - o] @ seg[::-1])
             pos += L
             off += L
 
@@ -94,22 +127,29 @@ def render_bank(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray, ex
     ceiling = float(amp.max()) if amp.size else 0.0
     if ceiling <= 0:
         return y[:n_samples]
-    E1 = E[:, 1:]  # (K, B): p^(b+1)
-    order = np.argsort(t60_s, kind="stable")
-    Y = np.zeros((B, nb))
-    for group in np.array_split(order, min(N_DECAY_GROUPS, K)):
-        alive = np.flatnonzero(amp[group].max(axis=0) > SILENCE_REL * ceiling)
-        if alive.size == 0:
+    Yt = np.zeros((nb, B))  # row j = block j, so the signal is Yt.ravel()
+    for group, At in zip(tab.groups, tab.At):
+        alive = amp[group].max(axis=0) > SILENCE_REL * ceiling
+        if not alive.any():
             continue
-        W = c[group, None] * S[np.ix_(group, alive)]
-        T = E1[group]
-        Y[:, alive] += T.real.T @ W.real - T.imag.T @ W.imag
-    y += Y.T.reshape(-1)
+        # Re(Σ c p^(b+1) z) as one real product [Re W, Im W] @ [Re T; −Im T], in float32:
+        # its rounding (~1e-7 relative) lies below the 24-bit floor
+        W = c[group, None] * S[group]
+        Wt = np.ascontiguousarray(np.concatenate([W.real, W.imag]).T, dtype=np.float32)  # (nb, 2Kg)
+        for a, b in _runs(alive):
+            Yt[a:b] += Wt[a:b] @ At
+    y += Yt.reshape(-1)
     return y[:n_samples]
 
 
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """[start, stop) of each run of True in a 1-D boolean mask."""
+    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()))
+
+
 def render_bank_lfilter(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray,
-                        excitations: list[Excitation], n_samples: int, sample_rate: int) -> np.ndarray:
+                        excitations: list[Excitation], n_samples: int, sample_rate: float) -> np.ndarray:
     """The same bank with one ``scipy.signal.lfilter`` per mode over the whole signal.
 
     The straightforward reference: used by tests (the block renderer must agree with it)
@@ -133,5 +173,5 @@ def render_bank_lfilter(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.nda
         # y = Re(c z), z[n] = p z[n−1] + u[n]  ⇒  (1 − Re p q⁻¹) / (1 − 2 Re p q⁻¹ + |p|² q⁻²)
         b = [out_gain[k], -out_gain[k] * p[k].real]
         a = [1.0, -2 * p[k].real, abs(p[k]) ** 2]
-        y += lfilter(b, a, u)
+        y += lfilter(b, a, u) - 0.5 * out_gain[k] * u  # trapezoid rule, as in render_bank
     return y

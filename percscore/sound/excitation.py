@@ -21,6 +21,7 @@ examples that need physically shaped force series without running the simulator.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -49,20 +50,18 @@ def sine_power_area(beta: float) -> float:
     return float(gamma((beta + 1) / 2) / (math.sqrt(math.pi) * gamma(beta / 2 + 1)))
 
 
+@functools.lru_cache(maxsize=1)
+def _fill_table() -> tuple[np.ndarray, np.ndarray]:
+    betas = np.linspace(BETA_MIN, BETA_MAX, 2001)
+    fills = np.array([sine_power_area(b) for b in betas])
+    return fills[::-1].copy(), betas[::-1].copy()  # fill increasing
+
+
 def beta_from_fill(fill: float) -> float:
-    """Invert ``sine_power_area``: the β whose pulse fills ``fill`` = impulse / (peak τ)."""
-    lo, hi = BETA_MIN, BETA_MAX
-    if fill >= sine_power_area(lo):
-        return lo
-    if fill <= sine_power_area(hi):
-        return hi
-    for _ in range(60):  # bisection: the area falls monotonically with β
-        mid = 0.5 * (lo + hi)
-        if sine_power_area(mid) > fill:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    """Invert ``sine_power_area``: the β whose pulse fills ``fill`` = impulse / (peak τ),
+    clipped to [BETA_MIN, BETA_MAX] (interpolated in a 2001-point table)."""
+    fills, betas = _fill_table()
+    return float(np.interp(fill, fills, betas))
 
 
 def contact_parameters(impact: Impact) -> tuple[float, float, float]:
@@ -92,7 +91,7 @@ def contact_parameters(impact: Impact) -> tuple[float, float, float]:
     return tau, float(impulse), beta
 
 
-def pulse_samples(impact: Impact, sample_rate: int) -> tuple[int, np.ndarray]:
+def pulse_samples(impact: Impact, sample_rate: float) -> tuple[int, np.ndarray]:
     """The fitted force pulse at ``sample_rate``: (first sample index, values in N).
 
     Sample n holds F(n / rate − t0), so the pulse keeps its sub-sample onset time t0 =
@@ -133,6 +132,11 @@ def hertz_pulse(speed_mps: float, *, rate_hz: float = 2000.0, exponent: float = 
     (τ ∝ v^(−(p−1)/(p+1)), F_peak ∝ v^(2p/(p+1))).
     """
     k = hertz_stiffness(exponent=exponent, mass_kg=mass_kg) if stiffness is None else stiffness
+    return _hertz_pulse(float(speed_mps), float(rate_hz), float(exponent), float(mass_kg), float(k)).copy()
+
+
+@functools.lru_cache(maxsize=256)
+def _hertz_pulse(speed_mps: float, rate_hz: float, exponent: float, mass_kg: float, k: float) -> np.ndarray:
     dt = 1e-6
 
     def acc(x: float) -> float:

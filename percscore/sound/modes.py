@@ -59,7 +59,7 @@ TARGET_01_RATIO = 0.85
 
 # How far up the modal series goes: modes up to this ratio of the principal, at most
 # MAX_M azimuthal orders.  ~150 modes for the membrane: a full sound, still cheap.
-MAX_RATIO = 12.0
+MAX_RATIO = 10.0
 MAX_M = 24
 MAX_N = 8
 

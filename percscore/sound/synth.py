@@ -28,6 +28,8 @@ import functools
 import math
 
 import numpy as np
+from scipy.signal import resample_poly
+from threadpoolctl import threadpool_limits
 
 from percscore.errors import PercscoreError
 from percscore.instrument import head_radius_m, place_drums
@@ -54,17 +56,65 @@ def _theta0(center: tuple[float, float, float]) -> float:
     return math.atan2(center[1], center[0])
 
 
-def _impact_excitation(ms: modes.ModeSet, impact: Impact, theta0: float, sample_rate: int) -> bank.Excitation:
-    start, pulse = excitation.pulse_samples(impact, sample_rate)
-    g = modes.excitation_gains(ms, surface=impact.surface, r_over_r=impact.r_over_R,
-                               theta_rel_rad=impact.theta_rad - theta0)
-    return bank.Excitation(start=start, pulse=pulse, gains=g)
+# Multirate: modes below LOW_BAND_HZ (nearly all membrane modes) are rendered at
+# rate / D, with D such that the band stays below 0.4 of the reduced rate
+# (D = rate // (2.5 · LOW_BAND_HZ): 4 at 48 kHz), then brought up with a polyphase
+# interpolator (scipy.signal.resample_poly, linear phase, no delay) — once for the sum of
+# all drums, after panning; the few modes above it (the counterhoop's upper modes) are
+# rendered at the full rate.  A mode's response is the same at either rate: the pulse
+# enters the bank as impulse per sample (F · dt), integrated by the trapezoid rule.
+LOW_BAND_HZ = 4000.0
+
+
+def _impact_gains(ms: modes.ModeSet, impact: Impact, theta0: float) -> np.ndarray:
+    return modes.excitation_gains(ms, surface=impact.surface, r_over_r=impact.r_over_R,
+                                  theta_rel_rad=impact.theta_rad - theta0)
+
+
+def _excitation(impact: Impact, gains: np.ndarray, rate: float) -> bank.Excitation:
+    start, pulse = excitation.pulse_samples(impact, rate)
+    return bank.Excitation(start=start, pulse=pulse / rate, gains=gains)
+
+
+def decimation(sample_rate: int) -> int:
+    """The factor D of the low band's reduced rate (see LOW_BAND_HZ)."""
+    return max(1, int(sample_rate // (2.5 * LOW_BAND_HZ)))
+
+
+def _render_drum_bands(drum: Drum, impacts: list[Impact], theta0: float, n_samples: int,
+                       sample_rate: int) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """(low band at sample_rate / D, length ceil(n/D) + 1, or None; full-rate band, or None)."""
+    ms = modes.drum_modes(drum.frequency_hz, head_radius_m(drum.size_in), sample_rate)
+    c = pickup_gains(ms, drum.frequency_hz)
+    D = decimation(sample_rate)
+    low = ms.freq_hz < LOW_BAND_HZ if D > 1 else np.zeros(len(ms), dtype=bool)
+    high = ~low
+    gains = [_impact_gains(ms, i, theta0) for i in impacts]
+    y_low = y_high = None
+    if low.any():
+        rate_low = sample_rate / D
+        ex = [_excitation(i, g[low], rate_low) for i, g in zip(impacts, gains)]
+        y_low = bank.render_bank(ms.freq_hz[low], ms.t60_s[low], c[low], ex, -(-n_samples // D) + 1, rate_low)
+    ex = [_excitation(i, g[high], sample_rate) for i, g in zip(impacts, gains) if g[high].any()] if high.any() else []
+    if ex:  # only hoop contacts reach the upper band: most renders skip it entirely
+        y_high = bank.render_bank(ms.freq_hz[high], ms.t60_s[high], c[high], ex, n_samples, sample_rate)
+    return y_low, y_high
+
+
+def _upsample(y_low: np.ndarray, D: int, n_samples: int) -> np.ndarray:
+    """Polyphase interpolation by D, cut to n_samples."""
+    return resample_poly(y_low, D, 1)[:n_samples]
 
 
 def _render_drum(drum: Drum, impacts: list[Impact], theta0: float, n_samples: int, sample_rate: int) -> np.ndarray:
-    ms = modes.drum_modes(drum.frequency_hz, head_radius_m(drum.size_in), sample_rate)
-    ex = [_impact_excitation(ms, i, theta0, sample_rate) for i in impacts]
-    return bank.render_bank(ms.freq_hz, ms.t60_s, pickup_gains(ms, drum.frequency_hz), ex, n_samples, sample_rate)
+    """One drum's mono signal at the full rate (n_samples,)."""
+    y_low, y_high = _render_drum_bands(drum, impacts, theta0, n_samples, sample_rate)
+    y = np.zeros(n_samples)
+    if y_low is not None:
+        y += _upsample(y_low, decimation(sample_rate), n_samples)
+    if y_high is not None:
+        y += y_high
+    return y
 
 
 def pickup_gains(ms: modes.ModeSet, f11_hz: float) -> np.ndarray:
@@ -106,6 +156,27 @@ def pan_gains(pan: float) -> tuple[float, float]:
     return math.cos(a), math.sin(a)
 
 
+def _mix(drums, by_drum: dict[str, list[Impact]], places, n: int, sample_rate: int, report: ProgressFn) -> np.ndarray:
+    """All drums rendered, calibrated and panned: (2, n), channels as rows."""
+    D = decimation(sample_rate)
+    out = np.zeros((2, n))  # channels as rows while mixing (contiguous)
+    bus_low = np.zeros((2, -(-n // D) + 1)) if D > 1 else None  # all drums' low bands, panned
+    played = [d for d in drums if by_drum[d.id]]
+    for k, d in enumerate(played):
+        place = places[d.id]
+        y_low, y_high = _render_drum_bands(d, by_drum[d.id], _theta0(place.center), n, sample_rate)
+        g = calibration_gain(d, sample_rate)
+        gl, gr = pan_gains(place.pan)
+        for bus, y in ((bus_low, y_low), (out, y_high)):
+            if y is not None:
+                bus[0] += (g * gl) * y
+                bus[1] += (g * gr) * y
+        report((k + 1) / (len(played) + 1))
+    if bus_low is not None and played:
+        out += resample_poly(bus_low, D, 1, axis=-1)[:, :n]
+    return out
+
+
 def synthesize(performance: Performance, *, sample_rate: int = 48000, room: str = "dry",
                progress: ProgressFn | None = None) -> Audio:
     """Render a Performance's impacts as stereo audio.
@@ -138,24 +209,20 @@ def synthesize(performance: Performance, *, sample_rate: int = 48000, room: str 
             last = max(i.time_s + i.contact_ms / 1000.0 for i in by_drum[d.id])
             end_s = max(end_s, last + _ring_out_s(d, sample_rate))
     n = max(1, int(math.ceil(end_s * sample_rate)))
-    out = np.zeros((n, 2))
-    played = [d for d in drums if by_drum[d.id]]
-    for k, d in enumerate(played):
-        place = places[d.id]
-        mono = _render_drum(d, by_drum[d.id], _theta0(place.center), n, sample_rate)
-        mono *= calibration_gain(d, sample_rate)
-        gl, gr = pan_gains(place.pan)
-        out[:, 0] += gl * mono
-        out[:, 1] += gr * mono
-        report((k + 1) / (len(played) + 1))
-    out = rooms.apply_room(out, room, sample_rate, seed=tl.seed)
+    # One BLAS thread: the products are small enough that threads gain little, and on a
+    # busy machine (parallel renders) spinning BLAS threads cost several times more.
+    with threadpool_limits(limits=1, user_api="blas"):
+        out = _mix(drums, by_drum, places, n, sample_rate, report)
+    if room != "dry":
+        out = np.ascontiguousarray(rooms.apply_room(out.T, room, sample_rate, seed=tl.seed).T)
     # End: half-cosine fade over the last FADE_S (the ring is already 80 dB down there).
-    m = min(len(out), int(FADE_S * sample_rate))
+    m = min(out.shape[1], int(FADE_S * sample_rate))
     if m > 1:
-        out[-m:, :] *= (0.5 + 0.5 * np.cos(np.linspace(0.0, math.pi, m)))[:, None]
+        out[:, -m:] *= 0.5 + 0.5 * np.cos(np.linspace(0.0, math.pi, m))
     ceiling = 10 ** (CEILING_DBFS / 20.0)
-    peak = float(np.abs(out).max()) if out.size else 0.0
+    peak = max(float(out.max()), -float(out.min())) if out.size else 0.0
     if peak > ceiling:
         out *= ceiling / peak
+    out = out.T  # (N, 2), a view of the channel rows
     report(1.0)
     return Audio(samples=out, sample_rate=sample_rate)

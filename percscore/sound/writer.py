@@ -31,6 +31,6 @@ def write_audio(path: str | Path, audio: Audio) -> None:
     already keeps them below −1 dBFS.
     """
     fmt = audio_format(path)
-    data = np.clip(np.asarray(audio.samples, dtype=np.float64), -1.0, 1.0)
+    data = np.ascontiguousarray(np.clip(np.asarray(audio.samples, dtype=np.float64), -1.0, 1.0))
     with atomic_path(path) as tmp:
         sf.write(str(tmp), data, int(audio.sample_rate), subtype=SUBTYPE, format=fmt)

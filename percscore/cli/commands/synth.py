@@ -1,0 +1,68 @@
+"""``percscore synth``: re-synthesize the sound of a saved performance (no re-simulation)."""
+
+from __future__ import annotations
+
+import argparse
+import zipfile
+from pathlib import Path
+
+from percscore.errors import PercscoreError
+
+NAME = "synth"
+ORDER = 35
+HELP = "re-synthesize audio from a saved performance (.npz) without re-simulating"
+DESCRIPTION = """\
+Read a performance saved by 'percscore render --perf' or 'percscore simulate --perf' and
+synthesize its drums again (modal timpani synthesis driven by the saved contact forces),
+so sound settings — room, sample rate — can be tried without running the simulation.
+The output format follows OUT's extension: .wav or .flac, 24-bit PCM. The file is written
+atomically; the same performance and settings give the same bytes."""
+EPILOG = """\
+examples:
+  percscore synth perf.npz -o take.wav
+  percscore synth perf.npz -o take.flac --room hall
+  percscore synth perf.npz -o take-96k.wav --rate 96000 --room studio
+"""
+
+
+def _rate(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of Hz, got {text!r}") from None
+    if not 8000 <= v <= 384000:
+        raise argparse.ArgumentTypeError("sample rate must be between 8000 and 384000 Hz")
+    return v
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("performance", metavar="PERF", help="saved performance (.npz, from --perf)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output audio file (.wav or .flac)")
+    p.add_argument("--room", choices=("dry", "studio", "hall"), default="dry", help="room acoustics (default dry)")
+    p.add_argument("--rate", type=_rate, default=48000, help="sample rate in Hz (default 48000)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+
+
+def _load(path: str):
+    from percscore.types import Performance
+
+    p = Path(path)
+    if not p.is_file():
+        raise PercscoreError(f"{path}: no such performance file")
+    try:
+        return Performance.load(p)
+    except (ValueError, KeyError, OSError, zipfile.BadZipFile) as e:
+        raise PercscoreError(f"{path}: not a readable percscore performance ({e})") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    from percscore.progress import stage_bars
+    from percscore.sound import synthesize, write_audio
+    from percscore.sound.writer import audio_format
+
+    audio_format(args.output)  # refuse a bad extension before doing any work
+    perf = _load(args.performance)
+    with stage_bars(not args.quiet) as bar:
+        audio = synthesize(perf, sample_rate=args.rate, room=args.room, progress=bar("sound"))
+    write_audio(args.output, audio)
+    return 0

@@ -230,8 +230,8 @@ def read_header(items: list[ast.Node], rep: Reporter, base_dir: Path, main_displ
                 rep.error(it.span, f"gesture library not found: {it.path!r}",
                           hint="the path is relative to the score file")
             else:
-                h.library = display_path(PurePosixPath(Path(it.span.file).parent.as_posix()) / it.path) \
-                    if not os.path.isabs(it.path) else display_path(it.path)
+                # A path that opens from the working folder (relative when it can be).
+                h.library = display_path(real)
         elif isinstance(it, ast.DrumDecl):
             _declare_drum(it, h, rep)
     if len(h.drums) > 4:

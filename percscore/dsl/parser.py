@@ -354,6 +354,10 @@ _PREV_WORD = re.compile(r"([A-Za-z]+)[ \t]*$")
 def _syntax_message(e: UnexpectedInput, text: str = "") -> tuple[str, str | None]:
     if isinstance(e, UnexpectedCharacters):
         ch = e.char
+        if ch == '"':
+            return "this text has no closing quote", 'texts are written on one line: title "My exercise"'
+        if ch == "@":
+            return "'@drum' must follow a stroke directly", "write e.g. R4@A (no space); a stroke's !dynamic comes after its @drum"
         shown = repr(ch) if not ch.isprintable() or ch.isspace() else f"'{ch}'"
         allowed = sorted(_describe_terminal(t) for t in (e.allowed or ()))
         hint = ("expected " + ", ".join(allowed[:6])) if allowed and len(allowed) <= 6 else None

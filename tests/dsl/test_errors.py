@@ -72,6 +72,8 @@ BAD = [
     ("deep-blocks", "repeat 1 { " * 60 + "R1 |" + " }" * 60, 1, 11 * 48 + 10, "blocks nested more than 48 deep"),
     ("deep-patterns", "".join(f"pattern p{i} {{ p{i + 1} }}\n" for i in range(200)) + "pattern p200 { R1 | }\np0",
      202, 1, "nested more than 96 deep"),
+    ("unclosed-quote", 'title "abc\nR1 |', 1, 7, "this text has no closing quote"),
+    ("detached-drum", "drum A 29in F2\nR4 @A L R L |", 2, 4, "'@drum' must follow a stroke directly"),
     ("tuplet-zero", "tuplet 0:2 { R8 } R1 |", 1, 8, "must have positive numbers"),
 ]
 

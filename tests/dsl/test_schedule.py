@@ -169,7 +169,8 @@ def test_default_drum_when_none_declared():
     assert [(d.id, d.size_in, d.pitch) for d in t.drums] == [("T", 29, "F2")]
 
 
-def test_header_fields(tmp_path: Path):
+def test_header_fields(tmp_path: Path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
     (tmp_path / "lib.json").write_text("{}")
     t = dsl.compile_text('title "T" composer "C" seed 42 performer height 1.82 mass 77\n'
                          'setup low-right library "lib.json" grip german\nR1 |',
@@ -184,6 +185,14 @@ def test_defaults_of_an_empty_header():
     t = tl("R1 |")
     assert (t.title, t.grip, t.seed, t.setup, t.meter, t.tempo_bpm) == ("t", "french", 0, "low-left", (4, 4), 80)
     assert (t.performer_height_m, t.performer_mass_kg, t.library) == (1.75, 70.0, None)
+
+
+def test_library_is_relative_to_the_score(tmp_path: Path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "ex").mkdir()
+    (tmp_path / "ex" / "g.json").write_text("{}")
+    (tmp_path / "ex" / "s.pscore").write_text('library "g.json"\nR1 |')
+    assert dsl.compile_file("ex/s.pscore").library == "ex/g.json"
 
 
 def test_grip_change_mid_score():

@@ -186,7 +186,7 @@ def _dynamic_name(value: str, notes: list[str], where: str) -> tuple[str | None,
 
 def read_part(path: str | Path, *, part: str | None = None) -> _Part:
     """Read the part into bars of strokes and rests (see the module docstring)."""
-    from music21 import articulations, chord, dynamics, expressions, note, spanner, stream, tempo
+    from music21 import articulations, chord, dynamics, expressions, note, stream, tempo
 
     path = Path(path)
     p, title, composer = _load(path, part)
@@ -194,22 +194,7 @@ def read_part(path: str | Path, *, part: str | None = None) -> _Part:
     measures = list(p.getElementsByClass(stream.Measure))
     if not measures:
         raise PercscoreError(Diagnostic(file=str(path), line=0, col=0, message="the part has no measures"))
-    slurred: set[int] = set()
-    for sl in p.recurse().getElementsByClass(spanner.Slur):
-        els = list(sl.getSpannedElements())
-        # Every note from the slur's first to its last (music21 keeps only the ends).
-        if len(els) >= 2:
-            a, b = els[0], els[-1]
-            inside = False
-            for n in p.recurse().notes:
-                if n is a:
-                    inside = True
-                if inside:
-                    slurred.add(id(n))
-                if n is b:
-                    break
-        for n in els:
-            slurred.add(id(n))
+    # Slurs need no reading: slurred and plain notes are both legato, the default mode.
     wedges: list[tuple[Fraction, Fraction, str]] = []
     for w in p.recurse().getElementsByClass(dynamics.DynamicWedge):
         els = list(w.getSpannedElements())
@@ -274,11 +259,7 @@ def read_part(path: str | Path, *, part: str | None = None) -> _Part:
             low = txt.lower()
             if low in RAMP_WORDS:
                 ramps.append((off, RAMP_WORDS[low]))
-            elif low in LOCATION_WORDS:
-                pass  # applied to the next stroke below
-            elif txt in ("piston",):
-                pass
-            elif txt:
+            elif txt and low not in LOCATION_WORDS and low != "piston":  # those two are read below
                 _warn(notes, f"{where}: text '{txt}' has no .pscore equivalent; dropped")
         dyn_at: dict[Fraction, str] = {}
         accent_at: set[Fraction] = set()
@@ -360,8 +341,6 @@ def read_part(path: str | Path, *, part: str | None = None) -> _Part:
             b.items.append(_Item(pos + off_m, dur, False, pitch=pitch, mode=mode, roll=roll,
                                  tie_continuation=cont, hand=hand, tuplet=tup, written=written,
                                  dynamic=dyn_at.get(off_m), location=loc_at.get(off_m), bar=m.number))
-            if id(el) in slurred and mode == "legato":
-                pass  # legato is the default mode
         # A dynamic on a rest (or between notes) applies from the next stroke on.
         pending_dyn = [(o, d) for o, d in dyn_at.items()
                        if not any(not it.rest and it.offset == pos + o for it in b.items)]
@@ -600,9 +579,8 @@ def import_part(path: str | Path, *, part: str | None = None) -> str:
     meter0 = pr.bars[0].meter
     body: list[str] = []
     cur_meter: tuple[int, int] | None = pr.bars[0].meter
-    tempo_iter = [t for t in pr.tempos if t[0] > 0 or t is not pr.tempos[0]]
-    if pr.tempos and pr.tempos[0][0] == 0:
-        tempo_iter = pr.tempos[1:]
+    # Tempo marks after the first (which is the header's tempo).
+    tempo_iter = pr.tempos[1:] if pr.tempos and pr.tempos[0][0] == 0 else list(pr.tempos)
     ramps = list(pr.ramps)
     wedges = list(pr.wedges)
     last_roll_item: _Item | None = None
@@ -613,7 +591,7 @@ def import_part(path: str | Path, *, part: str | None = None) -> str:
     def directives_at(lo: Fraction, hi: Fraction) -> list[str]:
         """Tempo/ramps/wedges starting in [lo, hi)."""
         out = []
-        nonlocal tempo_iter, ramps, wedges
+        nonlocal tempo_iter
         for r in [r for r in ramps if lo <= r[0] < hi]:
             ramps.remove(r)
             target = next(((o, b) for o, b in pr.tempos if o > r[0]), None)
@@ -743,10 +721,7 @@ def import_part(path: str | Path, *, part: str | None = None) -> str:
     for p in order:
         did, size = drums[p]
         header.append(f"drum {did} {size}in {_name(p)}")
-    if len(drums) == 1:
-        pass
-    first_dyn = None
-    return "\n".join(lines + [""] + header + [""] + ([first_dyn] if first_dyn else []) + body) + "\n"
+    return "\n".join(lines + [""] + header + [""] + body) + "\n"
 
 
 def _roll_tok(it: _Item, hand: str, value: str, at: str, roll: int | None) -> str:

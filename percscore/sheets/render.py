@@ -190,7 +190,7 @@ def _legend_svg() -> str:
     """The symbol legend (TAB 6.1) as an SVG group in page units (0.1 mm)."""
     top = PAGE_HEIGHT - PAGE_MARGIN - LEGEND_HEIGHT + 40
     left = PAGE_MARGIN
-    parts = [f'<g class="legend" font-family="Times, serif" fill="black">',
+    parts = ['<g class="legend" font-family="Times, serif" fill="black">',
              f'<path d="M{left} {top} L{PAGE_WIDTH - PAGE_MARGIN} {top}" stroke="black" stroke-width="2" />',
              f'<text x="{left}" y="{top + 45}" font-size="34" font-style="italic">'
              f'Notation (Bouënard 2009, TAB 6.1)</text>']

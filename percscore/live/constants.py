@@ -23,6 +23,10 @@ STRAY_STROKE = -1
 # or two late; 2 ms of spinning absorbs that at the cost of some CPU per event.
 SPIN_MARGIN_S = 0.002
 
+# Real-time priority asked for the sending thread (SCHED_FIFO, 1..99): low, below the
+# audio servers' usual 60-90 (JACK, Pd -rt) so percscore never preempts the sound engine.
+RT_PRIORITY = 10
+
 # Wall-clock time between the call to play() and the performance's t = 0, so that the
 # first messages are not late while sockets and the audio stream open.
 LEAD_IN_S = 0.25

@@ -8,6 +8,7 @@ The instant each message actually left is recorded, so the report can state late
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 from dataclasses import dataclass, field
@@ -18,7 +19,7 @@ from pythonosc.udp_client import UDPClient
 
 from percscore.live.audio import open_output
 from percscore.live.constants import LATE_THRESHOLD_S, LEAD_IN_S, LOOP_GAP_S
-from percscore.live.pacer import Pacer
+from percscore.live.pacer import Pacer, realtime_priority
 from percscore.live.schedule import OscEvent, build_schedule
 from percscore.types import Audio, Performance
 
@@ -67,6 +68,7 @@ class PlayReport:
     send_errors: int
     stopped: bool
     audio_status: str
+    scheduling: str
     t0: float
     scheduled: np.ndarray = field(repr=False)
     sent: np.ndarray = field(repr=False)
@@ -81,7 +83,7 @@ class PlayReport:
         return {
             "passes": self.passes, "messages_sent": self.messages_sent, "impacts_sent": self.impacts_sent,
             "tips_sent": self.tips_sent, "send_errors": self.send_errors, "stopped": self.stopped,
-            "audio": self.audio_status,
+            "audio": self.audio_status, "scheduling": self.scheduling,
             "latency_ms": {"mean": lat.mean_ms, "median": lat.median_ms, "p99": lat.p99_ms, "max": lat.max_ms},
             "jitter_ms": lat.jitter_ms, "spread_ms": lat.spread_ms, "late": lat.late,
         }
@@ -89,7 +91,7 @@ class PlayReport:
 
 def play(performance: Performance, *, osc: tuple[str, int] | None = None, audio: Audio | None = None,
          passes: int = 1, tip_rate_hz: float = 0.0, lead_in_s: float = LEAD_IN_S,
-         stop: threading.Event | None = None,
+         stop: threading.Event | None = None, realtime: bool = True,
          on_event: Callable[[OscEvent, float], None] | None = None) -> PlayReport:
     """Play ``performance`` paced to the wall clock; return when done or stopped.
 
@@ -99,6 +101,9 @@ def play(performance: Performance, *, osc: tuple[str, int] | None = None, audio:
         it and ``PlayReport.audio_status`` says why
     passes : how many times to play it (0: until ``stop`` is set); passes are
         ``period + LOOP_GAP_S`` apart
+    realtime : ask the OS for real-time scheduling of the sending thread while playing (see
+        ``pacer.realtime_priority``; refused quietly where not permitted, as reported in
+        ``PlayReport.scheduling``)
     on_event(event, sent_at) : called right after each message is sent (for a live display;
         keep it fast, it runs in the timing loop)
     Raises OSError if the OSC host cannot be resolved.
@@ -124,7 +129,9 @@ def play(performance: Performance, *, osc: tuple[str, int] | None = None, audio:
     n_msgs = n_tips = errors = 0
     done = 0
     stopped = False
-    try:
+    with contextlib.ExitStack() as stack:
+        scheduling = stack.enter_context(realtime_priority(realtime))
+        stack.callback(lambda: output is not None and output.close())
         if output is not None:
             output.start()
         while passes == 0 or done < passes:
@@ -158,9 +165,6 @@ def play(performance: Performance, *, osc: tuple[str, int] | None = None, audio:
                 if pacer.wait_until(t0 + done * stride) is None:
                     stopped = True
                     break
-    finally:
-        if output is not None:
-            output.close()
     return PlayReport(passes=done, messages_sent=n_msgs, impacts_sent=len(sent), tips_sent=n_tips,
-                      send_errors=errors, stopped=stopped, audio_status=audio_status, t0=t0,
+                      send_errors=errors, stopped=stopped, audio_status=audio_status, scheduling=scheduling, t0=t0,
                       scheduled=np.array(scheduled), sent=np.array(sent), strokes=np.array(strokes, dtype=int))

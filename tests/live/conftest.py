@@ -1,4 +1,4 @@
-"""Fixtures for live playback tests: an OSC receiver on loopback, and performances."""
+"""Fixtures for live playback tests: an OSC receiver on loopback."""
 
 from __future__ import annotations
 
@@ -6,12 +6,11 @@ import threading
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
 import pytest
 from pythonosc.dispatcher import Dispatcher
 from pythonosc.osc_server import ThreadingOSCUDPServer
 
-from percscore.types import Drum, GeomInfo, Impact, Performance, Stroke, Timeline
+from percscore.live.pacer import realtime_priority
 
 
 @dataclass
@@ -42,7 +41,15 @@ def osc_receiver():
     disp = Dispatcher()
     disp.set_default_handler(handler)
     server = ThreadingOSCUDPServer(("127.0.0.1", 0), disp)
-    thread = threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
+
+    def serve() -> None:
+        # The receiver stands for a sound engine, which runs with real-time priority
+        # (Pd -rt, scsynth, JACK); without it, on a loaded machine the *receiver's* wake-up
+        # delay would be measured instead of the sender's pacing.  Handler threads inherit it.
+        with realtime_priority():
+            server.serve_forever(poll_interval=0.05)
+
+    thread = threading.Thread(target=serve, daemon=True)
     thread.start()
     try:
         yield server.server_address[0], server.server_address[1], got
@@ -50,40 +57,3 @@ def osc_receiver():
         server.shutdown()
         server.server_close()
         thread.join(timeout=5)
-
-
-def make_performance(impact_times: list[float], *, hands: str = "RL", stray: tuple[int, ...] = (),
-                     frame_rate_hz: float = 250.0, tail_s: float = 0.3,
-                     onset_delay_s: float = 0.0004) -> Performance:
-    """A small Performance with impacts at the given times (s), hands alternating.
-
-    Built directly from percscore.types so the scheduler can be tested without physics;
-    the tip moves on a known path (x = t, y = hand index, z = 1) so tip messages are checkable.
-    """
-    drum = Drum(id="D1", size_in=29, pitch="G2", frequency_hz=98.0)
-    strokes = []
-    impacts = []
-    for k, t in enumerate(impact_times):
-        hand = hands[k % len(hands)]
-        strokes.append(Stroke(index=k, time_s=t, bar=1, beat=1.0 + k, hand=hand, grip="french", mode="legato",
-                              location="one-third", drum="D1", dynamic="mf", intensity=0.6, duration_s=0.5,
-                              tempo_bpm=120.0))
-        impacts.append(Impact(stroke=None if k in stray else k, hand=hand, drum="D1", surface="membrane",
-                              time_s=t + onset_delay_s, score_time_s=None if k in stray else t, location="one-third",
-                              r_over_R=0.66 + 0.001 * k, theta_rad=1.5, normal_velocity_mps=2.0 + 0.1 * k,
-                              peak_force_n=40.0 + k, impulse_ns=0.1, contact_ms=4.0))
-    duration = (max(impact_times) if impact_times else 0.0) + tail_s
-    tl = Timeline(title="live test", composer="", grip="french", seed=0, meter=(4, 4), tempo_bpm=120.0,
-                  drums=(drum,), strokes=tuple(strokes), duration_s=duration)
-    F = int(round(duration * frame_rate_hz)) + 1
-    t = np.arange(F) / frame_rate_hz
-    H = 2
-    tip = np.zeros((H, F, 3))
-    tip[:, :, 0] = t
-    tip[1, :, 1] = 1.0
-    tip[:, :, 2] = 1.0
-    g = (GeomInfo(name="floor", kind="plane", size=(1.0, 1.0, 0.1), rgba=(1, 1, 1, 1), group="floor"),)
-    return Performance(timeline=tl, control="hybrid", t=t, geoms=g, geom_pos=np.zeros((F, 1, 3)),
-                       geom_mat=np.tile(np.eye(3), (F, 1, 1, 1)), hands=("R", "L"), tip=tip,
-                       tip_target=tip.copy(), wrist=tip.copy(), elbow=tip.copy(), impacts=tuple(impacts),
-                       frame_rate_hz=frame_rate_hz)

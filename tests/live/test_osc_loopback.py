@@ -16,7 +16,7 @@ import pytest
 from percscore.live import play
 from percscore.live.constants import ADDRESS_IMPACT, ADDRESS_START, ADDRESS_STOP, ADDRESS_TIP, LOOP_GAP_S
 
-from conftest import make_performance
+from live_helpers import make_performance
 
 JITTER_LIMIT_S = 0.005
 
@@ -104,3 +104,17 @@ def test_bad_arguments():
     perf = make_performance([0.1])
     with pytest.raises(ValueError):
         play(perf, passes=-1)
+
+
+def test_realtime_priority_is_restored_after_play():
+    import os
+
+    from percscore.live.pacer import realtime_priority
+
+    before = os.sched_getscheduler(0)
+    with realtime_priority() as what:
+        inside = os.sched_getscheduler(0)
+        assert (inside == os.SCHED_FIFO) == what.startswith("SCHED_FIFO")
+    assert os.sched_getscheduler(0) == before
+    with realtime_priority(False) as what:
+        assert what.startswith("normal") and os.sched_getscheduler(0) == before

@@ -86,6 +86,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"also send /percscore/tip at HZ (default off; {DEFAULT_TIP_RATE_HZ:g} Hz when HZ is omitted)")
     p.add_argument("--control", choices=("hybrid", "id"), default="hybrid", help="controller for the simulation")
     p.add_argument("--room", choices=("dry", "studio", "hall"), default="dry", help="room acoustics of the sound")
+    p.add_argument("--no-realtime", dest="realtime", action="store_false",
+                   help="do not ask the OS for real-time scheduling of the sending thread")
     p.add_argument("--report", metavar="JSON", help="write the latency/jitter report to JSON")
     p.add_argument("--quiet", "-q", action="store_true", help="print neither progress nor the impacts")
 
@@ -131,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
 
             with stage_bars(not args.quiet) as bar:
                 audio = pipeline.synthesize(performance, room=args.room, progress=bar("sound"))
-    if audio is None:
+    if audio is None and (args.audio or not args.quiet):
         print(audio_note, file=sys.stderr)
     if args.osc is None and not args.quiet:
         print("no --osc given: printing the impacts, sending nothing", file=sys.stderr)
@@ -149,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"playing {performance.timeline.title or args.file!r}: {len(performance.impacts)} impacts "
               f"to {target}{forever}", file=sys.stderr)
     report = play(performance, osc=args.osc, audio=audio, passes=passes, tip_rate_hz=args.tip_rate,
-                  on_event=None if args.quiet else show)
+                  realtime=args.realtime, on_event=None if args.quiet else show)
     summary = report.summary()
     if audio is None:
         summary["audio"] = audio_note
@@ -159,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
         lat = report.latency
         print(f"sent {report.impacts_sent} impacts in {report.passes} pass(es); latency median "
               f"{lat.median_ms:.2f} ms, p99 {lat.p99_ms:.2f} ms, max {lat.max_ms:.2f} ms; jitter (sd) "
-              f"{lat.jitter_ms:.2f} ms; {lat.late} late (> 1 ms)", file=sys.stderr)
+              f"{lat.jitter_ms:.2f} ms; {lat.late} late (> 1 ms); scheduling: {report.scheduling}", file=sys.stderr)
     if report.send_errors:
         print(f"warning: {report.send_errors} messages could not be sent", file=sys.stderr)
     return 0

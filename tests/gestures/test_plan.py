@@ -241,3 +241,23 @@ def test_library_from_the_score_header_and_missing_units(tmp_path, lib):
     tl = make_timeline(alternating(4, 0.5), library="nope.lib", file=str(score))
     with pytest.raises(PercscoreError, match="not found"):
         build(tl)
+
+
+def test_units_stay_inside_their_captured_data(planned_examples):
+    """No unit is ever evaluated beyond its neighbouring impacts (no clamped, frozen tip)."""
+    from percscore.gestures.blend import UnitSource
+
+    checked = 0
+    for name, (tl, r) in planned_examples.items():
+        end = r.trajectory.t[-1]
+        for path in r.paths.values():
+            last = len(path.sources) - 1
+            for i, s in enumerate(path.sources):
+                if not isinstance(s, UnitSource):
+                    continue
+                lo = path.windows[i - 1].t0 if i > 0 else 0.0
+                hi = path.windows[i].t1 if i < last else end
+                tau, _ = s.warp.tau(np.linspace(lo, hi, 400) - s.t_impact)
+                assert s.tau_range[0] <= tau.min() and tau.max() <= s.tau_range[1], (name, i)
+                checked += 1
+    assert checked > 300

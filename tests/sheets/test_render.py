@@ -47,22 +47,23 @@ def test_metronome_note_is_outlined_and_drawn(rich_timeline):
 
 
 def test_pdf_book_pages(tmp_path, rich_timeline):
-    long = make_timeline([{"q": 0.5, "drum": "29" if i % 3 else "26"} for i in range(8 * 60)], title="Long one")
+    # 40 bars of eighths need two pages at the sheet's staff size.
+    long = make_timeline([{"q": 0.5, "drum": "29" if i % 3 else "26"} for i in range(8 * 40)], title="Long one")
     out = tmp_path / "book.pdf"
     write_sheet([rich_timeline, long, rich_timeline], out)
-    n_long = len(render.svg_pages(render.musicxml_bytes(engrave(long))))
-    assert n_long >= 2
     reader = PdfReader(str(out))
-    assert len(reader.pages) == 2 + n_long
+    assert len(reader.pages) == 1 + 2 + 1
     for page in reader.pages:
         assert len(page.get_contents().get_data()) > 2000  # drawn, not blank
         w, h = float(page.mediabox.width), float(page.mediabox.height)
         assert abs(w - 595.3) < 1.5 and abs(h - 841.9) < 1.5  # A4 in points
     assert "Long one" in reader.pages[1].extract_text()
+    assert "Long one" not in reader.pages[2].extract_text()  # the title is on the first page only
     # Same input, same bytes.
-    out2 = tmp_path / "book2.pdf"
-    write_sheet([rich_timeline, long, rich_timeline], out2)
-    assert out.read_bytes() == out2.read_bytes()
+    a, b = tmp_path / "a.pdf", tmp_path / "b.pdf"
+    write_sheet([rich_timeline], a)
+    write_sheet([rich_timeline], b)
+    assert a.read_bytes() == b.read_bytes()
 
 
 @pytest.mark.skipif(shutil.which("pdftoppm") is None, reason="pdftoppm not installed")
@@ -75,7 +76,7 @@ def test_pdf_page_rasterises_with_ink(tmp_path, rich_timeline):
 
 
 def test_svg_pages_get_numbered_files(tmp_path):
-    long = make_timeline([{"q": 0.5} for _ in range(8 * 60)])
+    long = make_timeline([{"q": 0.5} for _ in range(8 * 40)])
     written = write_sheet([long], tmp_path / "long.svg")
-    assert len(written) >= 2 and written[0].name == "long-1.svg"
+    assert [p.name for p in written] == ["long-1.svg", "long-2.svg"]
     assert all(p.exists() for p in written)

@@ -199,18 +199,17 @@ def _load_cached(path: str, mtime: float) -> GestureLibrary:
 
 
 def resolve_library(timeline: Timeline, library: GestureLibrary | str | Path | None) -> GestureLibrary:
-    """The library to use: the argument, else the score's ``library`` header (relative to the
-    score's folder, then to the working directory), else the bundled one."""
+    """The library to use: the argument, else the score's ``library`` header (the compiler
+    stores it as a path that opens from the working folder; a path relative to the score's
+    folder is accepted too), else the bundled one."""
     if isinstance(library, GestureLibrary):
         return library
     ref = library if library is not None else timeline.library
     if ref is None:
         return bundled()
     p = Path(ref)
-    if not p.is_absolute() and timeline.source:
-        beside = Path(timeline.source).parent / p
-        if beside.exists():
-            p = beside
+    if not p.exists() and not p.is_absolute() and timeline.source:
+        p = Path(timeline.source).parent / p
     if not p.exists():
         raise PercscoreError(Diagnostic(file=timeline.source, line=0, col=0,
                                         message=f"gesture library {str(ref)!r} not found"))

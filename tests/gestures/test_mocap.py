@@ -149,6 +149,13 @@ def test_imported_library_is_usable_by_a_score(tmp_path):
     ids = {u.unit_id for u in plan.units}
     assert all(i.startswith("french/legato/one-third/") for i in ids) and len(ids) >= 5
     assert len(traj.impact_t) == 10
+    # and through the notation: the score's `library` header selects it
+    from percscore.dsl import compile_file
+
+    score.write_text('title "mine"\ngrip french\ntempo 90\nmeter 4/4\ndrum A 29in F2\nlibrary "mine.lib"\n'
+                     "R4 L R L | R L R L |\n")
+    plan, traj = build(compile_file(score))
+    assert len(plan.units) == 8 and all(u.unit_id.startswith("french/legato/one-third/") for u in plan.units)
 
 
 def test_impact_detection_and_name_labels():

@@ -20,6 +20,7 @@ roll (roll_id)     one note of the roll's written length with three tremolo stro
 tuplet             the note values' own tuplet (music21 derives 3:2, 5:4, ...)
 tempo points       metronome marks; a gradual change becomes "accel." / "rit."
                    with a dashed line to the new metronome mark
+empty bars         two or more in a row: one multi-measure rest
 =================  ==========================================================
 
 Musical time comes from ``Stroke.offset_q`` / ``Stroke.written_q`` (quarter notes); bar
@@ -469,6 +470,7 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
 
     for b, m in zip(bars, measures):
         _fill_rests(m, b.length)
+    _multi_measure_rests(part, measures)
     measures[-1].rightBarline = m21bar.Barline("final")
     for m in measures:
         part.append(m)
@@ -479,6 +481,25 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
         stream.makeNotation.makeTupletBrackets(m, inPlace=True)
     score.insert(0, part)
     return score
+
+
+def _multi_measure_rests(part: stream.Part, measures: Sequence[stream.Measure]) -> None:
+    """Two or more bars in a row holding only a whole-bar rest become one multi-measure
+    rest (a notation program's "H" rest): MusicXML ``<multiple-rest>``.  A bar that starts
+    a new meter or carries a mark (tempo, dynamic, words) ends the run."""
+    def empty(m: stream.Measure) -> bool:
+        rests = list(m.notesAndRests)
+        others = [e for e in m if not isinstance(e, (note.Rest, clef.Clef, layout.StaffLayout))]
+        return (len(rests) == 1 and isinstance(rests[0], note.Rest) and not others and not m.paddingLeft)
+
+    run: list[stream.Measure] = []
+    for m in list(measures) + [None]:  # type: ignore[list-item]
+        if m is not None and empty(m) and (not run or m.timeSignature is None):
+            run.append(m)
+            continue
+        if len(run) >= 2:
+            part.insert(0, spanner.MultiMeasureRest([r.notesAndRests[0] for r in run]))
+        run = [m] if m is not None and empty(m) else []
 
 
 def _fill_rests(m: stream.Measure, length: Fraction) -> None:

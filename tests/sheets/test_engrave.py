@@ -152,3 +152,14 @@ def test_musicxml_validates_against_the_musicxml_4_schema(tmp_path, rich_timelin
     bad = tmp_path / "bad.musicxml"
     bad.write_text((tmp_path / "v0.musicxml").read_text().replace("<step>G</step>", "<step>H</step>", 1))
     assert not schema.is_valid(str(bad))
+
+
+def test_empty_bars_become_one_multi_measure_rest(tmp_path):
+    tl = make_timeline([{"q": 4}, {"q": 4, "at": 16}, {"q": 4, "at": 24}])  # bars 2-4 and 6 empty
+    out = tmp_path / "mm.musicxml"
+    write_sheet([tl], out)
+    text = out.read_text()
+    assert text.count("<multiple-rest") == 1 and '<multiple-rest use-symbols="yes">3</multiple-rest>' in text
+    sc = converter.parse(str(out))
+    assert len(sc.parts[0].getElementsByClass("Measure")) == 7  # every bar is still there
+    assert [float(n.getOffsetInHierarchy(sc.parts[0])) for n in _notes(sc)] == [0.0, 16.0, 24.0]

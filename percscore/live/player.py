@@ -79,6 +79,9 @@ class PlayReport:
         return LatencyStats.from_delays(self.sent - self.scheduled)
 
     def summary(self) -> dict:
+        """The report as plain JSON data (``percscore play --report``): counts, latency
+        statistics and, per impact message, its stroke, scheduled offset from the first
+        pass's t = 0 (s) and latency (ms)."""
         lat = self.latency
         return {
             "passes": self.passes, "messages_sent": self.messages_sent, "impacts_sent": self.impacts_sent,
@@ -86,6 +89,8 @@ class PlayReport:
             "audio": self.audio_status, "scheduling": self.scheduling,
             "latency_ms": {"mean": lat.mean_ms, "median": lat.median_ms, "p99": lat.p99_ms, "max": lat.max_ms},
             "jitter_ms": lat.jitter_ms, "spread_ms": lat.spread_ms, "late": lat.late,
+            "impacts": [{"stroke": int(k), "offset_s": float(due - self.t0), "latency_ms": float((at - due) * 1000.0)}
+                        for k, due, at in zip(self.strokes, self.scheduled, self.sent)],
         }
 
 

@@ -91,3 +91,39 @@ def test_play_missing_or_bad_file(tmp_path):
     bad.write_bytes(b"not a zip file")
     r = _percscore("play", str(bad), "--no-audio")
     assert r.returncode == 1 and "not a percscore performance file" in r.stderr and "Traceback" not in r.stderr
+
+
+TINY = """title "tiny live"
+meter 4/4
+tempo 120
+drum A 29in F2
+mf
+R4 L R L |
+"""
+
+
+def test_play_a_score_through_the_whole_chain(osc_receiver, tmp_path):
+    """A real score: compiled, planned, simulated by MuJoCo in the player's process, then sent."""
+    host, port, got = osc_receiver
+    score = tmp_path / "tiny.pscore"
+    score.write_text(TINY)
+    report = tmp_path / "r.json"
+    r = _percscore("play", str(score), "--osc", f"{host}:{port}", "--no-audio", "-q", "--report", str(report),
+                   timeout=240)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(report.read_text())
+    n = doc["impacts_sent"]
+    end = time.monotonic() + 2
+    while len(got.of(ADDRESS_IMPACT)) < n and time.monotonic() < end:
+        time.sleep(0.01)
+    msgs = got.of(ADDRESS_IMPACT)
+    scored = [a[2] for _, a in msgs if a[2] >= 0]
+    assert scored == sorted(set(scored)) == [0, 1, 2, 3]  # every stroke once, in order
+    assert [a[1] for _, a in msgs if a[2] >= 0] == ["R", "L", "R", "L"]
+    assert [a[3] for _, a in msgs if a[2] >= 0] == pytest.approx([0.0, 0.5, 1.0, 1.5], abs=1e-6)
+    offsets = np.array([i["offset_s"] for i in doc["impacts"]])
+    assert np.abs(offsets[[a[2] >= 0 for _, a in msgs]] - [0.0, 0.5, 1.0, 1.5]).max() < 0.05
+    d = np.array([t for t, _ in msgs]) - offsets
+    assert d.max() - d.min() <= JITTER_LIMIT_S
+    drums = got.of("/percscore/drum")
+    assert [a for _, a in drums] == [("A", 29, "F2", pytest.approx(87.307, abs=1e-3))]

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path, PurePosixPath
@@ -462,6 +463,9 @@ class Scheduler:
                            hint=f"the first is at line {self.patterns[it.name].span.line}")
         elif it.name in DYNAMICS or it.name in KEYWORDS or it.name in ("R", "L"):
             self.rep.error(it.span, f"'{it.name}' cannot name a pattern (it is a keyword, a dynamic or a hand)")
+        elif re.fullmatch(r"z[0-9]*\.*|[RL][0-9]*\.*[a-z]?", it.name):
+            self.rep.error(it.span, f"'{it.name}' cannot name a pattern: it reads as a stroke or a rest",
+                           hint="choose a name such as groove or fill1")
         else:
             self.patterns[it.name] = it
 

@@ -116,7 +116,8 @@ def test_nexus_csv_with_y_up_and_a_manifest(tmp_path):
         import_files([path], up="y", forward="-z")
 
 
-def test_tracker_rigid_body_csv_with_tip_offset(tmp_path):
+@pytest.mark.parametrize("style", ["tracker", "nexus-segment"])
+def test_rigid_body_csv_with_tip_offset(tmp_path, style):
     pos, imp = known_take("french", "accent", "R", 7, 5)
     offset_mm = np.array([0.0, 0.0, -380.0])  # the tip 38 cm down the shaft from the body origin
     angle = 20 + 15 * np.sin(np.linspace(0, 12, len(pos)))
@@ -125,8 +126,15 @@ def test_tracker_rigid_body_csv_with_tip_offset(tmp_path):
     path = tmp_path / "french-accent-one_third.csv"
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["", "", "RStick", "", "", "", "", ""])
-        w.writerow(["Frame", "Sub Frame", "Root<a-X>", "Root<a-Y>", "Root<a-Z>", "Root<t-X>", "Root<t-Y>", "Root<t-Z>"])
+        if style == "tracker":
+            w.writerow(["", "", "RStick", "", "", "", "", ""])
+            w.writerow(["Frame", "Sub Frame", "Root<a-X>", "Root<a-Y>", "Root<a-Z>", "Root<t-X>", "Root<t-Y>", "Root<t-Z>"])
+        else:
+            w.writerow(["Segments"])
+            w.writerow([250])
+            w.writerow(["", "", "Player:RStick", "", "", "", "", ""])
+            w.writerow(["Frame", "Sub Frame", "RX", "RY", "RZ", "TX", "TY", "TZ"])
+            w.writerow(["", "", "deg", "deg", "deg", "mm", "mm", "mm"])
         for i in range(len(pos)):
             w.writerow([i + 1, 0] + [f"{x:.6f}" for x in np.degrees(rotvec[i])] + [f"{x:.4f}" for x in origin[i] * 1000])
     lib = import_files([path], tip_offset_mm=offset_mm)

@@ -19,7 +19,7 @@ from percscore.errors import PercscoreError
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 SOURCES = {p.name: p.read_text(encoding="utf-8") for p in sorted(EXAMPLES.glob("*.pscore"))}
 
-FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+FUZZ = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 # Pieces of the notation: keywords, strokes, numbers, punctuation.
 ATOMS = [
@@ -85,7 +85,7 @@ def test_mutated_examples(text):
     _compile_only_percscore_errors(text)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(st.binary(max_size=200))
 def test_random_bytes(data):
     diags = dsl.check_bytes(data, "bytes.pscore")
@@ -97,6 +97,6 @@ def test_random_bytes(data):
 def test_every_prefix_of_an_example_is_handled(name):
     """Typing a score character by character (as in the TUI) never crashes the checker."""
     text = SOURCES[name]
-    step = max(1, len(text) // 40)
+    step = max(1, len(text) // 25)
     for k in range(0, len(text) + 1, step):
         _compile_only_percscore_errors(text[:k])

@@ -192,3 +192,29 @@ def test_real_timpani_parts_from_the_music21_corpus(name):
     assert got == [(round(o, 6), p) for o, p in want]
     assert all(in_range(d.size_in, d.pitch) for d in tl.drums)
     assert all("fermata" in w for w in warns)  # the only thing dropped
+
+
+def test_several_tempo_changes_and_ramps_come_back(tmp_path):
+    src = """title "tempi"
+tempo 72
+meter 4/4
+drum A 29in F2
+R4 L R L |
+accel to 144 over 2 bars
+R8 L R L R L R L | R L R L R L R L |
+R4 L R L |
+tempo 100
+R4 L R L |
+rit to 60 over 1 bar
+R4 L R L | R1 |
+"""
+    tl = compile_text(src, "tempi.pscore")
+    xml = tmp_path / "tempi.musicxml"
+    write_sheet([tl], xml)
+    text, warns = _import(xml)
+    assert "accel to 144 over 8 beats" in text and "tempo 100" in text and "rit to 60 over 4 beats" in text
+    back = compile_text(text, "back.pscore")
+    assert [round(s.offset_q, 6) for s in back.strokes] == [round(s.offset_q, 6) for s in tl.strokes]
+    # Both ramps are linear in the source, so the times agree too.
+    assert max(abs(a.time_s - b.time_s) for a, b in zip(tl.strokes, back.strokes)) < 1e-6
+    assert warns == []

@@ -16,12 +16,23 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from percscore.dsl import ast
+from percscore.dsl.parser import parse_text
 from percscore.dsl.compiler import Source, build_timeline, decode_source, display_path, load, read_source
 from percscore.dsl.report import Reporter
 from percscore.errors import Diagnostic, PercscoreError
 from percscore.types import Timeline
 
-__all__ = ["compile_file", "compile_file_with_warnings", "compile_text", "check_file", "check_text", "timeline_document"]
+__all__ = ["parse", "compile_file", "compile_file_with_warnings", "compile_text", "check_file", "check_text", "timeline_document"]
+
+
+def parse(text: str, filename: str = "<input>") -> ast.Score:
+    """Text -> the typed AST of one file (includes not resolved).  Raises PercscoreError."""
+    rep = Reporter()
+    score = parse_text(text, filename, rep)
+    rep.raise_if_errors()
+    assert score is not None
+    return score
 
 
 def _compile(text: str | None, src: Source, rep: Reporter) -> Timeline | None:

@@ -127,3 +127,9 @@ def test_check_in_process_matches_the_format(capsys, tmp_path, monkeypatch):
     code, _, err = _main(capsys, "check", "b.pscore")
     assert code == 1
     assert err.splitlines()[0] == "b.pscore:1:8: error: there is no 31in timpano; sizes are 23in, 26in, 29in, 32in"
+
+
+def test_check_reads_standard_input():
+    r = subprocess.run([*EXE, "check", "-"], input="R4 L R |\n", capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode == 1
+    assert r.stderr.startswith("<stdin>:1:8: error: bar 1 has 3 beats")

@@ -15,12 +15,13 @@ Exit status: 0 when every file is free of errors (warnings allowed, unless --str
 EPILOG = """examples:
   percscore check examples/validation-legato.pscore
   percscore check examples/*.pscore
-  percscore check --strict --quiet my-exercise.pscore"""
+  percscore check --strict --quiet my-exercise.pscore
+  echo 'R4 L R L |' | percscore check -"""
 ORDER = 10
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("files", nargs="+", metavar="FILE", help="a .pscore score")
+    p.add_argument("files", nargs="+", metavar="FILE", help="a .pscore score ('-' reads standard input)")
     p.add_argument("--strict", action="store_true", help="treat warnings as errors (exit 1)")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing for clean files")
 
@@ -30,7 +31,10 @@ def run(args: argparse.Namespace) -> int:
 
     status = 0
     for f in args.files:
-        diags = dsl.check_file(f)
+        if f == "-":
+            diags = dsl.check_bytes(sys.stdin.buffer.read(), "<stdin>")
+        else:
+            diags = dsl.check_file(f)
         for d in diags:
             print(d.format(), file=sys.stderr)
         errors = sum(d.severity == "error" for d in diags)

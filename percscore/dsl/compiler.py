@@ -408,10 +408,8 @@ class Scheduler:
         self.bar_meter = self.meter
         self.bars: list[tuple[int, Fraction, Fraction, tuple[int, int]]] = []
         self.tempo = TempoMap(C.DEFAULT_TEMPO_QBPM)
-        self.tempo_written = False
         self.dyn = DynamicsMap(dynamic_intensity(C.DEFAULT_DYNAMIC))
         self.pending: list[_Pending] = []
-        self.rolls: list[tuple[int, ast.Roll, Fraction, Fraction, dict]] = []
         self.n_rolls = 0
         self.events = 0
         self.has_barlines = False
@@ -506,6 +504,10 @@ class Scheduler:
         if isinstance(n, ast.PatternDef):
             if not top:
                 rep.error(n.span, "patterns are defined at the top level, not inside a block")
+            return
+        if isinstance(n, ast.Include):  # top-level includes were spliced in by load()
+            rep.error(n.span, "include belongs at the top level, not inside a block",
+                      hint="include the file at the top and use its patterns inside the block")
             return
         if isinstance(n, ast.StrokeTok):
             self.stroke(n, factor, tuplet)

@@ -74,6 +74,7 @@ BAD = [
      202, 1, "nested more than 96 deep"),
     ("unclosed-quote", 'title "abc\nR1 |', 1, 7, "this text has no closing quote"),
     ("detached-drum", "drum A 29in F2\nR4 @A L R L |", 2, 4, "'@drum' must follow a stroke directly"),
+    ("include-in-block", 'repeat 2 { include "x.pscore" R1 | }', 1, 20, "include belongs at the top level"),
     ("tuplet-zero", "tuplet 0:2 { R8 } R1 |", 1, 8, "must have positive numbers"),
 ]
 

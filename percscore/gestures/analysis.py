@@ -190,12 +190,16 @@ def _svm():
     return make_pipeline(StandardScaler(), SVC(kernel="rbf"))
 
 
-def _knn():
+def _knn(n_train: int = KNN_NEIGHBOURS):
     from sklearn.neighbors import KNeighborsClassifier
     from sklearn.pipeline import make_pipeline
     from sklearn.preprocessing import StandardScaler
 
-    return make_pipeline(StandardScaler(), KNeighborsClassifier(n_neighbors=KNN_NEIGHBOURS))
+    return make_pipeline(StandardScaler(), KNeighborsClassifier(n_neighbors=max(1, min(KNN_NEIGHBOURS, n_train))))
+
+
+def _model(kind: str, n_train: int):
+    return _svm() if kind == "svm" else _knn(n_train)
 
 
 def fit_mode_classifier(library: GestureLibrary, grip: str, *, kind: str = "svm") -> ModeClassifier:
@@ -205,29 +209,34 @@ def fit_mode_classifier(library: GestureLibrary, grip: str, *, kind: str = "svm"
         raise ValueError(f"the library has no {grip} units")
     y = np.array([u.mode for u in units])
     cols = MODE_FEATURES[grip]
-    model = (_svm() if kind == "svm" else _knn()).fit(X[:, list(cols)], y)
+    model = _model(kind, len(y)).fit(X[:, list(cols)], y)
     return ModeClassifier(columns=cols, classes=tuple(sorted(set(y))), model=model)
 
 
 def fit_grip_classifier(library: GestureLibrary, *, kind: str = "svm") -> ModeClassifier:
     X, units = library_features(library)
     y = np.array([u.grip for u in units])
-    model = (_svm() if kind == "svm" else _knn()).fit(X[:, list(GRIP_FEATURES)], y)
+    model = _model(kind, len(y)).fit(X[:, list(GRIP_FEATURES)], y)
     return ModeClassifier(columns=GRIP_FEATURES, classes=tuple(sorted(set(y))), model=model)
 
 
 def _recognition(X: np.ndarray, y: np.ndarray, classes: list[str], train_fraction: float, kind: str,
-                 repeats: int, seed: int) -> dict:
-    """Mean accuracy and row-normalised confusion (fractions) over seeded stratified splits."""
+                 repeats: int, seed: int) -> dict | None:
+    """Mean accuracy and row-normalised confusion (fractions) over seeded stratified splits;
+    None when some class has too few units to be both trained on and queried."""
     from sklearn.model_selection import StratifiedShuffleSplit
 
     ok = ~np.isnan(X).any(axis=1)
     X, y = X[ok], y[ok]
+    n_train = max(len(classes), int(round(train_fraction * len(y))))
+    counts = [int(np.sum(y == c)) for c in classes]
+    if min(counts) < 2 or len(y) - n_train < len(classes):
+        return None
     conf = np.zeros((len(classes), len(classes)))
     accs = []
-    split = StratifiedShuffleSplit(n_splits=repeats, train_size=train_fraction, random_state=seed)
+    split = StratifiedShuffleSplit(n_splits=repeats, train_size=n_train, random_state=seed)
     for tr, te in split.split(X, y):
-        m = (_svm() if kind == "svm" else _knn()).fit(X[tr], y[tr])
+        m = _model(kind, len(tr)).fit(X[tr], y[tr])
         pred = m.predict(X[te])
         accs.append(float(np.mean(pred == y[te])))
         for a, p in zip(y[te], pred):
@@ -252,11 +261,9 @@ def evaluate(library: GestureLibrary, *, repeats: int = 10, seed: int = 0) -> di
         y = np.array([u.grip for u in units])
         for kind in ("svm", "knn"):
             r = _recognition(X[:, list(GRIP_FEATURES)], y, grips, GRIP_TRAIN_FRACTION, kind, repeats, seed)
-            out["confusion"][f"{kind}_grips"] = r
-            if kind == "svm":
-                out["grip_accuracy"] = r["accuracy"]
-            else:
-                out["knn"]["grip_accuracy"] = r["accuracy"]
+            if r:
+                out["confusion"][f"{kind}_grips"] = r
+            (out if kind == "svm" else out["knn"])["grip_accuracy"] = r["accuracy"] if r else None
     else:
         out["grip_accuracy"] = None
         out["knn"]["grip_accuracy"] = None
@@ -269,6 +276,8 @@ def evaluate(library: GestureLibrary, *, repeats: int = 10, seed: int = 0) -> di
         Xg = X[sel][:, list(MODE_FEATURES[grip])]
         for kind in ("svm", "knn"):
             r = _recognition(Xg, y, modes, MODE_TRAIN_FRACTION, kind, repeats, seed)
+            if r is None:
+                continue
             out["confusion"][f"{kind}_modes_{grip}"] = r
             (out["mode_accuracy"] if kind == "svm" else out["knn"]["mode_accuracy"])[grip] = r["accuracy"]
     return out

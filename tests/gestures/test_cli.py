@@ -81,6 +81,10 @@ def test_library_import_and_info(tmp_path, capsys):
     assert info["counts"] == {"german/tenuto/rim/R": 6} and info["rate_hz"] == 250
     assert main(["library", "info"]) == 0
     assert "576 units" in capsys.readouterr().out
+    # a one-label library still analyses: statistics, no recognition to run
+    assert main(["analyze", str(lib), "--json", "--repeats", "2"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["grip_accuracy"] is None and r["mode_accuracy"] == {} and set(r["stats"]) == {"german"}
 
 
 def test_bad_input_is_a_positioned_error(tmp_path, capsys):

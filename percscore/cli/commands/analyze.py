@@ -77,7 +77,7 @@ def format_library_report(r: dict) -> str:
         for name, row in zip(c["classes"], c["matrix"]):
             out.append(f"  {name:<16}" + "".join(f"{_pct(v):>10}" for v in row))
     out += ["", f"grips: {_pct(r['grip_accuracy']).strip()} % (thesis > {100 * THESIS_GRIP_ACCURACY:.0f} %)"
-            if r.get("grip_accuracy") is not None else "grips: (only one grip in this library)"]
+            if r.get("grip_accuracy") is not None else "grips: not tested (one grip, or too few units)"]
     for grip, acc in r["mode_accuracy"].items():
         out.append(f"{grip} modes: {_pct(acc).strip()} % (thesis {100 * THESIS_MODE_ACCURACY[grip]:.1f} %)")
     return "\n".join(out) + "\n"

@@ -58,7 +58,6 @@ STAFF_KINDS: tuple[str, ...] = ("timpani", "percussion")
 
 # Location words printed below the staff (TAB 6.1 names one-third / center / rim).
 LOCATION_MARK: dict[str, str] = {"one-third": "o", "center": "c", "rim": "r"}
-LOCATION_FROM_MARK: dict[str, str] = {v: k for k, v in LOCATION_MARK.items()}
 
 # Articulation class per playing mode; legato is a slur, piston a word.
 MODE_ARTICULATION: dict[str, type[articulations.Articulation]] = {
@@ -68,8 +67,8 @@ MODE_ARTICULATION: dict[str, type[articulations.Articulation]] = {
     "staccato": articulations.Staccato,
 }
 
-# Display positions on the one-line percussion staff (MusicXML counts a one-line staff's
-# line as E4, the bottom line of a five-line treble staff): one drum sits on the line;
+# Display positions on the one-line percussion staff (verovio draws a one-line staff's line
+# at E4, the bottom line of a five-line treble staff): one drum sits on the line;
 # with several, the lower drums hang below it and the higher ones stand above, low to high.
 PERCUSSION_POSITIONS: dict[int, tuple[str, ...]] = {
     1: ("E4",),
@@ -78,7 +77,7 @@ PERCUSSION_POSITIONS: dict[int, tuple[str, ...]] = {
     4: ("C4", "D4", "F4", "G4"),
 }
 
-# Three tremolo strokes = an unmeasured (buzz-free, single-stroke) timpani roll.
+# Three tremolo strokes = an unmeasured timpani roll (single strokes, as fast as sounds even).
 ROLL_TREMOLO_MARKS = 3
 
 # Header credits, in MusicXML tenths (A4 at 7 mm staff height: ~1700 x 2400 tenths).
@@ -142,14 +141,14 @@ def _events(timeline: Timeline) -> list[_Event]:
     for off, group in by_offset.items():
         raw.append(_Event(off, max(q(s.written_q) for s in group), tuple(group), False))
     raw.sort(key=lambda e: (e.offset, not e.roll))
+    # A stroke on top of a roll's start: the roll (sorted first) stands for both.
+    kept = [e for i, e in enumerate(raw) if i == 0 or e.offset != raw[i - 1].offset]
     # A written value never runs into the next onset (a flam-like overlap is shortened).
     out: list[_Event] = []
-    for i, e in enumerate(raw):
+    for i, e in enumerate(kept):
         dur = e.duration
-        if i + 1 < len(raw):
-            gap = raw[i + 1].offset - e.offset
-            if gap <= 0:
-                continue  # a stroke on top of a roll's start: the roll stands for both
+        if i + 1 < len(kept):
+            gap = kept[i + 1].offset - e.offset
             dur = min(dur, gap) if dur > 0 else gap
         if dur <= 0:
             dur = Fraction(1, 4)
@@ -289,7 +288,8 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
     """Engrave one compiled exercise as a music21 Score (one part, "Timpani").
 
     ``staff="timpani"``: bass clef at the drums' pitches; ``"percussion"``: a one-line
-    percussion staff (the drum is then named above the note where it changes).
+    percussion staff (each drum at its own height, named above the note where it first
+    plays).
     """
     if staff not in STAFF_KINDS:
         raise ValueError(f"unknown staff {staff!r}; choose one of {', '.join(STAFF_KINDS)}")

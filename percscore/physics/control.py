@@ -46,14 +46,28 @@ from percscore.physics.model import Scene
 from percscore.types import Timeline, TipTrajectory
 
 # Lag compensation per controller (s), and the impact dip (m) and its half-width (s).
-TIME_ADVANCE_S = {"hybrid": -0.002, "id": 0.006}
+TIME_ADVANCE_S = {"hybrid": -0.002, "id": -0.002}
 IMPACT_DIP_M = 0.006
 IMPACT_DIP_HALF_WIDTH_S = 0.015
 IMPACT_DIP_RELEASE_S = 0.004
+# Rebound lead (see _rebound_advance): how far the command jumps ahead at an impact (s),
+# over how long, and the longest time it takes to give the lead back.
+REBOUND_ADVANCE_S = 0.010
+REBOUND_RISE_S = 0.006
+REBOUND_DECAY_S = 0.150
+# Around each impact the fingers loosen (the "let it bounce" of timpani technique): the
+# fulcrum spring drops to this fraction of its stiffness, so the felt rebounds off the
+# head instead of being pressed on by a hand that is still coming down.
+GRIP_RELAX_STIFFNESS = 0.15
+GRIP_RELAX_BEFORE_S = 0.004
+GRIP_RELAX_AFTER_S = 0.030
 # Where a hand without any stroke rests its mallet tip (lab frame, m; x mirrored for L).
 REST_TIP = (0.30, 0.30, 1.00)
 # Hybrid only: gain of the Cartesian feedback term, and the smoothing of q̈_t (0..1].
 CARTESIAN_GAIN = 0.7
+FEEDBACK_OFF_BEFORE_S = 0.010
+FEEDBACK_OFF_AFTER_S = 0.030
+FEEDBACK_RAMP_S = 0.020
 FF_SMOOTHING = 0.5
 
 
@@ -67,6 +81,8 @@ class Targets:
     v: np.ndarray
     x_now: np.ndarray
     dt: float
+    feedback: np.ndarray   # (T, 2) weight of the Cartesian feedback, 0 around impacts
+    relax: np.ndarray      # (T, 2) bool: the fingers loosen the grip (around impacts)
 
 
 def _hermite(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -85,6 +101,32 @@ def _hermite(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -> tup
     return x, xd
 
 
+def _rebound_advance(t: np.ndarray, impacts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Extra time advance a(t) (s) and its derivative around each impact.
+
+    The arm cannot reverse as fast as the felt rebounds, so at each impact the command
+    jumps REBOUND_ADVANCE_S ahead along the target (over REBOUND_RISE_S, centred on the
+    impact) and then gives the lead back linearly before the next stroke's approach, so
+    the approaches, which set the timing, are commanded with the plain advance.
+    """
+    a = np.zeros_like(t)
+    da = np.zeros_like(t)
+    A, rise = REBOUND_ADVANCE_S, REBOUND_RISE_S
+    for k, ti in enumerate(impacts):
+        nxt = impacts[k + 1] if k + 1 < len(impacts) else np.inf
+        decay = float(min(REBOUND_DECAY_S, 0.5 * (nxt - ti)))
+        decay = max(decay, 2.0 * A)   # keeps t + a(t) increasing
+        t0, t1, t2 = ti - rise / 2, ti + rise / 2, ti + rise / 2 + decay
+        up = (t >= t0) & (t < t1)
+        s = (t[up] - t0) / rise
+        a[up] += A * (3 * s**2 - 2 * s**3)
+        da[up] += A * (6 * s - 6 * s**2) / rise
+        down = (t >= t1) & (t < t2)
+        a[down] += A * (1 - (t[down] - t1) / decay)
+        da[down] += -A / decay
+    return a, da
+
+
 def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, control: str, settings) -> Targets:
     """The commanded targets: advanced in time, with the impact dips, at the task rate."""
     T = len(traj.t)
@@ -93,7 +135,7 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
     dip = IMPACT_DIP_M if settings.impact_dip_m is None else settings.impact_dip_m
     # ctrl is held for a whole tick: aim at the middle of it.
     out = []
-    for tq in (traj.t + adv + dt / 2, traj.t):
+    for warp in (True, False):
         x = np.zeros((T, 2, 3))
         v = np.zeros((T, 2, 3))
         for col, h in enumerate(("R", "L")):
@@ -102,18 +144,39 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                 x[:, col] = (s * REST_TIP[0], REST_TIP[1], REST_TIP[2])
                 continue
             row = traj.hands.index(h)
+            imps = np.sort(traj.impact_t[traj.impact_hand == row])
+            if warp:
+                a, da = _rebound_advance(traj.t, imps)
+                tq, rate = traj.t + adv + dt / 2 + a, 1.0 + da
+            else:
+                tq, rate = traj.t, np.ones(T)
             p, pv = _hermite(traj.t, traj.tip[row], traj.vel[row], tq)
-            for ti in traj.impact_t[traj.impact_hand == row]:
+            pv = pv * rate[:, None]
+            for ti in imps:
                 # cos² bump, slow in (IMPACT_DIP_HALF_WIDTH_S) and quick out (..._RELEASE_S):
                 # once the felt has hit, the arm must not press on and strike twice.
                 w = np.where(tq < ti, IMPACT_DIP_HALF_WIDTH_S, IMPACT_DIP_RELEASE_S)
                 u = (tq - ti) / w
                 on = np.abs(u) < 1
                 p[on, 2] -= dip * np.cos(0.5 * math.pi * u[on]) ** 2
-                pv[on, 2] += dip * 0.5 * math.pi / w[on] * np.sin(math.pi * u[on])
+                pv[on, 2] += rate[on] * dip * 0.5 * math.pi / w[on] * np.sin(math.pi * u[on])
             x[:, col], v[:, col] = p, pv
         out.append((x, v))
-    return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt)
+    # No Cartesian feedback around an impact: there the membrane, not the controller,
+    # reverses the mallet, and feedback on the "missing" dip depth would press the felt
+    # into the head and strike twice.
+    fb = np.ones((T, 2))
+    relax = np.zeros((T, 2), dtype=bool)
+    for col, h in enumerate(("R", "L")):
+        if h not in traj.hands:
+            continue
+        row = traj.hands.index(h)
+        for ti in traj.impact_t[traj.impact_hand == row]:
+            lo, hi = ti - FEEDBACK_OFF_BEFORE_S, ti + FEEDBACK_OFF_AFTER_S
+            dist = np.maximum(lo - traj.t, traj.t - hi)   # < 0 inside the window
+            fb[:, col] = np.minimum(fb[:, col], np.clip(dist / FEEDBACK_RAMP_S, 0.0, 1.0))
+            relax[:, col] |= (traj.t >= ti - GRIP_RELAX_BEFORE_S) & (traj.t <= ti + GRIP_RELAX_AFTER_S)
+    return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt, feedback=fb, relax=relax)
 
 
 class Controller(abc.ABC):
@@ -129,6 +192,13 @@ class Controller(abc.ABC):
         self.kp = m.actuator_gainprm[self.act, 0].copy()
         self.kd = -m.actuator_biasprm[self.act, 2].copy()
         self.q = self.layer.seed()
+        self.fulcrum_jnt = [int(m.dof_jntid[scene.hands[h].fulcrum_dof]) for h in ("R", "L")]
+        self.k_grip = m.jnt_stiffness[self.fulcrum_jnt].copy()
+
+    def grip(self, k: int) -> None:
+        """Set the finger-fulcrum stiffness of both hands for task tick ``k``."""
+        r = self.targets.relax[k]
+        self.scene.model.jnt_stiffness[self.fulcrum_jnt] = np.where(r, GRIP_RELAX_STIFFNESS, 1.0) * self.k_grip
 
     def initial_posture(self) -> np.ndarray:
         r = self.layer.settle(self.layer.seed(), self.targets.x[0])
@@ -176,7 +246,7 @@ class HybridController(Controller):
         # rebounds) is mapped into joint space and added to the target posture.
         x_sim = d.geom_xpos[self.heads].copy()
         x_sim[:, 2] -= C.MALLET_HEAD_RADIUS_M
-        e = (tg.x_now[k] - x_sim).reshape(6)
+        e = ((tg.x_now[k] - x_sim) * tg.feedback[k][:, None]).reshape(6)
         q_cmd = np.clip(r.q + CARTESIAN_GAIN * (r.pinv @ e), self.layer.lower, self.layer.upper)
         m, di = self.scene.model, self.di
         di.qpos[self.layer.qadr] = r.q

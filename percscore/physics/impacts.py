@@ -16,9 +16,10 @@ import numpy as np
 from percscore import instrument
 from percscore.types import Impact, Stroke, Timeline
 
-# An episode ends after this many consecutive steps without force (a felt ball chattering
-# on a membrane for one step is still the same stroke).
-GAP_STEPS = 3
+# An episode ends after this long without force (s): a felt ball that chatters on the head
+# and touches again within 2 ms is the same stroke (the head's lowest mode has a period
+# of > 4 ms, so the sound could not tell two excitations that close apart).
+GAP_S = 0.002
 # Matching window around a scored stroke (s): at most this far, and at most this fraction
 # of the interval to the same hand's neighbouring strokes.
 MATCH_WINDOW_S = 0.060
@@ -93,7 +94,7 @@ class ContactRecorder:
                 # The surface was crossed during the previous step: back-date the onset by
                 # the penetration over the approach speed (at most one step).
                 back = min(dt, max(0.0, -dist) / max(v_in, 1e-3))
-                ep = _Episode(hand=key[0], drum=key[1], surface=key[2], t0=max(0.0, t - back), v_in=v_in)
+                ep = _Episode(hand=key[0], drum=key[1], surface=key[2], t0=t - back, v_in=v_in)
                 self.active[key] = ep
             ep.forces.extend([0.0] * ep.missing)
             ep.missing = 0
@@ -104,10 +105,12 @@ class ContactRecorder:
             if key not in seen:
                 ep = self.active[key]
                 ep.missing += 1
-                if ep.missing >= GAP_STEPS:
+                if ep.missing * dt >= GAP_S:
                     self.done.append(self.active.pop(key))
 
     def finish(self) -> list[_Episode]:
+        for ep in self.active.values():
+            ep.missing = 0
         self.done.extend(self.active.values())
         self.active.clear()
         return sorted(self.done, key=lambda e: (e.t0, e.hand, e.drum))

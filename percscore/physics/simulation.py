@@ -71,6 +71,41 @@ def _instability(timeline: Timeline, t: float, reason: str) -> PercscoreError:
     return PercscoreError(diag)
 
 
+# A hand whose first impact comes this early gets a pre-roll: the mallet is lifted
+# PREROLL_LIFT_M above its first target and brought down over PREROLL_S before t = 0, so
+# a stroke on the downbeat is a real stroke, not a mallet already lying on the head.
+PREROLL_IF_IMPACT_BEFORE_S = 0.15
+PREROLL_S = 0.25
+PREROLL_LIFT_M = 0.25
+
+
+def _with_preroll(traj: TipTrajectory) -> tuple[TipTrajectory, int]:
+    """The trajectory with a pre-roll prepended (and its length in ticks), or as is."""
+    if not len(traj.impact_t) or float(traj.impact_t.min()) >= PREROLL_IF_IMPACT_BEFORE_S:
+        return traj, 0
+    rate = float(traj.rate_hz)
+    n = int(round(PREROLL_S * rate))
+    P = n / rate
+    tau = (np.arange(n) - n) / rate           # -P .. -1/rate
+    s = -tau / P                              # 1 .. 1/n
+    H = len(traj.hands)
+    pre_tip = np.repeat(traj.tip[:, :1], n, axis=1).copy()
+    pre_vel = np.zeros((H, n, 3))
+    for h in range(H):
+        first = traj.impact_t[traj.impact_hand == h]
+        if len(first) and first.min() < PREROLL_IF_IMPACT_BEFORE_S:
+            # z = z0 + A (2s - s^2): at rest at -P, arriving downwards at 2A/P at t = 0
+            pre_tip[h, :, 2] += PREROLL_LIFT_M * (2 * s - s**2)
+            pre_vel[h, :, 2] = -PREROLL_LIFT_M * (2 - 2 * s) / P
+    T = len(traj.t)
+    return TipTrajectory(
+        t=np.arange(T + n) / rate, hands=traj.hands,
+        tip=np.concatenate([pre_tip, traj.tip], axis=1), vel=np.concatenate([pre_vel, traj.vel], axis=1),
+        impact_t=traj.impact_t + P, impact_hand=traj.impact_hand, impact_stroke=traj.impact_stroke,
+        impact_point=traj.impact_point, rate_hz=rate,
+    ), n
+
+
 def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
              progress: ProgressFn | None = None, settings: SimSettings | None = None) -> Performance:
     """Play ``trajectory`` with the MuJoCo percussionist of ``timeline``'s setup.
@@ -93,7 +128,9 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
         bad = int(np.argwhere(~np.isfinite(trajectory.tip).all(axis=(0, 2)) | ~np.isfinite(trajectory.vel).all(axis=(0, 2)))[0, 0])
         raise _instability(timeline, float(trajectory.t[bad]), "the mallet-tip target is not a finite number")
 
-    targets = prepare_targets(scene, timeline, trajectory, control, settings)
+    traj_run, n_pre = _with_preroll(trajectory)
+    pre_s = n_pre / rate
+    targets = prepare_targets(scene, timeline, traj_run, control, settings)
     ctl: Controller = make_controller(control, scene, targets)
     q0 = ctl.initial_posture()
     d.qpos[ctl.layer.qadr] = q0
@@ -142,18 +179,21 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
             mujoco.mj_step(m, d)
             recorder.step(d, dt_f)
 
-    for k in range(T):
-        # record frame k: the state at t_k
-        geom_pos[k] = d.geom_xpos
-        geom_mat[k] = d.geom_xmat.reshape(G, 3, 3)
-        hp = d.geom_xpos[heads]
-        tip[:, k] = hp
-        tip[:, k, 2] -= C.MALLET_HEAD_RADIUS_M
-        wrist[:, k] = d.xpos[wrists]
-        elbow[:, k] = d.xpos[elbows]
+    for kk in range(T + n_pre):
+        k = kk - n_pre
+        if k >= 0:
+            # record frame k: the state at t_k
+            geom_pos[k] = d.geom_xpos
+            geom_mat[k] = d.geom_xmat.reshape(G, 3, 3)
+            hp = d.geom_xpos[heads]
+            tip[:, k] = hp
+            tip[:, k, 2] -= C.MALLET_HEAD_RADIUS_M
+            wrist[:, k] = d.xpos[wrists]
+            elbow[:, k] = d.xpos[elbows]
         if k == T - 1:
             break
-        ctl.apply(d, k)
+        ctl.apply(d, kk)
+        ctl.grip(kk)
         if near():
             fine_tick()
         else:
@@ -164,7 +204,7 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
                 mujoco.mj_setState(m, d, state, state_spec)
                 fine_tick()
         # guards
-        t_now = float(d.time)
+        t_now = float(d.time) - pre_s
         if d.warning[badqacc].number > 0 or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             raise _instability(timeline, t_now, "the equations of motion produced NaN accelerations")
         qv = np.abs(d.qvel[arm_dofs])
@@ -174,11 +214,14 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
         if recorder.max_depth > C.MAX_PENETRATION_M:
             drum, surface = recorder.max_depth_where
             raise _instability(timeline, t_now, f"a mallet sank {recorder.max_depth * 1000:.0f} mm into drum {drum}'s {surface}")
-        if progress is not None and k % 25 == 0:
-            progress(k / T)
+        if progress is not None and kk % 25 == 0:
+            progress(kk / (T + n_pre))
     m.opt.timestep = dt_c
     placements = {p.drum.id: p for p in scene.placements}
-    impacts, missing = match_impacts(episodes_to_impacts(recorder.finish(), placements, dt_f), timeline)
+    episodes = recorder.finish()
+    for ep in episodes:
+        ep.t0 = max(0.0, ep.t0 - pre_s)
+    impacts, missing = match_impacts(episodes_to_impacts(episodes, placements, dt_f), timeline)
     if progress is not None:
         progress(1.0)
     hand_rows = [0 if h == "R" else 1 for h in trajectory.hands]

@@ -1,0 +1,144 @@
+"""The evaluation report: the thesis's comparisons (chapter 5, FIG 6.7) on our examples.
+
+Entry point::
+
+    evaluate(paths, out_dir, *, progress=None) -> dict   # also writes metrics.json + PNGs
+
+Each score is compiled, planned and simulated with both controllers (``hybrid`` and
+``id``).  The metrics document (``percscore.evaluation/1``) holds ``tip_rms_mm`` (per mode:
+``hybrid``, ``id``, with their standard deviations over strokes — FIG 5.5),
+``timing_error_ms`` (``median_abs``, ``p99_abs``, ``mean``), ``precision``, ``recall``
+(impacts on the right drum's membrane against the scored strokes), ``location_error_mm``
+(``median``) and ``location_in_zone``, ``simulated_mode_accuracy`` (TAB 5.1) and per-score
+rows; the figures are ``fig5_4_heights.png``, ``fig5_5_rms.png`` and
+``fig6_7_locations.png``.  The headline figures are for the hybrid controller; the same
+numbers for ``id`` sit under ``by_control``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from percscore.evaluation import metrics
+from percscore.evaluation.metrics import ScoreRun
+from percscore.progress import ProgressFn
+from percscore.types import MODES
+
+SCHEMA = "percscore.evaluation/1"
+CONTROLS = ("hybrid", "id")
+
+
+def run_scores(paths: Sequence[str | Path], *, progress: ProgressFn | None = None) -> list[ScoreRun]:
+    from percscore import pipeline
+
+    runs = []
+    n = max(1, 2 * len(paths))
+    for k, path in enumerate(paths):
+        tl = pipeline.compile_file(path)
+        plan, traj = pipeline.plan(tl)
+        perf = {}
+        for j, c in enumerate(CONTROLS):
+            perf[c] = pipeline.simulate(tl, traj, control=c)
+            if progress:
+                progress((2 * k + j + 1) / n)
+        runs.append(ScoreRun(name=Path(path).name, timeline=tl, plan=plan, trajectory=traj, perf=perf))
+    return runs
+
+
+def _stats(x: Sequence[float]) -> dict:
+    a = np.asarray(list(x), dtype=float)
+    if a.size == 0:
+        return {"n": 0}
+    return {"n": int(a.size), "mean": float(a.mean()), "sd": float(a.std()), "median": float(np.median(a))}
+
+
+def metrics_document(runs: list[ScoreRun]) -> dict:
+    """The metrics JSON (see the module docstring)."""
+    classifiers = _classifiers(runs)
+    by_control = {}
+    for c in CONTROLS:
+        rms = {m: [] for m in MODES}
+        te, locs, modes = [], [], []
+        good = total_impacts = strokes = 0
+        for r in runs:
+            p = r.perf[c]
+            for _, mode, v in metrics.stroke_rms_mm(p, r.plan):
+                rms[mode].append(v)
+            te.extend(metrics.timing_errors_ms(p).tolist())
+            g, n_imp, n_str = metrics.counts(p)
+            good, total_impacts, strokes = good + g, total_impacts + n_imp, strokes + n_str
+            locs.extend(metrics.location_records(p))
+            modes.extend(metrics.simulated_modes(p, classifiers))
+        te_a = np.abs(np.array(te)) if te else np.zeros(0)
+        by_control[c] = {
+            "tip_rms_mm": {m: _stats(v) for m, v in rms.items() if v},
+            "timing_error_ms": {"median_abs": float(np.median(te_a)) if te else None,
+                                "p99_abs": float(np.percentile(te_a, 99)) if te else None,
+                                "mean": float(np.mean(te)) if te else None, "n": len(te)},
+            "precision": good / total_impacts if total_impacts else None,
+            "recall": good / strokes if strokes else None,
+            "location_error_mm": {"median": float(np.median([x["error_mm"] for x in locs])) if locs else None},
+            "location_in_zone": (sum(x["in_zone"] for x in locs) / len(locs)) if locs else None,
+            "location_in_zone_by_class": {
+                loc: sum(x["in_zone"] for x in locs if x["location"] == loc) / max(1, sum(x["location"] == loc for x in locs))
+                for loc in sorted({x["location"] for x in locs})},
+            "simulated_mode_accuracy": (sum(a == b for _, a, b in modes) / len(modes)) if modes else None,
+            "simulated_mode_n": len(modes),
+        }
+    h, i = by_control["hybrid"], by_control["id"]
+    tip = {m: {"hybrid": h["tip_rms_mm"][m]["mean"], "hybrid_sd": h["tip_rms_mm"][m]["sd"],
+               "id": i["tip_rms_mm"].get(m, {}).get("mean"), "id_sd": i["tip_rms_mm"].get(m, {}).get("sd"),
+               "n": h["tip_rms_mm"][m]["n"]}
+           for m in h["tip_rms_mm"]}
+    per_score = []
+    for r in runs:
+        row = {"score": r.name, "strokes": len(r.timeline.strokes), "grip": r.timeline.grip}
+        for c in CONTROLS:
+            p = r.perf[c]
+            g, n_imp, n_str = metrics.counts(p)
+            te = np.abs(metrics.timing_errors_ms(p))
+            e = np.linalg.norm(p.tip - p.tip_target, axis=2)
+            row[c] = {"correct": g, "impacts": n_imp, "missing": len(p.missing),
+                      "timing_median_abs_ms": float(np.median(te)) if te.size else None,
+                      "tip_rms_mm": float(np.sqrt(np.mean(e**2)) * 1000.0)}
+        per_score.append(row)
+    return {
+        "schema": SCHEMA, "scores": [r.name for r in runs],
+        "tip_rms_mm": tip, "timing_error_ms": h["timing_error_ms"], "precision": h["precision"],
+        "recall": h["recall"], "location_error_mm": h["location_error_mm"],
+        "location_in_zone": h["location_in_zone"], "simulated_mode_accuracy": h["simulated_mode_accuracy"],
+        "by_control": by_control, "per_score": per_score,
+    }
+
+
+def _classifiers(runs: list[ScoreRun]) -> dict:
+    from percscore.gestures import analysis, library
+
+    lib = library.bundled()
+    out = {}
+    for grip in sorted({r.timeline.grip for r in runs}):
+        try:
+            out[grip] = analysis.fit_mode_classifier(lib, grip)
+        except ValueError:
+            continue
+    return out
+
+
+def evaluate(paths: Sequence[str | Path], out_dir: str | Path, *, progress: ProgressFn | None = None) -> dict:
+    """Simulate every score with both controllers; write metrics.json and the figures."""
+    from percscore.evaluation import figures
+    from percscore.io import atomic_write_text, canonical_json
+
+    runs = run_scores(paths, progress=progress)
+    doc = metrics_document(runs)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "metrics.json", canonical_json(doc))
+    figures.write_all(runs, doc, out)
+    return doc
+
+
+__all__ = ["evaluate", "metrics_document", "run_scores"]

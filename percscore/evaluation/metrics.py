@@ -1,0 +1,103 @@
+"""The thesis's measurements (§5.2.3, FIG 5.4/5.5, TAB 5.1, FIG 6.7) on our simulations."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from percscore import instrument
+from percscore.types import GesturePlan, Performance, Timeline, TipTrajectory
+
+
+@dataclass(frozen=True)
+class ScoreRun:
+    """One score simulated with both controllers."""
+
+    name: str
+    timeline: Timeline
+    plan: GesturePlan
+    trajectory: TipTrajectory
+    perf: dict[str, Performance]   # control -> performance
+
+
+def stroke_rms_mm(perf: Performance, plan: GesturePlan) -> list[tuple[int, str, float]]:
+    """(stroke, mode, RMS tip error in mm over its gesture unit) per stroke (FIG 5.5)."""
+    modes = {s.index: s.mode for s in perf.timeline.strokes}
+    out = []
+    for u in plan.units:
+        if u.hand not in perf.hands:
+            continue
+        h = perf.hands.index(u.hand)
+        sel = (perf.t >= u.t_start) & (perf.t <= u.t_end)
+        if not sel.any():
+            continue
+        e = np.linalg.norm(perf.tip[h, sel] - perf.tip_target[h, sel], axis=1)
+        out.append((u.stroke, modes[u.stroke], float(np.sqrt(np.mean(e**2)) * 1000.0)))
+    return out
+
+
+def correct_impacts(perf: Performance) -> dict[int, object]:
+    """stroke index -> its impact, for impacts on the scored drum's membrane."""
+    drums = {s.index: s.drum for s in perf.timeline.strokes}
+    return {i.stroke: i for i in perf.impacts
+            if i.stroke is not None and i.surface == "membrane" and i.drum == drums[i.stroke]}
+
+
+def counts(perf: Performance) -> tuple[int, int, int]:
+    """(correct impacts, all impacts, scored strokes) for precision and recall."""
+    return len(correct_impacts(perf)), len(perf.impacts), len(perf.timeline.strokes)
+
+
+def timing_errors_ms(perf: Performance) -> np.ndarray:
+    """Simulated onset minus scored time (ms) of every correct impact."""
+    return np.array([(i.time_s - i.score_time_s) * 1000.0 for i in correct_impacts(perf).values()])
+
+
+def location_records(perf: Performance) -> list[dict]:
+    """Per correct impact: location class, r/R, theta, in-zone flag, error (mm) to the
+    scored strike point of that stroke (FIG 6.7)."""
+    place = {p.drum.id: p for p in instrument.place_drums(perf.timeline.drums, perf.timeline.setup)}
+    strokes = {s.index: s for s in perf.timeline.strokes}
+    out = []
+    for k, im in sorted(correct_impacts(perf).items()):
+        s = strokes[k]
+        p = place[im.drum]
+        target = instrument.strike_point(p, s.location, s.hand)
+        pos = np.array([p.center[0] + im.r_over_R * p.radius_m * math.cos(im.theta_rad),
+                        p.center[1] + im.r_over_R * p.radius_m * math.sin(im.theta_rad)])
+        lo, hi = instrument.LOCATION_ZONES[s.location]
+        out.append({"stroke": k, "location": s.location, "r_over_R": im.r_over_R, "theta_rad": im.theta_rad,
+                    "in_zone": bool(lo <= im.r_over_R <= hi),
+                    "error_mm": float(np.linalg.norm(pos - target[:2]) * 1000.0)})
+    return out
+
+
+def simulated_modes(perf: Performance, classifiers: dict) -> list[tuple[int, str, str]]:
+    """(stroke, scored mode, recognised mode) for strokes whose features are defined.
+
+    The features are the thesis's (§4.3.2) on the *simulated* tip height around the
+    simulated impact onsets of each hand; the classifier is trained on the library
+    (TAB 5.1's protocol).
+    """
+    from percscore.gestures import analysis
+
+    clf = classifiers.get(perf.timeline.grip)
+    if clf is None:
+        return []
+    strokes = {s.index: s for s in perf.timeline.strokes}
+    good = correct_impacts(perf)
+    out = []
+    for h, hand in enumerate(perf.hands):
+        ims = sorted((i for i in good.values() if i.hand == hand), key=lambda i: i.time_s)
+        if len(ims) < 2:
+            continue
+        X = analysis.stroke_features(perf.tip[h, :, 2], [i.time_s for i in ims], rate_hz=perf.frame_rate_hz,
+                                     t0=float(perf.t[0]), refine=True)
+        for row, im in zip(X, ims[1:]):
+            s = strokes[im.stroke]
+            if not np.isfinite(row).all() or s.mode not in clf.classes:
+                continue
+            out.append((im.stroke, s.mode, str(clf.predict(row)[0])))
+    return out

@@ -1,0 +1,34 @@
+"""Shared simulations for the physics tests (module/session scoped: each runs once)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from percscore import pipeline
+from percscore.physics import simulate
+
+DATA = Path(__file__).parent / "data"
+
+
+def _run(name: str, control: str = "hybrid"):
+    tl = pipeline.compile_file(DATA / name)
+    plan, traj = pipeline.plan(tl)
+    return tl, plan, traj, simulate(tl, traj, control=control)
+
+
+@pytest.fixture(scope="session")
+def french():
+    """(timeline, plan, trajectory, performance) of the short French score, hybrid."""
+    return _run("short.pscore")
+
+
+@pytest.fixture(scope="session")
+def french_id():
+    return _run("short.pscore", "id")
+
+
+@pytest.fixture(scope="session")
+def german():
+    return _run("short-german.pscore")

@@ -169,8 +169,57 @@ def _segment_cylinder(p0: np.ndarray, p1: np.ndarray, radius: float, color: Sequ
     return _pack(pos, nrm, color)
 
 
+def _project_to_floor(p: np.ndarray, light: np.ndarray) -> np.ndarray:
+    """Points (N, 3) pushed along the light direction onto z = 0 (their planar shadow)."""
+    return p - light[None, :] * (p[:, 2:3] / light[2])
+
+
+def drum_shadow(place: DrumPlacement, light: Sequence[float]) -> np.ndarray:
+    """The drum's shadow on the floor as a few flat triangles: the convex hull of the
+    kettle and hoop's projection, plus one quad per leg.
+
+    Drawing the full drum mesh squashed flat would cover the same pixels dozens of times
+    (every triangle of the kettle lands inside the hull); on a software rasteriser that
+    overdraw is most of the cost of a moving camera."""
+    from scipy.spatial import ConvexHull
+
+    L = np.asarray(light, dtype=np.float64)
+    L = L / np.linalg.norm(L)
+    R = place.radius_m
+    cx, cy, H = place.center
+    phi = np.linspace(0, 2 * np.pi, DRUM_SEGMENTS, endpoint=False)
+    rings = []
+    for r, z in ((R + HOOP_WIDTH_M, H + HOOP_HEIGHT_ABOVE_HEAD_M), (R + 0.6 * HOOP_WIDTH_M, H - 0.06),
+                 (0.7 * R, H - 0.06 - 0.8 * R * 0.7), (0.0, H - 0.06 - 0.8 * R)):
+        rings.append(np.stack([cx + r * np.cos(phi), cy + r * np.sin(phi), np.full_like(phi, z)], axis=1))
+    flat = _project_to_floor(np.concatenate(rings), L)[:, :2]
+    hull = flat[ConvexHull(flat).vertices]
+    c = hull.mean(axis=0)
+    tris = []
+    for k in range(len(hull)):
+        tris += [c, hull[k], hull[(k + 1) % len(hull)]]
+    for k in range(3):
+        a = 2 * math.pi * k / 3 + math.pi / 6
+        p0 = np.array([[cx + 0.75 * R * math.cos(a), cy + 0.75 * R * math.sin(a), H - 0.45 * R]])
+        q0 = _project_to_floor(p0, L)[0, :2]
+        q1 = np.array([cx + 0.95 * R * math.cos(a), cy + 0.95 * R * math.sin(a)])
+        d = q1 - q0
+        n = np.array([-d[1], d[0]]) / max(1e-9, np.linalg.norm(d)) * 0.012
+        tris += [q0 - n, q0 + n, q1 + n, q0 - n, q1 + n, q1 - n]
+    xy = np.array(tris)
+    pos = np.concatenate([xy, np.zeros((len(xy), 1))], axis=1)
+    return _pack(pos, np.tile([0.0, 0.0, 1.0], (len(pos), 1)))
+
+
 def static_scene(places: Sequence[DrumPlacement]) -> np.ndarray:
     """Every drum of the set, in one array (the floor is drawn separately)."""
     if not places:
         return np.zeros((0, 9), dtype=np.float32)
     return np.concatenate([drum_mesh(p) for p in places])
+
+
+def static_shadows(places: Sequence[DrumPlacement], light: Sequence[float]) -> np.ndarray:
+    """The drums' shadows, flat on the floor, in one array."""
+    if not places:
+        return np.zeros((0, 9), dtype=np.float32)
+    return np.concatenate([drum_shadow(p, light) for p in places])

@@ -8,6 +8,7 @@ machine with the same Pillow.
 
 from __future__ import annotations
 
+import bisect
 import functools
 from dataclasses import dataclass
 from typing import Sequence
@@ -45,15 +46,15 @@ def _beat_text(beat: float) -> str:
     return str(int(beat)) if abs(beat - round(beat)) < 1e-6 else f"{beat:.2f}".rstrip("0").rstrip(".")
 
 
-def info_state(timeline: Timeline, t: float) -> InfoState:
-    """State of the stroke sounding at ``t`` (s): the latest stroke with time_s <= t."""
+def info_state(timeline: Timeline, t: float, times: Sequence[float] | None = None) -> InfoState:
+    """State of the stroke sounding at ``t`` (s): the latest stroke with time_s <= t.
+
+    ``times``: the strokes' times, precomputed (sorted, as in a Timeline) to save the scan."""
     strokes: Sequence[Stroke] = timeline.strokes
-    current = None
-    for s in strokes:  # strokes are sorted by time; short scores keep this cheap
-        if s.time_s <= t + 1e-9:
-            current = s
-        else:
-            break
+    if times is None:
+        times = [s.time_s for s in strokes]
+    k = bisect.bisect_right(times, t + 1e-9)
+    current = strokes[k - 1] if k else None
     title = timeline.title or "untitled"
     if current is None:
         return InfoState(title, None, None, timeline.tempo_bpm, None, None, timeline.grip)

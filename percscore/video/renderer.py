@@ -22,8 +22,6 @@ from percscore.video.scene import INSTANCE_FLOATS, Scene
 
 _FLIP = np.diag([1.0, -1.0, 1.0, 1.0])
 _IDENTITY_INSTANCE = np.array([[0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1]], dtype=np.float32)
-_INSTANCE_FORMAT = "3f 3f 3f 3f 3f 4f/i"
-_INSTANCE_ATTRS = ("i_pos", "i_c0", "i_c1", "i_c2", "i_scale", "i_color")
 
 
 def create_context() -> moderngl.Context:
@@ -56,32 +54,35 @@ class Renderer:
         self._bg_key: tuple | None = None
         self.buffer = np.empty((height, width, 3), dtype=np.uint8)
 
-        self.solid = ctx.program(vertex_shader=shaders.SOLID_VS, fragment_shader=shaders.SOLID_FS)
+        self.progs = {m: ctx.program(*shaders.solid_sources(m)) for m in shaders.SOLID_MODES}
         self.trail_prog = ctx.program(vertex_shader=shaders.TRAIL_VS, fragment_shader=shaders.TRAIL_FS)
         self.overlay_prog = ctx.program(vertex_shader=shaders.OVERLAY_VS, fragment_shader=shaders.OVERLAY_FS)
         self._set_lighting()
 
-        # Unit primitives, each with a dynamic instance buffer.
+        # Unit primitives, each with a dynamic instance buffer, drawn lit and as shadows.
         self._prims = {}
         unit = {"sphere": meshes.unit_sphere(), "cylinder": meshes.unit_cylinder(), "box": meshes.unit_cube()}
         for name, mesh in unit.items():
             ibo = ctx.buffer(reserve=scene.max_instances * INSTANCE_FLOATS * 4, dynamic=True)
-            self._prims[name] = (self._instanced_vao(mesh, ibo), ibo)
+            m = self._mesh(mesh)
+            self._prims[name] = (self._vao("VLIT", m, ibo), self._vao("SHADOW", m, ibo), ibo)
         # Static meshes drawn with one identity instance.
         ident = ctx.buffer(_IDENTITY_INSTANCE.tobytes())
         drums = meshes.static_scene(scene.places)
         if len(drums):
-            self._drums = self._static_vao(drums, ident)
+            self._drums = self._vao("LIT", self._mesh(drums), ident)
+            self._drum_shadows = self._vao("SHADOW", self._mesh(meshes.static_shadows(scene.places, C.KEY_DIR)),
+                                           ident)
         else:
-            self._drums = None
-        self._floor = self._static_vao(meshes.floor_quad(C.FLOOR_HALF_M), ident)
+            self._drums = self._drum_shadows = None
+        self._floor = self._vao("FLOOR", self._mesh(meshes.floor_quad(C.FLOOR_HALF_M)), ident)
         # Markers: disc + ring meshes, instanced.
         n_imp = max(1, len(scene.performance.impacts))
         self._disc_ibo = ctx.buffer(reserve=n_imp * INSTANCE_FLOATS * 4, dynamic=True)
         self._ring_ibo = ctx.buffer(reserve=n_imp * INSTANCE_FLOATS * 4, dynamic=True)
         ring_inner = 1.0 - C.MARKER_RING_WIDTH_M / C.MARKER_RADIUS_M
-        self._disc_vao = self._instanced_vao(meshes.unit_disc(), self._disc_ibo)
-        self._ring_vao = self._instanced_vao(meshes.unit_ring(ring_inner), self._ring_ibo)
+        self._disc_vao = self._vao("FLAT", self._mesh(meshes.unit_disc()), self._disc_ibo)
+        self._ring_vao = self._vao("FLAT", self._mesh(meshes.unit_ring(ring_inner)), self._ring_ibo)
         # Trails: 6 vertices per segment, 3 + 3 + 1 + 4 floats each.
         n_pts = int(C.TRAIL_S * scene.performance.frame_rate_hz / C.TRAIL_STRIDE) + 3
         self._trail_vbo = ctx.buffer(reserve=max(1, len(scene.performance.hands)) * n_pts * 6 * 11 * 4, dynamic=True)
@@ -91,6 +92,7 @@ class Renderer:
         quad = np.array([0, 0, 1, 0, 1, 1, 0, 0, 1, 1, 0, 1], dtype=np.float32)
         self._quad_vao = ctx.vertex_array(self.overlay_prog, [(ctx.buffer(quad.tobytes()), "2f", "in_uv")])
         self._info_key = None
+        self._stroke_times = [st.time_s for st in scene.performance.timeline.strokes]
         self._info_tex: moderngl.Texture | None = None
         entries = legend_entries(scene.color_by, scene.performance.hands, scene.has_stray)
         if scene.color_by == "mode":
@@ -100,33 +102,53 @@ class Renderer:
         self._legend_tex = self._texture(self._legend_img)
 
     # --- setup helpers ---------------------------------------------------------------
-    def _static_vao(self, mesh: np.ndarray, ident: moderngl.Buffer):
-        return self._instanced_vao(mesh, ident)
-
-    def _instanced_vao(self, mesh: np.ndarray, ibo: moderngl.Buffer):
+    def _mesh(self, mesh: np.ndarray) -> tuple[moderngl.Buffer, moderngl.Buffer]:
+        """Vertex and index buffers of a mesh (identical vertices merged)."""
         verts, idx = meshes.indexed(mesh)
-        vbo = self.ctx.buffer(verts.tobytes())
-        return self.ctx.vertex_array(self.solid, [(vbo, "3f 3f 3f", "in_pos", "in_norm", "in_col"),
-                                                  (ibo, _INSTANCE_FORMAT, *_INSTANCE_ATTRS)],
-                                     index_buffer=self.ctx.buffer(idx.tobytes()), index_element_size=4)
+        return self.ctx.buffer(verts.tobytes()), self.ctx.buffer(idx.tobytes())
+
+    def _vao(self, mode: str, mesh: tuple[moderngl.Buffer, moderngl.Buffer], ibo: moderngl.Buffer):
+        prog = self.progs[mode]
+        vbo, index = mesh
+        # Attributes a pass does not read (e.g. normals for shadows) are optimised out of
+        # the program; bind only those it has, skipping the others' bytes.
+        per_vertex = [("in_pos", "3f"), ("in_norm", "3f"), ("in_col", "3f")]
+        per_inst = [("i_pos", "3f"), ("i_c0", "3f"), ("i_c1", "3f"), ("i_c2", "3f"), ("i_scale", "3f"),
+                    ("i_color", "4f")]
+
+        def layout(attrs, suffix=""):
+            fmt, names = [], []
+            for name, f in attrs:
+                if name in prog:
+                    fmt.append(f)
+                    names.append(name)
+                else:
+                    fmt.append(f"{int(f[0]) * 4}x")
+            return " ".join(fmt) + suffix, names
+
+        fv, nv = layout(per_vertex)
+        fi, ni = layout(per_inst, "/i")
+        return self.ctx.vertex_array(prog, [(vbo, fv, *nv), (ibo, fi, *ni)], index_buffer=index,
+                                     index_element_size=4)
 
     def _set_lighting(self) -> None:
-        u = self.solid
-        u["u_key_dir"].value = C.KEY_DIR
-        u["u_fill_dir"].value = C.FILL_DIR
-        u["u_sky"].value = C.SKY_COLOR
-        u["u_ground"].value = C.GROUND_COLOR
-        u["u_background"].value = C.BACKGROUND
-        u["u_grid_color"].value = C.FLOOR_GRID_COLOR
-        u["u_floor_color"].value = C.FLOOR_COLOR
-        u["u_key"].value = C.KEY_STRENGTH
-        u["u_fill"].value = C.FILL_STRENGTH
-        u["u_specular"].value = C.SPECULAR
-        u["u_shininess"].value = C.SHININESS
-        u["u_shadow_alpha"].value = C.SHADOW_ALPHA
-        u["u_grid"].value = C.FLOOR_GRID_M
-        u["u_floor_half"].value = C.FLOOR_HALF_M
-        u["u_floor_z"].value = 0.0
+        key = np.asarray(C.KEY_DIR) / np.linalg.norm(C.KEY_DIR)
+        fill = np.asarray(C.FILL_DIR) / np.linalg.norm(C.FILL_DIR)
+        # The floor's constant lighting: normal +z, so the hemisphere gives the sky colour.
+        floor_light = (np.asarray(C.SKY_COLOR) + C.KEY_STRENGTH * max(key[2], 0.0)
+                       + C.FILL_STRENGTH * max(fill[2], 0.0))
+        values = {
+            "u_key_dir": C.KEY_DIR, "u_fill_dir": C.FILL_DIR, "u_sky": C.SKY_COLOR, "u_ground": C.GROUND_COLOR,
+            "u_background": C.BACKGROUND, "u_grid_color": C.FLOOR_GRID_COLOR, "u_floor_color": C.FLOOR_COLOR,
+            "u_floor_light": tuple(float(x) for x in floor_light), "u_key": C.KEY_STRENGTH,
+            "u_fill": C.FILL_STRENGTH, "u_specular": C.SPECULAR, "u_shininess": C.SHININESS,
+            "u_shadow_alpha": C.SHADOW_ALPHA, "u_grid": C.FLOOR_GRID_M, "u_floor_half": C.FLOOR_HALF_M,
+            "u_floor_z": 0.0,
+        }
+        for prog in self.progs.values():
+            for name, v in values.items():
+                if name in prog:
+                    prog[name].value = v
 
     def _texture(self, img: np.ndarray) -> moderngl.Texture:
         tex = self.ctx.texture((img.shape[1], img.shape[0]), 4, np.ascontiguousarray(img).tobytes())
@@ -145,11 +167,10 @@ class Renderer:
         ctx, scene = self.ctx, self.scene
         cam = self.camera(t)
         vp = (_FLIP @ cam.view_proj).T.astype("f4").tobytes()  # GLSL wants column-major
-        s = self.solid
         # --- upload -----------------------------------------------------------------
         inst = scene.instances(t)
         counts = {}
-        for name, (vao, ibo) in self._prims.items():
+        for name, (_, _, ibo) in self._prims.items():
             counts[name] = len(inst[name])
             if counts[name]:
                 ibo.write(inst[name].tobytes())
@@ -160,8 +181,11 @@ class Renderer:
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.CULL_FACE)
         ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
-        s["u_view_proj"].write(vp)
-        s["u_eye"].value = tuple(float(x) for x in cam.eye)
+        eye = tuple(float(x) for x in cam.eye)
+        for prog in self.progs.values():
+            prog["u_view_proj"].write(vp)
+            if "u_eye" in prog:
+                prog["u_eye"].value = eye
         # The static part (floor, drum shadows, drums) depends only on the camera: for a
         # fixed camera it is drawn once and copied in (colour and depth) every frame.
         if self._bg_key != cam.key:
@@ -174,20 +198,17 @@ class Renderer:
         # Body shadows: opaque darkened floor, tested against the drums' depth (so they
         # pass behind nothing), writing no depth (the floor keeps depth 1).
         self.fbo.depth_mask = False
-        s["u_mode"].value = 1
-        for name, (vao, _) in self._prims.items():
+        for name, (_, shadow, _) in self._prims.items():
             if counts[name]:
-                vao.render(moderngl.TRIANGLES, instances=counts[name])
+                shadow.render(moderngl.TRIANGLES, instances=counts[name])
         self.fbo.depth_mask = True
-        s["u_mode"].value = 0
-        for name, (vao, _) in self._prims.items():
+        for name, (lit, _, _) in self._prims.items():
             if counts[name]:
-                vao.render(moderngl.TRIANGLES, instances=counts[name])
+                lit.render(moderngl.TRIANGLES, instances=counts[name])
         # Transparent layers: markers (discs, then their rings), trails, text panels.
         ctx.enable(moderngl.BLEND)
         self.fbo.depth_mask = False
         if n_markers:
-            s["u_mode"].value = 2
             self._disc_vao.render(moderngl.TRIANGLES, instances=n_markers)
             self._ring_vao.render(moderngl.TRIANGLES, instances=n_markers)
         if n_trail:
@@ -207,20 +228,17 @@ class Renderer:
 
         Floor and shadows write no depth: nothing is below the floor, so painter's order
         suffices and nothing z-fights with it; the drums then write depth normally."""
-        ctx, s = self.ctx, self.solid
+        ctx = self.ctx
         self._bg_fbo.use()
         ctx.viewport = (0, 0, self.width, self.height)
         ctx.clear(*C.BACKGROUND, 1.0, depth=1.0)
         ctx.disable(moderngl.BLEND)
         self._bg_fbo.depth_mask = False
-        s["u_mode"].value = 3
         self._floor.render(moderngl.TRIANGLES)
-        if self._drums is not None:
-            s["u_mode"].value = 1
-            self._drums.render(moderngl.TRIANGLES)
+        if self._drum_shadows is not None:
+            self._drum_shadows.render(moderngl.TRIANGLES)
         self._bg_fbo.depth_mask = True
         if self._drums is not None:
-            s["u_mode"].value = 0
             self._drums.render(moderngl.TRIANGLES)
 
     def _upload_markers(self, t: float) -> int:
@@ -273,7 +291,7 @@ class Renderer:
         return len(data)
 
     def _update_info(self, t: float) -> None:
-        state = info_state(self.scene.performance.timeline, t)
+        state = info_state(self.scene.performance.timeline, t, self._stroke_times)
         if state != self._info_key:
             if self._info_tex is not None:
                 self._info_tex.release()

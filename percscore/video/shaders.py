@@ -1,10 +1,11 @@
 """GLSL 3.30 sources.
 
 SOLID draws every shaded mesh: unit primitives instanced per geom (position, rotation
-columns, scale, colour per instance) and the static drums (one identity instance).  Its
-``u_mode`` selects lit shading (0), a planar shadow squashed onto the floor along the key
-light (1, drawn as opaque darkened floor), flat unlit colour for markers (2), or the floor
-with its grid (3).
+columns, scale, colour per instance) and the static drums (one identity instance).  It is
+compiled once per pass (``solid_sources``): LIT shading per pixel (the drums, drawn once
+per camera), VLIT shading per vertex (the moving body and mallets), SHADOW (squashed onto the floor
+along the key light, drawn as opaque darkened floor), FLAT unlit colour for markers, and
+the FLOOR with its grid.
 
 TRAIL expands a polyline into a ribbon of constant pixel width in clip space, so thin
 trails stay visible at any distance.
@@ -12,11 +13,31 @@ trails stay visible at any distance.
 OVERLAY draws a text texture at a pixel rectangle.
 """
 
-SOLID_VS = """
-#version 330
-uniform mat4 u_view_proj;
-uniform int u_mode;
+_LIGHTING = """
+uniform vec3 u_eye;
 uniform vec3 u_key_dir;
+uniform vec3 u_fill_dir;
+uniform vec3 u_sky;
+uniform vec3 u_ground;
+uniform float u_key;
+uniform float u_fill;
+uniform float u_specular;
+uniform float u_shininess;
+vec3 shade(vec3 base, vec3 N, vec3 world) {
+    vec3 V = normalize(u_eye - world);
+    if (dot(N, V) < 0.0) N = -N;  // two-sided: open meshes (heads, hoops) seen from below
+    vec3 K = normalize(u_key_dir);
+    vec3 F = normalize(u_fill_dir);
+    vec3 hemi = mix(u_ground, u_sky, 0.5 + 0.5 * N.z);
+    float kd = max(dot(N, K), 0.0);
+    float fd = max(dot(N, F), 0.0);
+    float sp = kd > 0.0 ? pow(max(dot(N, normalize(K + V)), 0.0), u_shininess) * u_specular : 0.0;
+    return base * (hemi + u_key * kd + u_fill * fd) + vec3(sp);
+}
+"""
+
+_SOLID_VS = """
+uniform mat4 u_view_proj;
 uniform float u_floor_z;
 in vec3 in_pos;
 in vec3 in_norm;
@@ -35,32 +56,27 @@ void main() {
     vec3 w = i_pos + R * (in_pos * i_scale);
     // Normals of a non-uniformly scaled solid: inverse-transpose of R*S is R*S^-1.
     v_norm = R * (in_norm / i_scale);
-    if (u_mode == 1) {
-        vec3 L = normalize(u_key_dir);
-        w = w - L * ((w.z - u_floor_z) / L.z);
-        w.z = u_floor_z + 0.001;
-    }
+#ifdef SHADOW
+    vec3 L = normalize(u_key_dir);
+    w = w - L * ((w.z - u_floor_z) / L.z);
+    w.z = u_floor_z + 0.001;
+#endif
     v_world = w;
     v_color = vec4(in_col, 1.0) * i_color;
+#ifdef VLIT
+    // The moving solids are lit per vertex: their meshes are fine enough (24 segments)
+    // that it looks the same, and their pixels then cost a copy of the colour.
+    v_color.rgb = shade(v_color.rgb, normalize(v_norm), w);
+#endif
     gl_Position = u_view_proj * vec4(w, 1.0);
 }
 """
 
-SOLID_FS = """
-#version 330
-uniform int u_mode;
-uniform vec3 u_eye;
-uniform vec3 u_key_dir;
-uniform vec3 u_fill_dir;
-uniform vec3 u_sky;
-uniform vec3 u_ground;
+_SOLID_FS = """
 uniform vec3 u_background;
 uniform vec3 u_floor_color;
 uniform vec3 u_grid_color;
-uniform float u_key;
-uniform float u_fill;
-uniform float u_specular;
-uniform float u_shininess;
+uniform vec3 u_floor_light;
 uniform float u_shadow_alpha;
 uniform float u_grid;
 uniform float u_floor_half;
@@ -68,37 +84,40 @@ in vec3 v_world;
 in vec3 v_norm;
 in vec4 v_color;
 out vec4 f_color;
-
-vec3 lit(vec3 base, vec3 N, vec3 V) {
-    vec3 K = normalize(u_key_dir);
-    vec3 F = normalize(u_fill_dir);
-    vec3 hemi = mix(u_ground, u_sky, 0.5 + 0.5 * N.z);
-    float kd = max(dot(N, K), 0.0);
-    float fd = max(dot(N, F), 0.0);
-    float sp = pow(max(dot(N, normalize(K + V)), 0.0), u_shininess) * u_specular * step(0.0, kd);
-    return base * (hemi + u_key * kd + u_fill * fd) + vec3(sp);
-}
-
 void main() {
-    if (u_mode == 2) { f_color = v_color; return; }
-    vec3 V = normalize(u_eye - v_world);
-    if (u_mode == 1 || u_mode == 3) {
-        // Floor (3) and shadows on it (1) share one colour function: a shadow is the floor
-        // darkened, drawn opaque, so overlapping shadows never darken twice.
-        vec2 g = abs(fract(v_world.xy / u_grid + 0.5) - 0.5) * u_grid;
-        float line = 1.0 - smoothstep(0.004, 0.008, min(g.x, g.y));
-        vec3 c = lit(mix(u_floor_color, u_grid_color, line), vec3(0.0, 0.0, 1.0), V);
-        if (u_mode == 1) c *= 1.0 - u_shadow_alpha;
-        // The floor fades into the background toward its edges: no visible horizon line.
-        float r = length(v_world.xy) / u_floor_half;
-        f_color = vec4(mix(c, u_background, smoothstep(0.35, 1.0, r)), 1.0);
-        return;
-    }
-    vec3 N = normalize(v_norm);
-    if (dot(N, V) < 0.0) N = -N;  // two-sided: open meshes (heads, hoops) seen from below
-    f_color = vec4(lit(v_color.rgb, N, V), v_color.a);
+#if defined(FLAT) || defined(VLIT)
+    f_color = v_color;
+#elif defined(FLOOR) || defined(SHADOW)
+    // Floor and the shadows on it share one colour: a shadow is the floor darkened, drawn
+    // opaque, so overlapping shadows never darken twice.  The floor is flat and matte, so
+    // its lighting (u_floor_light) is one constant computed on the CPU.
+    vec2 g = abs(fract(v_world.xy / u_grid + 0.5) - 0.5) * u_grid;
+    float line = 1.0 - smoothstep(0.004, 0.008, min(g.x, g.y));
+    vec3 c = mix(u_floor_color, u_grid_color, line) * u_floor_light;
+#ifdef SHADOW
+    c *= 1.0 - u_shadow_alpha;
+#endif
+    // The floor fades into the background toward its edges: no visible horizon line.
+    float r = length(v_world.xy) / u_floor_half;
+    f_color = vec4(mix(c, u_background, smoothstep(0.35, 1.0, r)), 1.0);
+#else
+    f_color = vec4(shade(v_color.rgb, normalize(v_norm), v_world), v_color.a);
+#endif
 }
 """
+
+# One program per pass, specialised at compile time: an "uber-shader" branching on a
+# uniform costs several times more per pixel on Mesa's llvmpipe.
+SOLID_MODES: tuple[str, ...] = ("LIT", "VLIT", "SHADOW", "FLAT", "FLOOR")
+
+
+def solid_sources(mode: str) -> tuple[str, str]:
+    """(vertex, fragment) sources of the SOLID program for one pass."""
+    if mode not in SOLID_MODES:
+        raise ValueError(mode)
+    head = f"#version 330\n#define {mode}\n"
+    return head + _LIGHTING + _SOLID_VS, head + _LIGHTING + _SOLID_FS
+
 
 TRAIL_VS = """
 #version 330

@@ -11,6 +11,7 @@ accent             accent (>)
 vertical-accent    strong accent / marcato (^)
 staccato           staccato dot (·)
 piston             the word "piston" above the stroke (not in TAB 6.1)
+grip               in the header; a change of grip: "german grip" above the stroke
 hand R / L         a fingering "R" / "L" above the note (the sticking)
 location           a small word below the staff where it changes:
                    "o" one-third, "c" center, "r" rim
@@ -314,7 +315,8 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
     header = [(md.title, HEADER_TITLE_Y, "center", "xx-large")]
     if timeline.composer:
         header.append((timeline.composer, HEADER_LINE_Y, "right", "medium"))
-    header.append((f"Tuning: {tuning}   ({timeline.grip} grip)", HEADER_LINE_Y, "left", "medium"))
+    grip = timeline.strokes[0].grip if timeline.strokes else timeline.grip
+    header.append((f"Tuning: {tuning}   ({grip} grip)", HEADER_LINE_Y, "left", "medium"))
     for content, y, justify, size in header:
         x = {"left": 0, "center": HEADER_WIDTH / 2, "right": HEADER_WIDTH}[justify]
         tb = text.TextBox(content, x, y)
@@ -379,8 +381,9 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
                 return m, float(offset - b.start)
         return measures[-1], float(bars[-1].length)
 
-    # Articulations, sticking, location, piston word, drum names.
+    # Articulations, sticking, location, piston word, grip changes, drum names.
     prev_loc: str | None = None
+    prev_grip = timeline.strokes[0].grip if timeline.strokes else timeline.grip
     named: set[str] = set()  # percussion staff: each drum is named where it first plays
     for e, h in zip(events, heads):
         s0 = e.strokes[0]
@@ -404,6 +407,13 @@ def engrave(timeline: Timeline, *, staff: str = "timpani") -> stream.Score:
             te.placement = "below"
             m.insert(off, te)
             prev_loc = s0.location
+        if s0.grip != prev_grip:
+            m, off = where(e.offset)
+            te = expressions.TextExpression(f"{s0.grip} grip")
+            te.placement = "above"
+            te.style.fontStyle = "italic"
+            m.insert(off, te)
+            prev_grip = s0.grip
         if staff == "percussion" and len(timeline.drums) > 1 and s0.drum not in named:
             named.add(s0.drum)
             m, off = where(e.offset)

@@ -52,6 +52,7 @@ LOCATION_WORDS = {
 RAMP_WORDS = {"accel": "accel", "accel.": "accel", "accelerando": "accel", "stringendo": "accel",
               "rit": "rit", "rit.": "rit", "ritard.": "rit", "ritardando": "rit", "rall": "rit", "rall.": "rit",
               "rallentando": "rit", "ritenuto": "rit", "riten.": "rit", "allargando": "rit"}
+GRIP_WORDS = {"french grip": "french", "german grip": "german", "french": "french", "german": "german"}
 PSCORE_DYNAMICS = ("pp", "p", "mp", "mf", "f", "ff")
 # Louder/softer markings folded into the notation's six levels; sforzandi become accents.
 DYNAMIC_FOLD = {"ppp": "pp", "pppp": "pp", "fff": "ff", "ffff": "ff"}
@@ -94,6 +95,7 @@ class _Item:
     written: Fraction | None = None  # the notated value (before the tuplet factor)
     dynamic: str | None = None
     location: str | None = None
+    grip: str | None = None  # a grip change on this stroke
     bar: int = 0
 
 
@@ -116,6 +118,7 @@ class _Part:
     ramps: list[tuple[Fraction, str]]  # (offset, "accel"|"rit") of a ramp's text
     wedges: list[tuple[Fraction, Fraction, str]]  # (start, end offset, "cresc"|"dim")
     notes: list[str] = field(default_factory=list)  # warnings
+    grip: str = "french"  # the grip at the start
 
 
 def _warn(notes: list[str], msg: str) -> None:
@@ -165,7 +168,14 @@ def _load(path: Path, part_name: str | None):
     composer = (md.composer or "") if md else ""
     if composer == "Music21":  # music21's placeholder when a file names no composer
         composer = ""
-    return part, title or path.stem, composer
+    # The grip, if the header says it (as percscore's own sheets do: "(german grip)").
+    grip = "french"
+    from music21 import text as m21text
+
+    for tb in sc.getElementsByClass(m21text.TextBox) if isinstance(sc, stream.Score) else ():
+        if "german grip" in (tb.content or "").lower():
+            grip = "german"
+    return part, title or path.stem, composer, grip
 
 
 def _dynamic_name(value: str, notes: list[str], where: str) -> tuple[str | None, bool]:
@@ -189,7 +199,7 @@ def read_part(path: str | Path, *, part: str | None = None) -> _Part:
     from music21 import articulations, chord, dynamics, expressions, note, stream, tempo
 
     path = Path(path)
-    p, title, composer = _load(path, part)
+    p, title, composer, grip0 = _load(path, part)
     notes: list[str] = []
     measures = list(p.getElementsByClass(stream.Measure))
     if not measures:
@@ -259,7 +269,8 @@ def read_part(path: str | Path, *, part: str | None = None) -> _Part:
             low = txt.lower()
             if low in RAMP_WORDS:
                 ramps.append((off, RAMP_WORDS[low]))
-            elif txt and low not in LOCATION_WORDS and low != "piston":  # those two are read below
+            elif txt and low not in LOCATION_WORDS and low != "piston" and low not in GRIP_WORDS:
+                # (locations, piston and grips are read with the notes below)
                 _warn(notes, f"{where}: text '{txt}' has no .pscore equivalent; dropped")
         dyn_at: dict[Fraction, str] = {}
         accent_at: set[Fraction] = set()
@@ -272,6 +283,7 @@ def read_part(path: str | Path, *, part: str | None = None) -> _Part:
                 accent_at.add(off)
         loc_at: dict[Fraction, str] = {}
         piston_at: set[Fraction] = set()
+        grip_at: dict[Fraction, str] = {}
         for el in m.recurse().getElementsByClass(expressions.TextExpression):
             low = (el.content or "").strip().lower()
             off = Fraction(el.getOffsetInHierarchy(m)).limit_denominator(10000)
@@ -279,6 +291,8 @@ def read_part(path: str | Path, *, part: str | None = None) -> _Part:
                 loc_at[off] = LOCATION_WORDS[low]
             elif low == "piston":
                 piston_at.add(off)
+            elif low in GRIP_WORDS:
+                grip_at[off] = GRIP_WORDS[low]
         for el in src.notesAndRests:
             off_m = Fraction(el.offset).limit_denominator(10000)
             dur = Fraction(el.quarterLength).limit_denominator(10000)
@@ -340,7 +354,8 @@ def read_part(path: str | Path, *, part: str | None = None) -> _Part:
             cont = el.tie is not None and el.tie.type in ("stop", "continue")
             b.items.append(_Item(pos + off_m, dur, False, pitch=pitch, mode=mode, roll=roll,
                                  tie_continuation=cont, hand=hand, tuplet=tup, written=written,
-                                 dynamic=dyn_at.get(off_m), location=loc_at.get(off_m), bar=m.number))
+                                 dynamic=dyn_at.get(off_m), location=loc_at.get(off_m), grip=grip_at.get(off_m),
+                                 bar=m.number))
         # A dynamic on a rest (or between notes) applies from the next stroke on.
         pending_dyn = [(o, d) for o, d in dyn_at.items()
                        if not any(not it.rest and it.offset == pos + o for it in b.items)]
@@ -357,7 +372,7 @@ def read_part(path: str | Path, *, part: str | None = None) -> _Part:
         bars.append(b)
         pos += length
     tempos.sort()
-    return _Part(title=title, composer=composer, bars=bars, tempos=tempos, ramps=sorted(ramps),
+    return _Part(title=title, composer=composer, grip=grip0, bars=bars, tempos=tempos, ramps=sorted(ramps),
                  wedges=sorted(wedges), notes=notes)
 
 
@@ -585,6 +600,7 @@ def import_part(path: str | Path, *, part: str | None = None) -> str:
     wedges = list(pr.wedges)
     last_roll_item: _Item | None = None
     cur_loc = "one-third"
+    cur_grip = pr.grip
     cur_dyn: str | None = None
     dyn_events = sorted((it.offset, it.dynamic) for b in pr.bars for it in b.items if it.dynamic)
 
@@ -675,6 +691,9 @@ def import_part(path: str | Path, *, part: str | None = None) -> str:
                 if it.tie_continuation and it.roll is None:
                     last_roll_item = None
                 continue
+            if it.grip and it.grip != cur_grip:
+                toks.append(f"grip {it.grip}")
+                cur_grip = it.grip
             if it.location and it.location != cur_loc:
                 toks.append(f"location {it.location}")
                 cur_loc = it.location
@@ -714,7 +733,7 @@ def import_part(path: str | Path, *, part: str | None = None) -> str:
     header = [f'title "{_clean(pr.title)}"']
     if pr.composer:
         header.append(f'composer "{_clean(pr.composer)}"')
-    header.append("grip french")
+    header.append(f"grip {pr.grip}")
     header.append(f"tempo {_fmt_num(tempo0)}")
     header.append(f"meter {meter0[0]}/{meter0[1]}")
     header.append("setup low-left")

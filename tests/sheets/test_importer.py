@@ -218,3 +218,12 @@ R4 L R L | R1 |
     # Both ramps are linear in the source, so the times agree too.
     assert max(abs(a.time_s - b.time_s) for a, b in zip(tl.strokes, back.strokes)) < 1e-6
     assert warns == []
+
+
+def test_grip_changes_round_trip(tmp_path):
+    tl = compile_text('title "g"\ngrip german\nR4 L R L | grip french R4 L R L |\n', "g.pscore")
+    xml = tmp_path / "g.musicxml"
+    write_sheet([tl], xml)
+    assert ">french grip</words>" in xml.read_text()
+    back = compile_text(_import(xml)[0], "back.pscore")
+    assert [s.grip for s in back.strokes] == ["german"] * 4 + ["french"] * 4

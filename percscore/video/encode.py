@@ -52,6 +52,11 @@ class Mp4Writer:
         vs.codec_context.framerate = self.fps
         gop = max(1, int(round(float(self.fps) * C.GOP_S)))
         vs.options = {"preset": C.X264_PRESET, "crf": C.X264_CRF, "g": str(gop), "bf": "2"}
+        # BT.709 matrix, primaries and transfer, tagged in the stream: what players assume
+        # for HD video, so colours look the same in every player (1 = AVCOL_*_BT709).
+        vs.codec_context.colorspace = 1
+        vs.codec_context.color_primaries = 1
+        vs.codec_context.color_trc = 1
         vs.codec_context.thread_type = "AUTO"
         vs.codec_context.thread_count = 0  # x264 picks one per core; output stays deterministic
         self.video = vs
@@ -97,6 +102,7 @@ class Mp4Writer:
         self._queue.put(frame)
 
     def _encode(self, frame: av.VideoFrame) -> None:
+        frame = frame.reformat(format="yuv420p", dst_colorspace="ITU709")
         frame.pts = self._k
         frame.time_base = self.video.codec_context.time_base
         for pkt in self.video.encode(frame):

@@ -49,7 +49,7 @@ from percscore.tui.editor import ScoreEditor
 from percscore.tui.gesture_view import GesturePanel
 from percscore.tui.summary import summarize
 from percscore.tui.template import new_score_text
-from percscore.tui.timeline_view import TimelinePanel
+from percscore.tui.timeline_view import TimelinePanel, drum_legend
 from percscore.types import Performance, Stroke, Timeline, TipTrajectory
 
 CHECK_DEBOUNCE_S = 0.3  # pause after the last keystroke before re-checking
@@ -272,6 +272,8 @@ class PreviewApp(App[None]):
         panel = self.query_one(TimelinePanel)
         panel.stale = False
         panel.timeline = timeline
+        legend = drum_legend(timeline)
+        self.query_one("#timeline-box").border_title = "Timeline" + (f"  drums: {legend}" if legend else "")
         self._follow_cursor()
         self._update_status()
 

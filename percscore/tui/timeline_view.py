@@ -6,10 +6,11 @@ sixteenths and a bar of half notes are both readable at 80 columns (the gesture 
 below shows real time).  A cell shows the playing-mode symbol as it is typed in the score
 (``~ - > ^ . *``) and the impact location's letter (``o c r``).  Rows::
 
-    ruler   │1 ♩=96        │2
+    bar     │1 ♩=96        │2
     R       >c  .r          ~o
     L           -o  -o
-    marks   mf @A           ff
+            mf              ff
+    drum    1   2  2        1       (only with several drums: 1=low 2=high)
 
 The panel keeps a horizontal window that follows the stroke under the editor's cursor
 (scrolling only when that stroke would leave the view, like an editor does), and tells the
@@ -18,6 +19,7 @@ app which span of time, in whole bars, is visible so the gesture panel can show 
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 from rich.style import Style
@@ -43,7 +45,8 @@ HAND_STYLE = {"R": Style(color="#61afef", bold=True), "L": Style(color="#e06c75"
 LOC_STYLE = {"o": Style(color="#abb2bf"), "c": Style(color="#56b6c2"), "r": Style(color="#e5c07b")}
 BAR_STYLE = Style(color="#5c6370")
 MARK_STYLE = Style(color="#c678dd", italic=True)
-DRUM_STYLE = Style(color="#e5c07b")
+DRUM_STYLE = Style(color="#e5c07b", bold=True)
+DRUM_DIM = Style(color="#8a7440")
 TEMPO_STYLE = Style(color="#d19a66")
 CURSOR_STYLE = Style(reverse=True, bold=True)
 
@@ -101,7 +104,7 @@ class TimelinePanel(Widget):
     """Two lanes of strokes (R above, L below) with bars, tempo, dynamics, drum changes."""
 
     DEFAULT_CSS = """
-    TimelinePanel { height: 4; }
+    TimelinePanel { height: 4; }  /* 5 with several drums */
     """
 
     class Window(Message):
@@ -119,12 +122,17 @@ class TimelinePanel(Widget):
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self._cols: list[Column] = []
+        self._xs: list[int] = []
+        self._grid: tuple[list[list[str]], list[list[Style | None]]] = ([[]] * 4, [[]] * 4)
         self._start = 0  # first visible character of the layout
         self._window: tuple[float, float] | None = None
 
     # --- data -------------------------------------------------------------------------
     def watch_timeline(self, timeline: Timeline | None) -> None:
         self._cols = layout(timeline) if timeline else []
+        self._xs = [c.x for c in self._cols]
+        self._grid = draw(timeline, self._cols) if timeline else ([[]] * 4, [[]] * 4)
+        self.styles.height = len(self._grid[0])  # a fifth row names the drums of a multi-drum score
         self._follow()
 
     def watch_highlight(self, _: frozenset[int]) -> None:
@@ -141,7 +149,9 @@ class TimelinePanel(Widget):
 
     def visible_columns(self) -> list[Column]:
         width = max(1, self.size.width - LABEL)
-        return [c for c in self._cols if c.x >= self._start and c.x + c.width <= self._start + width]
+        i = bisect.bisect_left(self._xs, self._start)
+        j = bisect.bisect_right(self._xs, self._start + width)
+        return [c for c in self._cols[i:j] if c.x + c.width <= self._start + width]
 
     def _follow(self) -> None:
         """Scroll so the highlighted onset is visible; report the visible bars' time span."""
@@ -176,68 +186,97 @@ class TimelinePanel(Widget):
         if tl is None:
             return Text("no timeline yet: the score has not compiled", style="italic dim")
         width = max(1, self.size.width - LABEL)
-        rows = [[" "] * width for _ in range(4)]
-        styles: list[list[Style | None]] = [[None] * width for _ in range(4)]
-
-        def put(row: int, x: int, text: str, style: Style | None, *, only_if_free: bool = False) -> None:
-            x -= self._start
-            if x < 0 or x + len(text) > width:
-                return
-            if only_if_free and any(ch != " " for ch in rows[row][x:x + len(text)]):
-                return
-            for k, ch in enumerate(text):
-                rows[row][x + k] = ch
-                styles[row][x + k] = style
-
-        prev: dict[str, str] = {}
-        last_tempo = None
-        bar_x = {c.bar: c.x for c in self._cols if c.bar is not None}
-        for c in self._cols:
-            if c.bar is not None:
-                for r in range(4):
-                    put(r, c.x, "│", BAR_STYLE)
-                put(0, c.x + 1, str(c.bar), BAR_STYLE)
-                continue
-            for s in c.strokes:
-                lane = 1 if s.hand == "R" else 2
-                sym = MODE_SYMBOL.get(s.mode, "?")
-                loc = LOCATION_LETTER.get(s.location, "?")
-                hl = s.index in self.highlight
-                put(lane, c.x, sym, CURSOR_STYLE if hl else HAND_STYLE[s.hand])
-                put(lane, c.x + 1, loc, CURSOR_STYLE if hl else LOC_STYLE.get(loc))
-            s = c.strokes[0]
-            bpm = round(s.tempo_bpm)
-            # Tempo at the score's first onset, then at a bar's first onset when it has
-            # moved, or mid-bar on a jump: one mark per stroke of an accelerando is noise.
-            first_in_bar = c.x == bar_x.get(s.bar, -1) + 1
-            if last_tempo is None or (bpm != last_tempo and first_in_bar) \
-                    or abs(bpm - last_tempo) >= TEMPO_JUMP_BPM:
-                # after the bar number when it starts a bar
-                x = c.x + len(str(s.bar)) + 1 if first_in_bar else c.x
-                put(0, x, f"♩={bpm}", TEMPO_STYLE, only_if_free=True)
-                last_tempo = bpm
-            marks = []
-            if s.dynamic != prev.get("dyn"):
-                marks.append((s.dynamic, MARK_STYLE))
-            drums = sorted({x.drum for x in c.strokes})
-            if len(tl.drums) > 1 and drums != prev.get("drum"):
-                marks.append(("@" + "/".join(drums), DRUM_STYLE))
-            x = c.x
-            for text, style in marks:
-                put(3, x, text, style, only_if_free=True)
-                x += len(text) + 1
-            prev["dyn"] = s.dynamic
-            prev["drum"] = drums  # type: ignore[assignment]
-
+        a, b = self._start, self._start + width
+        hl_cells = set()
+        for c in self.visible_columns():
+            for st in c.strokes:
+                if st.index in self.highlight:
+                    lane = 1 if st.hand == "R" else 2
+                    hl_cells.update({(lane, c.x), (lane, c.x + 1)})
         out = Text(no_wrap=True, overflow="crop")
-        labels = ["bar", "R", "L", ""]
-        for r in range(4):
-            lab_style = HAND_STYLE.get(labels[r], BAR_STYLE)
-            out.append(labels[r].ljust(LABEL), style=lab_style)
-            for ch, st in zip(rows[r], styles[r]):
-                out.append(ch, style=st)
-            if r < 3:
+        n = len(self._grid[0])
+        labels = ["bar", "R", "L", "", "drum"][:n]
+        for r in range(n):
+            out.append(labels[r].ljust(LABEL), style=HAND_STYLE.get(labels[r], BAR_STYLE))
+            chars, styles = self._grid[0][r], self._grid[1][r]
+            for x in range(a, b):
+                if x < len(chars):
+                    out.append(chars[x], style=CURSOR_STYLE if (r, x) in hl_cells else styles[x])
+            if r < n - 1:
                 out.append("\n")
         if self.stale:
             out.stylize("dim")
         return out
+
+
+def draw(timeline: Timeline, cols: list[Column]) -> tuple[list[list[str]], list[list[Style | None]]]:
+    """The four rows of the whole score, as characters and styles (no cursor highlight).
+
+    Drawn once per compile so that scrolling and moving the cursor only slice it: a
+    10 000-stroke score re-renders in the time of one screen width.
+    """
+    total = cols[-1].x + cols[-1].width if cols else 0
+    letters = drum_letters(timeline)
+    n = 5 if letters else 4
+    rows = [[" "] * total for _ in range(n)]
+    styles: list[list[Style | None]] = [[None] * total for _ in range(n)]
+
+    def put(row: int, x: int, text: str, style: Style | None, *, only_if_free: bool = False) -> None:
+        text = text[: max(0, total - x)]
+        if only_if_free and any(ch != " " for ch in rows[row][x:x + len(text)]):
+            return
+        for k, ch in enumerate(text):
+            rows[row][x + k] = ch
+            styles[row][x + k] = style
+
+    prev: dict[str, object] = {}
+    last_tempo = None
+    bar_x = {c.bar: c.x for c in cols if c.bar is not None}
+    for c in cols:
+        if c.bar is not None:
+            for r in range(n):
+                put(r, c.x, "│", BAR_STYLE)
+            put(0, c.x + 1, str(c.bar), BAR_STYLE)
+            continue
+        for s in c.strokes:
+            lane = 1 if s.hand == "R" else 2
+            loc = LOCATION_LETTER.get(s.location, "?")
+            put(lane, c.x, MODE_SYMBOL.get(s.mode, "?"), HAND_STYLE[s.hand])
+            put(lane, c.x + 1, loc, LOC_STYLE.get(loc))
+        s = c.strokes[0]
+        bpm = round(s.tempo_bpm)
+        # Tempo at the score's first onset, then at a bar's first onset when it has
+        # moved, or mid-bar on a jump: one mark per stroke of an accelerando is noise.
+        first_in_bar = c.x == bar_x.get(s.bar, -1) + 1
+        if last_tempo is None or (bpm != last_tempo and first_in_bar) or abs(bpm - last_tempo) >= TEMPO_JUMP_BPM:
+            # after the bar number when it starts a bar
+            x = c.x + len(str(s.bar)) + 1 if first_in_bar else c.x
+            put(0, x, f"♩={bpm}", TEMPO_STYLE, only_if_free=True)
+            last_tempo = bpm
+        if s.dynamic != prev.get("dyn"):
+            put(3, c.x, s.dynamic, MARK_STYLE, only_if_free=True)
+        prev["dyn"] = s.dynamic
+        if letters:
+            # every onset names its drum (one letter per hand, R first), changes brighter
+            drums = [x.drum for x in c.strokes]
+            for k, d in enumerate(drums[:2]):
+                put(4, c.x + k, letters[d], DRUM_STYLE if d != prev.get("drum") else DRUM_DIM)
+            prev["drum"] = drums[-1]
+    return rows, styles
+
+
+def drum_letters(timeline: Timeline) -> dict[str, str]:
+    """One character per drum for the timeline's drum row; empty with a single drum.
+
+    The drum's position in the header (1-4): digits cannot be mistaken for a bar line
+    (``l``) or a hand (``L``/``R``), whatever the drums are called.
+    """
+    ids = [d.id for d in timeline.drums]
+    if len(ids) < 2:
+        return {}
+    return {d: str(k + 1) for k, d in enumerate(ids)}
+
+
+def drum_legend(timeline: Timeline) -> str:
+    """``l=low h=high`` for the panel's title; empty with a single drum."""
+    return " ".join(f"{c}={d}" for d, c in drum_letters(timeline).items())

@@ -165,6 +165,8 @@ def _load(path: Path, part_name: str | None):
         part = timp[0]
     md = sc.metadata if getattr(sc, "metadata", None) is not None else None
     title = (md.title or md.movementName or "") if md else ""
+    if title.lower().endswith((".xml", ".mxl", ".musicxml")):  # music21 falls back to the file name
+        title = title.rsplit(".", 1)[0]
     composer = (md.composer or "") if md else ""
     if composer == "Music21":  # music21's placeholder when a file names no composer
         composer = ""

@@ -40,34 +40,40 @@ TARGETS = {
 @dataclass(frozen=True)
 class Sizes:
     """Scenario sizes: strokes to compile, seconds of music to simulate/synthesize, seconds of
-    video to draw, seconds of music end to end, and the video frame size."""
+    video to draw, seconds of music end to end, the two lengths whose peak memory is
+    extrapolated to a 10-minute piece, and the video frame size."""
 
     compile_strokes: int
     physics_s: float
     video_s: float
     end_to_end_s: float
+    memory_short_s: float = 10.0
+    memory_long_s: float = 30.0
     width: int = 1280
     height: int = 720
     fps: int = 30
 
 
 FULL = Sizes(compile_strokes=10_000, physics_s=60.0, video_s=10.0, end_to_end_s=60.0)
-QUICK = Sizes(compile_strokes=400, physics_s=2.0, video_s=0.5, end_to_end_s=2.0, width=320, height=180)
+QUICK = Sizes(compile_strokes=400, physics_s=2.0, video_s=0.5, end_to_end_s=2.0, memory_short_s=2.0,
+              memory_long_s=4.0, width=320, height=180)
 
 
-def _memory_10min_estimate(perf, audio_seconds: float, baseline_mb: float, sample_rate: int = 48000) -> float:
-    """MiB a 10-minute piece needs at its peak, extrapolated from this run's arrays.
+def memory_10min_estimate(short_s: float, long_s: float) -> dict:
+    """Peak memory of a 10-minute piece, extrapolated from two measured renders.
 
-    What grows with the length of a piece is the Performance (recorded frames) and the
-    Audio (float64 stereo, plus the same again while the synthesizer mixes); everything
-    else (libraries, the GL context, one video frame) is the process's baseline.
+    Renders the exercise at ``short_s`` and ``long_s`` seconds, each in a fresh process
+    (score -> MP4 with sound, 320x180: the frame size does not grow with the piece), and
+    extends the straight line through the two peaks to 600 s.  What grows with length is
+    the recorded performance and the audio; the rest is a constant baseline.
     """
-    seconds = max(1e-9, float(perf.t[-1] - perf.t[0]))
-    perf_bytes = sum(getattr(perf, f).nbytes for f in ("t", "geom_pos", "geom_mat", "tip", "tip_target",
-                                                        "wrist", "elbow"))
-    audio_bytes_per_s = 2 * 8 * sample_rate * 2  # stereo float64, result + one working copy
-    per_s = perf_bytes / seconds + audio_bytes_per_s
-    return baseline_mb + per_s * 600.0 / (1024.0 * 1024.0)
+    from percscore.bench.memory_probe import probe
+
+    a, b = probe(short_s), probe(long_s)
+    slope = max(0.0, (b - a) / (long_s - short_s))
+    return {"memory_probe_short_s": short_s, "memory_probe_short_mb": a, "memory_probe_long_s": long_s,
+            "memory_probe_long_mb": b, "memory_mb_per_music_s": slope,
+            "memory_10min_estimate_mb": b + slope * (600.0 - long_s)}
 
 
 def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = None) -> dict:
@@ -78,6 +84,7 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
                  "scenarios": {"compile_strokes": sz.compile_strokes, "physics_s": sz.physics_s,
                                "video_s": sz.video_s, "end_to_end_s": sz.end_to_end_s,
                                "video_size": f"{sz.width}x{sz.height}", "video_fps_setting": sz.fps,
+                               "memory_probe_s": [sz.memory_short_s, sz.memory_long_s],
                                "drums": len(scenarios.DRUM_IDS)}}
     rss: dict[str, float] = {"start_mb": current_rss_mb()}
     t_all = time.perf_counter()
@@ -101,13 +108,15 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
     doc.update(stages.bench_video(stages.slice_performance(perf, sz.video_s), width=sz.width,
                                   height=sz.height, fps=sz.fps))
     rss["after_video_mb"] = current_rss_mb()
-    doc["memory_10min_estimate_mb"] = _memory_10min_estimate(perf, doc["sound_audio_s"], rss["after_compile_mb"])
     del perf
 
     log(f"end to end: {sz.end_to_end_s:g} s exercise to MP4 with sound")
     doc.update(stages.bench_end_to_end(scenarios.exercise(sz.end_to_end_s), width=sz.width, height=sz.height,
                                        fps=sz.fps))
     rss["after_end_to_end_mb"] = current_rss_mb()
+
+    log(f"memory: fresh renders of {sz.memory_short_s:g} s and {sz.memory_long_s:g} s, extrapolated to 10 min")
+    doc.update(memory_10min_estimate(sz.memory_short_s, sz.memory_long_s))
 
     doc["rss_mb"] = rss
     doc["peak_memory_mb"] = peak_rss_mb()

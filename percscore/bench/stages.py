@@ -60,7 +60,9 @@ def bench_bare_physics(perf: Performance, *, block_steps: int = 1000) -> dict:
     The model is rebuilt from the performance's timeline by the physics stage's own scene
     builder (same arms, drums, contacts, time step); it starts from MuJoCo's reset state with
     zero controls and is stepped in blocks with ``mj_step(m, d, nstep)`` — nothing else
-    runs, so this is the ceiling any controller on this model can reach.
+    runs, so this is the ceiling any controller on this model can reach.  The step is the
+    model's own (``opt.timestep``); where the simulation switches to a finer step around
+    contacts, that extra cost is part of what the ratio shows.
     """
     import mujoco
 
@@ -82,7 +84,7 @@ def bench_bare_physics(perf: Performance, *, block_steps: int = 1000) -> dict:
     tm = timed(run)
     sim_s = steps * m.opt.timestep
     return {"bare_mj_step_wall_s": tm.best_s, "bare_mj_step_realtime_factor": sim_s / tm.best_s,
-            "bare_timestep_s": float(m.opt.timestep)}
+            "bare_timestep_s": float(m.opt.timestep), "bare_simulated_s": sim_s}
 
 
 def bench_sound(perf: Performance, *, sample_rate: int = 48000) -> dict:

@@ -1,0 +1,44 @@
+"""Peak memory of one render, measured in a fresh process.
+
+    python -m percscore.bench.memory_probe SECONDS WIDTH HEIGHT
+
+renders the bench exercise of SECONDS (scenarios.exercise) to MP4 with sound at
+WIDTH x HEIGHT through ``percscore render``'s code path and prints one JSON line
+``{"seconds": ..., "peak_rss_mb": ...}``.  A fresh process, so nothing else the bench did
+(other stages, caches) is in the figure.  :func:`probe` runs it.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+
+def probe(seconds: float, *, width: int = 320, height: int = 180, timeout_s: float = 1800.0) -> float:
+    """Peak RSS (MiB) of a fresh process rendering a ``seconds``-long exercise to MP4."""
+    r = subprocess.run([sys.executable, "-m", "percscore.bench.memory_probe", f"{seconds:g}", str(width),
+                        str(height)], capture_output=True, text=True, timeout=timeout_s, check=True)
+    return float(json.loads(r.stdout.strip().splitlines()[-1])["peak_rss_mb"])
+
+
+def _main(argv: list[str]) -> int:
+    from percscore.bench import scenarios
+    from percscore.bench.measure import peak_rss_mb
+    from percscore.cli.commands.render import Job, render_one
+
+    seconds, width, height = float(argv[0]), int(argv[1]), int(argv[2])
+    with tempfile.TemporaryDirectory(prefix="percscore-memprobe-") as tmp:
+        score = Path(tmp) / "probe.pscore"
+        score.write_text(scenarios.exercise(seconds), encoding="utf-8")
+        job = Job(score=str(score), output=str(Path(tmp) / "probe.mp4"), audio=None, impacts=None, perf=None,
+                  midi=None, control="hybrid", rate=48000, room="dry", size=(width, height), fps=30, camera="front")
+        render_one(job, lambda label: None)
+    print(json.dumps({"seconds": seconds, "peak_rss_mb": peak_rss_mb()}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_main(sys.argv[1:]))

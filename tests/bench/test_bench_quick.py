@@ -1,0 +1,77 @@
+"""``percscore bench --quick --json``: every figure present, finite, positive and consistent.
+
+Correctness of the benchmark, never speed: the run is tiny and the machine shared.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from percscore.bench import KEY_FIGURES, QUICK, TARGETS
+from percscore.cli.commands.bench import format_table
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "bench.json"
+    r = subprocess.run([sys.executable, "-m", "percscore", "bench", "--quick", "--json", "-o", str(out)],
+                       capture_output=True, text=True, timeout=400)
+    assert r.returncode == 0, r.stderr
+    return r, json.loads(out.read_text())
+
+
+def test_json_on_stdout_is_the_written_document(quick):
+    r, doc = quick
+    assert json.loads(r.stdout) == doc
+    assert doc["schema"] == "percscore.bench/1" and doc["quick"] is True
+
+
+@pytest.mark.parametrize("key", KEY_FIGURES + ("sound_vs_bare_ratio", "memory_10min_estimate_mb"))
+def test_every_figure_is_finite_and_positive(quick, key):
+    _, doc = quick
+    v = doc[key]
+    assert isinstance(v, float) and math.isfinite(v) and v > 0
+
+
+def test_figures_follow_from_the_raw_times(quick):
+    _, doc = quick
+    assert doc["compile_strokes"] == QUICK.compile_strokes
+    assert doc["compile_strokes_per_s"] == pytest.approx(doc["compile_strokes"] / doc["compile_best_s"], rel=1e-4)
+    assert doc["physics_realtime_factor"] == pytest.approx(doc["physics_simulated_s"] / doc["physics_wall_s"], rel=1e-4)
+    assert doc["physics_vs_bare_ratio"] == pytest.approx(
+        doc["physics_realtime_factor"] / doc["bare_mj_step_realtime_factor"], rel=1e-4)
+    assert doc["bare_simulated_s"] == pytest.approx(doc["physics_simulated_s"], abs=doc["bare_timestep_s"])
+    assert doc["bare_timestep_s"] >= doc["physics_timestep_s"] > 0  # the model's step; contacts may use a finer one
+    assert doc["physics_simulated_s"] >= QUICK.physics_s - 0.01
+    assert doc["physics_strokes"] == 8 and doc["physics_impacts"] >= 1
+    assert doc["sound_drums"] == 4 and doc["sound_audio_s"] > QUICK.physics_s
+    assert abs(doc["video_frames"] - QUICK.video_s * QUICK.fps) <= 1
+    assert (doc["video_width"], doc["video_height"]) == (QUICK.width, QUICK.height)
+    assert doc["video_fps"] == pytest.approx(doc["video_frames"] / doc["video_wall_s"], rel=1e-4)
+    assert doc["end_to_end_music_s"] >= QUICK.end_to_end_s and doc["end_to_end_mp4_bytes"] > 1000
+    assert doc["memory_probe_long_mb"] > 0 and doc["memory_probe_short_mb"] > 0
+    assert doc["memory_10min_estimate_mb"] >= doc["memory_probe_long_mb"]
+    assert doc["peak_memory_mb"] >= max(doc["rss_mb"].values()) - 1.0
+
+
+def test_targets_and_machine(quick):
+    _, doc = quick
+    for key, (op, value) in TARGETS.items():
+        t = doc["targets"][key]
+        assert t["value"] == value and t["met"] == (doc[key] >= value if op == ">=" else doc[key] <= value)
+    m = doc["machine"]
+    assert m["nproc"] >= 1 and m["cpu_model"] and m["mujoco"]
+
+
+def test_table_names_every_figure(quick):
+    _, doc = quick
+    table = format_table(doc)
+    for label in ("compile", "physics / bare mj_step", "sound / bare filter bank", "video / bare loop",
+                  "end to end", "peak memory", "10-min piece"):
+        assert label in table
+    assert "(--quick)" in table

@@ -17,6 +17,7 @@ import math
 from fractions import Fraction
 from pathlib import Path
 
+from percscore.errors import Diagnostic, PercscoreError
 from percscore.io import atomic_path
 from percscore.progress import ProgressFn
 from percscore.types import Audio, Performance
@@ -24,6 +25,7 @@ from percscore.video.camera import CAMERAS, Camera, camera_for
 from percscore.video.encode import Mp4Writer, write_gif, write_png
 from percscore.video.renderer import Renderer, create_context
 from percscore.video.scene import COLOR_BY, Scene
+from percscore.video.video_constants import GIF_MAX_PIXELS
 
 __all__ = ["render_video", "render_still", "video_frame_count", "frame_camera", "Camera", "CAMERAS",
            "COLOR_BY", "Renderer", "Scene", "create_context"]
@@ -66,7 +68,8 @@ def render_video(performance: Performance, out_path: str | Path, *, audio: Audio
     :func:`video_frame_count`; frame k shows t = k / fps.  ``camera``: one of CAMERAS;
     ``color_by``: impact markers by "location" class or playing "mode".  The file appears
     atomically: on any error or interrupt nothing is left at ``out_path``.
-    ``progress(fraction)`` is called after each frame.
+    ``progress(fraction)`` is called after each frame.  A GIF of more than GIF_MAX_PIXELS
+    pixels in all raises PercscoreError (it would be assembled in memory).
     """
     _check_size(width, height)
     f = _fps(fps)
@@ -76,6 +79,10 @@ def render_video(performance: Performance, out_path: str | Path, *, audio: Audio
     n = video_frame_count(performance, f, audio)
     out_path = Path(out_path)
     gif = out_path.suffix.lower() == ".gif"
+    if gif and n * width * height > GIF_MAX_PIXELS:
+        raise PercscoreError(Diagnostic(
+            str(out_path), 0, 0, f"a {n / float(f):.0f} s GIF at {width}x{height} and {float(f):g} fps is too large "
+            f"({n} frames)", hint="GIFs are for short loops: lower --size or --fps, or write an .mp4"))
     with atomic_path(out_path) as tmp, Renderer(scene, width, height, camera) as r:
         if gif:
             def frames():

@@ -130,3 +130,6 @@ X264_CRF = "20"
 GOP_S = 2.0
 AAC_BITRATE = 192_000
 AAC_FRAME = 1024  # samples per AAC frame
+# A GIF is assembled in memory (one byte per pixel per frame after quantisation): refuse
+# more than this many pixels in all (~250 MB; e.g. 480x270 at 15 fps for two minutes).
+GIF_MAX_PIXELS = 250_000_000

@@ -125,6 +125,14 @@ def test_progress_is_monotonic_and_ends_at_one(perf, tmp_path):
     assert len(seen) == 20 and seen[-1] == 1.0 and all(b > a for a, b in zip(seen, seen[1:]))
 
 
+def test_an_overlong_gif_is_refused_before_drawing(perf, tmp_path):
+    from percscore.errors import PercscoreError
+
+    with pytest.raises(PercscoreError, match="too large"):
+        video.render_video(perf, tmp_path / "huge.gif", width=7680, height=4320, fps=240)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_bad_settings_are_refused(perf, tmp_path):
     with pytest.raises(ValueError, match="even"):
         video.render_video(perf, tmp_path / "x.mp4", width=161, height=90)

@@ -5,10 +5,11 @@ from __future__ import annotations
 from fractions import Fraction
 
 # Reading ------------------------------------------------------------------------------
-# A 16-bar exercise is a few hundred bytes; the largest realistic score (a full concerto
-# timpani part written out stroke by stroke) is well under 1 MB.  5 MB rejects a wrong
-# file (an audio file, a log) before it is read, so `check` answers at once.
-MAX_FILE_BYTES = 5 * 1024 * 1024
+# A 16-bar exercise is a few hundred bytes; a whole concerto timpani part written out
+# stroke by stroke is well under 100 kB.  Parsing costs ~50-100 µs a token, so 1 MB
+# (~90 000 tokens) still checks in a few seconds, and a wrong file (an audio file, a log,
+# 50 MB of anything) is rejected by its size before it is read.
+MAX_FILE_BYTES = 1024 * 1024
 # Syntax errors reported per file before giving up (later ones are mostly cascades).
 MAX_ERRORS = 20
 # Include nesting: deep enough for any real project, shallow enough to catch runaway.

@@ -35,8 +35,18 @@ def grammar_origin() -> str:
     return "package" if res.is_file() else "repository"
 
 
+def build_parser(transformer: lark.Transformer | None = None) -> lark.Lark:
+    """An LALR parser with a contextual lexer.
+
+    With ``transformer`` it runs inline (lark calls it at each reduction, no tree is built:
+    about twice as fast, which matters for a file of 10⁵ tokens); without, it returns a
+    parse tree with source positions on every node (for debugging the grammar).
+    """
+    return lark.Lark(grammar_text(), parser="lalr", lexer="contextual", maybe_placeholders=True,
+                     propagate_positions=transformer is None, transformer=transformer)
+
+
 @functools.lru_cache(maxsize=1)
 def parser() -> lark.Lark:
-    """The LALR parser with a contextual lexer and source positions on every node."""
-    return lark.Lark(grammar_text(), parser="lalr", lexer="contextual", propagate_positions=True,
-                     maybe_placeholders=True)
+    """The cached tree-building parser (see :func:`build_parser`)."""
+    return build_parser()

@@ -8,17 +8,20 @@ message about the note value or the location rather than a grammar error.
 
 from __future__ import annotations
 
+import functools
 import re
+from contextvars import ContextVar
+from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
 import lark
-from lark import Token, Transformer, v_args
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+from lark import Token, Transformer
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from percscore.dsl import ast
 from percscore.dsl.constants import LOCATION_LETTERS, MAX_DOTS, MAX_ERRORS, MAX_NESTING, MODE_SYMBOLS, NOTE_VALUES
-from percscore.dsl.grammar import parser as _parser
+from percscore.dsl.grammar import build_parser
 from percscore.dsl.report import Reporter, did_you_mean
 from percscore.types import DYNAMICS
 
@@ -87,24 +90,50 @@ def note_value_q(digits: str, dots: str, span: ast.Span, rep: Reporter, what: st
     return base * (2 - Fraction(1, 2 ** len(dots)))
 
 
-class _Builder(Transformer):
-    """Parse tree -> AST nodes.  Token mistakes are reported, the node still returned."""
+@dataclass
+class _Context:
+    file: str
+    rep: Reporter
 
-    def __init__(self, file: str, rep: Reporter) -> None:
-        super().__init__()
-        self.file = file
-        self.rep = rep
+
+# The file being parsed and its reporter.  The builder is lark's inline transformer, made
+# once with the cached parser, so what varies per parse comes from here (a ContextVar, so
+# the TUI's background checks in other threads do not mix).
+_CONTEXT: ContextVar[_Context] = ContextVar("percscore_dsl_parse")
+
+
+class _Builder(Transformer):
+    """Parse tree -> AST nodes, run inline by the LALR parser (no tree is built).
+
+    Token mistakes are reported and a node is still returned, so parsing goes on.  Rules
+    marked ``!`` in the grammar keep their keyword, whose position is the node's span.
+    """
+
+    @property
+    def file(self) -> str:
+        return _CONTEXT.get().file
+
+    @property
+    def rep(self) -> Reporter:
+        return _CONTEXT.get().rep
 
     # --- spans -------------------------------------------------------------------------
     def tspan(self, tok: Token) -> ast.Span:
-        end = tok.end_column if tok.end_line == tok.line else None
-        return ast.Span(self.file, tok.line or 1, tok.column or 1, end)
+        line = getattr(tok, "line", None) or 1
+        col = getattr(tok, "column", None) or 1
+        end_line, end = getattr(tok, "end_line", None), getattr(tok, "end_column", None)
+        return ast.Span(self.file, line, col, end if end_line == line else None)
 
-    def mspan(self, meta: Any) -> ast.Span:
-        if getattr(meta, "empty", True):
+    def rspan(self, children: list) -> ast.Span:
+        """From the rule's first token to its last token on the same line."""
+        toks = [c for c in children if isinstance(c, Token)]
+        if not toks:
             return ast.Span(self.file, 1, 1)
-        end = meta.end_column if meta.end_line == meta.line else None
-        return ast.Span(self.file, meta.line, meta.column, end)
+        first = self.tspan(toks[0])
+        last = toks[-1]
+        if getattr(last, "end_line", None) == first.line and last.end_column:
+            return ast.Span(self.file, first.line, first.col, last.end_column)
+        return first
 
     # --- tokens ------------------------------------------------------------------------
     def parse_tempo(self, tok: Token) -> ast.TempoSpec:
@@ -147,102 +176,85 @@ class _Builder(Transformer):
     def text(tok: Token) -> str:
         return str(tok)[1:-1]
 
-    # --- rules -------------------------------------------------------------------------
+    # --- rules ------------------------------------------------------------------------
+    # Children of a ``!`` rule start with the keyword token (c[0]).
     def start(self, items: list) -> tuple:
         return tuple(i for i in items if i is not None)
 
-    @v_args(meta=True)
-    def title(self, meta, c):
-        return ast.Title(self.text(c[0]), self.mspan(meta))
+    def title(self, c):
+        return ast.Title(self.text(c[1]), self.rspan(c))
 
-    @v_args(meta=True)
-    def composer(self, meta, c):
-        return ast.Composer(self.text(c[0]), self.mspan(meta))
+    def composer(self, c):
+        return ast.Composer(self.text(c[1]), self.rspan(c))
 
-    @v_args(meta=True)
-    def meter(self, meta, c):
-        num, den = (int(x) for x in str(c[0]).split("/"))
-        return ast.Meter(num, den, self.tspan(c[0]))
+    def meter(self, c):
+        num, den = (int(x) for x in str(c[1]).split("/"))
+        return ast.Meter(num, den, self.tspan(c[1]))
 
-    @v_args(meta=True)
-    def tempo(self, meta, c):
-        return ast.Tempo(self.parse_tempo(c[0]), self.mspan(meta))
+    def tempo(self, c):
+        return ast.Tempo(self.parse_tempo(c[1]), self.rspan(c))
 
-    @v_args(meta=True)
-    def drum_decl(self, meta, c):
-        size = int(str(c[1])[:-2])
-        return ast.DrumDecl(str(c[0]), size, str(c[2]), self.mspan(meta), self.tspan(c[1]), self.tspan(c[2]))
+    def drum_decl(self, c):
+        size = int(str(c[2])[:-2])
+        return ast.DrumDecl(str(c[1]), size, str(c[3]), self.rspan(c), self.tspan(c[2]), self.tspan(c[3]))
 
-    @v_args(meta=True)
-    def seed(self, meta, c):
-        return ast.Seed(int(str(c[0])), self.tspan(c[0]))
+    def seed(self, c):
+        return ast.Seed(int(str(c[1])), self.tspan(c[1]))
 
-    @v_args(meta=True)
-    def performer(self, meta, c):
+    def performer(self, c):
         height = mass = None
-        for key, value in c:
+        for key, value in c[1:]:
             if key == "height":
                 height = value
             else:
                 mass = value
-        return ast.Performer(height, mass, self.mspan(meta))
+        return ast.Performer(height, mass, self.tspan(c[0]))
 
     def perf_field(self, c):
         return (str(c[0]), float(str(c[1])))
 
-    @v_args(meta=True)
-    def setup(self, meta, c):
-        return ast.Setup(str(c[0]), self.tspan(c[0]))
+    def setup(self, c):
+        return ast.Setup(str(c[1]), self.tspan(c[1]))
 
-    @v_args(meta=True)
-    def library(self, meta, c):
-        return ast.Library(self.text(c[0]), self.tspan(c[0]))
+    def library(self, c):
+        return ast.Library(self.text(c[1]), self.tspan(c[1]))
 
-    @v_args(meta=True)
-    def include(self, meta, c):
-        return ast.Include(self.text(c[0]), self.tspan(c[0]))
+    def include(self, c):
+        return ast.Include(self.text(c[1]), self.tspan(c[1]))
 
-    def _directive(self, kind: str, meta, c):
-        return ast.Directive(kind, str(c[0]), self.mspan(meta), self.tspan(c[0]))
+    def _directive(self, kind: str, c):
+        return ast.Directive(kind, str(c[1]), self.rspan(c), self.tspan(c[1]))
 
-    @v_args(meta=True)
-    def mode_dir(self, meta, c):
-        return self._directive("mode", meta, c)
+    def mode_dir(self, c):
+        return self._directive("mode", c)
 
-    @v_args(meta=True)
-    def location_dir(self, meta, c):
-        return self._directive("location", meta, c)
+    def location_dir(self, c):
+        return self._directive("location", c)
 
-    @v_args(meta=True)
-    def dynamic_dir(self, meta, c):
-        return self._directive("dynamic", meta, c)
+    def dynamic_dir(self, c):
+        return self._directive("dynamic", c)
 
-    @v_args(meta=True)
-    def drum_dir(self, meta, c):
-        return self._directive("drum", meta, c)
+    def drum_dir(self, c):
+        return self._directive("drum", c)
 
-    @v_args(meta=True)
-    def grip_dir(self, meta, c):
-        return self._directive("grip", meta, c)
+    def grip_dir(self, c):
+        return self._directive("grip", c)
 
-    @v_args(meta=True)
-    def sticking_dir(self, meta, c):
-        return self._directive("sticking", meta, c)
+    def sticking_dir(self, c):
+        return self._directive("sticking", c)
 
-    @v_args(meta=True)
-    def tempo_ramp(self, meta, c):
+    def tempo_ramp(self, c):
         kind, start, target, amount, unit, curve = c
         return ast.TempoRamp(
             str(kind), self.parse_tempo(start) if start is not None else None, self.parse_tempo(target),
             float(str(amount)), "bars" if str(unit).startswith("bar") else "beats",
-            str(curve) if curve is not None else "linear", self.mspan(meta), self.tspan(amount))
+            str(curve) if curve is not None else "linear", self.rspan(c), self.tspan(amount))
 
-    @v_args(meta=True)
-    def dyn_ramp(self, meta, c):
+    def dyn_ramp(self, c):
         kind, target, amount, unit = c
         return ast.DynamicRamp(str(kind), str(target), float(str(amount)),
                                "bars" if str(unit).startswith("bar") else "beats",
-                               self.mspan(meta), self.tspan(target), self.tspan(amount))
+                               self.rspan(c), self.tspan(target), self.tspan(amount))
 
     def stroke(self, c):
         return self.parse_stroke(c[0])
@@ -254,20 +266,19 @@ class _Builder(Transformer):
         digits = s.rstrip(".")
         return ast.Rest(note_value_q(digits, s[len(digits):], sp, self.rep, str(tok)), sp)
 
-    @v_args(meta=True)
-    def barline(self, meta, c):
-        return ast.BarLine(self.mspan(meta))
+    def barline(self, c):
+        return ast.BarLine(self.tspan(c[0]))
 
     def word(self, c):
         return ast.Word(str(c[0]), self.tspan(c[0]))
 
-    @v_args(meta=True)
-    def roll(self, meta, c):
-        stroke = self.parse_stroke(c[0])
+    def roll(self, c):
+        stroke = self.parse_stroke(c[1])
+        speed = c[3] if len(c) > 3 else None
         per_note = per_second = None
-        if c[1] is not None:
-            s = str(c[1])
-            sp = self.tspan(c[1])
+        if speed is not None:
+            s = str(speed)
+            sp = self.tspan(speed)
             if s.endswith("/s"):
                 per_second = float(s[:-2])
             elif "." in s or int(s) not in NOTE_VALUES:
@@ -275,29 +286,32 @@ class _Builder(Transformer):
                                hint="write a note value (8, 16 or 32) or strokes per second (e.g. 14/s)")
             else:
                 per_note = int(s)
-        return ast.Roll(stroke, per_note, per_second, self.mspan(meta))
+        return ast.Roll(stroke, per_note, per_second, self.rspan(c))
 
-    @v_args(meta=True)
-    def repeat(self, meta, c):
-        return ast.Repeat(int(str(c[0])), c[1], self.mspan(meta), self.tspan(c[0]))
+    def repeat(self, c):
+        return ast.Repeat(int(str(c[1])), c[2], self.rspan(c), self.tspan(c[1]))
 
-    @v_args(meta=True)
-    def tuplet(self, meta, c):
-        if len(c) == 1:  # triplet
-            return ast.Tuplet(3, 2, c[0], self.mspan(meta))
-        a, n = (int(x) for x in str(c[0]).split(":"))
+    def tuplet(self, c):
+        if len(c) == 2:  # triplet { ... }
+            return ast.Tuplet(3, 2, c[1], self.tspan(c[0]))
+        a, n = (int(x) for x in str(c[1]).split(":"))
         if a < 1 or n < 1:
-            self.rep.error(self.tspan(c[0]), f"tuplet ratio '{c[0]}' must have positive numbers",
+            self.rep.error(self.tspan(c[1]), f"tuplet ratio '{c[1]}' must have positive numbers",
                            hint="e.g. tuplet 3:2 { ... } plays 3 notes in the time of 2")
             a, n = 1, 1
-        return ast.Tuplet(a, n, c[1], self.mspan(meta))
+        return ast.Tuplet(a, n, c[2], self.rspan(c[:2]))
 
-    @v_args(meta=True)
-    def pattern_def(self, meta, c):
-        return ast.PatternDef(str(c[0]), c[1], self.mspan(meta))
+    def pattern_def(self, c):
+        return ast.PatternDef(str(c[1]), c[2], self.rspan(c[:2]))
 
     def block(self, c):
         return tuple(i for i in c if i is not None)
+
+
+@functools.lru_cache(maxsize=1)
+def _parser() -> lark.Lark:
+    """The LALR parser with the builder inline: text in, AST items out (built once)."""
+    return build_parser(transformer=_Builder())
 
 
 def _brace_problem(text: str) -> tuple[int, str] | None:
@@ -434,9 +448,11 @@ def parse_text(text: str, file: str, rep: Reporter) -> ast.Score | None:
             _recover(e)
         return len(errors) < MAX_ERRORS
 
-    tree = None
+    first = len(rep.diagnostics)
+    items = None
+    token = _CONTEXT.set(_Context(file, rep))
     try:
-        tree = _parser().parse(text, on_error=on_error)
+        items = _parser().parse(text, on_error=on_error)
     except UnexpectedInput as e:
         if isinstance(e, (UnexpectedToken, UnexpectedEOF)) and getattr(getattr(e, "token", None), "type", "$END") == "$END":
             problem = _brace_problem(text)
@@ -451,6 +467,8 @@ def parse_text(text: str, file: str, rep: Reporter) -> ast.Score | None:
             line = getattr(e, "line", 1) or 1
             msg, hint = _syntax_message(e, text)
             errors.append((ast.Span(file, line, getattr(e, "column", 1) or 1), msg, hint))
+    finally:
+        _CONTEXT.reset(token)
     # A stray '}' reads better as what it is than as "expected ... found '}'".
     problem = _brace_problem(text)
     if problem and problem[1] == "close" and errors:
@@ -460,10 +478,9 @@ def parse_text(text: str, file: str, rep: Reporter) -> ast.Score | None:
     errors.sort(key=lambda x: (x[0].line, x[0].col))
     for sp, msg, hint in errors:
         rep.error(sp, msg, hint=hint)
-    if errors or tree is None:
+    # Token mistakes (reported by the builder during the parse) and syntax errors, in
+    # source order.
+    rep.diagnostics[first:] = sorted(rep.diagnostics[first:], key=lambda d: (d.line, d.col))
+    if errors or items is None:
         return None
-    try:
-        items = _Builder(file, rep).transform(tree)
-    except VisitError as e:  # a builder bug must not look like a crash to the user
-        raise e.orig_exc from None
     return ast.Score(file, items)

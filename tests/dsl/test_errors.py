@@ -170,7 +170,7 @@ def test_huge_file_rejected_by_size_before_reading(tmp_path):
     with open(p, "wb") as f:  # a sparse 50 MB file: nothing is written, size is set
         f.truncate(50 * 1024 * 1024)
     d = dsl.check_file(p)[0]
-    assert "52.4 MB" in d.message and "under 5 MB" in d.message
+    assert "52.4 MB" in d.message and "under 1 MB" in d.message
 
 
 def test_long_single_line_is_positioned_and_short(write_score):

@@ -6,6 +6,7 @@ review the diff.
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -49,7 +50,14 @@ def test_example_matches_golden(path: Path, update_goldens: bool):
         golden.write_text(text, encoding="utf-8")
         return
     assert golden.exists(), f"no golden for {path.name}; run pytest --update-goldens"
-    assert text == golden.read_text(encoding="utf-8"), f"{path.name} compiles differently from its golden"
+    want = golden.read_text(encoding="utf-8")
+    if text != want:
+        got, exp = json.loads(text), json.loads(want)
+        units_only = {k: v for k, v in got.items() if k != "units"} == {k: v for k, v in exp.items() if k != "units"}
+        where = ("only its gesture units differ (the planner changed?)" if units_only
+                 else "its timeline differs")
+        pytest.fail(f"{path.name} compiles differently from its golden: {where}; if intended, "
+                    "run pytest tests/dsl/test_goldens.py --update-goldens and review the diff")
 
 
 @pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: p.stem)

@@ -45,3 +45,16 @@ def test_parse_raises_on_syntax_error():
     with pytest.raises(PercscoreError) as e:
         dsl.parse("repeat { R4 }", "x.pscore")
     assert e.value.diagnostics[0].line == 1 and e.value.diagnostics[0].col == 8
+
+
+def test_parsing_in_threads_keeps_files_apart():
+    """The TUI checks in a background thread while the CLI or tests may parse too."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    texts = {f"f{k}.pscore": ("R4 L R L | " * (20 + k)) + ("mode stacato" if k % 2 else "R1 |") for k in range(8)}
+    serial = {name: [d.format() for d in dsl.check_text(t, name)] for name, t in texts.items()}
+    with ThreadPoolExecutor(4) as pool:
+        futures = {name: pool.submit(dsl.check_text, t, name) for name, t in texts.items()}
+        threaded = {name: [d.format() for d in f.result()] for name, f in futures.items()}
+    assert threaded == serial
+    assert all(d.startswith(name) for name, ds in threaded.items() for d in ds)

@@ -13,7 +13,6 @@ import re
 from contextvars import ContextVar
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
 
 import lark
 from lark import Token, Transformer

@@ -120,7 +120,7 @@ def test_several_syntax_errors_without_a_cascade(write_score):
 def test_include_cycle(write_score, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     write_score('include "b.pscore"\nR1 |', "a.pscore")
-    b = write_score('include "a.pscore"\n', "b.pscore")
+    write_score('include "a.pscore"\n', "b.pscore")
     errors = _errors(Path("a.pscore"))
     assert len(errors) == 1
     d = errors[0]

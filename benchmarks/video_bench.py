@@ -8,6 +8,8 @@ Reports, for the same frame size and encoder settings:
 * ``bare``: clear + readback + encode of an empty framebuffer (the floor of the cost);
 
 and the ratio full / bare (1.0 would mean the scene costs nothing over moving pixels).
+It also reports the process's CPU time per frame (all threads: llvmpipe's, x264's, the
+encoder thread), which says more than wall time when other jobs share the machine.
 Uses the real chain (score -> gestures -> physics) when those stages are installed and a
 score is given, else the analytic performance of ``tests/video/synthetic.py``.
 
@@ -69,35 +71,39 @@ def main() -> int:
         r = Renderer(scene, w, h, args.camera, ctx=ctx)
         r.frame(0.0)  # warm up shaders
         # draw + readback only
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for t in times:
             r.frame(t)
-        dr = n / (time.perf_counter() - t0)
+        dr, dr_cpu = n / (time.perf_counter() - t0), (time.process_time() - c0) / n
         # full
         wr = Mp4Writer(Path(d) / "full.mp4", w, h, fps, n_frames=n)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for t in times:
             wr.add(r.frame(t))
         wr.close()
-        full = n / (time.perf_counter() - t0)
+        full, full_cpu = n / (time.perf_counter() - t0), (time.process_time() - c0) / n
         # bare: clear + readback + encode
         fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((w, h), components=3)],
                               depth_attachment=ctx.depth_renderbuffer((w, h)))
         buf = np.empty((h, w, 3), np.uint8)
         wr = Mp4Writer(Path(d) / "bare.mp4", w, h, fps, n_frames=n)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for k in range(n):
             fbo.use()
             ctx.clear(0.86, 0.88, 0.91, 1.0, depth=1.0)
             fbo.read_into(buf, components=3, alignment=1)
             wr.add(buf)
         wr.close()
-        bare = n / (time.perf_counter() - t0)
+        bare, bare_cpu = n / (time.perf_counter() - t0), (time.process_time() - c0) / n
         r.release()
     del moderngl
-    print(f"draw+readback : {dr:7.1f} fps")
-    print(f"full          : {full:7.1f} fps  (draw + readback + H.264 encode)")
-    print(f"bare          : {bare:7.1f} fps  (clear + readback + H.264 encode)")
+    load = os.getloadavg()[0]
+    print(f"load average  : {load:.1f} on {os.cpu_count()} CPUs")
+    print(f"draw+readback : {dr:7.1f} fps  {dr_cpu * 1000:6.1f} ms CPU/frame")
+    print(f"full          : {full:7.1f} fps  {full_cpu * 1000:6.1f} ms CPU/frame  (draw + readback + H.264 encode)")
+    print(f"bare          : {bare:7.1f} fps  {bare_cpu * 1000:6.1f} ms CPU/frame  (clear + readback + H.264 encode)")
+    print(f"ratio full/bare CPU per frame: {full_cpu / bare_cpu:.2f}; CPU-bound rate on {os.cpu_count()} idle "
+          f"cores: {os.cpu_count() / full_cpu:.0f} fps")
     print(f"ratio full/bare fps: {full / bare:.2f}   real-time factor at {args.fps} fps: {full / args.fps:.2f}")
     return 0
 

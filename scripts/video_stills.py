@@ -38,7 +38,7 @@ def main() -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for cam in video.CAMERAS:
-        with video.Renderer(video.Scene(perf), w, h, cam) as r:
+        with video.Renderer(video.Scene(perf), w, h, cam, samples=4) as r:
             img = Image.fromarray(r.frame(t).copy())
         with atomic_path(out / f"{cam}.png") as tmp:
             img.save(tmp, format="PNG", optimize=True)

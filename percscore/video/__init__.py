@@ -25,7 +25,7 @@ from percscore.video.camera import CAMERAS, Camera, camera_for
 from percscore.video.encode import Mp4Writer, write_gif, write_png
 from percscore.video.renderer import Renderer, create_context
 from percscore.video.scene import COLOR_BY, Scene
-from percscore.video.video_constants import GIF_MAX_PIXELS
+from percscore.video.video_constants import GIF_MAX_PIXELS, STILL_SAMPLES
 
 __all__ = ["render_video", "render_still", "video_frame_count", "frame_camera", "Camera", "CAMERAS",
            "COLOR_BY", "Renderer", "Scene", "create_context"]
@@ -105,9 +105,11 @@ def render_video(performance: Performance, out_path: str | Path, *, audio: Audio
 
 
 def render_still(performance: Performance, t: float, out_png: str | Path, *, width: int = 1280,
-                 height: int = 720, camera: str = "front", color_by: str = "location") -> None:
-    """Write the frame at time ``t`` (s) as a PNG (atomically)."""
+                 height: int = 720, camera: str = "front", color_by: str = "location",
+                 samples: int = STILL_SAMPLES) -> None:
+    """Write the frame at time ``t`` (s) as a PNG (atomically), antialiased with
+    ``samples`` samples per pixel (0: exactly the video's frame)."""
     _check_size(width, height)
     scene = Scene(performance, color_by=color_by)
-    with atomic_path(out_png) as tmp, Renderer(scene, width, height, camera) as r:
+    with atomic_path(out_png) as tmp, Renderer(scene, width, height, camera, samples=samples) as r:
         write_png(tmp, r.frame(float(t)))

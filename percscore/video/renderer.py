@@ -41,16 +41,24 @@ class Renderer:
     """
 
     def __init__(self, scene: Scene, width: int, height: int, camera: str = "front",
-                 ctx: moderngl.Context | None = None) -> None:
+                 ctx: moderngl.Context | None = None, samples: int = 0) -> None:
         self.scene, self.width, self.height, self.camera_name = scene, width, height, camera
         camera_for(camera, scene.places, 0.0, width, height)  # validates the preset name
         self._own_ctx = ctx is None
         self.ctx = ctx = ctx or create_context()
-        self._color = ctx.renderbuffer((width, height), components=3)
-        self._depth = ctx.depth_renderbuffer((width, height))
-        self.fbo = ctx.framebuffer(color_attachments=[self._color], depth_attachment=self._depth)
-        self._bg_fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=3)],
-                                       depth_attachment=ctx.depth_renderbuffer((width, height)))
+        # ``samples`` > 0: multisampled drawing, resolved into ``_resolve`` before the
+        # readback (stills use 4; video frames use none, as it multiplies the fill cost).
+        self.samples = samples
+
+        def target() -> moderngl.Framebuffer:
+            return ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=3,
+                                                                       samples=samples)],
+                                   depth_attachment=ctx.depth_renderbuffer((width, height), samples=samples))
+
+        self.fbo = target()
+        self._bg_fbo = target()
+        self._resolve = (ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=3)])
+                         if samples else self.fbo)
         self._bg_key: tuple | None = None
         self.buffer = np.empty((height, width, 3), dtype=np.uint8)
 
@@ -220,7 +228,9 @@ class Renderer:
         ctx.disable(moderngl.DEPTH_TEST)
         self._draw_overlay()
         self.fbo.depth_mask = True
-        self.fbo.read_into(self.buffer, components=3, alignment=1)
+        if self.samples:
+            ctx.copy_framebuffer(self._resolve, self.fbo)
+        self._resolve.read_into(self.buffer, components=3, alignment=1)
         return self.buffer
 
     def _draw_background(self) -> None:

@@ -110,6 +110,10 @@ MODE_COLORS = {
     "piston": (0.35, 0.35, 0.35),
 }
 
+# Stills are antialiased with 4x multisampling (a single frame can afford it); video
+# frames are not, since on a software rasteriser it multiplies the per-pixel cost.
+STILL_SAMPLES = 4
+
 # --- overlay ---------------------------------------------------------------------------
 
 # Font sizes in pixels at 720 rows (scaled with the frame height; PIL's bundled font).

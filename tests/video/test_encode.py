@@ -90,9 +90,16 @@ def test_still_png_is_the_rendered_frame(perf, tmp_path):
     video.render_still(perf, 0.8, out, width=320, height=180, camera="side")
     img = np.asarray(Image.open(out))
     assert img.shape == (180, 320, 3)
-    with video.Renderer(video.Scene(perf), 320, 180, "side") as r:
+    with video.Renderer(video.Scene(perf), 320, 180, "side", samples=4) as r:
         assert np.array_equal(r.frame(0.8), img)
         assert not np.array_equal(r.frame(1.0), img)
+    # Without multisampling it is exactly the video's frame; with it, only edges differ.
+    video.render_still(perf, 0.8, tmp_path / "aliased.png", width=320, height=180, camera="side", samples=0)
+    aliased = np.asarray(Image.open(tmp_path / "aliased.png")).astype(int)
+    with video.Renderer(video.Scene(perf), 320, 180, "side") as r:
+        assert np.array_equal(r.frame(0.8), aliased)
+    edges = np.abs(aliased - img).max(axis=2) > 0
+    assert 0 < edges.mean() < 0.1
 
 
 def test_gif_has_every_frame(perf, tmp_path):

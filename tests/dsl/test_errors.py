@@ -94,7 +94,8 @@ def test_bad_input_is_a_positioned_error(name, text, line, col, words, write_sco
     d = hit[0]
     assert (d.line, d.col) == (line, col), d.format()
     text_out = d.format()
-    assert text_out.startswith(f"{path.name if False else d.file}:{line}:{col}: error: ")
+    assert d.file.endswith(path.name)
+    assert text_out.startswith(f"{d.file}:{line}:{col}: error: ")
     # The caret sits under the column named (long lines are shown shortened).
     lines = text_out.split("\n")
     if len(d.source_line or "") <= 200:

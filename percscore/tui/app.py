@@ -409,16 +409,18 @@ class PreviewApp(App[None]):
         self.query_one(ProgressBar).update(progress=0.0)
         self.refresh_bindings()
 
-    def _progress_fn(self, weights: dict[str, float], stage: str, before: float) -> Callable[[float], None]:
-        share = weights.get(stage, 0.0)
+    def _report_progress(self, value: float) -> None:
+        """Move the progress bar to ``value`` in [0, 1]; raise once the user cancelled.
 
-        def fn(f: float) -> None:
-            if self._cancel.is_set():
-                raise RenderCancelled()
-            value = before + share * max(0.0, min(1.0, float(f)))
-            self.call_from_thread(self.query_one(ProgressBar).update, progress=value)
+        Called from the render thread (through the stages' progress callbacks), so the
+        cancellation takes effect at the running stage's next report."""
+        if self._cancel.is_set():
+            raise RenderCancelled()
+        self.call_from_thread(self.query_one(ProgressBar).update, progress=max(0.0, min(1.0, value)))
 
-        return fn
+    def _stage_progress(self, start: float, share: float) -> Callable[[float], None]:
+        """A stage's ``progress(fraction)`` mapped onto ``[start, start + share]`` of the bar."""
+        return lambda f: self._report_progress(start + share * max(0.0, min(1.0, float(f))))
 
     @work(thread=True, exclusive=True, group="render")
     def _render(self, kind: str, text: str, out: Path) -> None:
@@ -453,17 +455,17 @@ class PreviewApp(App[None]):
             from percscore import sheets
 
             timeline = dsl.compile_text(text, name, base)
-            self._progress_fn({"sheet": 0.2}, "sheet", 0.0)(1.0)
+            self._report_progress(0.2)  # compiled; engraving reports no progress of its own
             sheets.write_sheet([timeline], out)
-            self._progress_fn({"write": 1.0}, "write", 0.0)(1.0)
+            self._report_progress(1.0)
             return None
         weights = STAGE_WEIGHTS[kind]
         done = 0.0
 
         def stage(name_: str) -> Callable[[float], None]:
             nonlocal done
-            fn = self._progress_fn(weights, name_, done)
-            done += weights.get(name_, 0.0)
+            fn = self._stage_progress(done, weights[name_])
+            done += weights[name_]
             return fn
 
         p = stage("compile")
@@ -538,6 +540,8 @@ class PreviewApp(App[None]):
         self.push_screen(SummaryScreen(f"Evaluation: {self.path.name}", s.lines()))
 
     async def action_quit(self) -> None:
+        if isinstance(self.screen, QuitScreen):
+            return  # already asking
         if not self.modified:
             self._stop_background()
             self.exit()

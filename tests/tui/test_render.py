@@ -89,3 +89,21 @@ def test_cancelling_a_render_leaves_no_file(tmp_path: Path) -> None:
         assert sorted(p.name for p in tmp_path.iterdir()) == ["tiny.pscore"]
 
     asyncio.run(go())
+
+
+def test_a_score_with_errors_is_not_rendered_and_the_error_is_named(tmp_path: Path) -> None:
+    score = tmp_path / "bad.pscore"
+    score.write_text('meter 2/4\nR4 Lq |\n', encoding="utf-8")
+
+    async def go() -> None:
+        app = PreviewApp(score, check_debounce_s=0.05)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await settle(pilot)
+            d = app.errors[0]
+            await pilot.press("f5")
+            await _watch_render(pilot)
+            assert app.render_error is not None
+            assert app.render_error.startswith(f"the score has errors at {d.line}:{d.col}")
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.pscore"]
+
+    asyncio.run(go())

@@ -38,7 +38,7 @@ kettledrum, and the monopole modes radiate best); the (m,1) modes radiate as mul
 ring for seconds, and carry the pitch — the "missing fundamental" character of timpani.
 The T60 values below are modelling choices that follow that ordering (the (1,1) of a
 100 Hz drum rings ≈ 3.5 s, as a real drum struck forte is heard ringing for several
-seconds); higher modes decay faster, in proportion to 1/f beyond the first few.
+seconds); higher modes decay faster, as f^-1.5 beyond the first few.
 """
 
 from __future__ import annotations
@@ -57,11 +57,12 @@ MEASURED_M1_RATIOS: dict[int, float] = {1: 1.00, 2: 1.50, 3: 1.98, 4: 2.44, 5: 2
 # Kettle air-spring term for the (0,n) modes (see module docstring); puts (0,1) ≈ 0.85.
 TARGET_01_RATIO = 0.85
 
-# How far up the modal series goes: modes up to this ratio of the principal, at most
-# MAX_M azimuthal orders.  ~150 modes for the membrane: a full sound, still cheap.
-MAX_RATIO = 10.0
-MAX_M = 24
-MAX_N = 8
+# How far up the modal series goes: modes up to this ratio of the principal (≈ 240
+# membrane modes): the attack's brightness lives up there, and the upper modes die within
+# a few hundred ms, so the renderer spends little on them.
+MAX_RATIO = 16.0
+MAX_M = 40
+MAX_N = 14
 
 # --- decays (T60, seconds; see module docstring) --------------------------------------------
 T60_11_AT_100HZ = 3.5        # principal mode of a 100 Hz drum
@@ -69,8 +70,9 @@ T60_PITCH_EXPONENT = 0.5     # lower drums ring longer: T60 ∝ (100 Hz / f11)^0
 # Relative T60 of the (m,1) family: the (2,1)…(5,1) ring a little shorter than the (1,1).
 T60_M1_FACTOR: dict[int, float] = {1: 1.0, 2: 0.85, 3: 0.8, 4: 0.65, 5: 0.55}
 T60_0N_S = 0.18              # monopole (0,n) modes: gone in a fraction of a second
-T60_HIGHER_FACTOR = 0.35     # (m,n≥2) relative to the (1,1), further ∝ 1/f
-T60_MIN_S = 0.05
+T60_HIGHER_FACTOR = 0.35     # (m,n≥2) at twice the pitch, relative to the (1,1) …
+T60_HIGH_EXPONENT = 1.5      # … and beyond: T60 ∝ f^-1.5 (air and internal losses grow with f)
+T60_MIN_S = 0.03
 
 # Radiation weight of each family in the heard sound (pressure ∝ weight × modal velocity).
 # The (0,n) monopoles radiate well while they last; the (m,n≥2) modes with their nodal
@@ -120,7 +122,7 @@ def _loaded_ratio(jmn: float, j11: float, a: float, p: float) -> float:
     return (jmn / j11) * math.sqrt((1.0 + a * j11 ** -p) / (1.0 + a * jmn ** -p))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # identity hash: ModeSets are cached per drum
 class ModeSet:
     """The modes of one drum, rendered as one modal filter bank.
 
@@ -176,8 +178,8 @@ def _t60_membrane(m: int, n: int, f: float, f11: float) -> float:
         if m in T60_M1_FACTOR:
             return t11 * T60_M1_FACTOR[m]
         f5 = f11 * MEASURED_M1_RATIOS[5]
-        return max(T60_MIN_S, t11 * T60_M1_FACTOR[5] * f5 / f)
-    return max(T60_MIN_S, t11 * T60_HIGHER_FACTOR * (f11 * 2.0) / f)
+        return max(T60_MIN_S, t11 * T60_M1_FACTOR[5] * (f5 / f) ** T60_HIGH_EXPONENT)
+    return max(T60_MIN_S, t11 * T60_HIGHER_FACTOR * (f11 * 2.0 / f) ** T60_HIGH_EXPONENT)
 
 
 def drum_modes(f11_hz: float, radius_m: float, sample_rate: int) -> ModeSet:
@@ -245,6 +247,25 @@ def hoop_contact(surface: str, r_over_r: float) -> float:
     return x * x * (3 - 2 * x) * 0.6
 
 
+RADIAL_TABLE_POINTS = 4001  # r/R step 2.5e-4: linear interpolation error < 1e-4 of a mode's peak
+
+
+@functools.lru_cache(maxsize=64)
+def _radial_table(modes: ModeSet) -> np.ndarray:
+    """J_m(j_mn · r/R) for every mode (K, RADIAL_TABLE_POINTS), r/R on a uniform grid in [0, 1]."""
+    r = np.linspace(0.0, 1.0, RADIAL_TABLE_POINTS)
+    return jv(modes.m[:, None], modes.bessel[:, None] * r[None, :])
+
+
+def _radial_shape(modes: ModeSet, r_over_r: float) -> np.ndarray:
+    """J_m(j_mn r/R) (K,), interpolated in the cached table (jv itself is the slow part)."""
+    x = min(max(float(r_over_r), 0.0), 1.0) * (RADIAL_TABLE_POINTS - 1)
+    i = min(int(x), RADIAL_TABLE_POINTS - 2)
+    f = x - i
+    t = _radial_table(modes)
+    return t[:, i] * (1.0 - f) + t[:, i + 1] * f
+
+
 def excitation_gains(modes: ModeSet, *, surface: str, r_over_r: float, theta_rel_rad: float) -> np.ndarray:
     """Force-to-mode gain of one impact for every mode, shape (K,).
 
@@ -260,13 +281,12 @@ def excitation_gains(modes: ModeSet, *, surface: str, r_over_r: float, theta_rel
     bowl = modes.kind == KIND_BOWL
     h = hoop_contact(surface, r_over_r)
     if surface == "membrane":
-        rr = min(max(r_over_r, 0.0), 1.0)
         share = 1.0 - 0.5 * h  # part of the felt's force that stays on the head
-        g[mem] = share * jv(modes.m[mem], modes.bessel[mem] * rr) * np.cos(modes.m[mem] * theta_rel_rad) / modes.norm[mem]
+        g[mem] = share * _radial_shape(modes, r_over_r)[mem] * np.cos(modes.m[mem] * theta_rel_rad) / modes.norm[mem]
     elif surface == "hoop":
         # The hoop presses the head's edge: the membrane answers weakly, as if struck
         # at its outermost ring.
-        g[mem] = 0.25 * jv(modes.m[mem], modes.bessel[mem] * 0.97) * np.cos(modes.m[mem] * theta_rel_rad) / modes.norm[mem]
+        g[mem] = 0.25 * _radial_shape(modes, 0.97)[mem] * np.cos(modes.m[mem] * theta_rel_rad) / modes.norm[mem]
     elif surface == "bowl":
         zero_n = mem & (modes.m == 0)
         g[zero_n] = BOWL_TO_MEMBRANE_0N / modes.norm[zero_n] * 0.1

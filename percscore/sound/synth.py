@@ -28,7 +28,7 @@ import functools
 import math
 
 import numpy as np
-from scipy.signal import resample_poly
+from scipy.signal import firwin, resample_poly
 from threadpoolctl import threadpool_limits
 
 from percscore.errors import PercscoreError
@@ -101,9 +101,21 @@ def _render_drum_bands(drum: Drum, impacts: list[Impact], theta0: float, n_sampl
     return y_low, y_high
 
 
+# The interpolator: a Kaiser-window low-pass (β = 6, 12 taps per phase, cut-off at the
+# reduced rate's Nyquist).  The low band stops at 0.33 of the reduced rate, so its
+# transition band (≈ ±0.17) passes the band flat and leaves the images ≥ 60 dB down.
+UPSAMPLE_TAPS_PER_PHASE = 12
+UPSAMPLE_KAISER_BETA = 6.0
+
+
+@functools.lru_cache(maxsize=8)
+def _upsample_filter(D: int) -> np.ndarray:
+    return firwin(UPSAMPLE_TAPS_PER_PHASE * D + 1, 1.0 / D, window=("kaiser", UPSAMPLE_KAISER_BETA))
+
+
 def _upsample(y_low: np.ndarray, D: int, n_samples: int) -> np.ndarray:
-    """Polyphase interpolation by D, cut to n_samples."""
-    return resample_poly(y_low, D, 1)[:n_samples]
+    """Polyphase interpolation by D along the last axis, cut to n_samples."""
+    return resample_poly(y_low, D, 1, axis=-1, window=_upsample_filter(D))[..., :n_samples]
 
 
 def _render_drum(drum: Drum, impacts: list[Impact], theta0: float, n_samples: int, sample_rate: int) -> np.ndarray:
@@ -173,7 +185,7 @@ def _mix(drums, by_drum: dict[str, list[Impact]], places, n: int, sample_rate: i
                 bus[1] += (g * gr) * y
         report((k + 1) / (len(played) + 1))
     if bus_low is not None and played:
-        out += resample_poly(bus_low, D, 1, axis=-1)[:, :n]
+        out += _upsample(bus_low, D, n)
     return out
 
 

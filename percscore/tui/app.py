@@ -127,9 +127,6 @@ class PreviewApp(App[None]):
         self.path = Path(path)
         self.check_debounce_s = check_debounce_s
         self.is_new = not self.path.exists()
-        from percscore.dsl.compiler import display_path
-
-        self.display_name = display_path(self.path)  # how diagnostics name this file
         text = new_score_text(self.path.stem) if self.is_new else self.path.read_text(encoding="utf-8")
         self.saved_text = None if self.is_new else text
         self._initial_text = text
@@ -182,6 +179,16 @@ class PreviewApp(App[None]):
         rows = 1 if h < 30 else 2 if h < 48 else 3
         self.query_one(GesturePanel).rows_per_hand = rows
         self.query_one(GesturePanel).styles.height = 2 * rows
+
+    def is_this_file(self, name: str) -> bool:
+        """Whether a diagnostic's file name (as the compiler spells it) is the edited file,
+        not an included one."""
+        if not name or name.startswith("<"):
+            return True
+        try:
+            return Path(name).resolve() == self.path.resolve()
+        except OSError:
+            return False
 
     @property
     def editor(self) -> ScoreEditor:
@@ -253,11 +260,11 @@ class PreviewApp(App[None]):
         if generation != self.edit_generation:
             return
         self.diagnostics = list(diagnostics)
-        self.query_one(DiagnosticsPanel).show(self.diagnostics, file=self.display_name)
+        self.query_one(DiagnosticsPanel).show(self.diagnostics, is_main=self.is_this_file)
         self.editor.set_problems([
             (d.line - 1, (d.col or 1) - 1, (d.end_col or (d.col or 1) + 1) - 1, d.severity)
             for d in self.diagnostics
-            if d.line and d.file in ("", self.display_name) and d.severity in ("error", "warning")
+            if d.line and self.is_this_file(d.file) and d.severity in ("error", "warning")
         ])
         self._update_status()
 
@@ -314,6 +321,10 @@ class PreviewApp(App[None]):
 
     @on(DiagnosticsPanel.Jump)
     def _jump(self, event: DiagnosticsPanel.Jump) -> None:
+        if not self.is_this_file(event.file):
+            self.notify(f"{event.file}:{event.line}:{event.col} is in an included file; "
+                        f"open it with: percscore preview {event.file}", severity="warning")
+            return
         self.editor.cursor_location = (event.line - 1, event.col - 1)
         self.editor.focus()
 

@@ -6,6 +6,8 @@ moves the editor's cursor to that position.
 
 from __future__ import annotations
 
+from typing import Callable
+
 from rich.text import Text
 from textual.message import Message
 from textual.widgets import OptionList
@@ -32,10 +34,11 @@ class DiagnosticsPanel(OptionList):
     """The current diagnostics of the score, errors first, each in source order."""
 
     class Jump(Message):
-        """Move the editor's cursor to 1-based ``line``/``col``."""
+        """Move the editor's cursor to 1-based ``line``/``col`` of ``file``."""
 
-        def __init__(self, line: int, col: int) -> None:
+        def __init__(self, file: str, line: int, col: int) -> None:
             super().__init__()
+            self.file = file
             self.line = line
             self.col = col
 
@@ -43,15 +46,16 @@ class DiagnosticsPanel(OptionList):
         super().__init__(**kwargs)
         self.diagnostics: list[Diagnostic] = []
 
-    def show(self, diagnostics: list[Diagnostic], *, file: str = "") -> None:
-        """Replace the list; diagnostics of included files keep their file name in front."""
+    def show(self, diagnostics: list[Diagnostic], *, is_main: Callable[[str], bool] = lambda f: True) -> None:
+        """Replace the list; diagnostics of other (included) files, for which ``is_main``
+        is false, keep their file name in front."""
         order = {"error": 0, "warning": 1}
         self.diagnostics = sorted(diagnostics, key=lambda d: (order.get(d.severity, 2), d.line, d.col))
         self.clear_options()
         opts = []
         for k, d in enumerate(self.diagnostics):
             label = diagnostic_label(d)
-            if d.file and file and d.file != file:
+            if not is_main(d.file):
                 label = Text.assemble((f"{d.file}: ", "dim"), label)
             opts.append(Option(label, id=f"d{k}"))
         if not opts:
@@ -63,4 +67,4 @@ class DiagnosticsPanel(OptionList):
         if event.option_id and event.option_id.startswith("d"):
             d = self.diagnostics[int(event.option_id[1:])]
             if d.line:
-                self.post_message(self.Jump(d.line, d.col or 1))
+                self.post_message(self.Jump(d.file, d.line, d.col or 1))

@@ -211,3 +211,47 @@ def test_strokes_at_picks_the_token_under_or_before_the_cursor() -> None:
     assert strokes_at(tl, 3, 9) == frozenset({4})
     assert strokes_at(tl, 3, 14) == frozenset({5})
     assert strokes_at(tl, 1, 1) == frozenset()
+
+
+def test_problems_in_an_included_file_are_named_and_do_not_move_the_cursor(tmp_path: Path) -> None:
+    (tmp_path / "part.pscore").write_text("R4 Lx R L |\n", encoding="utf-8")
+    main = tmp_path / "main.pscore"
+    main.write_text('meter 4/4\ninclude "part.pscore"\nR4 L R L |\n', encoding="utf-8")
+
+    async def go() -> None:
+        app = _app(main)
+        async with app.run_test(size=(100, 30)) as pilot:
+            await settle(pilot)
+            errs = [d for d in app.errors if d.file.endswith("part.pscore")]
+            assert errs and (errs[0].line, errs[0].col) == (1, 4)
+            panel = app.query_one(DiagnosticsPanel)
+            k = panel.diagnostics.index(errs[0])
+            assert "part.pscore: 1:4 error:" in str(panel.get_option_at_index(k).prompt)
+            # nothing is marked in the main file's text for it
+            assert not any(name.startswith("problem.") for spans in app.editor._highlights.values()
+                           for *_, name in spans)
+            panel.focus()
+            panel.highlighted = k
+            await pilot.press("enter")
+            await pilot.pause()
+            assert app.editor.cursor_location == (0, 0)
+            assert any("included file" in n.message for n in app._notifications)
+
+    asyncio.run(go())
+
+
+def test_the_error_is_marked_in_the_editor_text_and_the_mark_goes_on_edit(short_score: Path) -> None:
+    async def go() -> None:
+        app = _app(short_score)
+        async with app.run_test(size=(100, 30)) as pilot:
+            await settle(pilot)
+            line = SHORT_SCORE.splitlines()[MUSIC_LINE - 1]
+            app.editor.cursor_location = (MUSIC_LINE - 1, len(line))
+            await pilot.press("space", "Q")
+            await settle(pilot)
+            marks = [(a, b) for a, b, name in app.editor._highlights[MUSIC_LINE - 1] if name == "problem.error"]
+            assert (len(line) + 1, len(line) + 2) in marks  # the 'Q', in bytes (ASCII line)
+            await pilot.press("backspace")
+            assert not any(name.startswith("problem.") for *_, name in app.editor._highlights[MUSIC_LINE - 1])
+
+    asyncio.run(go())

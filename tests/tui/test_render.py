@@ -61,7 +61,7 @@ def test_render_audio_shows_progress_then_a_file_and_the_summary(tmp_path: Path)
             text = "\n".join(app.screen._lines)
             s = summarize(app.performance)
             assert s.strokes == 3
-            assert f"scored strokes      3" in text
+            assert "scored strokes      3" in text
             assert f"impacts simulated   {s.impacts}  (matched {s.matched}, stray {s.stray})" in text
             await pilot.press("escape")
             await pilot.pause()

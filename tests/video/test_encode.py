@@ -147,3 +147,18 @@ def test_bad_settings_are_refused(perf, tmp_path):
         video.render_video(perf, tmp_path / "x.mp4", width=160, height=90, camera="drone")
     assert list(tmp_path.iterdir()) == []
     assert math.isfinite(video.video_frame_count(perf, 24))
+
+
+def test_sound_and_picture_are_in_sync(tmp_path):
+    """The impact's sound starts at the impact time in the decoded track: the AAC
+    encoder's priming samples are skipped (the container's edit list), so picture frame
+    k and sound sample k / fps * rate belong to the same instant."""
+    import av
+
+    p = make_performance(period=4.0)  # one impact, at 0.25 s
+    out = tmp_path / "sync.mp4"
+    video.render_video(p, out, audio=make_audio(p), width=160, height=90, fps=FPS)
+    with av.open(str(out)) as c:
+        x = np.concatenate([f.to_ndarray() for f in c.decode(audio=0)], axis=1)
+    onset = int(np.argmax(np.abs(x).max(axis=0) > 0.05)) / 48000
+    assert onset == pytest.approx(p.impacts[0].time_s, abs=0.002)

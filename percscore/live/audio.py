@@ -17,6 +17,28 @@ import numpy as np
 from percscore.types import Audio
 
 
+def audio_block(samples: np.ndarray, start: int, frames: int, period: int | None, passes: int) -> np.ndarray:
+    """Frames ``start .. start+frames`` of the sound as the listener should hear it.
+
+    samples : (N, 2) the performance's sound, sample 0 at the performance's t = 0
+    start : performance sample index of the block's first frame (negative: before t = 0)
+    period : samples between the starts of two passes (None: one pass), ``passes`` of them
+        (0 = for ever); each pass plays ``samples`` from its start, silence after its end
+    Returns (frames, 2) float32; silence before t = 0, between passes and after the last.
+    """
+    idx = np.arange(start, start + frames)
+    out = np.zeros((frames, 2), dtype=np.float32)
+    valid = idx >= 0
+    if period is not None:
+        rep = np.where(valid, idx // period, 0)
+        idx = np.where(valid, idx % period, 0)
+        if passes:
+            valid &= rep < passes
+    valid &= idx < len(samples)
+    out[valid] = samples[idx[valid]]
+    return out
+
+
 class AudioOutput:
     """An open PortAudio output stream that plays ``audio`` aligned with a wall-clock t0.
 
@@ -40,20 +62,6 @@ class AudioOutput:
                                       latency="low", callback=self._callback)
         self.latency_s = float(self.stream.latency)
 
-    def _signal(self, start: int, frames: int) -> np.ndarray:
-        """Samples ``start .. start+frames`` of the (possibly repeated) performance sound."""
-        idx = np.arange(start, start + frames)
-        out = np.zeros((frames, 2), dtype=np.float32)
-        valid = idx >= 0
-        if self._period is not None:
-            rep = np.where(valid, idx // self._period, 0)
-            idx = np.where(valid, idx % self._period, 0)
-            if self._passes:
-                valid &= rep < self._passes
-        valid &= idx < len(self._samples)
-        out[valid] = self._samples[idx[valid]]
-        return out
-
     def _callback(self, outdata: np.ndarray, frames: int, t: Any, status: Any) -> None:
         if status and status.output_underflow:
             self.underflows += 1
@@ -62,7 +70,7 @@ class AudioOutput:
                 # Stream clock -> perf_counter: both read "now" here, a few microseconds apart.
                 dac_perf = time.perf_counter() + (t.outputBufferDacTime - t.currentTime)
                 self._pos = int(round((dac_perf - self._t0) * self._rate))
-            outdata[:] = self._signal(self._pos, frames)
+            outdata[:] = audio_block(self._samples, self._pos, frames, self._period, self._passes)
             self._pos += frames
 
     def start(self) -> None:

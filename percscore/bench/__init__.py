@@ -12,6 +12,7 @@ scenario sizes, and the machine (``machine``: cores, CPU model, library versions
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass
 from typing import Callable
@@ -121,6 +122,8 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
     doc["rss_mb"] = rss
     doc["peak_memory_mb"] = peak_rss_mb()
     doc["bench_wall_s"] = time.perf_counter() - t_all
+    if hasattr(os, "getloadavg"):
+        doc["machine"]["load_average_1min_end"] = os.getloadavg()[0]
     doc["targets"] = {k: {"op": op, "value": v, "met": (doc[k] >= v) if op == ">=" else (doc[k] <= v)}
                       for k, (op, v) in TARGETS.items() if k in doc}
     return doc

@@ -79,6 +79,8 @@ def machine_info() -> dict[str, Any]:
         "cpu_model": cpu_model(),
         "platform": platform.platform(terse=True),
         "python": platform.python_version(),
+        # other work on the machine while the bench ran: the figures are only as quiet as this
+        "load_average_1min": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
     }
     for mod in ("numpy", "scipy", "mujoco", "moderngl", "av"):
         try:

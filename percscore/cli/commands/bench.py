@@ -51,6 +51,9 @@ def format_table(doc: dict) -> str:
     lines = []
     m = doc["machine"]
     lines.append(f"machine: {m['nproc']} cores, {m['cpu_model']}; python {m['python']}, mujoco {m['mujoco']}")
+    if m.get("load_average_1min") is not None:
+        lines.append(f"load average (1 min) at start/end: {m['load_average_1min']:.2f} / "
+                     f"{m.get('load_average_1min_end', float('nan')):.2f}  (other work on the machine)")
     sc = doc["scenarios"]
     lines.append(f"scenarios: {sc['compile_strokes']} strokes; {sc['physics_s']:g} s exercise on {sc['drums']} drums; "
                  f"{sc['video_s']:g} s of video at {sc['video_size']}; {sc['end_to_end_s']:g} s end to end"

@@ -66,11 +66,11 @@ ORBIT_ELEVATION_DEG = 20.0
 # --- colours ---------------------------------------------------------------------------
 
 BACKGROUND = (0.86, 0.88, 0.91)
-FLOOR_COLOR = (0.78, 0.79, 0.81)
-FLOOR_GRID_COLOR = (0.70, 0.71, 0.74)
+FLOOR_COLOR = (0.72, 0.73, 0.75)
+FLOOR_GRID_COLOR = (0.63, 0.64, 0.67)
 FLOOR_GRID_M = 0.5
 FLOOR_HALF_M = 6.0
-MEMBRANE_COLOR = (0.80, 0.77, 0.70)   # calfskin / Mylar heads are off-white
+MEMBRANE_COLOR = (0.72, 0.69, 0.62)   # calfskin / Mylar heads are off-white
 BOWL_COLOR = (0.78, 0.50, 0.30)       # copper kettles
 HOOP_COLOR = (0.72, 0.73, 0.76)       # chromed counterhoops
 LEG_COLOR = (0.25, 0.25, 0.27)

@@ -26,6 +26,8 @@ are written atomically, so a cancelled render leaves no file behind.
 
 from __future__ import annotations
 
+import os
+import re
 import shutil
 import subprocess
 import threading
@@ -53,6 +55,8 @@ from percscore.tui.timeline_view import TimelinePanel, drum_legend
 from percscore.types import Performance, Stroke, Timeline, TipTrajectory
 
 CHECK_DEBOUNCE_S = 0.3  # pause after the last keystroke before re-checking
+INCLUDE_POLL_S = 1.0  # how often the files the score includes are looked at for changes
+_INCLUDE = re.compile(r'^[^#\n]*?\binclude\s+"([^"\n]+)"', re.MULTILINE)
 # System audio players, tried in this order, with the arguments that make each play a file
 # once and exit without a window (ffplay) or chatter (aplay).
 PLAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
@@ -122,10 +126,13 @@ class PreviewApp(App[None]):
         Binding("ctrl+q", "quit", "Quit", priority=True),
     ]
 
-    def __init__(self, path: str | Path, *, check_debounce_s: float = CHECK_DEBOUNCE_S) -> None:
+    def __init__(self, path: str | Path, *, check_debounce_s: float = CHECK_DEBOUNCE_S,
+                 include_poll_s: float = INCLUDE_POLL_S) -> None:
         super().__init__()
         self.path = Path(path)
         self.check_debounce_s = check_debounce_s
+        self.include_poll_s = include_poll_s
+        self._include_stamps: dict[str, tuple[int, int] | None] | None = None
         self.is_new = not self.path.exists()
         text = new_score_text(self.path.stem) if self.is_new else self.path.read_text(encoding="utf-8")
         self.saved_text = None if self.is_new else text
@@ -169,6 +176,7 @@ class PreviewApp(App[None]):
         self.editor.focus()
         self._start_check()
         self._update_status()
+        self.set_interval(self.include_poll_s, self._poll_includes)
 
     def on_resize(self) -> None:
         self._fit_to_size()
@@ -214,6 +222,22 @@ class PreviewApp(App[None]):
             self._check_timer.stop()
         self._check_timer = self.set_timer(self.check_debounce_s, self._start_check)
         self._update_status()
+
+    def _poll_includes(self) -> None:
+        """Re-check when a file the score includes (directly) changed on disk, so a pattern
+        file edited in another window shows its effect here without touching this one."""
+        stamps: dict[str, tuple[int, int] | None] = {}
+        for name in _INCLUDE.findall(self.editor.text):
+            try:
+                st = os.stat(self.path.parent / name)
+                stamps[name] = (st.st_mtime_ns, st.st_size)
+            except OSError:
+                stamps[name] = None
+        previous, self._include_stamps = self._include_stamps, stamps
+        if previous is not None and any(previous.get(k, stamps[k]) != stamps[k] for k in stamps):
+            self.edit_generation += 1
+            self._start_check()
+            self._update_status()
 
     def _start_check(self) -> None:
         self._check(self.editor.text, self.edit_generation)

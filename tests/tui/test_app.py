@@ -4,6 +4,8 @@ the cursor, the unsaved-changes prompt, a missing file and the problems panel.""
 from __future__ import annotations
 
 import asyncio
+import os
+import time
 from pathlib import Path
 
 from conftest import MUSIC_LINE, SHORT_SCORE, settle
@@ -253,5 +255,29 @@ def test_the_error_is_marked_in_the_editor_text_and_the_mark_goes_on_edit(short_
             assert (len(line) + 1, len(line) + 2) in marks  # the 'Q', in bytes (ASCII line)
             await pilot.press("backspace")
             assert not any(name.startswith("problem.") for *_, name in app.editor._highlights[MUSIC_LINE - 1])
+
+    asyncio.run(go())
+
+
+def test_editing_an_included_file_elsewhere_rechecks_the_score(tmp_path: Path) -> None:
+    part = tmp_path / "part.pscore"
+    part.write_text("R4 Lx R L |\n", encoding="utf-8")
+    main = tmp_path / "main.pscore"
+    main.write_text('meter 4/4\ninclude "part.pscore"\nR4 L R L |\n', encoding="utf-8")
+
+    async def go() -> None:
+        app = PreviewApp(main, check_debounce_s=0.05, include_poll_s=0.1)
+        async with app.run_test(size=(100, 30)) as pilot:
+            await settle(pilot)
+            assert app.errors and app.timeline is None
+            await pilot.pause(0.3)  # the first poll records the include's state
+            part.write_text("R4 L R L |\n", encoding="utf-8")
+            st = part.stat()
+            os.utime(part, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))  # a coarse clock may not tick
+            deadline = time.monotonic() + 10
+            while (app.errors or app.timeline is None) and time.monotonic() < deadline:
+                await pilot.pause(0.1)
+            assert app.errors == []
+            assert app.timeline is not None and len(app.timeline.strokes) == 8
 
     asyncio.run(go())

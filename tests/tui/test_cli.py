@@ -32,3 +32,10 @@ def test_preview_help_lists_the_keys(capsys) -> None:
         assert e.code == 0
     out = capsys.readouterr().out
     assert "F5 render audio" in out and "percscore preview examples/" in out
+
+
+def test_preview_of_a_huge_file_is_refused_before_loading_it(tmp_path: Path, capsys) -> None:
+    p = tmp_path / "huge.pscore"
+    p.write_text("R4 " * 400_000, encoding="utf-8")  # 1.2 MB
+    assert main(["preview", str(p)]) == 1
+    assert "a score must be under 1 MB" in capsys.readouterr().err

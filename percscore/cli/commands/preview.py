@@ -38,6 +38,13 @@ def run(args: argparse.Namespace) -> int:
     if path.is_dir():
         raise PercscoreError(Diagnostic(args.file, 0, 0, "is a folder; name a .pscore file"))
     if path.exists():
+        from percscore.dsl.constants import MAX_FILE_BYTES
+
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:  # the compiler would refuse it; do not load it into an editor
+            raise PercscoreError(Diagnostic(
+                args.file, 0, 0, f"is {size / 1e6:.1f} MB; a score must be under {MAX_FILE_BYTES // (1024 * 1024)} MB",
+                hint="is this the right file?"))
         try:
             path.read_text(encoding="utf-8")
         except UnicodeDecodeError:

@@ -48,11 +48,11 @@ class AudioOutput:
     With ``period_s`` the audio repeats every period (``passes`` times, 0 = for ever).
     """
 
-    def __init__(self, sd: Any, audio: Audio, *, t0: float, period_s: float | None, passes: int) -> None:
+    def __init__(self, sd: Any, audio: Audio, *, period_s: float | None, passes: int) -> None:
         self._sd = sd
         self._samples = np.ascontiguousarray(audio.samples, dtype=np.float32)  # (N, 2)
         self._rate = int(audio.sample_rate)
-        self._t0 = t0
+        self._t0 = 0.0  # set by start()
         self._period = None if period_s is None else max(1, int(round(period_s * self._rate)))
         self._passes = passes
         self._pos: int | None = None  # performance sample index of the next frame to play
@@ -73,7 +73,15 @@ class AudioOutput:
             outdata[:] = audio_block(self._samples, self._pos, frames, self._period, self._passes)
             self._pos += frames
 
-    def start(self) -> None:
+    def start(self, t0: float) -> None:
+        """Start the stream; ``t0`` is the ``perf_counter`` instant of the performance's t = 0.
+
+        Opening a device can take a while (ALSA: tens to hundreds of ms), so the stream is
+        opened first and t0 is fixed only now, just before the first callback.
+        """
+        with self._lock:
+            self._t0 = t0
+            self._pos = None
         self.stream.start()
 
     def close(self) -> None:
@@ -102,12 +110,9 @@ def probe() -> tuple[bool, str]:
     return True, "audio: default output device found"
 
 
-def open_output(audio: Audio, *, t0: float, period_s: float | None = None,
+def open_output(audio: Audio, *, period_s: float | None = None,
                 passes: int = 1) -> tuple[AudioOutput | None, str]:
-    """Open the default output device for ``audio``; return (output or None, status sentence).
-
-    ``t0``: the ``perf_counter`` instant of the performance's t = 0.
-    """
+    """Open (not start) the default output device for ``audio``; (output or None, status sentence)."""
     try:
         import sounddevice as sd  # optional: see the module docstring
     except ImportError:
@@ -117,7 +122,7 @@ def open_output(audio: Audio, *, t0: float, period_s: float | None = None,
         return None, f"no audio: PortAudio is not available ({e}); sending events only"
     try:
         device = sd.query_devices(kind="output")
-        out = AudioOutput(sd, audio, t0=t0, period_s=period_s, passes=passes)
+        out = AudioOutput(sd, audio, period_s=period_s, passes=passes)
     except Exception as e:  # noqa: BLE001 - sd.PortAudioError and friends: no usable device
         return None, f"no audio: no usable output device ({e}); sending events only"
     name = device.get("name", "default") if isinstance(device, dict) else "default"

@@ -123,11 +123,10 @@ def play(performance: Performance, *, osc: tuple[str, int] | None = None, audio:
     stride = schedule.period_s + LOOP_GAP_S
     client = UDPClient(osc[0], int(osc[1])) if osc else None
 
-    t0 = time.perf_counter() + lead_in_s
     output, audio_status = (None, "audio: off")
     if audio is not None:
-        output, audio_status = open_output(audio, t0=t0, period_s=stride if passes != 1 else None,
-                                           passes=passes)
+        output, audio_status = open_output(audio, period_s=stride if passes != 1 else None, passes=passes)
+    t0 = time.perf_counter() + lead_in_s  # after the device is open: opening may take a while
     scheduled: list[float] = []
     sent: list[float] = []
     strokes: list[int] = []
@@ -138,7 +137,7 @@ def play(performance: Performance, *, osc: tuple[str, int] | None = None, audio:
         scheduling = stack.enter_context(realtime_priority(realtime))
         stack.callback(lambda: output is not None and output.close())
         if output is not None:
-            output.start()
+            output.start(t0)
         while passes == 0 or done < passes:
             base = t0 + done * stride
             for ev in schedule.events:

@@ -29,15 +29,20 @@ Public functions (the evaluation stage classifies *simulated* strokes with these
     stroke whose ±60 ms window leaves the series are NaN (the classifiers skip such rows).  ``refine=True`` snaps each impact to the lowest sample within
     ±8 ms (for contact onsets reported by a simulator).
 ``unit_features(unit) -> (16,)`` and ``library_features(library, grip=None) -> (X, labels)``.
-``fit_mode_classifier(library, grip, *, seed=0) -> ModeClassifier``  (``.predict(X)`` takes
-    (N, 16) rows and returns mode names; RBF-SVM with scikit-learn's default parameters on
-    standardised features, the thesis's feature subset: velocity+acceleration for French,
-    position+acceleration for German, §4.3.4).
-``fit_grip_classifier(library, *, seed=0) -> ModeClassifier`` (position extrema, §4.3.3).
+``fit_mode_classifier(library, grip, *, kind="svm", features="thesis") -> ModeClassifier``
+    (``.predict(X)`` takes (N, 16) rows and returns mode names; RBF-SVM with scikit-learn's
+    default parameters on standardised features; ``features="thesis"``: the thesis's subset,
+    velocity+acceleration for French, position+acceleration for German (§4.3.4);
+    ``features="robust"``: E1-E3 heights and the arrival/leave speeds only, which transfer
+    to simulated strokes, whose contact accelerations come from the simulated membrane).
+``fit_grip_classifier(library, *, kind="svm") -> ModeClassifier`` (position extrema, §4.3.3).
 ``grip_stats(library) -> dict``: the statistics of TAB 4.3 per grip.
 ``evaluate(library, *, repeats=10, seed=0) -> dict``: the recognition protocol of §4.3.3-4
     (RBF-SVM and k-NN; train on 1/8 for grips, 1/4 for modes within a grip; repeated seeded
-    stratified splits), with confusion matrices like TAB 4.4-4.9.
+    stratified splits), with confusion matrices like TAB 4.4-4.9, plus the SVM on the
+    robust subset (``robust_mode_accuracy``).
+``analyze_trajectory(traj, library=None, *, features="thesis") -> dict``: per-stroke
+    recognised grip and mode of a TipTrajectory, and its TAB 4.3 statistics per hand.
 """
 
 from __future__ import annotations
@@ -63,8 +68,31 @@ FEATURE_NAMES = ("E1_t", "E1_z", "E2_t", "E2_z", "E3_t", "E3_z",
 # velocity + acceleration (TAB 4.5), German modes on position + acceleration (TAB 4.6).
 GRIP_FEATURES = POSITION
 MODE_FEATURES = {"french": VELOCITY + ACCELERATION, "german": POSITION + ACCELERATION}
+# For strokes played by a simulator: the extrema *values* a tracking controller reproduces
+# (E1-E3 heights, arrival and leave speeds), without their instants and without the contact
+# accelerations, which come from the simulated mallet-membrane contact rather than from the
+# gesture.  Measured: 93.8 % (French) / 97.0 % (German) on the bundled library with the
+# thesis's 1/4 protocol, and 96 % on the simulated French validation exercises, where the
+# thesis subset transfers at under 10 % (docs/gestures.md).
+ROBUST_MODE_FEATURES = (1, 3, 5, 7, 9)
+FEATURE_SETS = ("thesis", "robust")
 BOUNCE_HALF_S = 0.008
 KNN_NEIGHBOURS = 5
+# Samples within this of the lowest point belong to the mallet's contact with the head (the
+# tip rests on it 3-6 ms, one or two samples at 250 Hz); an impact is the contact's onset.
+CONTACT_TOLERANCE_M = 0.001
+
+
+def contact_onset(height: np.ndarray, i: int, half: int) -> int:
+    """Index of the contact onset near sample ``i``: from the lowest sample within ±``half``
+    samples, back to the first of the run of samples within CONTACT_TOLERANCE_M of it."""
+    z = np.asarray(height)
+    lo, hi = max(0, i - half), min(len(z), i + half + 1)
+    j = lo + int(np.argmin(z[lo:hi]))
+    floor = z[j]
+    while j > 0 and z[j - 1] - floor <= CONTACT_TOLERANCE_M:  # the contact may start earlier
+        j -= 1
+    return j
 
 
 def _extrema(g: np.ndarray) -> np.ndarray:
@@ -111,7 +139,7 @@ def stroke_features(height: np.ndarray, impact_times: Sequence[float], *, rate_h
     idx = [int(round((float(t) - t0) * rate_hz)) for t in impact_times]
     if refine:
         w = max(1, int(round(BOUNCE_HALF_S * rate_hz)))
-        idx = [int(max(0, i - w) + np.argmin(z[max(0, i - w): i + w + 1])) if 0 <= i < len(z) else i for i in idx]
+        idx = [contact_onset(z, i, w) if 0 <= i < len(z) else i for i in idx]
     rows = []
     for a, b in zip(idx[:-1], idx[1:]):
         if a < 0 or b >= len(z) or b - a < 4:
@@ -202,13 +230,20 @@ def _model(kind: str, n_train: int):
     return _svm() if kind == "svm" else _knn(n_train)
 
 
-def fit_mode_classifier(library: GestureLibrary, grip: str, *, kind: str = "svm") -> ModeClassifier:
-    """Train on every unit of ``grip`` in the library; classes are the modes it holds."""
+def fit_mode_classifier(library: GestureLibrary, grip: str, *, kind: str = "svm",
+                        features: str = "thesis") -> ModeClassifier:
+    """Train on every unit of ``grip`` in the library; classes are the modes it holds.
+
+    ``features``: ``"thesis"`` (the subsets of §4.3.4) or ``"robust"``
+    (``ROBUST_MODE_FEATURES``, for strokes from a simulator).
+    """
     X, units = library_features(library, grip)
     if not units:
         raise ValueError(f"the library has no {grip} units")
+    if features not in FEATURE_SETS:
+        raise ValueError(f"features must be one of {FEATURE_SETS}")
     y = np.array([u.mode for u in units])
-    cols = MODE_FEATURES[grip]
+    cols = MODE_FEATURES[grip] if features == "thesis" else ROBUST_MODE_FEATURES
     model = _model(kind, len(y)).fit(X[:, list(cols)], y)
     return ModeClassifier(columns=cols, classes=tuple(sorted(set(y))), model=model)
 
@@ -273,6 +308,10 @@ def evaluate(library: GestureLibrary, *, repeats: int = 10, seed: int = 0) -> di
         modes = sorted(set(y), key=MODES.index)
         if len(modes) < 2:
             continue
+        r = _recognition(X[sel][:, list(ROBUST_MODE_FEATURES)], y, modes, MODE_TRAIN_FRACTION, "svm", repeats, seed)
+        if r is not None:
+            out["confusion"][f"svm_modes_{grip}_robust"] = r
+            out.setdefault("robust_mode_accuracy", {})[grip] = r["accuracy"]
         Xg = X[sel][:, list(MODE_FEATURES[grip])]
         for kind in ("svm", "knn"):
             r = _recognition(Xg, y, modes, MODE_TRAIN_FRACTION, kind, repeats, seed)
@@ -285,7 +324,7 @@ def evaluate(library: GestureLibrary, *, repeats: int = 10, seed: int = 0) -> di
 
 # --- trajectories (planned or simulated) ----------------------------------------------------
 
-def analyze_trajectory(traj, library: GestureLibrary | None = None) -> dict:
+def analyze_trajectory(traj, library: GestureLibrary | None = None, *, features: str = "thesis") -> dict:
     """Features, TAB 4.3 statistics and recognised grip/mode of each stroke of a TipTrajectory.
 
     The classifiers are trained on ``library`` (default: the bundled one).  A stroke is
@@ -297,7 +336,7 @@ def analyze_trajectory(traj, library: GestureLibrary | None = None) -> dict:
 
     lib = library or bundled()
     grip_clf = fit_grip_classifier(lib)
-    mode_clf = {g: fit_mode_classifier(lib, g) for g in GRIPS if lib.units_for(grip=g)}
+    mode_clf = {g: fit_mode_classifier(lib, g, features=features) for g in GRIPS if lib.units_for(grip=g)}
     out: dict = {"stats": {}, "strokes": []}
     for h, hand in enumerate(traj.hands):
         sel = np.flatnonzero(np.asarray(traj.impact_hand) == h)

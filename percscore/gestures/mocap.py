@@ -18,7 +18,8 @@ label (after any ``Subject:``) starts with R / L, or contains "right" / "left".
 Segmentation (§4.3.1): impacts are local minima of the tip height where the vertical
 velocity changes sign from down to up, within ``IMPACT_MAX_ABOVE_FLOOR_M`` of the take's
 lowest point and ``IMPACT_MIN_SEPARATION_S`` apart, with the tip rising at least 2 cm in
-between.  The first and last strokes of a take are never units (players test the mallet
+between; each impact is then moved to the onset of its contact (the first sample within
+1 mm of the minimum).  The first and last strokes of a take are never units (players test the mallet
 at the start and exaggerate at the end); they stay as the context of their neighbours.
 
 Labels (grip, mode, location) come from a manifest (CSV with columns
@@ -263,7 +264,11 @@ def detect_impacts(height: np.ndarray, rate_hz: float) -> np.ndarray:
                 out[-1] = i
             continue
         out.append(i)
-    return np.array(out, dtype=np.int64)
+    # an impact is the onset of the contact (the tip may rest on the head for a sample or two)
+    from percscore.gestures.analysis import contact_onset
+
+    half = max(1, int(round(0.008 * rate_hz)))
+    return np.array([contact_onset(z, i, half) for i in out], dtype=np.int64)
 
 
 def labels_from_name(name: str) -> dict[str, str]:

@@ -19,7 +19,7 @@ A gesture between two impacts is built as quintic Hermite segments through the k
 by the mode (approach speed and push before, rebound speed and deceleration after).  So the
 ±60 ms beat-centered profile (§4.3.4), whose extrema discriminate the modes, is modelled
 explicitly.  The captured-like tip bounces: the impact sample is a local minimum at head
-height (``percscore.instrument.HEAD_HEIGHT_M``).
+height (``percscore.instrument.HEAD_HEIGHT_M``), where the tip stays for the 3-6 ms contact.
 
 Unit frame: x = the performer's right, y = forward (from the performer towards the drum),
 z = up, heights absolute (m); the take's impact points scatter by a few millimetres around
@@ -86,6 +86,12 @@ HEIGHT_OFFSET_M = {"french": -0.03, "german": 0.025}
 CURVATURE_AT_MAX = {"french": 1.0, "german": 1.0}
 CURVATURE_AT_MIN = {"french": 0.5, "german": 0.5}
 
+# Mallet-head contact (s): the tip rests on the membrane 3-6 ms (DESIGN.md §3), a sample or
+# two at 250 Hz; tenuto presses longest, staccato and accents leave soonest.
+CONTACT_S = {"legato": 0.0045, "tenuto": 0.0060, "accent": 0.0035, "vertical-accent": 0.0035,
+             "staccato": 0.0030, "piston": 0.0040}
+SD_CONTACT_S = 0.0005
+
 # Per-hand inter-onset interval of the modelled takes (s): a roll at ~120 alternating beats
 # per minute, each hand striking about once a second.
 TAKE_IOI_S = {"french": 1.0, "german": 0.95}
@@ -115,11 +121,13 @@ def _quintic(z0: float, v0: float, a0: float, z1: float, v1: float, a1: float, h
 
 
 def _gesture_height(n: int, period: float, keys: list[tuple[float, float]], v_out: float, a_out: float,
-                    v_in: float, a_in: float, c_max: float, c_min: float) -> np.ndarray:
+                    v_in: float, a_in: float, c_max: float, c_min: float, contact: float = 0.0) -> np.ndarray:
     """Tip height over one beat-to-beat gesture, samples 0..n (both impacts included).
 
     ``keys``: [(phase, z)] for impact, E1, E2, E3, impact; the extrema have zero velocity and
     an acceleration of ``c_max`` / ``c_min`` times a cubic's curvature at maxima / minima.
+    ``contact`` (s): the tip stays on the head that long after the first impact, then the
+    rebound segment runs (compressed into what is left before E1).
     """
     t = np.arange(n + 1) / RATE_HZ
     times = [p * period for p, _ in keys]
@@ -137,7 +145,10 @@ def _gesture_height(n: int, period: float, keys: list[tuple[float, float]], v_ou
         a0 = a_out if i == 0 else (curv * c_min if rising else -curv * c_max)
         a1 = a_in if i == 3 else (-curv * c_max if rising else curv * c_min)
         m = (t >= lo) & (t <= hi) if i == 3 else (t >= lo) & (t < hi)
-        out[m] = _quintic(zs[i], vel[i], a0, zs[i + 1], vel[i + 1], a1, h, t[m] - lo)
+        local = t[m] - lo
+        if i == 0 and contact > 0:
+            local = np.maximum(0.0, local - contact) * h / (h - contact)
+        out[m] = _quintic(zs[i], vel[i], a0, zs[i + 1], vel[i + 1], a1, h, local)
     return out
 
 
@@ -146,8 +157,8 @@ def generate_take(grip: str, mode: str, location: str, hand: str, *, n_impacts: 
     """One modelled take: a roll of ``n_impacts`` strokes of one hand.
 
     Returns ``pos`` (T, 3) m in the unit frame (see module docstring) sampled at
-    ``RATE_HZ``, and ``impacts`` (n_impacts,) sample indices of the impacts (local minima of
-    the height at head level).
+    ``RATE_HZ``, and ``impacts`` (n_impacts,) sample indices of the impacts: the contact
+    onsets, where the height first reaches the head (it stays there for the contact).
     """
     ref = TAB_4_3[grip]
     shape = MODE_SHAPES[grip][mode]
@@ -166,6 +177,7 @@ def generate_take(grip: str, mode: str, location: str, hand: str, *, n_impacts: 
     a_in = [shape.a_in * (1 + jit(SD_ACCEL_FRAC)) for _ in range(n_impacts)]
     a_out = [shape.a_out * (1 + jit(SD_ACCEL_FRAC)) for _ in range(n_impacts)]
     impact_xy = [(jit(SD_IMPACT_XY_M), jit(SD_IMPACT_XY_M)) for _ in range(n_impacts)]
+    contact = [max(0.002, CONTACT_S[mode] + jit(SD_CONTACT_S)) for _ in range(n_impacts)]
 
     zs, xs, ys, impacts = [], [], [], [0]
     for j in range(n_impacts - 1):
@@ -180,7 +192,7 @@ def generate_take(grip: str, mode: str, location: str, hand: str, *, n_impacts: 
             keys.append((p, z))
         keys.append((1.0, HEAD_Z_M))
         z = _gesture_height(n, period, keys, v_out[j], a_out[j], v_in[j + 1], a_in[j + 1],
-                            CURVATURE_AT_MAX[grip], CURVATURE_AT_MIN[grip])
+                            CURVATURE_AT_MAX[grip], CURVATURE_AT_MIN[grip], contact[j])
         phi = np.arange(n + 1) / n
         ly = (shape.ly + ly_loc) * amp_hand * (1 + jit(0.1))
         # Backward loop at the top of the gesture, forward projection after the impact.
@@ -202,6 +214,9 @@ def generate_take(grip: str, mode: str, location: str, hand: str, *, n_impacts: 
     pos = np.stack([np.concatenate(xs), np.concatenate(ys), np.concatenate(zs)], axis=1)
     noise = rng.normal(0.0, MEASUREMENT_NOISE_M, size=pos.shape)
     imp = np.array(impacts, dtype=np.int64)
-    noise[imp, 2] = np.abs(noise[imp, 2]) * 0.0  # the head stops the tip: impacts lie on it
+    # the head stops the tip: samples in contact lie on it, without jitter
+    for j, i in enumerate(imp[:-1]):
+        noise[i: i + int(contact[j] * RATE_HZ) + 1, 2] = 0.0
+    noise[imp[-1], 2] = 0.0
     pos = pos + noise
     return pos, imp

@@ -34,6 +34,8 @@ def test_recognition_at_least_as_good_as_the_thesis(evaluation):
     m = np.array(conf["matrix"])
     assert m.shape == (6, 6) and np.allclose(m.sum(axis=1), 1.0)
     assert np.mean(np.diag(m)) == pytest.approx(evaluation["mode_accuracy"]["french"], abs=0.02)
+    # the subset meant for simulated strokes (heights and peak speeds) still separates the modes
+    assert min(evaluation["robust_mode_accuracy"].values()) >= 0.9
     # and, as in §4.3.5.2, k-NN does worse than the SVM on the modes
     for grip in ("french", "german"):
         assert evaluation["knn"]["mode_accuracy"][grip] < evaluation["mode_accuracy"][grip]
@@ -57,13 +59,14 @@ def test_features_of_a_series_and_their_edges(lib):
     np.testing.assert_allclose(late[0], row)
 
 
-def test_classifier_recognises_the_modes_of_planned_scores(planned_examples, lib):
+@pytest.mark.parametrize("features", ["thesis", "robust"])
+def test_classifier_recognises_the_modes_of_planned_scores(planned_examples, lib, features):
     """What the evaluation stage does with simulated strokes, here on the planned targets."""
     hits = total = 0
     for name in ("validation-legato", "validation-tenuto", "validation-accent",
                  "validation-vertical-accent", "validation-staccato", "mixed-modes-6.4a"):
         tl, r = planned_examples[name]
-        out = A.analyze_trajectory(r.trajectory, lib)
+        out = A.analyze_trajectory(r.trajectory, lib, features=features)
         modes = {s.index: s.mode for s in tl.strokes}
         for d in out["strokes"]:
             total += 1

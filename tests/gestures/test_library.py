@@ -26,9 +26,12 @@ def test_every_label_has_several_instances(lib):
     for label in labels:
         units = lib.select(*label)
         assert len(units) == 8
-        # instances differ like a player's repetitions (heights vary by centimetres)
+        # instances differ like a player's repetitions (peak heights by millimetres to centimetres)
         peaks = [u.beat_to_beat()[:, 2].max() for u in units]
-        assert 0.005 < np.std(peaks) < 0.06
+        assert 0.002 < np.std(peaks) < 0.06
+        for a, b in zip(units, units[1:]):
+            n = min(len(a.pos), len(b.pos))
+            assert np.abs(a.pos[:n, 2] - b.pos[:n, 2]).max() > 0.005
 
 
 def test_units_mark_their_impacts_and_allow_both_extractions(lib):
@@ -37,7 +40,8 @@ def test_units_mark_their_impacts_and_allow_both_extractions(lib):
         z = u.pos[:, 2]
         i = u.i_impact
         assert z[i] == pytest.approx(HEAD_Z_M, abs=0.002)
-        assert z[i - 1] > z[i] < z[i + 1]  # a local minimum: the tip bounces off the head
+        assert z[i - 1] > z[i] <= z[i + 1]  # the contact onset: the tip reaches the head
+        assert z[i: i + 3].min() >= z[i] - 1e-9 and z[i + 3] > z[i] + 0.002  # rests there, then leaves
         assert z[0] == pytest.approx(HEAD_Z_M, abs=0.002) and z[-1] == pytest.approx(HEAD_Z_M, abs=0.002)
         assert len(u.beat_to_beat()) == i + 1
         bc = u.beat_centered()
@@ -52,7 +56,7 @@ def _speeds(lib, grip, mode):
         z = u.pos[:, 2]
         i = u.i_impact
         v_in.append((z[i - 1] - z[i]) * RATE_HZ)
-        v_out.append((z[i + 1] - z[i]) * RATE_HZ)
+        v_out.append(np.diff(z[i: i + 4]).max() * RATE_HZ)  # after the contact
     return np.mean(v_in), np.mean(v_out)
 
 

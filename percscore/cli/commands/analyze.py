@@ -40,6 +40,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--repeats", type=int, default=10, metavar="N", help="random splits per test (default 10)")
     p.add_argument("--seed", type=int, default=0, help="seed of the splits (default 0)")
     p.add_argument("--library", metavar="LIB", help="training library for a trajectory (default: bundled)")
+    p.add_argument("--features", choices=("thesis", "robust"), default="thesis",
+                   help="mode features for a trajectory: the thesis's subsets (default), or heights and "
+                        "peak speeds only (robust to a simulated contact)")
 
 
 def _pct(x: float) -> str:
@@ -79,7 +82,9 @@ def format_library_report(r: dict) -> str:
     out += ["", f"grips: {_pct(r['grip_accuracy']).strip()} % (thesis > {100 * THESIS_GRIP_ACCURACY:.0f} %)"
             if r.get("grip_accuracy") is not None else "grips: not tested (one grip, or too few units)"]
     for grip, acc in r["mode_accuracy"].items():
-        out.append(f"{grip} modes: {_pct(acc).strip()} % (thesis {100 * THESIS_MODE_ACCURACY[grip]:.1f} %)")
+        robust = r.get("robust_mode_accuracy", {}).get(grip)
+        extra = f"; robust subset {_pct(robust).strip()} %" if robust is not None else ""
+        out.append(f"{grip} modes: {_pct(acc).strip()} % (thesis {100 * THESIS_MODE_ACCURACY[grip]:.1f} %){extra}")
     return "\n".join(out) + "\n"
 
 
@@ -115,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
 
             _, traj = gestures.build(pipeline.compile_file(path))
         train = GestureLibrary.load(args.library) if args.library else None
-        result = analysis.analyze_trajectory(traj, train)
+        result = analysis.analyze_trajectory(traj, train, features=args.features)
         text = canonical_json(result) if args.json else format_trajectory_report(result)
     else:
         lib = GestureLibrary.load(path) if path else bundled()

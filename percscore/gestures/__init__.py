@@ -14,8 +14,6 @@ warping, placement), ``blend`` (C1 paths), ``mocap`` (C3D / Nexus CSV import),
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from percscore.types import GesturePlan, Timeline, TipTrajectory
 
 

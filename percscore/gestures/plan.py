@@ -316,7 +316,7 @@ def _plan_hand(hand, chosen, places, curve, rate, end_t):
     hold_after = [False] * K
     gaps = []  # per interior gap: ("blend", c, h) or ("hold", (c1, h1), (c2, h2))
     for k in range(K - 1):
-        (s0, u0, *_), (s1, u1, *_) = chosen[k], chosen[k + 1]
+        (_, u0, *_), (_, u1, *_) = chosen[k], chosen[k + 1]
         G = times[k + 1] - times[k]
         u = min(C.PROFILE_HALF_S, 0.45 * G / 2)
         sp = Side.solve(u, G / 2, u0.post_s, C.WARP_RAMP_S)

@@ -78,7 +78,9 @@ class Renderer:
         ident = ctx.buffer(_IDENTITY_INSTANCE.tobytes())
         drums = meshes.static_scene(scene.places)
         if len(drums):
-            self._drums = self._vao("LIT", self._mesh(drums), ident)
+            # Drawn per pixel once per camera position; with the orbiting camera they are
+            # redrawn every frame, lit per vertex (3x cheaper on llvmpipe, measured).
+            self._drums = self._vao("VLIT" if camera == "orbit" else "LIT", self._mesh(drums), ident)
             self._drum_shadows = self._vao("SHADOW", self._mesh(meshes.static_shadows(scene.places, C.KEY_DIR)),
                                            ident)
         else:

@@ -127,3 +127,24 @@ def test_play_a_score_through_the_whole_chain(osc_receiver, tmp_path):
     assert d.max() - d.min() <= JITTER_LIMIT_S
     drums = got.of("/percscore/drum")
     assert [a for _, a in drums] == [("A", 29, "F2", pytest.approx(87.307, abs=1e-3))]
+
+
+def test_ctrl_c_ends_an_endless_loop_with_a_report(saved_perf, tmp_path):
+    import signal
+
+    _, path = saved_perf
+    report = tmp_path / "r.json"
+    p = subprocess.Popen([sys.executable, "-m", "percscore", "play", str(path), "--no-audio", "--loop",
+                          "--report", str(report)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    seen = 0
+    while seen < 14:  # one whole pass and the start of the next, printed as they are played
+        line = p.stdout.readline()
+        assert line, p.stderr.read()
+        seen += "stroke" in line
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 0, err
+    doc = json.loads(report.read_text())
+    assert doc["stopped"] is True and doc["passes"] >= 1
+    assert doc["impacts_sent"] >= 14
+    assert "Traceback" not in err and "sent " in err

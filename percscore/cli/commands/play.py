@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import socket
+import threading
 import zipfile
 import sys
 from pathlib import Path
@@ -150,8 +152,20 @@ def run(args: argparse.Namespace) -> int:
         forever = " (Ctrl-C stops)" if passes == 0 else ""
         print(f"playing {performance.timeline.title or args.file!r}: {len(performance.impacts)} impacts "
               f"to {target}{forever}", file=sys.stderr)
-    report = play(performance, osc=args.osc, audio=audio, passes=passes, tip_rate_hz=args.tip_rate,
-                  realtime=args.realtime, on_event=None if args.quiet else show)
+    # Ctrl-C ends playback cleanly (the report is still printed); a second Ctrl-C interrupts.
+    stop = threading.Event()
+
+    def on_sigint(signum, frame) -> None:
+        if stop.is_set():
+            raise KeyboardInterrupt
+        stop.set()
+
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        report = play(performance, osc=args.osc, audio=audio, passes=passes, tip_rate_hz=args.tip_rate,
+                      realtime=args.realtime, stop=stop, on_event=None if args.quiet else show)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     summary = report.summary()
     if audio is None:
         summary["audio"] = audio_note

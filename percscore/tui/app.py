@@ -435,7 +435,9 @@ class PreviewApp(App[None]):
         if action == "cancel_render":
             running = self._render_worker is not None and self._render_worker.state in (
                 WorkerState.PENDING, WorkerState.RUNNING)
-            return running  # False hides it from the footer while nothing is rendering
+            # False hides it from the footer while nothing is rendering, and leaves Esc to a
+            # dialog on top (closing the summary must not cancel a render)
+            return running and len(self.screen_stack) == 1
         return True
 
     def _show_progress(self, label: str) -> None:
@@ -462,7 +464,12 @@ class PreviewApp(App[None]):
         """Compile ``text`` and render it to ``out``; results come back on the UI thread."""
         started = time.perf_counter()
         try:
-            result = self._render_blocking(kind, text, out)
+            try:
+                result = self._render_blocking(kind, text, out)
+            except Exception:
+                if self._cancel.is_set():  # a stage may wrap our exception in its own
+                    raise RenderCancelled() from None
+                raise
         except RenderCancelled:
             self.call_from_thread(self._render_finished, kind, None, "cancelled", time.perf_counter() - started)
             return

@@ -107,3 +107,22 @@ def test_without_drums_in_the_score_the_simulator_drums_are_drawn():
     s = Scene(p2)
     drawn = {p2.geoms[i].name for b in s.batches.values() for i in b.geom}
     assert "drum_proxy" in drawn and "floor" not in drawn
+
+
+def test_hoop_and_stray_impacts_get_their_own_marker_place_and_colour():
+    import dataclasses
+
+    from percscore.instrument import HOOP_HEIGHT_ABOVE_HEAD_M, HOOP_WIDTH_M, place_drums
+
+    p = make_performance(period=4.0)
+    imp = p.impacts[0]
+    hoop = dataclasses.replace(imp, surface="hoop", r_over_R=1.02)
+    stray = dataclasses.replace(imp, stroke=None, location=None, time_s=imp.time_s + 0.1)
+    s = Scene(Performance(**{**p.__dict__, "impacts": (hoop, stray)}))
+    m = s.markers(imp.time_s + 0.2)
+    pl = {x.drum.id: x for x in place_drums(p.timeline.drums)}[imp.drum]
+    d = np.hypot(m.pos[0, 0] - pl.center[0], m.pos[0, 1] - pl.center[1])
+    assert d == pytest.approx(pl.radius_m + HOOP_WIDTH_M / 2)
+    assert m.pos[0, 2] == pytest.approx(pl.center[2] + HOOP_HEIGHT_ABOVE_HEAD_M + C.MARKER_LIFT_M)
+    assert tuple(m.rgb[0]) == C.LOCATION_COLORS[imp.location]
+    assert tuple(m.rgb[1]) == C.STRAY_COLOR and s.has_stray

@@ -46,8 +46,14 @@ from percscore.physics.model import Scene
 from percscore.types import Timeline, TipTrajectory
 
 # Lag compensation per controller (s), and the impact dip (m) and its half-width (s).
+# Measured on the examples (docs/physics.md): with the rebound lead and grip relaxation
+# below, the servos arrive ~2 ms early, hence a small *delay*; a dip below the head
+# (tried at 3-6 mm) made French strokes land early and distorted their impact profile
+# enough to break playing-mode recognition of the simulated strokes, so it is off for
+# French; German strokes start from a rest just above the head and are small and slow,
+# and without a 6 mm dip the servo sag leaves some of them grazing or missing the head.
 TIME_ADVANCE_S = {"hybrid": -0.002, "id": -0.002}
-IMPACT_DIP_M = 0.006
+IMPACT_DIP_M = {"french": 0.0, "german": 0.006}
 IMPACT_DIP_HALF_WIDTH_S = 0.015
 IMPACT_DIP_RELEASE_S = 0.004
 # Rebound lead (see _rebound_advance): how far the command jumps ahead at an impact (s),
@@ -132,7 +138,7 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
     T = len(traj.t)
     dt = 1.0 / traj.rate_hz
     adv = TIME_ADVANCE_S[control] if settings.time_advance_s is None else settings.time_advance_s
-    dip = IMPACT_DIP_M if settings.impact_dip_m is None else settings.impact_dip_m
+    dip = IMPACT_DIP_M[timeline.grip] if settings.impact_dip_m is None else settings.impact_dip_m
     # ctrl is held for a whole tick: aim at the middle of it.
     out = []
     for warp in (True, False):

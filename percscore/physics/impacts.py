@@ -61,9 +61,11 @@ class ContactRecorder:
         t = d.time - dt
         seen: dict[tuple[str, str, str], list] = {}
         con = d.contact
-        for i in range(d.ncon):
-            if con.efc_address[i] < 0:
-                continue
+        n = d.ncon
+        # Most reported contacts are "near" ones (inside the detection gap, no constraint
+        # row): skip them without a Python loop.
+        active = np.flatnonzero(con.efc_address[:n] >= 0) if n else ()
+        for i in active:
             g1, g2 = int(con.geom1[i]), int(con.geom2[i])
             if g1 in self.geom_drum and g2 in self.mallet_hand:
                 drum_g, mal_g, sign = g1, g2, 1.0
@@ -101,6 +103,8 @@ class ContactRecorder:
             ep.forces.append(fn)
             ep.wpos = ep.wpos + wp
             ep.wsum += fn
+        if not self.active:
+            return
         for key in list(self.active):
             if key not in seen:
                 ep = self.active[key]

@@ -106,8 +106,25 @@ def _with_preroll(traj: TipTrajectory) -> tuple[TipTrajectory, int]:
     ), n
 
 
+@dataclass(frozen=True)
+class SimStats:
+    """Where the time went: task ticks run coarse / fine / rewound, and the pre-roll."""
+
+    ticks: int
+    fine_ticks: int
+    rewound_ticks: int
+    preroll_ticks: int
+
+
 def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
              progress: ProgressFn | None = None, settings: SimSettings | None = None) -> Performance:
+    """Play ``trajectory`` with the MuJoCo percussionist (see :func:`run_simulation`)."""
+    return run_simulation(timeline, trajectory, control=control, progress=progress, settings=settings)[0]
+
+
+def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
+                   progress: ProgressFn | None = None,
+                   settings: SimSettings | None = None) -> tuple[Performance, SimStats]:
     """Play ``trajectory`` with the MuJoCo percussionist of ``timeline``'s setup.
 
     control : "hybrid" (online IK + inverse-dynamics feed-forward + PD, the default) or
@@ -173,7 +190,11 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
         on = drum_geoms[g].any(axis=1) & (d.contact.dist[: d.ncon] < 0)
         return bool(on.any())
 
+    n_fine_ticks = n_rewound = 0
+
     def fine_tick() -> None:
+        nonlocal n_fine_ticks
+        n_fine_ticks += 1
         m.opt.timestep = dt_f
         for _ in range(n_fine):
             mujoco.mj_step(m, d)
@@ -201,6 +222,7 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
             m.opt.timestep = dt_c
             mujoco.mj_step(m, d, n_coarse)
             if active_contact():
+                n_rewound += 1
                 mujoco.mj_setState(m, d, state, state_spec)
                 fine_tick()
         # guards
@@ -225,10 +247,11 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
     if progress is not None:
         progress(1.0)
     hand_rows = [0 if h == "R" else 1 for h in trajectory.hands]
+    stats = SimStats(ticks=T + n_pre - 1, fine_ticks=n_fine_ticks, rewound_ticks=n_rewound, preroll_ticks=n_pre)
     return Performance(
         timeline=timeline, control=control, t=np.asarray(trajectory.t, dtype=np.float64).copy(),
         geoms=scene.geoms, geom_pos=geom_pos, geom_mat=geom_mat, hands=tuple(trajectory.hands),
         tip=tip[hand_rows], tip_target=np.asarray(trajectory.tip, dtype=np.float64).copy(),
         wrist=wrist[hand_rows], elbow=elbow[hand_rows], impacts=tuple(impacts), missing=missing,
         frame_rate_hz=rate, sim_timestep_s=dt_f,
-    )
+    ), stats

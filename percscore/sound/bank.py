@@ -4,8 +4,9 @@ Each mode k is a damped complex exponential, a one-pole filter on the complex st
 
     z_k[n] = p_k z_k[n−1] + g_k,i · u_i[n],     p_k = exp((−ln(1000) / T60_k + 2πi f_k) / fs)
 
-driven by every impact i's force pulse u_i scaled by that impact's gain g_k,i for the
-mode (its shape at the contact point); the heard signal is y[n] = Σ_k c_k Re z_k[n].
+driven by every impact i's force pulse u_i scaled by that impact's (complex) gain g_k,i
+for the mode (its shape at the contact point; complex for a degenerate pair, see
+``modes.excitation_gains``); the heard signal is y[n] = Σ_k c_k Re z_k[n].
 Every impact adds its own term — two close impacts stay two impacts.
 
 Rendering: time is cut into blocks of B samples.  Inside a block without forcing, every
@@ -49,11 +50,12 @@ def poles(freq_hz: np.ndarray, t60_s: np.ndarray, sample_rate: float) -> np.ndar
 
 @dataclass(frozen=True)
 class _Tables:
-    """Per-bank constants: E (K, B+1) = p^0 … p^B, its real part, p^B, the decay groups
+    """Per-bank constants: E (K, B+1) = p^0 … p^B, its real and imaginary parts, p^B, the decay groups
     (index arrays) and, per group, the float32 table At (2Kg, B) = [Re p^(b+1); −Im p^(b+1)]."""
 
     E: np.ndarray
     Er: np.ndarray
+    Ei: np.ndarray
     pB: np.ndarray
     groups: tuple[np.ndarray, ...]
     At: tuple[np.ndarray, ...]
@@ -70,7 +72,8 @@ def _tables(freq_bytes: bytes, t60_bytes: bytes, sample_rate: float) -> _Tables:
     order = np.argsort(t60_s, kind="stable")
     groups = tuple(np.array_split(order, min(N_DECAY_GROUPS, len(order))))
     At = tuple(np.concatenate([E1[g].real, -E1[g].imag]).astype(np.float32) for g in groups)
-    return _Tables(E=E, Er=np.ascontiguousarray(E.real), pB=E[:, B].copy(), groups=groups, At=At)
+    return _Tables(E=E, Er=np.ascontiguousarray(E.real), Ei=np.ascontiguousarray(E.imag), pB=E[:, B].copy(),
+                   groups=groups, At=At)
 
 
 def render_bank(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray, excitations: list[Excitation],
@@ -86,7 +89,7 @@ def render_bank(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray, ex
     if K == 0 or not excitations:
         return y[:n_samples]
     tab = _tables(freq_hz.tobytes(), t60_s.tobytes(), float(sample_rate))
-    E, Er, pB = tab.E, tab.Er, tab.pB
+    E, Er, Ei, pB = tab.E, tab.Er, tab.Ei, tab.pB
     c = out_gain.astype(np.complex128)
     drive = np.zeros((K, nb), dtype=np.complex128)  # state gained within block j, at its end
 
@@ -103,7 +106,7 @@ def render_bank(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray, ex
             L = len(seg)
             # Forced output inside the block: seg convolved with the impulse response
             # h[d] = Re Σ_k c_k g_k p_k^d for d < B − o.
-            h = cg @ Er[:, : B - o]  # c and g are real: Re Σ c g p^d = Σ c g Re p^d
+            h = cg.real @ Er[:, : B - o] - cg.imag @ Ei[:, : B - o]  # Re Σ c g p^d (c real, g complex)
             # The sum over the current sample counts it in full; the trapezoid rule counts
             # it half (−½ h[0] u[n]), which makes the response during the contact
             # independent of the sample rate (the state after the pulse is unaffected:
@@ -161,17 +164,19 @@ def render_bank_lfilter(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.nda
     p = poles(freq_hz, t60_s, sample_rate)
     y = np.zeros(n_samples)
     for k in range(K):
-        u = np.zeros(n_samples)
+        ur, ui = np.zeros(n_samples), np.zeros(n_samples)  # the input times Re g, Im g
         for ex in excitations:
             if ex.gains[k] == 0 or ex.start >= n_samples:
                 continue
             seg = ex.pulse[: n_samples - ex.start]
-            u[ex.start: ex.start + len(seg)] += ex.gains[k] * seg
-        if not u.any():
+            ur[ex.start: ex.start + len(seg)] += ex.gains[k].real * seg
+            ui[ex.start: ex.start + len(seg)] += ex.gains[k].imag * seg
+        if not (ur.any() or ui.any()):
             continue
-        # Re of a complex one-pole: a real biquad with the same poles.
-        # y = Re(c z), z[n] = p z[n−1] + u[n]  ⇒  (1 − Re p q⁻¹) / (1 − 2 Re p q⁻¹ + |p|² q⁻²)
-        b = [out_gain[k], -out_gain[k] * p[k].real]
+        # z = u / (1 − p q⁻¹) with real u; Re(g z) = Re g · Re z − Im g · Im z, where
+        # Re z = u (1 − Re p q⁻¹) / den, Im z = u (Im p q⁻¹) / den, den = 1 − 2 Re p q⁻¹ + |p|² q⁻².
         a = [1.0, -2 * p[k].real, abs(p[k]) ** 2]
-        y += lfilter(b, a, u) - 0.5 * out_gain[k] * u  # trapezoid rule, as in render_bank
+        y += out_gain[k] * lfilter([1.0, -p[k].real], a, ur)
+        y -= out_gain[k] * lfilter([0.0, p[k].imag], a, ui)
+        y -= 0.5 * out_gain[k] * ur  # trapezoid rule, as in render_bank
     return y

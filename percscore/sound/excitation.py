@@ -1,9 +1,14 @@
-"""Mallet force pulses: fitting the simulated contact to an audio-rate excitation.
+"""Mallet force pulses: the simulated contact as an audio-rate excitation.
 
-The physics runs at a few kHz, so a 3–6 ms contact is only a handful of force samples;
-used as they are (or linearly interpolated) they would put kinks — spurious high
-frequencies — into a 48 kHz excitation.  Instead each contact is fitted with a smooth
-Hertz-like pulse
+The physics samples each contact's normal force at its own rate.  At 10 kHz (the
+simulator's contact rate) a 5 ms contact has ~50 samples: that series *is* the
+excitation, interpolated to the audio rate with a monotone cubic (PCHIP), so its real
+shape — the felt's asymmetric rise and fall, a bounce inside the contact — reaches the
+modes.  (An idealised symmetric pulse would have exact spectral zeros; one landing on a
+partial silences it.)
+
+A coarse series (a few samples per contact, e.g. a 2 kHz sim) would put kinks — spurious
+high frequencies — into a 48 kHz excitation, so it is replaced by a fitted Hertz-like pulse
 
     F(t) = A · sin(π t / τ)^β,   0 ≤ t ≤ τ
 
@@ -12,8 +17,7 @@ spectrum of such a pulse falls off above ≈ 1/τ, so a shorter, harder stroke i
 its impulse ∫F dt (the loudness of the low modes) and, through β, how peaked it is
 (β from impulse / (peak · τ), since ∫₀¹ sin^β(πu) du = Γ((β+1)/2) / (√π Γ(β/2 + 1))).
 A Hertzian contact F = K x^p (p ≈ 2.3–3.6 for felt, Russell & Rossing 1998) produces
-pulses of exactly this family: nearly a half-sine (β ≈ 1) for p near 1, more peaked for
-larger p.
+pulses of this family.
 
 ``hertz_pulse`` integrates that contact law for a mallet of given speed, for tests and
 examples that need physically shaped force series without running the simulator.
@@ -25,6 +29,7 @@ import functools
 import math
 
 import numpy as np
+from scipy.interpolate import PchipInterpolator
 from scipy.special import gamma
 
 from percscore.types import Impact
@@ -39,6 +44,10 @@ REFERENCE_SPEED_MPS = 3.0
 REFERENCE_CONTACT_S = 0.004
 
 BETA_MIN, BETA_MAX = 1.0, 6.0
+# A series with at least this many samples in contact is used as it is (interpolated):
+# the physics at 10 kHz gives ~50 for a 5 ms contact; a 2 kHz series of a 4 ms contact
+# (8 samples) is replaced by the fitted pulse.
+MIN_SERIES_SAMPLES = 16
 # Fallbacks when an impact carries no usable contact data.
 DEFAULT_CONTACT_S = 0.004
 MIN_CONTACT_S = 0.0005
@@ -91,19 +100,40 @@ def contact_parameters(impact: Impact) -> tuple[float, float, float]:
     return tau, float(impulse), beta
 
 
-def pulse_samples(impact: Impact, sample_rate: float) -> tuple[int, np.ndarray]:
-    """The fitted force pulse at ``sample_rate``: (first sample index, values in N).
+def series_is_resolved(impact: Impact) -> bool:
+    """Whether the force series samples the contact finely enough to be used as it is
+    (at least MIN_SERIES_SAMPLES samples in contact)."""
+    f = np.asarray(impact.force_n)
+    return impact.force_rate_hz > 0 and int(np.count_nonzero(f > 0)) >= MIN_SERIES_SAMPLES
 
-    Sample n holds F(n / rate − t0), so the pulse keeps its sub-sample onset time t0 =
-    ``impact.time_s``; the samples sum to impulse · rate.
+
+def pulse_samples(impact: Impact, sample_rate: float) -> tuple[int, np.ndarray]:
+    """The impact's force pulse at ``sample_rate``: (first sample index, values in N).
+
+    A finely sampled series (``series_is_resolved``) is interpolated with a monotone
+    cubic (PCHIP: C1, never overshoots, so never negative) from a zero at the onset
+    through each sample (taken at the middle of its interval) to a zero half a sample
+    after the last one — the contact's own shape, asymmetry and any bounce inside it
+    kept.  A coarse series is replaced by the fitted pulse A sin(π t/τ)^β.  Either way,
+    sample n holds F(n / rate − t0), so the pulse keeps its sub-sample onset t0 =
+    ``impact.time_s``, and the samples sum to impulse · rate.
     """
-    tau, impulse, beta = contact_parameters(impact)
     t0 = impact.time_s * sample_rate
     first = int(math.ceil(t0))
-    last = int(math.floor(t0 + tau * sample_rate))
-    n = np.arange(first, last + 1, dtype=np.float64)
-    u = np.clip((n - t0) / (tau * sample_rate), 0.0, 1.0)
-    shape = np.sin(np.pi * u) ** beta
+    if series_is_resolved(impact):
+        f = np.clip(np.asarray(impact.force_n, dtype=np.float64), 0.0, None)
+        step = sample_rate / impact.force_rate_hz  # audio samples per series sample
+        knots_t = np.concatenate([[0.0], (np.arange(len(f)) + 0.5) * step, [(len(f) + 0.5) * step]])
+        knots_f = np.concatenate([[0.0], f, [0.0]])
+        n = np.arange(first, int(math.floor(t0 + knots_t[-1])) + 1, dtype=np.float64)
+        shape = np.clip(PchipInterpolator(knots_t, knots_f)(np.clip(n - t0, 0.0, knots_t[-1])), 0.0, None)
+        impulse = impact.impulse_ns if impact.impulse_ns and math.isfinite(impact.impulse_ns) and impact.impulse_ns > 0 \
+            else float(f.sum() / impact.force_rate_hz)
+    else:
+        tau, impulse, beta = contact_parameters(impact)
+        n = np.arange(first, int(math.floor(t0 + tau * sample_rate)) + 1, dtype=np.float64)
+        u = np.clip((n - t0) / (tau * sample_rate), 0.0, 1.0)
+        shape = np.sin(np.pi * u) ** beta
     s = shape.sum()
     if impulse <= 0 or s <= 0:
         return first, np.zeros(max(1, len(n)))

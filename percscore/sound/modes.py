@@ -247,50 +247,46 @@ def hoop_contact(surface: str, r_over_r: float) -> float:
     return x * x * (3 - 2 * x) * 0.6
 
 
-RADIAL_TABLE_POINTS = 4001  # r/R step 2.5e-4: linear interpolation error < 1e-4 of a mode's peak
-
-
-@functools.lru_cache(maxsize=64)
-def _radial_table(modes: ModeSet) -> np.ndarray:
-    """J_m(j_mn · r/R) for every mode (K, RADIAL_TABLE_POINTS), r/R on a uniform grid in [0, 1]."""
-    r = np.linspace(0.0, 1.0, RADIAL_TABLE_POINTS)
-    return jv(modes.m[:, None], modes.bessel[:, None] * r[None, :])
-
-
 def _radial_shape(modes: ModeSet, r_over_r: float) -> np.ndarray:
-    """J_m(j_mn r/R) (K,), interpolated in the cached table (jv itself is the slow part)."""
-    x = min(max(float(r_over_r), 0.0), 1.0) * (RADIAL_TABLE_POINTS - 1)
-    i = min(int(x), RADIAL_TABLE_POINTS - 2)
-    f = x - i
-    t = _radial_table(modes)
-    return t[:, i] * (1.0 - f) + t[:, i + 1] * f
+    """J_m(j_mn r/R) (K,) at r/R rounded to 1e-5 (a few µm), cached: a roll hits the same
+    spot many times, and jv is the slow part of an impact's gains."""
+    return _radial_shape_cached(modes, round(min(max(float(r_over_r), 0.0), 1.0), 5))
+
+
+@functools.lru_cache(maxsize=4096)
+def _radial_shape_cached(modes: ModeSet, r: float) -> np.ndarray:
+    return jv(modes.m, modes.bessel * r)
 
 
 def excitation_gains(modes: ModeSet, *, surface: str, r_over_r: float, theta_rel_rad: float) -> np.ndarray:
-    """Force-to-mode gain of one impact for every mode, shape (K,).
+    """Force-to-mode gain of one impact for every mode, complex, shape (K,).
 
-    Membrane mode (m,n): J_m(j_mn r/R) cos(m (θ − θ0)) / norm_mn, the mode shape at the
+    Membrane mode (m,n): J_m(j_mn r/R) e^{i m (θ − θ0)} / norm_mn — the mode shape at the
     contact point over its modal mass (thesis EQU. 5.4: the force reaches mode i scaled by
-    s_ij).  ``theta_rel_rad`` is θ − θ0, θ0 being the orientation the degenerate mode pair
-    presents to the listener (see ``synth``).  Hoop modes: cos(k (θ − θ0)) times the hoop
-    share; bowl modes: 1 for a bowl hit.
+    s_ij).  For m ≥ 1 each (m,n) is a degenerate pair of shapes, J_m cos(m(θ − θ0)) and
+    J_m sin(m(θ − θ0)), with one frequency; one complex state carries both (real part:
+    the cos shape, imaginary part: the sin shape, heard in quadrature), so a stroke's
+    partial has the same level wherever on the circle it lands, its azimuth sets its
+    phase, and strokes at different azimuths interfere as their vibration patterns do.
+    θ0 is a fixed reference azimuth of the drum.  Hoop modes: e^{i k (θ − θ0)} times the
+    hoop share; bowl modes: 1 for a bowl hit.
     """
-    g = np.zeros(len(modes))
+    g = np.zeros(len(modes), dtype=np.complex128)
     mem = modes.kind == KIND_MEMBRANE
     hoop = modes.kind == KIND_HOOP
     bowl = modes.kind == KIND_BOWL
     h = hoop_contact(surface, r_over_r)
     if surface == "membrane":
         share = 1.0 - 0.5 * h  # part of the felt's force that stays on the head
-        g[mem] = share * _radial_shape(modes, r_over_r)[mem] * np.cos(modes.m[mem] * theta_rel_rad) / modes.norm[mem]
+        g[mem] = share * _radial_shape(modes, r_over_r)[mem] * np.exp(1j * modes.m[mem] * theta_rel_rad) / modes.norm[mem]
     elif surface == "hoop":
         # The hoop presses the head's edge: the membrane answers weakly, as if struck
         # at its outermost ring.
-        g[mem] = 0.25 * _radial_shape(modes, 0.97)[mem] * np.cos(modes.m[mem] * theta_rel_rad) / modes.norm[mem]
+        g[mem] = 0.25 * _radial_shape(modes, 0.97)[mem] * np.exp(1j * modes.m[mem] * theta_rel_rad) / modes.norm[mem]
     elif surface == "bowl":
         zero_n = mem & (modes.m == 0)
         g[zero_n] = BOWL_TO_MEMBRANE_0N / modes.norm[zero_n] * 0.1
         g[bowl] = 1.0
     if h > 0:
-        g[hoop] = h * np.cos(modes.m[hoop] * theta_rel_rad)
+        g[hoop] = h * np.exp(1j * modes.m[hoop] * theta_rel_rad)
     return g

@@ -46,13 +46,9 @@ MIN_RATE, MAX_RATE = 8000, 384000
 
 
 def _theta0(center: tuple[float, float, float]) -> float:
-    """Orientation θ0 that a degenerate (m≥1) mode pair presents to the listener.
-
-    The listener (audience, or the microphone in front of the set) faces the performer
-    across the drums, so θ0 is the azimuth of the drum as seen from the performer,
-    pointing away from them; a stroke on the normal beating line (between the centre and
-    the performer) is then at θ − θ0 ≈ π and excites every order fully, and a stroke off
-    that line excites the higher orders less (cos m(θ − θ0))."""
+    """Reference azimuth θ0 of a drum's mode shapes: the direction from the performer
+    through the drum (toward the audience).  Only phases depend on it (see
+    ``modes.excitation_gains``)."""
     return math.atan2(center[1], center[0])
 
 

@@ -39,3 +39,26 @@ def locations(drum_set):
         perf = helpers.performance(drum_set, [helpers.stroke(drum_set, "d26", 0.05, speed=4.0, r_over_R=rr)])
         out[name] = synthesize(perf, sample_rate=RATE).samples
     return out
+
+
+SCORES = Path(__file__).parent / "scores"
+
+
+def _simulate(name: str):
+    from percscore import dsl, gestures, physics
+
+    timeline = dsl.compile_file(SCORES / name)
+    _, trajectory = gestures.build(timeline)
+    return physics.simulate(timeline, trajectory)
+
+
+@pytest.fixture(scope="session")
+def chain():
+    """The real chain on the four-drum test score: compile -> gestures -> MuJoCo physics."""
+    return _simulate("chain.pscore")
+
+
+@pytest.fixture(scope="session")
+def chain_outer():
+    """The real chain on the two outer drums (32", 23") of the set."""
+    return _simulate("chain-outer.pscore")

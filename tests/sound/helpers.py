@@ -72,3 +72,23 @@ def centroid(x: np.ndarray, rate: int) -> float:
     f, m = spectrum(x, rate, pad=1)
     p = m ** 2
     return float((f * p).sum() / p.sum())
+
+
+def prominence_db(freqs: np.ndarray, mag: np.ndarray, f: float, rel: float = 0.03) -> float:
+    """How far the spectrum at ``f`` stands above the median of the band ±rel around it (dB)."""
+    lo, hi = np.searchsorted(freqs, [f * (1 - rel), f * (1 + rel)])
+    k = int(np.argmin(abs(freqs - f)))
+    return float(20 * np.log10(mag[k - 1: k + 2].max() / np.median(mag[lo:hi])))
+
+
+def own_contribution(full: np.ndarray, without: np.ndarray, t_s: float, rate: int) -> np.ndarray:
+    """|render − λ·render without one impact|, summed over channels, up to t_s + 0.5 s.
+
+    λ is fitted (least squares) before the impact, where the impact contributes nothing,
+    so a uniform level change of either render (the peak-safe rescale) cancels out."""
+    n = min(len(full), len(without), int((t_s + 0.5) * rate))
+    a, b = full[:n].sum(axis=1), without[:n].sum(axis=1)
+    pre = slice(0, max(0, int((t_s - 0.002) * rate)))
+    den = float(np.dot(b[pre], b[pre]))
+    lam = float(np.dot(a[pre], b[pre])) / den if den > 0 else 1.0
+    return np.abs(a - lam * b)

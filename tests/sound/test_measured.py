@@ -34,8 +34,7 @@ def test_overtone_ratios_within_1_percent(drum_set, solo_thirds, drum_id):
     for ratio in (1.50, 1.98, 2.44):
         f, m = helpers.peak_near(freqs, mag, f1 * ratio, rel=0.03)
         assert abs(f / f1 / ratio - 1) < 0.01, (ratio, f / f1)
-        # a real partial, not the skirt of a neighbour: within 25 dB of the principal
-        assert 20 * math.log10(m / m1) > -25
+        assert helpers.prominence_db(freqs, mag, f) > 20  # a real partial, standing out of its band
 
 
 def test_center_stroke_has_no_principal(drum_set, locations):
@@ -101,8 +100,7 @@ def test_onsets_within_1ms_of_impacts(phrase):
     for k, imp in enumerate(perf.impacts):
         rest = dataclasses.replace(perf, impacts=perf.impacts[:k] + perf.impacts[k + 1:])
         other = synthesize(rest, sample_rate=RATE).samples
-        n = min(len(full), len(other))
-        own = np.abs(full[:n] - other[:n]).sum(axis=1)
+        own = helpers.own_contribution(full, other, imp.time_s, RATE)
         onset = np.flatnonzero(own > 0.01 * own.max())[0] / RATE  # −40 dB of the stroke's peak
         assert abs(onset - imp.time_s) <= 0.001, (k, onset, imp.time_s)
 

@@ -56,6 +56,17 @@ def test_center_excites_only_axisymmetric_modes():
     assert modes.hoop_contact("hoop", 1.0) == 1.0
 
 
+def test_stroke_azimuth_sets_phase_not_level():
+    """A degenerate (m,n) pair: the partial's level is the same wherever on the circle the
+    stroke lands (only its phase turns, by m·Δθ)."""
+    ms = modes.drum_modes(130.8, 0.33, 48000)
+    a = modes.excitation_gains(ms, surface="membrane", r_over_r=0.7, theta_rel_rad=0.3)
+    b = modes.excitation_gains(ms, surface="membrane", r_over_r=0.7, theta_rel_rad=1.4)
+    mem = ms.kind == modes.KIND_MEMBRANE
+    assert np.allclose(np.abs(a[mem]), np.abs(b[mem]))
+    assert np.allclose(np.angle(b[mem] / a[mem]), np.angle(np.exp(1j * ms.m[mem] * 1.1)))
+
+
 def test_hertz_pulse_follows_the_contact_law():
     slow, fast = hertz_pulse(1.5, rate_hz=1e6), hertz_pulse(6.0, rate_hz=1e6)
     p = excitation.HERTZ_EXPONENT
@@ -114,7 +125,7 @@ def test_block_bank_matches_scipy_lfilter():
     for start in (1020, 1030, 5000, 2047, 9000):  # 1020/1030 cross the first block edge
         imp = hertz_impact(drum="a", time_s=start / rate, speed_mps=rng.uniform(1.5, 6.0))
         s, p = pulse_samples(imp, rate)
-        exs.append(bank.Excitation(start=s, pulse=p / rate, gains=rng.normal(size=6)))
+        exs.append(bank.Excitation(start=s, pulse=p / rate, gains=rng.normal(size=6) * np.exp(1j * rng.uniform(0, 6.3, 6))))
     n = 30000
     a = bank.render_bank(freq, t60, c, exs, n, rate)
     b = bank.render_bank_lfilter(freq, t60, c, exs, n, rate)

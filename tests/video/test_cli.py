@@ -73,3 +73,9 @@ def test_bad_usage_exits_2(saved, args):
     with pytest.raises(SystemExit) as e:
         main(["video", str(saved / "perf.npz"), *args])
     assert e.value.code == 2
+
+
+def test_default_output_is_named_after_the_performance(saved, monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    assert main(["video", str(saved / "perf.npz"), "--still", "0.5", "--size", "160x90", "-q"]) == 0
+    assert (tmp_path / "perf.png").is_file()

@@ -1,11 +1,10 @@
-"""The moderngl renderer: one headless context, one framebuffer, one readback per frame.
+"""The moderngl renderer: one headless context, one readback per frame into a reused buffer.
 
 Draw order per frame: the static background (floor with grid, the drums' planar shadows,
-the drums), drawn once per camera position and copied in with its depth, then the body's
-shadows and the body (instanced, one draw per primitive kind), impact markers,
-mallet-tip trails, text panels.  The projection
-is flipped vertically so the framebuffer's first row is the picture's top row: the
-readback is the image as-is, with no extra copy to flip it.
+the drums), drawn once per camera position and copied in with its depth; then the body's
+shadows and the body (instanced, one draw per primitive kind), impact markers, mallet-tip
+trails, text panels.  The projection is flipped vertically so the framebuffer's first row
+is the picture's top row: the readback is the image as-is, with no copy to flip it.
 """
 
 from __future__ import annotations

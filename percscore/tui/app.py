@@ -51,7 +51,7 @@ from percscore.tui.editor import ScoreEditor
 from percscore.tui.gesture_view import GesturePanel
 from percscore.tui.summary import summarize
 from percscore.tui.template import new_score_text
-from percscore.tui.timeline_view import TimelinePanel, drum_legend
+from percscore.tui.timeline_view import Prepared, TimelinePanel, drum_legend, prepare
 from percscore.types import Performance, Stroke, Timeline, TipTrajectory
 
 CHECK_DEBOUNCE_S = 0.3  # pause after the last keystroke before re-checking
@@ -83,28 +83,6 @@ def find_player() -> tuple[str, list[str]] | None:
         if exe:
             return name, [exe, *args]
     return None
-
-
-def strokes_at(timeline: Timeline, line: int, col: int, file: str = "") -> frozenset[int]:
-    """Indices of the strokes written at or just before 1-based ``line``/``col``.
-
-    The stroke token the cursor is in (or right after) on that line; on a line without one
-    before the cursor, the nearest stroke written earlier in the file, so the timeline
-    keeps its place while the cursor is in a comment or a header.  Strokes that share a
-    source position (a pattern used several times, a repeat, a roll) are all returned.
-    Strokes written in an included file (``Stroke.file`` other than ``file``) never match.
-    """
-    own = [s for s in timeline.strokes if not file or s.file in ("", file)]
-    best: tuple[int, int] | None = None
-    for s in own:
-        if not s.line:
-            continue
-        pos = (s.line, s.col)
-        if pos <= (line, col) and (best is None or pos > best):
-            best = pos
-    if best is None:
-        return frozenset()
-    return frozenset(s.index for s in own if (s.line, s.col) == best)
 
 
 class PreviewApp(App[None]):
@@ -263,7 +241,8 @@ class PreviewApp(App[None]):
                 self.call_from_thread(self._apply_diagnostics, generation,
                                       [Diagnostic(name, 0, 0, f"internal error in the compiler: {e}")])
         if timeline is not None:
-            self.call_from_thread(self._apply_timeline, generation, timeline)
+            # laid out and drawn here, so a long score costs the UI thread nothing
+            self.call_from_thread(self._apply_timeline, generation, prepare(timeline))
             trajectory, message = None, ""
             try:
                 from percscore import gestures
@@ -296,13 +275,13 @@ class PreviewApp(App[None]):
         if generation == self.edit_generation:
             self._apply_diagnostics(generation, self.diagnostics + list(diagnostics))
 
-    def _apply_timeline(self, generation: int, timeline: Timeline) -> None:
+    def _apply_timeline(self, generation: int, prepared: Prepared) -> None:
         if generation != self.edit_generation:
             return
-        self.timeline = timeline
+        timeline = self.timeline = prepared.timeline
         panel = self.query_one(TimelinePanel)
         panel.stale = False
-        panel.timeline = timeline
+        panel.prepared = prepared
         legend = drum_legend(timeline)
         self.query_one("#timeline-box").border_title = "Timeline" + (f"  drums: {legend}" if legend else "")
         self._follow_cursor()
@@ -334,10 +313,11 @@ class PreviewApp(App[None]):
         self._update_status()
 
     def _follow_cursor(self) -> None:
-        if self.timeline is None:
+        panel = self.query_one(TimelinePanel)
+        if panel.prepared is None:
             return
         row, col = self.editor.cursor_location
-        self.query_one(TimelinePanel).highlight = strokes_at(self.timeline, row + 1, col + 1, self.timeline.source)
+        panel.highlight = panel.prepared.strokes_at(row + 1, col + 1)
 
     @on(TimelinePanel.Window)
     def _timeline_window(self, event: TimelinePanel.Window) -> None:

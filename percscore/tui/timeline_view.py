@@ -100,6 +100,45 @@ def bar_span(timeline: Timeline, first_bar: int, last_bar: int) -> tuple[float, 
     return t0, t1
 
 
+@dataclass(frozen=True)
+class Prepared:
+    """Everything the panel draws from, computed once per compile (off the UI thread).
+
+    ``cols``: :func:`layout`; ``xs``: their first characters (sorted, for bisection);
+    ``grid``: :func:`draw`'s rows; ``where``: the strokes' source positions, sorted, for
+    :meth:`strokes_at`.
+    """
+
+    timeline: Timeline
+    cols: tuple[Column, ...]
+    xs: tuple[int, ...]
+    grid: tuple[list[list[str]], list[list[Style | None]]]
+    where: tuple[tuple[int, int], ...]
+    indices: dict[tuple[int, int], frozenset[int]]
+
+    def strokes_at(self, line: int, col: int) -> frozenset[int]:
+        """Indices of the strokes written at or just before 1-based ``line``/``col``.
+
+        The stroke token the cursor is in (or right after); elsewhere the nearest stroke
+        written earlier in the file, so the timeline keeps its place while the cursor is
+        in a comment.  Strokes sharing a source position (a pattern used several times, a
+        repeat, a roll) all come back; strokes of included files never match.
+        """
+        k = bisect.bisect_right(self.where, (line, col)) - 1
+        return self.indices[self.where[k]] if k >= 0 else frozenset()
+
+
+def prepare(timeline: Timeline) -> Prepared:
+    """Lay out and draw ``timeline`` and index its strokes by source position."""
+    cols = layout(timeline)
+    groups: dict[tuple[int, int], set[int]] = {}
+    for s in timeline.strokes:
+        if s.line and (not s.file or s.file == timeline.source):
+            groups.setdefault((s.line, s.col), set()).add(s.index)
+    return Prepared(timeline=timeline, cols=tuple(cols), xs=tuple(c.x for c in cols), grid=draw(timeline, cols),
+                    where=tuple(sorted(groups)), indices={k: frozenset(v) for k, v in groups.items()})
+
+
 class TimelinePanel(Widget):
     """Two lanes of strokes (R above, L below) with bars, tempo, dynamics, drum changes."""
 
@@ -115,23 +154,27 @@ class TimelinePanel(Widget):
             self.t0 = t0
             self.t1 = t1
 
-    timeline: reactive[Timeline | None] = reactive(None, always_update=True)
+    prepared: reactive[Prepared | None] = reactive(None, always_update=True)
     highlight: reactive[frozenset[int]] = reactive(frozenset())
     stale: reactive[bool] = reactive(False)
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
-        self._cols: list[Column] = []
-        self._xs: list[int] = []
+        self._cols: tuple[Column, ...] = ()
+        self._xs: tuple[int, ...] = ()
         self._grid: tuple[list[list[str]], list[list[Style | None]]] = ([[]] * 4, [[]] * 4)
         self._start = 0  # first visible character of the layout
         self._window: tuple[float, float] | None = None
 
+    @property
+    def timeline(self) -> Timeline | None:
+        return self.prepared.timeline if self.prepared else None
+
     # --- data -------------------------------------------------------------------------
-    def watch_timeline(self, timeline: Timeline | None) -> None:
-        self._cols = layout(timeline) if timeline else []
-        self._xs = [c.x for c in self._cols]
-        self._grid = draw(timeline, self._cols) if timeline else ([[]] * 4, [[]] * 4)
+    def watch_prepared(self, prepared: Prepared | None) -> None:
+        self._cols = prepared.cols if prepared else ()
+        self._xs = prepared.xs if prepared else ()
+        self._grid = prepared.grid if prepared else ([[]] * 4, [[]] * 4)
         self.styles.height = len(self._grid[0])  # a fifth row names the drums of a multi-drum score
         self._follow()
 

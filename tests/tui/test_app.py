@@ -10,11 +10,11 @@ from pathlib import Path
 
 from conftest import MUSIC_LINE, SHORT_SCORE, settle
 
-from percscore.tui.app import PreviewApp, strokes_at
+from percscore.tui.app import PreviewApp
 from percscore.tui.dialogs import QuitScreen
 from percscore.tui.diagnostics_view import DiagnosticsPanel
 from percscore.tui.template import new_score_text
-from percscore.tui.timeline_view import TimelinePanel
+from percscore.tui.timeline_view import TimelinePanel, prepare
 
 
 def _app(path: Path) -> PreviewApp:
@@ -206,13 +206,14 @@ def test_missing_file_starts_from_the_template_and_save_creates_it(tmp_path: Pat
 def test_strokes_at_picks_the_token_under_or_before_the_cursor() -> None:
     from percscore import dsl
 
-    tl = dsl.compile_text('meter 2/4\npattern ab { R8 L8 }\nab ab | R4 L4 |\n')
+    p = prepare(dsl.compile_text('meter 2/4\npattern ab { R8 L8 }\nab ab | R4 L4 |\n'))
     # both uses of the pattern come from the tokens on line 2
-    assert strokes_at(tl, 2, 14) == frozenset({0, 2})
-    assert strokes_at(tl, 2, 18) == frozenset({1, 3})
-    assert strokes_at(tl, 3, 9) == frozenset({4})
-    assert strokes_at(tl, 3, 14) == frozenset({5})
-    assert strokes_at(tl, 1, 1) == frozenset()
+    assert p.strokes_at(2, 14) == frozenset({0, 2})
+    assert p.strokes_at(2, 18) == frozenset({1, 3})
+    assert p.strokes_at(3, 9) == frozenset({4})
+    assert p.strokes_at(3, 14) == frozenset({5})
+    assert p.strokes_at(9, 1) == frozenset({5})  # past the end: the last stroke
+    assert p.strokes_at(1, 1) == frozenset()
 
 
 def test_problems_in_an_included_file_are_named_and_do_not_move_the_cursor(tmp_path: Path) -> None:

@@ -46,7 +46,7 @@ from textual.worker import Worker, WorkerState
 from percscore.errors import Diagnostic, PercscoreError
 from percscore.io import atomic_write_text
 from percscore.tui.diagnostics_view import DiagnosticsPanel
-from percscore.tui.dialogs import QuitScreen, SummaryScreen
+from percscore.tui.dialogs import HelpScreen, QuitScreen, SummaryScreen
 from percscore.tui.editor import ScoreEditor
 from percscore.tui.gesture_view import GesturePanel
 from percscore.tui.summary import summarize
@@ -100,6 +100,7 @@ class PreviewApp(App[None]):
         Binding("f9", "sheet", "Sheet", priority=True),
         Binding("f3", "summary", "Summary", priority=True),
         Binding("f4", "next_problem", "Next problem", show=False, priority=True),
+        Binding("f1", "help", "Help", priority=True),
         Binding("escape", "cancel_render", "Cancel render", priority=True),
         Binding("ctrl+q", "quit", "Quit", priority=True),
     ]
@@ -560,6 +561,10 @@ class PreviewApp(App[None]):
             return
         s = summarize(self.performance)
         self.push_screen(SummaryScreen(f"Evaluation: {self.path.name}", s.lines()))
+
+    def action_help(self) -> None:
+        if len(self.screen_stack) == 1:
+            self.push_screen(HelpScreen())
 
     async def action_quit(self) -> None:
         if isinstance(self.screen, QuitScreen):

@@ -65,3 +65,39 @@ class SummaryScreen(ModalScreen[None]):
 
     def action_close(self) -> None:
         self.dismiss(None)
+
+
+HELP_TEXT = """\
+Keys
+  Ctrl+S  save                 F5  render audio (FILE.wav)
+  F8      render video (.mp4)  Esc cancel the running render
+  F2      play the audio       F9  write the sheet (FILE.pdf)
+  F3      evaluation summary   F4  next problem
+  Ctrl+Q  quit                 F1  this help
+
+Timeline (one cell per onset: mode symbol, location letter)
+  ~ legato  - tenuto  > accent  ^ vertical accent  . staccato  * piston
+  o one-third  c center  r rim    top row: bars, tempo; below the lanes:
+  dynamics, and with several drums each onset's drum by its number
+
+Gestures: mallet-tip height per hand over the bars the timeline shows;
+  yellow columns are the scheduled impacts."""
+
+
+class HelpScreen(ModalScreen[None]):
+    """Keys and the legend of the timeline and gesture panels."""
+
+    BINDINGS = [Binding("escape,q,enter,f1", "close", "Close")]
+
+    def compose(self) -> ComposeResult:
+        with Vertical(id="dialog", classes="-wide"):
+            yield Static(HELP_TEXT, id="summary-text")
+            with Horizontal(id="buttons"):
+                yield Button("Close", id="close")
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        event.stop()
+        self.dismiss(None)
+
+    def action_close(self) -> None:
+        self.dismiss(None)

@@ -282,3 +282,26 @@ def test_editing_an_included_file_elsewhere_rechecks_the_score(tmp_path: Path) -
             assert app.timeline is not None and len(app.timeline.strokes) == 8
 
     asyncio.run(go())
+
+
+def test_f1_shows_the_keys_and_the_timeline_legend(short_score: Path) -> None:
+    from percscore.tui.dialogs import HELP_TEXT, HelpScreen
+    from percscore.tui.timeline_view import LOCATION_LETTER, MODE_SYMBOL
+
+    for mode, sym in MODE_SYMBOL.items():  # the legend matches what the timeline draws
+        assert f"{sym} {mode.replace('-', ' ')}" in HELP_TEXT
+    for loc, letter in LOCATION_LETTER.items():
+        assert f"{letter} {loc}" in HELP_TEXT
+
+    async def go() -> None:
+        app = _app(short_score)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await settle(pilot)
+            await pilot.press("f1")
+            await pilot.pause()
+            assert isinstance(app.screen, HelpScreen)
+            await pilot.press("escape")
+            await pilot.pause()
+            assert not isinstance(app.screen, HelpScreen)
+
+    asyncio.run(go())

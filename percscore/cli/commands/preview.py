@@ -20,7 +20,7 @@ the simulated performance without leaving the terminal.
 
 A FILE that does not exist starts as a small template and is created when you save.
 Keys: Ctrl+S save, F5 render audio (FILE.wav), F8 render video (FILE.mp4), F2 play,
-F9 sheet (FILE.pdf), F3 evaluation summary, F4 next problem, Esc cancel a render,
+F9 sheet (FILE.pdf), F3 evaluation summary, F4 next problem, F1 help, Esc cancel a render,
 Ctrl+Q quit (asks when there are unsaved changes). Needs a terminal of at least 80x24."""
 EPILOG = """\
 examples:

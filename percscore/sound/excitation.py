@@ -48,6 +48,8 @@ BETA_MIN, BETA_MAX = 1.0, 6.0
 # the physics at 10 kHz gives ~50 for a 5 ms contact; a 2 kHz series of a 4 ms contact
 # (8 samples) is replaced by the fitted pulse.
 MIN_SERIES_SAMPLES = 16
+# Rise-time bound of a felt contact (s), applied to resolved series (see pulse_samples).
+FELT_SMOOTHING_S = 0.0005
 # Fallbacks when an impact carries no usable contact data.
 DEFAULT_CONTACT_S = 0.004
 MIN_CONTACT_S = 0.0005
@@ -114,7 +116,7 @@ def pulse_samples(impact: Impact, sample_rate: float) -> tuple[int, np.ndarray]:
     cubic (PCHIP: C1, never overshoots, so never negative) from a zero at the onset
     through each sample (taken at the middle of its interval) to a zero half a sample
     after the last one — the contact's own shape, asymmetry and any bounce inside it
-    kept.  A coarse series is replaced by the fitted pulse A sin(π t/τ)^β.  Either way,
+    kept, its switch-on smoothed over FELT_SMOOTHING_S.  A coarse series is replaced by the fitted pulse A sin(π t/τ)^β.  Either way,
     sample n holds F(n / rate − t0), so the pulse keeps its sub-sample onset t0 =
     ``impact.time_s``, and the samples sum to impulse · rate.
     """
@@ -127,6 +129,11 @@ def pulse_samples(impact: Impact, sample_rate: float) -> tuple[int, np.ndarray]:
         knots_f = np.concatenate([[0.0], f, [0.0]])
         n = np.arange(first, int(math.floor(t0 + knots_t[-1])) + 1, dtype=np.float64)
         shape = np.clip(PchipInterpolator(knots_t, knots_f)(np.clip(n - t0, 0.0, knots_t[-1])), 0.0, None)
+        # The simulated contact switches on within one physics step (its first sample
+        # already carries a good part of the peak), faster than felt can compress: smooth
+        # with a causal Hann kernel of FELT_SMOOTHING_S, which bounds the onset's rise time.
+        w = np.hanning(max(3, int(round(FELT_SMOOTHING_S * sample_rate)) + 2))[1:-1]
+        shape = np.convolve(shape, w / w.sum())
         impulse = impact.impulse_ns if impact.impulse_ns and math.isfinite(impact.impulse_ns) and impact.impulse_ns > 0 \
             else float(f.sum() / impact.force_rate_hz)
     else:
@@ -156,7 +163,7 @@ def hertz_stiffness(*, exponent: float = HERTZ_EXPONENT, mass_kg: float = MALLET
 def hertz_pulse(speed_mps: float, *, rate_hz: float = 2000.0, exponent: float = HERTZ_EXPONENT,
                 mass_kg: float = MALLET_EFFECTIVE_MASS_KG, stiffness: float | None = None) -> np.ndarray:
     """Force series (N) of a mallet hitting a rigid-backed felt contact F = K x^p at
-    ``speed_mps``, sampled at ``rate_hz`` from the onset (sample 0 = first contact instant).
+    ``speed_mps``, sampled at ``rate_hz``: sample j at (j + ½) / rate_hz after the onset.
 
     Integrated with RK4 at 1 µs; a faster stroke gives a larger, shorter pulse
     (τ ∝ v^(−(p−1)/(p+1)), F_peak ∝ v^(2p/(p+1))).
@@ -187,7 +194,9 @@ def _hertz_pulse(speed_mps: float, rate_hz: float, exponent: float, mass_kg: flo
         if x <= 0.0 or t > 0.05:
             break
     ts_a, fs_a = np.array(ts), np.array(fs)
-    grid = np.arange(0.0, ts_a[-1], 1.0 / rate_hz)
+    # Sample j at (j + ½)/rate: like the simulator's series, whose first sample is the
+    # first step in contact, on average half a step after the onset.
+    grid = np.arange(0.5 / rate_hz, ts_a[-1], 1.0 / rate_hz)
     return np.interp(grid, ts_a, fs_a)
 
 

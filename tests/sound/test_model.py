@@ -142,3 +142,22 @@ def test_forcing_is_independent_of_the_rate():
                              [bank.Excitation(start=s, pulse=p / rate, gains=np.array([1.0]))], int(0.1 * rate), rate)
         peaks.append(np.abs(y).max())
     assert max(peaks) / min(peaks) < 1.01
+
+
+def test_resolved_series_is_used_as_it_is():
+    """A 10 kHz series (the simulator's rate) is interpolated, not replaced: the audio-rate
+    pulse follows the true contact and keeps its impulse and onset."""
+    rate = 48000
+    imp = hertz_impact(drum="a", time_s=0.25, speed_mps=3.0, rate_hz=10000.0)
+    assert excitation.series_is_resolved(imp)
+    start, pulse = pulse_samples(imp, rate)
+    assert pulse.sum() / rate == pytest.approx(imp.impulse_ns, rel=1e-9)
+    assert pulse.min() >= 0 and (start - 1) / rate < imp.time_s <= start / rate
+    true = hertz_pulse(3.0, rate_hz=rate)  # the exact contact at the audio rate …
+    w = np.hanning(int(round(excitation.FELT_SMOOTHING_S * rate)) + 2)[1:-1]
+    true = np.convolve(true, w / w.sum())  # … with the same onset smoothing
+    n = min(len(true), len(pulse))
+    r = np.corrcoef(true[:n], pulse[:n])[0, 1]
+    assert r > 0.99
+    # the onset is smoothed over FELT_SMOOTHING_S: no jump larger than the true contact's
+    assert np.abs(np.diff(pulse)).max() <= 1.2 * np.abs(np.diff(true)).max()

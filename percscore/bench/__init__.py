@@ -40,13 +40,14 @@ TARGETS = {
 
 @dataclass(frozen=True)
 class Sizes:
-    """Scenario sizes: strokes to compile, seconds of music to simulate/synthesize, seconds of
-    video to draw, seconds of music end to end, the two lengths whose peak memory is
+    """Scenario sizes: strokes to compile, seconds of music to simulate, seconds of it to
+    synthesize (the bare scipy bank is slow: a slice keeps the bench short) and to draw, seconds of music end to end, the two lengths whose peak memory is
     extrapolated to a 10-minute piece, and the video frame size."""
 
     compile_strokes: int
     physics_s: float
     video_s: float
+    sound_s: float
     end_to_end_s: float
     memory_short_s: float = 10.0
     memory_long_s: float = 30.0
@@ -55,8 +56,8 @@ class Sizes:
     fps: int = 30
 
 
-FULL = Sizes(compile_strokes=10_000, physics_s=60.0, video_s=10.0, end_to_end_s=60.0)
-QUICK = Sizes(compile_strokes=400, physics_s=2.0, video_s=0.5, end_to_end_s=2.0, memory_short_s=2.0,
+FULL = Sizes(compile_strokes=10_000, physics_s=60.0, video_s=10.0, sound_s=16.0, end_to_end_s=60.0)
+QUICK = Sizes(compile_strokes=400, physics_s=2.0, video_s=0.5, sound_s=2.0, end_to_end_s=2.0, memory_short_s=2.0,
               memory_long_s=4.0, width=320, height=180)
 
 
@@ -83,7 +84,7 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
     sz = QUICK if quick else FULL
     doc: dict = {"schema": SCHEMA, "quick": quick, "machine": machine_info(),
                  "scenarios": {"compile_strokes": sz.compile_strokes, "physics_s": sz.physics_s,
-                               "video_s": sz.video_s, "end_to_end_s": sz.end_to_end_s,
+                               "video_s": sz.video_s, "sound_s": sz.sound_s, "end_to_end_s": sz.end_to_end_s,
                                "video_size": f"{sz.width}x{sz.height}", "video_fps_setting": sz.fps,
                                "memory_probe_s": [sz.memory_short_s, sz.memory_long_s],
                                "drums": len(scenarios.DRUM_IDS)}}
@@ -101,8 +102,8 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
     doc["physics_vs_bare_ratio"] = doc["physics_realtime_factor"] / doc["bare_mj_step_realtime_factor"]
     rss["after_physics_mb"] = current_rss_mb()
 
-    log("sound: four drums")
-    doc.update(stages.bench_sound(perf))
+    log(f"sound: the first {sz.sound_s:g} s of the exercise, four drums")
+    doc.update(stages.bench_sound(stages.slice_performance(perf, sz.sound_s)))
     rss["after_sound_mb"] = current_rss_mb()
 
     log(f"video: {sz.video_s:g} s at {sz.width}x{sz.height}")

@@ -45,7 +45,19 @@ def timed(fn: Callable[[], T], *, repeats: int = 1) -> Timing:
 
 
 def peak_rss_mb() -> float:
-    """Peak resident set size of this process so far, in MiB (getrusage; Linux reports KiB)."""
+    """Peak resident set size of this process so far, in MiB.
+
+    Linux: VmHWM from /proc/self/status, the high-water mark of this process's own memory
+    map.  (getrusage's ru_maxrss is kept across fork + exec, so a fresh child process would
+    report its parent's peak.)  Elsewhere: getrusage (KiB on Linux/BSD, bytes on macOS).
+    """
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except (OSError, ValueError, IndexError):
+        pass
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return peak / (1024.0 * 1024.0) if sys.platform == "darwin" else peak / 1024.0
 

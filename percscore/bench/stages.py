@@ -141,13 +141,18 @@ def _run_bare_banks(banks: list[tuple]) -> None:
 
 
 def slice_performance(perf: Performance, seconds: float) -> Performance:
-    """The first ``seconds`` of ``perf`` (frames and impacts), for a shorter video."""
+    """The first ``seconds`` of ``perf``: its frames, impacts, and the timeline cut to match
+    (strokes up to the end, ``duration_s`` = the last frame), for shorter sound and video."""
     F = int(np.searchsorted(perf.t, perf.t[0] + seconds, side="right"))
     F = max(1, min(F, len(perf.t)))
     end = float(perf.t[F - 1])
     impacts: tuple[Impact, ...] = tuple(i for i in perf.impacts if i.time_s <= end)
+    tl = perf.timeline
+    timeline = dataclasses.replace(tl, duration_s=min(tl.duration_s, end),
+                                   strokes=tuple(st for st in tl.strokes if st.time_s <= end))
     return dataclasses.replace(
-        perf, t=perf.t[:F], geom_pos=perf.geom_pos[:F], geom_mat=perf.geom_mat[:F], tip=perf.tip[:, :F],
+        perf, timeline=timeline, missing=tuple(k for k in perf.missing if tl.strokes[k].time_s <= end),
+        t=perf.t[:F], geom_pos=perf.geom_pos[:F], geom_mat=perf.geom_mat[:F], tip=perf.tip[:, :F],
         tip_target=perf.tip_target[:, :F], wrist=perf.wrist[:, :F], elbow=perf.elbow[:, :F], impacts=impacts)
 
 

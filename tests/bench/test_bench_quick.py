@@ -63,7 +63,7 @@ def test_targets_and_machine(quick):
     _, doc = quick
     for key, (op, value) in TARGETS.items():
         t = doc["targets"][key]
-        assert t["value"] == value and t["met"] == (doc[key] >= value if op == ">=" else doc[key] <= value)
+        assert t["value"] == pytest.approx(value, rel=1e-5) and t["met"] == (doc[key] >= value if op == ">=" else doc[key] <= value)
     m = doc["machine"]
     assert m["nproc"] >= 1 and m["cpu_model"] and m["mujoco"]
 

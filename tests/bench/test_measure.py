@@ -32,3 +32,14 @@ def test_machine_info_describes_this_machine():
     assert isinstance(info["cpu_model"], str) and info["cpu_model"]
     assert info["numpy"] == np.__version__
     assert info["mujoco"]
+
+
+def test_a_fresh_process_reports_its_own_peak_not_its_parents():
+    import subprocess
+    import sys
+
+    block = np.ones(200 * 1024 * 1024 // 8)  # the parent now peaks above 200 MiB
+    r = subprocess.run([sys.executable, "-c", "from percscore.bench.measure import peak_rss_mb; print(peak_rss_mb())"],
+                       capture_output=True, text=True, timeout=60, check=True)
+    assert block[0] == 1.0 and peak_rss_mb() > 200
+    assert float(r.stdout) < 150  # getrusage's ru_maxrss would have said > 200

@@ -44,3 +44,21 @@ def test_exercise_lasts_long_enough_on_four_drums_with_both_hands(seconds):
 def test_scenarios_are_fixed():
     assert scenarios.compile_score(500) == scenarios.compile_score(500)
     assert scenarios.exercise(10) == scenarios.exercise(10)
+
+
+def test_slice_performance_cuts_frames_impacts_and_timeline():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "live"))
+    from live_helpers import make_performance
+
+    from percscore.bench.stages import slice_performance
+
+    perf = make_performance([0.1 * k for k in range(20)], tail_s=0.5)
+    cut = slice_performance(perf, 1.0)
+    assert cut.t[-1] == pytest.approx(1.0)
+    assert len(cut.t) == cut.geom_pos.shape[0] == cut.tip.shape[1] == 251
+    assert [i.stroke for i in cut.impacts] == list(range(10))  # impacts at k*0.1 + 0.4 ms up to 1.0 s
+    assert cut.timeline.duration_s == pytest.approx(1.0)
+    assert len(cut.timeline.strokes) == 11  # strokes at 0.0 ... 1.0 s

@@ -23,12 +23,18 @@ identically to both controllers.
   trajectories by the same IK offline (the analogue of tracking captured joint angles),
   then tracked by the joint PD with the velocity term, without τ_ff.
 
-Lag compensation (strokes must land on time): the command at t is the target at
-t + ``time_advance`` (the measured servo lag of each controller), and around each
-scheduled impact the target dips ``impact_dip`` below the head (a smooth cos² bump), so
-the mallet reaches the membrane with its downstroke speed at the scheduled instant
-instead of decelerating just above it.  The values were tuned on the bundled examples;
-docs/physics.md has the measured timing errors.
+Landing on time and rebounding (the thesis's weak spots, §6.3.1.2):
+
+* time advance — the command at t is the target at t + ``TIME_ADVANCE_S`` (measured);
+* rebound lead — at each impact the command jumps ``REBOUND_ADVANCE_S`` ahead along the
+  target and gives the lead back before the next approach, because the arm cannot reverse
+  as fast as the felt rebounds (:func:`_rebound_advance`);
+* grip relaxation — around each impact the finger fulcrum softens so the felt bounces off
+  the head instead of being pressed on by a hand still coming down (no double strokes);
+* no Cartesian feedback around impacts — there the membrane reverses the mallet;
+* impact dip (German only) — the target dips a few mm below the head before the impact.
+
+The values were tuned on the bundled examples; docs/physics.md has the measurements.
 """
 
 from __future__ import annotations
@@ -52,9 +58,15 @@ from percscore.types import Timeline, TipTrajectory
 # enough to break playing-mode recognition of the simulated strokes, so it is off for
 # French; German strokes start from a rest just above the head and are small and slow,
 # and without a 6 mm dip the servo sag leaves some of them grazing or missing the head.
-TIME_ADVANCE_S = {"hybrid": -0.002, "id": -0.002}
+TIME_ADVANCE_S = {("hybrid", "french"): -0.002, ("id", "french"): -0.002,
+                  ("hybrid", "german"): -0.001, ("id", "german"): -0.001}
 IMPACT_DIP_M = {"french": 0.0, "german": 0.006}
 IMPACT_DIP_HALF_WIDTH_S = 0.015
+# Extra dip for slow strokes: up to SLOW_DIP_M when the target's downward speed
+# SLOW_PROBE_S before the impact is 0, none above SLOW_SPEED_MPS.
+SLOW_DIP_M = 0.012
+SLOW_SPEED_MPS = 2.5
+SLOW_PROBE_S = 0.012
 IMPACT_DIP_RELEASE_S = 0.004
 # Rebound lead (see _rebound_advance): how far the command jumps ahead at an impact (s),
 # over how long, and the longest time it takes to give the lead back.
@@ -137,7 +149,7 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
     """The commanded targets: advanced in time, with the impact dips, at the task rate."""
     T = len(traj.t)
     dt = 1.0 / traj.rate_hz
-    adv = TIME_ADVANCE_S[control] if settings.time_advance_s is None else settings.time_advance_s
+    adv = TIME_ADVANCE_S[control, timeline.grip] if settings.time_advance_s is None else settings.time_advance_s
     dip = IMPACT_DIP_M[timeline.grip] if settings.impact_dip_m is None else settings.impact_dip_m
     # ctrl is held for a whole tick: aim at the middle of it.
     out = []
@@ -159,13 +171,18 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
             p, pv = _hermite(traj.t, traj.tip[row], traj.vel[row], tq)
             pv = pv * rate[:, None]
             for ti in imps:
+                # Slow, small strokes (soft tuplets, German rests) get a dip whatever the grip:
+                # their servo lag would leave them grazing the head.
+                k0 = int(np.clip(round((ti - SLOW_PROBE_S) * traj.rate_hz), 0, T - 1))
+                v_down = max(0.0, -float(traj.vel[row, k0, 2]))
+                dip_k = max(dip, SLOW_DIP_M * float(np.clip(1.0 - v_down / SLOW_SPEED_MPS, 0.0, 1.0)))
                 # cos² bump, slow in (IMPACT_DIP_HALF_WIDTH_S) and quick out (..._RELEASE_S):
                 # once the felt has hit, the arm must not press on and strike twice.
                 w = np.where(tq < ti, IMPACT_DIP_HALF_WIDTH_S, IMPACT_DIP_RELEASE_S)
                 u = (tq - ti) / w
                 on = np.abs(u) < 1
-                p[on, 2] -= dip * np.cos(0.5 * math.pi * u[on]) ** 2
-                pv[on, 2] += rate[on] * dip * 0.5 * math.pi / w[on] * np.sin(math.pi * u[on])
+                p[on, 2] -= dip_k * np.cos(0.5 * math.pi * u[on]) ** 2
+                pv[on, 2] += rate[on] * dip_k * 0.5 * math.pi / w[on] * np.sin(math.pi * u[on])
             x[:, col], v[:, col] = p, pv
         out.append((x, v))
     # No Cartesian feedback around an impact: there the membrane, not the controller,

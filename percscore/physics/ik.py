@@ -92,6 +92,8 @@ class KinematicLayer:
         self._elbow_cols = (np.r_[3:6], np.r_[10:13])
         self._side = (1.0, -1.0)
         self._eye6 = np.eye(6)
+        self._lam6 = C.IK_DAMPING ** 2 * np.eye(6)
+        self._eps3 = 0.01 * np.eye(3)
 
     def forward(self, q: np.ndarray) -> np.ndarray:
         """Set the layer to ``q`` (17,); returns the two tips (2, 3) (felt's lowest point)."""
@@ -123,7 +125,7 @@ class KinematicLayer:
 
     def pinv(self, J: np.ndarray, winv: np.ndarray | None = None) -> np.ndarray:
         JW = J * (self.winv if winv is None else winv)  # J W^-1
-        return JW.T @ np.linalg.inv(JW @ J.T + C.IK_DAMPING ** 2 * self._eye6)
+        return JW.T @ np.linalg.inv(JW @ J.T + self._lam6)
 
     def solve(self, q0: np.ndarray, targets: np.ndarray, iterations: int = C.IK_ITERATIONS,
               posture: bool = True) -> IKResult:
@@ -152,15 +154,18 @@ class KinematicLayer:
                     el = self.d.xpos[self.elbow_body[k]]
                     star = sh + self.lua * np.array([self._side[k] * ELBOW_OFFSET[0], ELBOW_OFFSET[1], ELBOW_OFFSET[2]])
                     Je = self._point_jac(self.elbow_body[k], el, self._elbow_cols[k])  # (3, 3)
-                    dpost[self._elbow_cols[k]] += ELBOW_GAIN * np.linalg.solve(Je.T @ Je + 0.01 * np.eye(3), Je.T @ (star - el))
+                    dpost[self._elbow_cols[k]] += ELBOW_GAIN * np.linalg.solve(Je.T @ Je + self._eps3, Je.T @ (star - el))
                 dq += dpost - P @ (J @ dpost)   # (I - J# J) dq_posture
             q = np.clip(q + dq, self.lower, self.upper)
-        x = self.forward(q)
-        return IKResult(q=q, err_m=np.linalg.norm(targets - x, axis=1), pinv=P)
+        # err_m is the error before the last (pure task) step: an upper bound, and one
+        # forward pass cheaper than measuring it again.
+        return IKResult(q=q, err_m=np.sqrt((e * e).sum(axis=1)), pinv=P)
 
     def settle(self, q0: np.ndarray, targets: np.ndarray, iterations: int = 100) -> IKResult:
-        """Many iterations from a cold start (the initial posture)."""
-        return self.solve(q0, targets, iterations=iterations)
+        """Many iterations from a cold start (the initial posture); err_m measured."""
+        r = self.solve(q0, targets, iterations=iterations)
+        r.err_m = np.linalg.norm(targets - self.forward(r.q), axis=1)
+        return r
 
     def seed(self) -> np.ndarray:
         return self.q_pref.copy()

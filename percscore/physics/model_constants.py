@@ -57,8 +57,11 @@ BOWL_DEPTH_FRACTION = 1.15        # kettle depth / head radius (a 29" kettle is 
 BOWL_RIM_DROP_M = 0.02            # the bowl's lip sits this far below the head
 
 # Contact softness (MuJoCo solref = (timeconst, dampratio), solimp = (d0, dwidth, width)).
-# Tuned on the model (tests/physics/test_contact.py): a mf felt stroke on the membrane
-# stays in contact 3-6 ms, the drumstick figure of DESIGN.md §3.  The hoop and bowl are
+# Membrane: tuned on the model (tests/physics/test_simulate.py checks it) so a mf felt
+# stroke stays on the head 4-5.5 ms (DESIGN.md §3: 3-6 ms for drumsticks); a low damping
+# ratio lets the felt rebound, and an impedance that ramps up over the first 6 mm of
+# compression makes the force rise smoothly from ~1/4 of its peak (a felt is a soft,
+# Hertz-like spring) instead of jumping with the approach speed.  The hoop and bowl are
 # metal: much stiffer, so their contacts are ~1 ms.
 MEMBRANE_SOLREF = (0.011, 0.15)
 MEMBRANE_SOLIMP = (0.30, 0.95, 0.006)
@@ -92,6 +95,7 @@ SERVO_DAMPING_RATIO = 0.9
 # is clipped here, which is also what keeps a wild target from launching the arm.
 TORQUE_LIMIT_NM = {"trunk": 250.0, "shoulder": 80.0, "elbow": 60.0, "forearm": 12.0, "wrist": 15.0}
 
-# Damped least squares: damping lambda (m) and iterations per task tick.
+# Damped least squares: damping lambda (m) and posture iterations per task tick (each
+# tick also ends with one pure task step; warm-started, the tip error stays < 0.1 mm).
 IK_DAMPING = 0.02
-IK_ITERATIONS = 2
+IK_ITERATIONS = 1

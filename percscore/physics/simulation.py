@@ -14,11 +14,11 @@ Per task tick (250 Hz, thesis ALG 5.2's outer loop):
    contact ever appears at the end of a coarse tick (it should not: the margin covers a
    tick of the fastest stroke) the tick is rewound and redone fine.
 
-Why two timesteps: a 3-6 ms contact needs ≥ 30 force samples for the sound stage's
-excitation, i.e. ≤ 0.1-0.2 ms steps, but 0.1 ms everywhere would cost 5x the time for the
-~95 % of a performance when no mallet is near a drum.  The contact model (solref time
-constant 4.5 ms) is soft enough to be stable at both steps, so the membrane behaves the
-same whichever step is in force.
+Why two timesteps: a 3-6 ms contact needs tens of force samples for the sound stage's
+excitation (0.1 ms steps give ~50), but 0.1 ms everywhere would cost 5x the time for the
+~80 % of a performance when no mallet is near a drum.  The membrane contact (solref time
+constant 11 ms, damping ratio 0.15, impedance ramping over 6 mm) is soft enough to be
+stable at both steps, so the head behaves the same whichever step is in force.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Synthesis speed: audio seconds per wall second for a four-drum set.
 
-    .venv/bin/python benchmarks/sound_bench.py [--seconds 30] [--repeat 3]
+    .venv/bin/python benchmarks/sound_bench.py [--seconds 20] [--repeat 3]
 
 Renders a phrase of one-third strokes (4 per second, round-robin over 32/29/26/23" drums,
 speeds 2–6 m/s, one flam per bar) with ``percscore.sound.synthesize`` and reports
@@ -66,7 +66,7 @@ def best(fn, repeat: int) -> tuple[float, float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--seconds", type=float, default=30.0)
+    ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--rate", type=int, default=48000)
     args = ap.parse_args()
@@ -110,8 +110,8 @@ def main() -> None:
             ours()
 
     t_bank = best(ours_one_thread, args.repeat)
-    t_scipy = best(scipy_bank, max(1, args.repeat - 1))
-    t_scipy_mr = best(scipy_multirate, max(1, args.repeat - 1))
+    t_scipy = best(scipy_bank, 1)  # slow: one run is enough
+    t_scipy_mr = best(scipy_multirate, 1)
     print(f"four-drum phrase: {len(perf.impacts)} impacts, {dur:.1f} s of audio at {rate} Hz, {n_modes} modes")
     print("                               wall ms   x real time |  CPU ms   x real time")
     for name, (w, c) in (("synthesize (whole stage)", t_stage), ("modal banks (multirate GEMM)", t_bank),

@@ -80,8 +80,8 @@ T60_MIN_S = 0.03
 RADIATION_WEIGHT = {"0n": 1.0, "m1": 1.0, "mn": 0.45}
 
 # --- counterhoop (steel ring) and kettle --------------------------------------------------
-# Flexural modes of a thin ring of radius a (Fletcher & Rossing 1991, §2.? thin rings;
-# Rayleigh): f_k = (1 / 2π) · sqrt(E I / (ρ A a⁴)) · k (k² − 1) / sqrt(k² + 1), k = 2, 3, …
+# Flexural (bending) modes of a thin ring of radius a (the classical thin-ring result, as in
+# Fletcher & Rossing 1991 and Rayleigh): f_k = (1 / 2π) · sqrt(E I / (ρ A a⁴)) · k (k² − 1) / sqrt(k² + 1), k = 2, 3, …
 # For a rectangular section of height h bending across h: sqrt(I / A) = h / sqrt(12).
 STEEL_E_PA = 200e9
 STEEL_RHO = 7850.0

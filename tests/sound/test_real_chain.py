@@ -125,8 +125,12 @@ def test_rim_brighter_than_one_third(chain, locations):
 def test_dynamics_graded_from_the_simulated_forces(chain):
     hits = {s.dynamic: imp for s, imp in _realised(chain, drum="d29") if s.index >= 7}
     assert set(hits) == set(DYNAMICS), sorted(hits)
-    peaks = [20 * math.log10(np.abs(_solo(chain, hits[d])).max()) for d in DYNAMICS]
-    assert all(b > a for a, b in zip(peaks, peaks[1:])), peaks
+    sounds = [_solo(chain, hits[d]) for d in DYNAMICS]
+    # loudness: energy of the first half second of each stroke (dB); and its peak
+    levels = [10 * math.log10(np.mean(x[int(0.05 * RATE): int(0.55 * RATE)] ** 2)) for x in sounds]
+    peaks = [20 * math.log10(np.abs(x).max()) for x in sounds]
+    assert all(b > a for a, b in zip(levels, levels[1:])), levels
+    assert levels[-1] - levels[0] >= 6.0, levels
     assert peaks[-1] - peaks[0] >= 6.0, peaks
 
 

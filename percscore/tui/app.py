@@ -26,6 +26,7 @@ are written atomically, so a cancelled render leaves no file behind.
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 import shutil
@@ -39,6 +40,7 @@ from textual import on, work
 from textual.app import App, ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
+from textual.css.query import NoMatches
 from textual.timer import Timer
 from textual.widgets import Footer, Label, ProgressBar, Static, TextArea
 from textual.worker import Worker, WorkerState
@@ -70,6 +72,24 @@ STAGE_WEIGHTS = {
     "audio": {"compile": 0.05, "physics": 0.75, "sound": 0.15, "write": 0.05},
     "video": {"compile": 0.02, "physics": 0.38, "sound": 0.1, "video": 0.48, "write": 0.02},
 }
+
+
+def _ui_callback(fn):
+    """For timer and worker callbacks: do nothing once the app is closing.
+
+    A check or a poll can finish while the app shuts down; by then the widgets are gone
+    and a query would raise.  Anything else still raises."""
+
+    @functools.wraps(fn)
+    def wrapper(self, *args, **kwargs):
+        try:
+            return fn(self, *args, **kwargs)
+        except NoMatches:
+            if not self.query(ScoreEditor):
+                return None
+            raise
+
+    return wrapper
 
 
 class RenderCancelled(Exception):
@@ -202,6 +222,7 @@ class PreviewApp(App[None]):
         self._check_timer = self.set_timer(self.check_debounce_s, self._start_check)
         self._update_status()
 
+    @_ui_callback
     def _poll_includes(self) -> None:
         """Re-check when a file the score includes (directly) changed on disk, so a pattern
         file edited in another window shows its effect here without touching this one."""
@@ -218,6 +239,7 @@ class PreviewApp(App[None]):
             self._start_check()
             self._update_status()
 
+    @_ui_callback
     def _start_check(self) -> None:
         self._check(self.editor.text, self.edit_generation)
 
@@ -260,6 +282,7 @@ class PreviewApp(App[None]):
             self.call_from_thread(self._apply_trajectory, generation, trajectory, message)
         self.call_from_thread(self._check_done, generation, timeline is not None)
 
+    @_ui_callback
     def _apply_diagnostics(self, generation: int, diagnostics: list[Diagnostic]) -> None:
         if generation != self.edit_generation:
             return
@@ -272,10 +295,12 @@ class PreviewApp(App[None]):
         ])
         self._update_status()
 
+    @_ui_callback
     def _add_diagnostics(self, generation: int, diagnostics: list[Diagnostic]) -> None:
         if generation == self.edit_generation:
             self._apply_diagnostics(generation, self.diagnostics + list(diagnostics))
 
+    @_ui_callback
     def _apply_timeline(self, generation: int, prepared: Prepared) -> None:
         if generation != self.edit_generation:
             return
@@ -288,6 +313,7 @@ class PreviewApp(App[None]):
         self._follow_cursor()
         self._update_status()
 
+    @_ui_callback
     def _apply_trajectory(self, generation: int, trajectory: TipTrajectory | None, message: str) -> None:
         if generation != self.edit_generation:
             return
@@ -297,6 +323,7 @@ class PreviewApp(App[None]):
         g.message = message
         g.trajectory = trajectory
 
+    @_ui_callback
     def _check_done(self, generation: int, compiled: bool) -> None:
         if generation != self.edit_generation:
             return
@@ -321,6 +348,7 @@ class PreviewApp(App[None]):
         panel.highlight = panel.prepared.strokes_at(row + 1, col + 1)
 
     @on(TimelinePanel.Window)
+    @_ui_callback
     def _timeline_window(self, event: TimelinePanel.Window) -> None:
         self.query_one(GesturePanel).span = (event.t0, event.t1)
 
@@ -512,6 +540,7 @@ class PreviewApp(App[None]):
             w(1.0)
         return performance
 
+    @_ui_callback
     def _render_finished(self, kind: str, performance: Performance | None, error: str | None,
                          seconds: float) -> None:
         self.query_one("#render-row").display = False

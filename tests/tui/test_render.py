@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 import soundfile
-from conftest import RENDER_SCORE, settle
+from tui_helpers import RENDER_SCORE, settle
 from textual.widgets import ProgressBar
 
 from percscore.tui.app import PreviewApp
@@ -16,19 +16,23 @@ from percscore.tui.dialogs import SummaryScreen
 from percscore.tui.summary import summarize
 
 
-async def _watch_render(pilot, timeout: float = 90.0) -> list[float]:
-    """Progress values seen while the render row is shown, until the render ends."""
-    app = pilot.app
+def _record_progress(app) -> list[float]:
+    """Every value the progress bar is set to from now on (watched, not polled: a busy
+    render thread can delay the test's own steps by a second)."""
     seen: list[float] = []
+    bar = app.query_one(ProgressBar)
+    bar.watch(bar, "progress", lambda value: seen.append(float(value)), init=False)
+    return seen
+
+
+async def _wait_render(pilot, timeout: float = 90.0) -> None:
+    """Until the render has ended and its result is on screen."""
+    app = pilot.app
     deadline = time.monotonic() + timeout
-    await pilot.pause()
     while time.monotonic() < deadline:
-        row_shown = app.query_one("#render-row").display
-        if row_shown:
-            seen.append(float(app.query_one(ProgressBar).progress))
         worker = app._render_worker
-        if worker is not None and worker.is_finished and not row_shown:
-            return seen
+        if worker is not None and worker.is_finished and not app.query_one("#render-row").display:
+            return
         await pilot.pause(0.02)
     raise AssertionError("render did not finish")
 
@@ -45,8 +49,9 @@ def test_render_audio_shows_progress_then_a_file_and_the_summary(tmp_path: Path)
             assert app.errors == []
             await pilot.press("f3")  # no simulation yet: says so, opens nothing
             assert not isinstance(app.screen, SummaryScreen)
+            seen = _record_progress(app)
             await pilot.press("f5")
-            seen = await _watch_render(pilot)
+            await _wait_render(pilot)
             assert app.render_error is None
             assert any(0.0 < v < 1.0 for v in seen), seen  # the bar moved while it ran
             assert seen == sorted(seen)  # and never went backwards
@@ -86,7 +91,7 @@ def test_cancelling_a_render_leaves_no_file(tmp_path: Path) -> None:
             while app.query_one(ProgressBar).progress <= 0.0 and time.monotonic() < deadline:
                 await pilot.pause(0.01)  # cancel once the simulation has started
             await pilot.press("escape")
-            await _watch_render(pilot)
+            await _wait_render(pilot)
             assert app.render_error == "cancelled"
             assert app.performance is None
         assert sorted(p.name for p in tmp_path.iterdir()) == ["tiny.pscore"]
@@ -104,7 +109,7 @@ def test_a_score_with_errors_is_not_rendered_and_the_error_is_named(tmp_path: Pa
             await settle(pilot)
             d = app.errors[0]
             await pilot.press("f5")
-            await _watch_render(pilot)
+            await _wait_render(pilot)
             assert app.render_error is not None
             assert app.render_error.startswith(f"the score has errors at {d.line}:{d.col}")
         assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.pscore"]

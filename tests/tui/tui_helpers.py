@@ -1,0 +1,45 @@
+"""Shared pieces of the preview tests: small scores and a helper that waits for the app's
+background check to catch up with the editor.
+
+(A module of its own, not conftest.py: every test folder has a conftest, and
+``from conftest import ...`` would pick whichever was imported first.)
+"""
+
+from __future__ import annotations
+
+import time
+
+# Two bars of four strokes on one line; the strokes (0-7) start at columns
+# 1, 4, 7, 10 | 15, 20, 25, 29 of line MUSIC_LINE.
+SHORT_SCORE = """\
+# preview test score
+title "Preview test"
+meter 4/4
+tempo 120
+drum A 29in F2
+mode legato location one-third mf
+R4 L4 R4 L4 | >R4c .L4r -R4 ~L4
+"""
+MUSIC_LINE = 7  # 1-based line of the strokes above
+
+# Three strokes: the cheapest score that still exercises physics, sound and the writer.
+RENDER_SCORE = """\
+title "Render test"
+meter 2/4
+tempo 150
+drum A 29in F2
+R8 L8 R4 |
+"""
+
+
+async def settle(pilot, timeout: float = 20.0) -> None:
+    """Wait until the check of the latest edit has finished and its results are shown."""
+    app = pilot.app
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        await pilot.pause(0.05)
+        if app.checked_generation == app.edit_generation:
+            await pilot.pause()
+            return
+    raise AssertionError(f"check did not finish in {timeout} s (gen {app.edit_generation}, "
+                         f"checked {app.checked_generation})")

@@ -107,7 +107,7 @@ def fig6_7(runs: list[ScoreRun], path: Path) -> None:
     ax.set_xlim(-1.05, 1.05)
     ax.set_ylim(-1.05, 1.05)
     ax.legend(loc="upper right", fontsize=8)
-    ax.set_title("Simulated impact locations (performer at the bottom) — cf. FIG 6.7")
+    ax.set_title("Impact locations, performer below (cf. FIG 6.7)", fontsize=10)
     fig.tight_layout()
     _save(fig, path)
     plt.close(fig)

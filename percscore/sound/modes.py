@@ -88,9 +88,16 @@ STEEL_RHO = 7850.0
 HOOP_SECTION_H_M = 0.025     # a counterhoop flange ≈ 25 mm tall
 HOOP_RADIUS_EXTRA_M = 0.02   # the hoop sits just outside the head (instrument.HOOP_WIDTH_M)
 HOOP_MAX_HZ = 9000.0
+# The tension rods (6–8 lugs) pin the hoop to the shell: the lowest bending orders, with
+# fewer nodal pairs than the lugs can allow, cannot ring freely; the hoop's voice starts at
+# k = 4 (≈ 1.1 kHz on a 26" drum) — the bright "ting" of a struck counterhoop.
+HOOP_MIN_ORDER = 4
 HOOP_T60_LOW_S = 1.2         # the hoop rings (it is steel) but is damped by rods and head
 HOOP_T60_EXPONENT = 0.6      # T60 ∝ (f_low / f)^0.6
-HOOP_WEIGHT = 0.5            # level of the hoop relative to the membrane for the same force
+# Level of the hoop's modes per unit force: a hoop hit with a metal-hard 1.5 ms contact
+# (the simulator's hoop contacts last 1–2 ms) peaks ≈ 6 dB below a 4 ms one-third stroke
+# of the same impulse — a bright click, not a second drum.
+HOOP_WEIGHT = 10.0
 # A membrane stroke starts touching the hoop from r/R = 0.88 and fully from 1.0.
 HOOP_CONTACT_START = 0.88
 
@@ -205,14 +212,14 @@ def _drum_modes(f11: float, radius: float, sample_rate: int) -> ModeSet:
     # Counterhoop flexural modes.
     a = radius + HOOP_RADIUS_EXTRA_M
     base = math.sqrt(STEEL_E_PA / STEEL_RHO) * HOOP_SECTION_H_M / math.sqrt(12.0) / (a * a) / (2 * math.pi)
-    k = 2
-    f_low = base * 6.0 / math.sqrt(5.0)
+    k = HOOP_MIN_ORDER
+    f_low = base * k * (k * k - 1) / math.sqrt(k * k + 1)
     while True:
         f = base * k * (k * k - 1) / math.sqrt(k * k + 1)
         if f >= min(HOOP_MAX_HZ, nyq):
             break
         t60 = HOOP_T60_LOW_S * (f_low / f) ** HOOP_T60_EXPONENT
-        rows.append((f, t60, HOOP_WEIGHT / math.sqrt(k - 1), k, 0, 0.0, 1.0, KIND_HOOP))
+        rows.append((f, t60, HOOP_WEIGHT / math.sqrt(k - HOOP_MIN_ORDER + 1), k, 0, 0.0, 1.0, KIND_HOOP))
         k += 1
     # Kettle shell.
     fb = BOWL_BASE_HZ_AT_R033 * 0.33 / radius

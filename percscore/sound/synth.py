@@ -69,6 +69,8 @@ def _impact_gains(ms: modes.ModeSet, impact: Impact, theta0: float) -> np.ndarra
 
 def _excitation(impact: Impact, gains: np.ndarray, rate: float) -> bank.Excitation:
     start, pulse = excitation.pulse_samples(impact, rate)
+    if start < 0:  # a contact back-dated to before t = 0 (by a fraction of a physics step):
+        start = 0  # play the whole pulse from the first sample, not a cut (a click)
     return bank.Excitation(start=start, pulse=pulse / rate, gains=gains)
 
 
@@ -231,6 +233,6 @@ def synthesize(performance: Performance, *, sample_rate: int = 48000, room: str 
     peak = max(float(out.max()), -float(out.min())) if out.size else 0.0
     if peak > ceiling:
         out *= ceiling / peak
-    out = out.T  # (N, 2), a view of the channel rows
+    out = np.ascontiguousarray(out.T)  # (N, 2), C order (what writers and muxers expect)
     report(1.0)
     return Audio(samples=out, sample_rate=sample_rate)

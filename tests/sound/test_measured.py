@@ -160,3 +160,32 @@ def test_deterministic_samples(phrase):
     perf, full = phrase
     again = synthesize(perf, sample_rate=RATE).samples
     assert np.array_equal(full, again)
+
+
+def test_counterhoop_hit_is_metallic_and_bright(drum_set):
+    """A stroke on the hoop (a metal-hard 1.5 ms contact): the counterhoop's ring, above
+    1 kHz, a few dB under a one-third stroke of the same impulse."""
+    third = helpers.stroke(drum_set, "d26", 0.05, speed=3.0)
+    hoop = dataclasses.replace(third, surface="hoop", r_over_R=1.04, contact_ms=1.5, force_rate_hz=2000.0)
+    x = {k: synthesize(helpers.performance(drum_set, [i]), sample_rate=RATE).samples.sum(axis=1)
+         for k, i in (("third", third), ("hoop", hoop))}
+    c = {k: helpers.centroid(v[int(0.05 * RATE): int(0.35 * RATE)], RATE) for k, v in x.items()}
+    assert c["hoop"] > 2 * c["third"]
+    high = {}
+    for k, v in x.items():
+        freqs, mag = helpers.spectrum(v[int(0.05 * RATE): int(0.55 * RATE)], RATE, pad=1)
+        high[k] = float((mag[freqs > 1000] ** 2).sum())
+    assert high["hoop"] > 10 * high["third"]  # the hoop's ring: ≥ 10 dB more above 1 kHz
+    level = {k: 20 * math.log10(np.abs(v).max()) for k, v in x.items()}
+    assert -12 < level["hoop"] - level["third"] < 0
+
+
+def test_contact_back_dated_before_zero(drum_set):
+    """The simulator back-dates a contact by up to a step; one at t < 0 still sounds whole."""
+    first = dataclasses.replace(helpers.stroke(drum_set, "d26", 0.0), time_s=-0.00005)
+    x = synthesize(helpers.performance(drum_set, [first]), sample_rate=RATE).samples
+    ref = synthesize(helpers.performance(drum_set, [helpers.stroke(drum_set, "d26", 0.0)]), sample_rate=RATE).samples
+    # the same stroke, 50 µs early: same peak and energy, and no cut pulse (no click)
+    assert np.abs(x).max() == pytest.approx(np.abs(ref).max(), rel=0.02)
+    assert np.sum(x ** 2) == pytest.approx(np.sum(ref ** 2), rel=0.02)
+    assert np.abs(x[0]).max() < 1e-3 * np.abs(x).max()

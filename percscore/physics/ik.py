@@ -94,6 +94,11 @@ class KinematicLayer:
         self._eye6 = np.eye(6)
         self._lam6 = C.IK_DAMPING ** 2 * np.eye(6)
         self._eps3 = 0.01 * np.eye(3)
+        self._elbow_idx = np.array(self.elbow_body)
+        self._shoulder_idx = np.array(self.shoulder_body)
+        self._head_idx = np.array(self.head_geom)
+        self._elbow_offset = self.lua * np.array([[s * ELBOW_OFFSET[0], ELBOW_OFFSET[1], ELBOW_OFFSET[2]]
+                                                  for s in self._side])
 
     def forward(self, q: np.ndarray) -> np.ndarray:
         """Set the layer to ``q`` (17,); returns the two tips (2, 3) (felt's lowest point)."""
@@ -101,7 +106,7 @@ class KinematicLayer:
         self.d.qpos[self.fulcrum] = 0.0
         mujoco.mj_kinematics(self.m, self.d)
         mujoco.mj_comPos(self.m, self.d)
-        x = self.d.geom_xpos[list(self.head_geom)].copy()
+        x = self.d.geom_xpos[self._head_idx]
         x[:, 2] -= C.MALLET_HEAD_RADIUS_M
         return x
 
@@ -149,14 +154,15 @@ class KinematicLayer:
                 dq = P @ e.reshape(6)
             if posture and it < iterations:
                 dpost = POSTURE_GAIN * self.p_w * (self.q_pref - q)
-                for k in range(2):
-                    sh = self.d.xpos[self.shoulder_body[k]]
-                    el = self.d.xpos[self.elbow_body[k]]
-                    star = sh + self.lua * np.array([self._side[k] * ELBOW_OFFSET[0], ELBOW_OFFSET[1], ELBOW_OFFSET[2]])
-                    Je = self._point_jac(self.elbow_body[k], el, self._elbow_cols[k])  # (3, 3)
-                    dpost[self._elbow_cols[k]] += ELBOW_GAIN * np.linalg.solve(Je.T @ Je + self._eps3, Je.T @ (star - el))
+                el = self.d.xpos[self._elbow_idx]                       # (2, 3)
+                star = self.d.xpos[self._shoulder_idx] + self._elbow_offset
+                Je = np.stack([self._point_jac(self.elbow_body[k], el[k], self._elbow_cols[k]) for k in range(2)])
+                JeT = Je.transpose(0, 2, 1)
+                de = np.linalg.solve(JeT @ Je + self._eps3, (JeT @ (star - el)[:, :, None]))[:, :, 0]
+                dpost[3:6] += ELBOW_GAIN * de[0]
+                dpost[10:13] += ELBOW_GAIN * de[1]
                 dq += dpost - P @ (J @ dpost)   # (I - J# J) dq_posture
-            q = np.clip(q + dq, self.lower, self.upper)
+            q = np.minimum(np.maximum(q + dq, self.lower), self.upper)
         # err_m is the error before the last (pure task) step: an upper bound, and one
         # forward pass cheaper than measuring it again.
         return IKResult(q=q, err_m=np.sqrt((e * e).sum(axis=1)), pinv=P)

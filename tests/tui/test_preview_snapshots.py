@@ -1,6 +1,6 @@
 """SVG snapshots of the main screen at the smallest supported and a roomy terminal size.
 
-Regenerate on purpose with ``pytest tests/tui --snapshot-update`` and look at the SVGs
+Regenerate on purpose with ``pytest tests/tui/test_preview_snapshots.py --snapshot-update`` and look at the SVGs
 (the report pytest-textual-snapshot writes shows old and new side by side).
 """
 

@@ -90,7 +90,7 @@ HOOP_RADIUS_EXTRA_M = 0.02   # the hoop sits just outside the head (instrument.H
 HOOP_MAX_HZ = 9000.0
 # The tension rods (6–8 lugs) pin the hoop to the shell: the lowest bending orders, with
 # fewer nodal pairs than the lugs can allow, cannot ring freely; the hoop's voice starts at
-# k = 4 (≈ 1.1 kHz on a 26" drum) — the bright "ting" of a struck counterhoop.
+# k = 4 (≈ 0.7 kHz on a 26" drum) — the bright "ting" of a struck counterhoop.
 HOOP_MIN_ORDER = 4
 HOOP_T60_LOW_S = 1.2         # the hoop rings (it is steel) but is damped by rods and head
 HOOP_T60_EXPONENT = 0.6      # T60 ∝ (f_low / f)^0.6

@@ -396,13 +396,19 @@ class PreviewApp(App[None]):
         status.set_class(bool(self.errors), "-errors")
 
     # --- actions --------------------------------------------------------------------------
-    def action_save(self) -> None:
+    def action_save(self) -> bool:
+        """Save the editor's text; returns False (and says why) when it could not."""
         text = self.editor.text
-        atomic_write_text(self.path, text)
+        try:
+            atomic_write_text(self.path, text)
+        except OSError as e:
+            self.notify(f"could not save {self.path}: {e.strerror or e}", severity="error", timeout=10)
+            return False
         self.saved_text = text
         self.is_new = False
         self.notify(f"saved {self.path}")
         self._update_status()
+        return True
 
     def action_next_problem(self) -> None:
         panel = self.query_one(DiagnosticsPanel)
@@ -604,8 +610,8 @@ class PreviewApp(App[None]):
             return
 
         def answered(choice: str | None) -> None:
-            if choice == "save":
-                self.action_save()
+            if choice == "save" and not self.action_save():
+                return  # keep the editor open: the text exists nowhere else
             if choice in ("save", "discard"):
                 self._stop_background()
                 self.exit()

@@ -305,3 +305,27 @@ def test_f1_shows_the_keys_and_the_timeline_legend(short_score: Path) -> None:
             assert not isinstance(app.screen, HelpScreen)
 
     asyncio.run(go())
+
+
+def test_a_failed_save_says_why_and_quitting_then_keeps_the_editor_open(tmp_path: Path) -> None:
+    folder = tmp_path / "gone"
+    folder.mkdir()
+    p = folder / "s.pscore"
+    p.write_text(SHORT_SCORE, encoding="utf-8")
+
+    async def go() -> None:
+        app = _app(p)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await settle(pilot)
+            await pilot.press("x")
+            p.unlink()
+            folder.rmdir()
+            folder.write_text("not a folder")  # the folder became a file: nowhere to save
+            await pilot.press("ctrl+q")
+            await pilot.pause()
+            await pilot.click("#save")
+            await pilot.pause()
+            assert app.is_running and app.modified
+            assert any(n.message.startswith("could not save") for n in app._notifications)
+
+    asyncio.run(go())

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from percscore.errors import PercscoreError
+from percscore.errors import Diagnostic, PercscoreError
 from percscore.io import atomic_path
 from percscore.types import Audio
 
@@ -19,7 +19,9 @@ def audio_format(path: str | Path) -> str:
     """soundfile format name for ``path``'s extension; PercscoreError for any other."""
     ext = Path(path).suffix.lower()
     if ext not in FORMATS:
-        raise PercscoreError(f"{path}: unknown audio extension {ext or '(none)'!r}: write .wav or .flac")
+        raise PercscoreError(Diagnostic(file=str(path), line=0, col=0,
+                                        message=f"unknown audio extension {ext or '(none)'!r}",
+                                        hint="write .wav or .flac"))
     return FORMATS[ext]
 
 

@@ -6,7 +6,7 @@ import argparse
 import zipfile
 from pathlib import Path
 
-from percscore.errors import PercscoreError
+from percscore.errors import Diagnostic, PercscoreError
 
 NAME = "synth"
 ORDER = 35
@@ -48,11 +48,13 @@ def _load(path: str):
 
     p = Path(path)
     if not p.is_file():
-        raise PercscoreError(f"{path}: no such performance file")
+        raise PercscoreError(Diagnostic(file=path, line=0, col=0, message="no such performance file",
+                                        hint="save one with 'percscore render FILE -o x.wav --perf perf.npz'"))
     try:
         return Performance.load(p)
     except (ValueError, KeyError, OSError, zipfile.BadZipFile) as e:
-        raise PercscoreError(f"{path}: not a readable percscore performance ({e})") from None
+        raise PercscoreError(Diagnostic(file=path, line=0, col=0,
+                                        message=f"not a readable percscore performance ({e})")) from None
 
 
 def run(args: argparse.Namespace) -> int:

@@ -58,12 +58,15 @@ def format_table(doc: dict) -> str:
     lines.append(f"scenarios: {sc['compile_strokes']} strokes; {sc['physics_s']:g} s exercise on {sc['drums']} drums; "
                  f"{sc['video_s']:g} s of video at {sc['video_size']}; {sc['end_to_end_s']:g} s end to end"
                  + ("  (--quick)" if doc["quick"] else ""))
+    if doc["quick"]:
+        lines.append("  (tiny scenarios: the figures show the bench works, not how fast percscore is;"
+                     " targets apply to the full run)")
     for key, label, fmt in _ROWS:
         if key not in doc:
             continue
         text = fmt.format(doc[key])
         t = doc.get("targets", {}).get(key)
-        if t:
+        if t and not doc["quick"]:  # targets are for the full scenarios
             text += f"   (target {t['op']} {t['value']:g}: {'met' if t['met'] else 'NOT met'})"
         lines.append(f"  {label:<26} {text}")
     return "\n".join(lines)

@@ -523,6 +523,10 @@ class PreviewApp(App[None]):
             nonlocal done
             fn = self._stage_progress(done, weights[name_])
             done += weights[name_]
+            if self._cancel.is_set():
+                raise RenderCancelled()
+            label = f"{kind} → {out.name}: {name_}"
+            self.call_from_thread(self.query_one("#render-label", Label).update, label)
             return fn
 
         p = stage("compile")

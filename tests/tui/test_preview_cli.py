@@ -39,3 +39,12 @@ def test_preview_of_a_huge_file_is_refused_before_loading_it(tmp_path: Path, cap
     p.write_text("R4 " * 400_000, encoding="utf-8")  # 1.2 MB
     assert main(["preview", str(p)]) == 1
     assert "a score must be under 1 MB" in capsys.readouterr().err
+
+
+def test_the_stylesheet_is_package_data_beside_the_app() -> None:
+    from importlib.resources import files
+
+    from percscore.tui.app import PreviewApp
+
+    css = files("percscore.tui").joinpath(PreviewApp.CSS_PATH)
+    assert css.is_file() and "#timeline-box" in css.read_text(encoding="utf-8")

@@ -53,7 +53,7 @@ class SummaryScreen(ModalScreen[None]):
         self._lines = lines
 
     def compose(self) -> ComposeResult:
-        with Vertical(id="dialog"):
+        with Vertical(id="dialog", classes="-wide"):
             yield Label(self._title, id="question")
             yield Static("\n".join(self._lines), id="summary-text")
             with Horizontal(id="buttons"):

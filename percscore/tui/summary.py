@@ -33,6 +33,7 @@ class Summary:
     velocity_range_mps: tuple[float, float] | None
     contact_mean_ms: float | None
     control: str
+    worst: str | None = None  # where the largest timing error is, "bar 3 beat 2 (L)"
 
     def lines(self) -> list[str]:
         def f(x: float | None, unit: str, fmt: str = ".1f") -> str:
@@ -49,7 +50,7 @@ class Summary:
         out += [
             f"timing error mean   {f(self.timing_mean_ms, 'ms', '+.1f')}",
             f"timing |error| mean {f(self.timing_mean_abs_ms, 'ms')}",
-            f"timing |error| max  {f(self.timing_max_abs_ms, 'ms')}",
+            f"timing |error| max  {f(self.timing_max_abs_ms, 'ms')}" + (f"  at {self.worst}" if self.worst else ""),
             "strike speed        " + ("n/a" if self.velocity_range_mps is None else
                                       f"{self.velocity_range_mps[0]:.2f}–{self.velocity_range_mps[1]:.2f} m/s"),
             f"contact time mean   {f(self.contact_mean_ms, 'ms')}",
@@ -63,6 +64,13 @@ def summarize(perf: Performance) -> Summary:
     err = np.array([(i.time_s - i.score_time_s) * 1e3 for i in matched], dtype=float)
     vel = np.array([i.normal_velocity_mps for i in perf.impacts], dtype=float)
     contact = np.array([i.contact_ms for i in perf.impacts], dtype=float)
+    worst = None
+    if len(err):
+        k = int(np.argmax(np.abs(err)))
+        by_index = {st.index: st for st in tl.strokes}
+        st = by_index.get(matched[k].stroke)
+        if st is not None:
+            worst = f"bar {st.bar} beat {st.beat:g} ({st.hand}, line {st.line})"
     per_hand: dict[str, tuple[int, int]] = {}
     for hand in ("R", "L"):
         n = sum(1 for s in tl.strokes if s.hand == hand)
@@ -81,4 +89,5 @@ def summarize(perf: Performance) -> Summary:
         velocity_range_mps=(float(vel.min()), float(vel.max())) if len(vel) else None,
         contact_mean_ms=float(contact.mean()) if len(contact) else None,
         control=perf.control,
+        worst=worst,
     )

@@ -120,6 +120,16 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
     log(f"memory: fresh renders of {sz.memory_short_s:g} s and {sz.memory_long_s:g} s, extrapolated to 10 min")
     doc.update(memory_10min_estimate(sz.memory_short_s, sz.memory_long_s))
 
+    # The same rates per CPU second (this process, all threads): less sensitive to other
+    # work on the machine than wall time; a stage using several threads can exceed its wall rate
+    def per_cpu(work: float, key: str) -> float | None:
+        return work / doc[key] if doc.get(key) else None
+
+    doc["compile_cpu_strokes_per_s"] = per_cpu(doc["compile_strokes"], "compile_cpu_s")
+    doc["physics_cpu_realtime_factor"] = per_cpu(doc["physics_simulated_s"], "physics_cpu_s")
+    doc["sound_cpu_realtime_factor"] = per_cpu(doc["sound_audio_s"], "sound_cpu_s")
+    doc["video_cpu_fps"] = per_cpu(doc["video_frames"], "video_cpu_s")
+    doc["end_to_end_cpu_realtime_factor"] = per_cpu(doc["end_to_end_music_s"], "end_to_end_cpu_s")
     doc["rss_mb"] = rss
     doc["peak_memory_mb"] = peak_rss_mb()
     doc["bench_wall_s"] = time.perf_counter() - t_all

@@ -21,27 +21,33 @@ T = TypeVar("T")
 
 @dataclass(frozen=True)
 class Timing:
-    """Best, median and first wall time (s) over ``repeats`` runs, and the last run's result."""
+    """Best, median and first wall time (s) over ``repeats`` runs, the CPU time (s, all
+    threads of this process, ``time.process_time``) of the best run, and the last result.
+
+    On a shared machine the wall time includes waiting for a core; the CPU time does not
+    (but it adds up threads: a run using two cores fully shows twice its wall time)."""
 
     best_s: float
     median_s: float
     repeats: int
     result: Any
     first_s: float = 0.0
+    cpu_s: float = 0.0
 
 
 def timed(fn: Callable[[], T], *, repeats: int = 1) -> Timing:
     """Run ``fn`` ``repeats`` times; best and median wall time."""
-    times = []
+    runs: list[tuple[float, float]] = []
     result = None
     for _ in range(max(1, repeats)):
+        c = time.process_time()
         t = time.perf_counter()
         result = fn()
-        times.append(time.perf_counter() - t)
-    first = times[0]
-    times.sort()
-    return Timing(best_s=times[0], median_s=times[len(times) // 2], repeats=len(times), result=result,
-                  first_s=first)
+        runs.append((time.perf_counter() - t, time.process_time() - c))
+    first = runs[0][0]
+    runs.sort()
+    return Timing(best_s=runs[0][0], median_s=runs[len(runs) // 2][0], repeats=len(runs), result=result,
+                  first_s=first, cpu_s=runs[0][1])
 
 
 def peak_rss_mb() -> float:

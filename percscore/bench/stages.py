@@ -34,7 +34,7 @@ def bench_compile(text: str, *, repeats: int = 3) -> dict:
     tm = timed(lambda: dsl.compile_text(text, "bench-compile.pscore"), repeats=repeats)
     n = len(tm.result.strokes)
     return {"compile_strokes": n, "compile_best_s": tm.best_s, "compile_median_s": tm.median_s,
-            "compile_strokes_per_s": n / tm.best_s}
+            "compile_strokes_per_s": n / tm.best_s, "compile_cpu_s": tm.cpu_s}
 
 
 def simulate_exercise(text: str) -> tuple[Performance, dict]:
@@ -49,7 +49,8 @@ def simulate_exercise(text: str) -> tuple[Performance, dict]:
     perf = tm.result
     sim_s = float(perf.t[-1] - perf.t[0])
     return perf, {"physics_simulated_s": sim_s, "physics_wall_s": tm.best_s,
-                  "physics_realtime_factor": sim_s / tm.best_s, "plan_wall_s": tm_plan.best_s,
+                  "physics_realtime_factor": sim_s / tm.best_s, "physics_cpu_s": tm.cpu_s,
+                  "plan_wall_s": tm_plan.best_s,
                   "physics_impacts": len(perf.impacts), "physics_strokes": len(timeline.strokes),
                   "physics_timestep_s": perf.sim_timestep_s}
 
@@ -84,7 +85,7 @@ def bench_bare_physics(perf: Performance, *, block_steps: int = 1000) -> dict:
     tm = timed(run)
     sim_s = steps * m.opt.timestep
     return {"bare_mj_step_wall_s": tm.best_s, "bare_mj_step_realtime_factor": sim_s / tm.best_s,
-            "bare_timestep_s": float(m.opt.timestep), "bare_simulated_s": sim_s}
+            "bare_timestep_s": float(m.opt.timestep), "bare_simulated_s": sim_s, "bare_mj_step_cpu_s": tm.cpu_s}
 
 
 def bench_sound(perf: Performance, *, sample_rate: int = 48000) -> dict:
@@ -98,7 +99,7 @@ def bench_sound(perf: Performance, *, sample_rate: int = 48000) -> dict:
     bare = timed(lambda: _run_bare_banks(banks))
     out = {"sound_audio_s": audio.duration_s, "sound_wall_s": tm.best_s,
            "sound_realtime_factor": audio.duration_s / tm.best_s, "sound_first_run_s": tm.first_s, "sound_drums": len(perf.timeline.drums),
-           "bare_filter_bank_wall_s": bare.best_s,
+           "bare_filter_bank_wall_s": bare.best_s, "sound_cpu_s": tm.cpu_s, "bare_filter_bank_cpu_s": bare.cpu_s,
            "bare_filter_bank_realtime_factor": audio.duration_s / bare.best_s}
     out["sound_vs_bare_ratio"] = out["sound_realtime_factor"] / out["bare_filter_bank_realtime_factor"]
     return out
@@ -185,7 +186,8 @@ def bench_video(perf: Performance, *, width: int = 1280, height: int = 720, fps:
 
         base = timed(bare)
     out = {"video_frames": n, "video_width": width, "video_height": height, "video_wall_s": ours.best_s,
-           "video_fps": n / ours.best_s, "bare_video_wall_s": base.best_s, "bare_video_fps": n / base.best_s}
+           "video_fps": n / ours.best_s, "bare_video_wall_s": base.best_s, "bare_video_fps": n / base.best_s,
+           "video_cpu_s": ours.cpu_s, "bare_video_cpu_s": base.cpu_s}
     out["video_vs_bare_ratio"] = out["video_fps"] / out["bare_video_fps"]
     return out
 
@@ -205,4 +207,5 @@ def bench_end_to_end(text: str, *, width: int = 1280, height: int = 720, fps: in
         tm = timed(lambda: render_one(job, lambda label: None))
         size = out.stat().st_size
     return {"end_to_end_music_s": music_s, "end_to_end_wall_s": tm.best_s,
-            "end_to_end_realtime_factor": music_s / tm.best_s, "end_to_end_mp4_bytes": size}
+            "end_to_end_realtime_factor": music_s / tm.best_s, "end_to_end_mp4_bytes": size,
+            "end_to_end_cpu_s": tm.cpu_s}

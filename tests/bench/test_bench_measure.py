@@ -43,3 +43,12 @@ def test_a_fresh_process_reports_its_own_peak_not_its_parents():
                        capture_output=True, text=True, timeout=60, check=True)
     assert block[0] == 1.0 and peak_rss_mb() > 200
     assert float(r.stdout) < 150  # getrusage's ru_maxrss would have said > 200
+
+
+def test_cpu_time_counts_work_not_waiting():
+    import time
+
+    busy = timed(lambda: sum(i * i for i in range(300_000)))
+    idle = timed(lambda: time.sleep(0.2))
+    assert busy.cpu_s > 0
+    assert idle.best_s >= 0.2 and idle.cpu_s < 0.1

@@ -57,6 +57,10 @@ def test_figures_follow_from_the_raw_times(quick):
     assert doc["memory_probe_long_mb"] > 0 and doc["memory_probe_short_mb"] > 0
     assert doc["memory_10min_estimate_mb"] >= doc["memory_probe_long_mb"]
     assert doc["peak_memory_mb"] >= max(doc["rss_mb"].values()) - 1.0
+    assert doc["physics_cpu_realtime_factor"] == pytest.approx(doc["physics_simulated_s"] / doc["physics_cpu_s"], rel=1e-4)
+    for key in ("compile_cpu_s", "physics_cpu_s", "bare_mj_step_cpu_s", "sound_cpu_s", "video_cpu_s",
+                "bare_video_cpu_s", "end_to_end_cpu_s"):
+        assert doc[key] > 0
 
 
 def test_targets_and_machine(quick):

@@ -24,18 +24,18 @@ examples:
   percscore bench --quick --json
 """
 
-# (key, label, format) of the summary table, in pipeline order.
+# (key, label, format, per-CPU-second key, its format) of the summary table, in pipeline order.
 _ROWS = (
-    ("compile_strokes_per_s", "compile", "{:,.0f} strokes/s"),
-    ("physics_realtime_factor", "physics", "{:.2f}x real time"),
-    ("physics_vs_bare_ratio", "physics / bare mj_step", "{:.3f}"),
-    ("sound_realtime_factor", "sound", "{:.1f}x real time"),
-    ("sound_vs_bare_ratio", "sound / bare filter bank", "{:.3f}"),
-    ("video_fps", "video", "{:.1f} fps"),
-    ("video_vs_bare_ratio", "video / bare loop", "{:.3f}"),
-    ("end_to_end_realtime_factor", "end to end", "{:.2f}x real time"),
-    ("peak_memory_mb", "peak memory", "{:.0f} MiB"),
-    ("memory_10min_estimate_mb", "10-min piece (estimate)", "{:.0f} MiB"),
+    ("compile_strokes_per_s", "compile", "{:,.0f} strokes/s", "compile_cpu_strokes_per_s", "{:,.0f}"),
+    ("physics_realtime_factor", "physics", "{:.2f}x real time", "physics_cpu_realtime_factor", "{:.2f}x"),
+    ("physics_vs_bare_ratio", "physics / bare mj_step", "{:.3f}", None, None),
+    ("sound_realtime_factor", "sound", "{:.1f}x real time", "sound_cpu_realtime_factor", "{:.1f}x"),
+    ("sound_vs_bare_ratio", "sound / bare filter bank", "{:.3f}", None, None),
+    ("video_fps", "video", "{:.1f} fps", "video_cpu_fps", "{:.1f}"),
+    ("video_vs_bare_ratio", "video / bare loop", "{:.3f}", None, None),
+    ("end_to_end_realtime_factor", "end to end", "{:.2f}x real time", "end_to_end_cpu_realtime_factor", "{:.2f}x"),
+    ("peak_memory_mb", "peak memory", "{:.0f} MiB", None, None),
+    ("memory_10min_estimate_mb", "10-min piece (estimate)", "{:.0f} MiB", None, None),
 )
 
 
@@ -61,10 +61,12 @@ def format_table(doc: dict) -> str:
     if doc["quick"]:
         lines.append("  (tiny scenarios: the figures show the bench works, not how fast percscore is;"
                      " targets apply to the full run)")
-    for key, label, fmt in _ROWS:
+    for key, label, fmt, cpu_key, cpu_fmt in _ROWS:
         if key not in doc:
             continue
         text = fmt.format(doc[key])
+        if cpu_key and doc.get(cpu_key):
+            text += f" [per CPU s: {cpu_fmt.format(doc[cpu_key])}]"
         t = doc.get("targets", {}).get(key)
         if t and not doc["quick"]:  # targets are for the full scenarios
             text += f"   (target {t['op']} {t['value']:g}: {'met' if t['met'] else 'NOT met'})"

@@ -25,10 +25,10 @@ The kettle's effect on the low modes: the air enclosed in the kettle is a spring
 axisymmetric (0,n) modes, the only ones that change its volume.  For a mode J_0(j_0n r/R)
 the added stiffness over the modal mass is ∝ (∫φ dA)² / ∫φ² dA ∝ 1 / j_0n², so
 
-    ratio_0n² = ratio_0n,air-loaded² + KETTLE_STIFFNESS / j_0n²
+    ratio_0n² = ratio_0n,air-loaded² + κ / j_0n²
 
-with KETTLE_STIFFNESS chosen to put (0,1) at ≈ 0.85 of the principal (about where Rossing's
-measured kettledrum puts it; approximate).  The higher (0,n) barely move.
+with κ chosen to put (0,1) at TARGET_01_RATIO ≈ 0.85 of the principal (about where a real
+kettledrum's (0,1) sits; approximate).  The higher (0,n) barely move.
 
 Decays
 ------
@@ -52,6 +52,7 @@ from scipy.optimize import least_squares
 from scipy.special import jn_zeros, jv
 
 # --- measured air-loaded ratios of real timpani (Rossing 1982; Fletcher & Rossing 1991) -----
+# (the (5,1) value, ≈ 2.9, is the least certain: DESIGN.md §3 marks it unverified)
 MEASURED_M1_RATIOS: dict[int, float] = {1: 1.00, 2: 1.50, 3: 1.98, 4: 2.44, 5: 2.90}
 
 # Kettle air-spring term for the (0,n) modes (see module docstring); puts (0,1) ≈ 0.85.

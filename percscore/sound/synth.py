@@ -10,8 +10,8 @@ Level (peak safety, the thesis's complaint of saturated attacks, §6.2.2): the g
 *fixed calibration* per drum, not a per-file normalisation, so the same stroke is equally
 loud in every render and dynamics compare across files: a reference fortissimo stroke
 (6 m/s Hertz pulse at one-third) on each drum peaks at REFERENCE_PEAK_DBFS = −12 dBFS
-(a player balances the drums of a set to speak alike; left to the bare model, a low drum
-would sound ~10 dB louder than a high one for the same stroke).  That leaves
+(a player balances the drums of a set to speak alike; left to the bare model, the 32"
+would sound ~15 dB louder than the 23" for the same stroke).  That leaves
 11 dB of headroom for rolls and overlapping strokes below the ceiling of
 CEILING_DBFS = −1 dBFS; only if a render would still exceed the ceiling is the *whole*
 render scaled down uniformly to it (a transparent gain change: no limiter, no

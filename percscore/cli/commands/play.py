@@ -167,6 +167,8 @@ def run(args: argparse.Namespace) -> int:
     finally:
         signal.signal(signal.SIGINT, previous)
     summary = report.summary()
+    if audio is not None and report.audio_status.startswith("no audio"):
+        print(report.audio_status, file=sys.stderr)  # the device was there, but would not open
     if audio is None:
         summary["audio"] = audio_note
     if args.report:

@@ -6,7 +6,7 @@
 Without ``--score``: the same 4 m/s Hertz-contact stroke on a 26" drum tuned to C3, at
 r/R = 2/3, 0 and 0.93, each rendered alone by ``percscore.sound.synthesize``.  With
 ``--score``: the score is compiled, planned and simulated (MuJoCo), and the first simulated
-impact of each location class is rendered alone.  Dotted lines mark the (1,1) … (4,1)
+impact of each location class with the median impulse is rendered alone.  Dotted lines mark the (1,1) … (4,1)
 modes.  Deterministic output.
 """
 
@@ -60,9 +60,11 @@ def from_score(path: str) -> tuple[dict[str, np.ndarray], float, str]:
     perf = physics.simulate(tl, traj)
     out, f11 = {}, None
     for name, _ in LOCATIONS:
-        imp = next((i for i in perf.impacts if i.location == name and i.surface == "membrane"), None)
-        if imp is None:
+        hits = sorted((i for i in perf.impacts if i.location == name and i.surface == "membrane"),
+                      key=lambda i: (i.impulse_ns, i.time_s))
+        if not hits:
             continue
+        imp = hits[len(hits) // 2]  # the median stroke of the class, by impulse
         moved = dataclasses.replace(imp, time_s=0.05)
         solo = dataclasses.replace(perf, impacts=(moved,))
         out[name] = synthesize(solo, sample_rate=RATE).samples.sum(axis=1)
@@ -83,7 +85,7 @@ def main() -> int:
         x = x[: int(1.6 * RATE)] / ref
         f, t, S = spectrogram(x, fs=RATE, window="hann", nperseg=4096, noverlap=3584, mode="psd")
         db = 10 * np.log10(S + 1e-16)
-        im = ax.pcolormesh(t, f, db, shading="auto", cmap="magma", vmin=db.max() - 90, vmax=db.max(),
+        im = ax.pcolormesh(t, f, db, shading="auto", cmap="magma", vmin=db.max() - 70, vmax=db.max(),
                            rasterized=True)
         for m, r in MEASURED_M1_RATIOS.items():
             if m <= 4:

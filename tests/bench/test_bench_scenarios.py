@@ -47,11 +47,7 @@ def test_scenarios_are_fixed():
 
 
 def test_slice_performance_cuts_frames_impacts_and_timeline():
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "live"))
-    from live_helpers import make_performance
+    from tests.live.live_helpers import make_performance
 
     from percscore.bench.stages import slice_performance
 

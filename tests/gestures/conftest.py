@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from gesture_helpers import EXAMPLES
+from .gesture_helpers import EXAMPLES
 
 
 @pytest.fixture(scope="session")

@@ -13,7 +13,7 @@ from percscore import pipeline
 from percscore.cli.main import main
 from percscore.io import canonical_json
 
-from gesture_helpers import EXAMPLES, ROOT
+from .gesture_helpers import EXAMPLES, ROOT
 
 GOLDENS = ROOT / "tests" / "gestures" / "goldens"
 LEGATO = str(ROOT / "examples" / "validation-legato.pscore")

@@ -16,7 +16,7 @@ from percscore.gestures.constants import HEAD_Z_M, RATE_HZ
 from percscore.gestures.mocap import detect_impacts, import_files, labels_from_name
 from percscore.gestures.model import generate_take
 
-from gesture_helpers import alternating, make_timeline
+from .gesture_helpers import alternating, make_timeline
 
 LEAD = 25  # samples of approach written before the first stroke
 LAB_OFFSET = np.array([0.31, 0.72, 0.0])  # the take's impact spot in the capture lab (m)

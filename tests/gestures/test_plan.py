@@ -13,7 +13,7 @@ from percscore.gestures import constants as C
 from percscore.gestures.plan import make_plan
 from percscore.instrument import HEAD_HEIGHT_M, place_drums, strike_point
 
-from gesture_helpers import alternating, c1_jumps, make_timeline
+from .gesture_helpers import alternating, c1_jumps, make_timeline
 
 RATE = C.RATE_HZ
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from live_helpers import make_performance
+from .live_helpers import make_performance
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "live.md"
 

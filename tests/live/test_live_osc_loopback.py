@@ -16,7 +16,7 @@ import pytest
 from percscore.live import play
 from percscore.live.constants import ADDRESS_IMPACT, ADDRESS_START, ADDRESS_STOP, ADDRESS_TIP, LOOP_GAP_S
 
-from live_helpers import make_performance
+from .live_helpers import make_performance
 
 JITTER_LIMIT_S = 0.005
 

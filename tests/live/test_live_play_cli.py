@@ -12,7 +12,7 @@ import pytest
 
 from percscore.live.constants import ADDRESS_IMPACT
 
-from live_helpers import make_performance
+from .live_helpers import make_performance
 
 JITTER_LIMIT_S = 0.005
 

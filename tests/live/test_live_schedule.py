@@ -9,7 +9,7 @@ from pythonosc.osc_message import OscMessage
 from percscore.live import build_schedule, impact_args
 from percscore.live.constants import ADDRESS_DRUM, ADDRESS_IMPACT, ADDRESS_START, ADDRESS_STOP, ADDRESS_TIP, STRAY_STROKE
 
-from live_helpers import make_performance
+from .live_helpers import make_performance
 
 
 def test_impacts_in_time_order_with_documented_arguments():

@@ -7,7 +7,7 @@ from pypdf import PdfReader
 from percscore.cli.main import main
 from percscore.dsl import compile_file
 
-from conftest import music21_part
+from .conftest import music21_part
 
 SCORE = """title "CLI exercise"
 composer "Teacher"

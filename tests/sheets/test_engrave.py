@@ -11,7 +11,7 @@ from percscore.errors import PercscoreError
 from percscore.sheets import write_sheet
 from percscore.sheets.engrave import engrave
 
-from conftest import make_timeline
+from .conftest import make_timeline
 
 
 def _parse(tmp_path, tl, **kw):

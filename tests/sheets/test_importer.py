@@ -12,7 +12,7 @@ from percscore.instrument import DRUM_RANGES, in_range
 from percscore.sheets import import_part, write_sheet
 from percscore.sheets.importer import ImportWarning_, auto_sticking, choose_drums
 
-from conftest import music21_part
+from .conftest import music21_part
 
 
 def _import(path, **kw):

@@ -14,7 +14,7 @@ from pypdf import PdfReader
 from percscore.sheets import render, write_sheet
 from percscore.sheets.engrave import engrave
 
-from conftest import make_timeline
+from .conftest import make_timeline
 
 
 def _ink(png: bytes) -> int:

@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
+from . import helpers
 
-import helpers  # noqa: E402
-
-from percscore.sound import synthesize  # noqa: E402
+from percscore.sound import synthesize
 
 RATE = 48000
 

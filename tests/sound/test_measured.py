@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-import helpers
-from conftest import RATE
+from . import helpers
+from .conftest import RATE
 from percscore.sound import synthesize
 from percscore.sound.synth import CEILING_DBFS
 

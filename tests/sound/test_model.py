@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.special import jn_zeros
 
-import helpers
+from . import helpers
 from percscore.sound import bank, excitation, modes
 from percscore.sound.excitation import contact_parameters, hertz_impact, hertz_pulse, pulse_samples
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import soundfile as sf
 
-import helpers
-from conftest import RATE
+from . import helpers
+from .conftest import RATE
 from percscore.cli.main import main
 from percscore.errors import PercscoreError
 from percscore.sound import synthesize, write_audio

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from scipy.special import jn_zeros, jv
 
-import helpers
-from conftest import RATE
+from . import helpers
+from .conftest import RATE
 from percscore.cli.main import main
 from percscore.sound import synthesize, write_audio
 from percscore.sound.synth import CEILING_DBFS

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tui_helpers import SHORT_SCORE
+from .tui_helpers import SHORT_SCORE
 
 
 @pytest.fixture

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import soundfile
-from tui_helpers import RENDER_SCORE, settle
+from .tui_helpers import RENDER_SCORE, settle
 
 from percscore.tui.app import PreviewApp
 

@@ -8,7 +8,7 @@ import os
 import time
 from pathlib import Path
 
-from tui_helpers import MUSIC_LINE, SHORT_SCORE, settle
+from .tui_helpers import MUSIC_LINE, SHORT_SCORE, settle
 
 from percscore.tui.app import PreviewApp
 from percscore.tui.dialogs import QuitScreen

@@ -6,7 +6,7 @@ import asyncio
 from pathlib import Path
 
 import numpy as np
-from tui_helpers import SHORT_SCORE, settle
+from .tui_helpers import SHORT_SCORE, settle
 
 from percscore import dsl
 from percscore.tui.app import PreviewApp

@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 import soundfile
-from tui_helpers import RENDER_SCORE, settle
+from .tui_helpers import RENDER_SCORE, settle
 from textual.widgets import ProgressBar
 
 from percscore.tui.app import PreviewApp

@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tui_helpers import settle
+from .tui_helpers import settle
 
 from percscore.tui.app import PreviewApp
 

@@ -3,18 +3,15 @@ rendered videos decoded with PyAV, and (once the simulator exists) a real perfor
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import av
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
+from .synthetic import make_audio, make_performance
 
-from synthetic import make_audio, make_performance  # noqa: E402
-
-from percscore import video  # noqa: E402
+from percscore import video
 
 SMALL = (320, 180)
 FPS = 30

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import soundfile as sf
-from conftest import decode
+from .conftest import decode
 from PIL import Image
 
 from percscore.cli.main import main

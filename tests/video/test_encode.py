@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from conftest import FPS, SMALL, decode
+from .conftest import FPS, SMALL, decode
 from PIL import Image
-from synthetic import make_audio, make_performance
+from .synthetic import make_audio, make_performance
 
 from percscore import video
 

@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 import pytest
-from conftest import FPS, SMALL
-from synthetic import make_performance
+from .conftest import FPS, SMALL
+from .synthetic import make_performance
 
 from percscore import video
 from percscore.instrument import place_drums

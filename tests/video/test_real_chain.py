@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from conftest import decode
-from test_picture import colour_hits, impact_point
+from .conftest import decode
+from .test_picture import colour_hits, impact_point
 
 from percscore import video
 from percscore.video import video_constants as C

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from synthetic import make_performance
+from .synthetic import make_performance
 
 from percscore.types import GeomInfo, Performance
 from percscore.video import Scene

@@ -54,6 +54,10 @@ LOCATION_ZONES: dict[str, tuple[float, float]] = {
 # The two mallets strike side by side: each hand's spot is this far (m) to its own side
 # of the drum's beating line, so the hands never collide (players keep ~10 cm apart).
 HAND_SPREAD_M = 0.05
+# ...except at the center: a center stroke is meant to miss every m >= 1 mode (J_m(0) = 0),
+# and 5 cm off the axis the (1,1) mode is already excited at -14 dB of a one-third stroke.
+# The hands alternate, so both may aim at the axis itself.
+CENTER_HAND_SPREAD_M = 0.0
 
 _NOTE = re.compile(r"^([A-Ga-g])(#|b|x|bb)?(-?\d)$")
 _SEMITONE = {"C": 0, "D": 2, "E": 4, "F": 5, "G": 7, "A": 9, "B": 11}
@@ -137,7 +141,7 @@ def strike_point(place: DrumPlacement, location: str, hand: str) -> np.ndarray:
 
     The beating line runs from the drum's centre towards the performer; one-third and rim
     spots lie on it at their r/R, offset sideways by ``HAND_SPREAD_M`` towards each hand's
-    own side.  Center strokes aim at the middle, hands offset by the same spread.
+    own side.  Center strokes of both hands aim at the axis (``CENTER_HAND_SPREAD_M``).
     """
     cx, cy, cz = place.center
     toward = -np.array([cx, cy]) / max(1e-9, math.hypot(cx, cy))  # unit vector drum -> performer
@@ -145,7 +149,8 @@ def strike_point(place: DrumPlacement, location: str, hand: str) -> np.ndarray:
     # clockwise seen from above.
     side = np.array([-toward[1], toward[0]])
     r = LOCATION_R_OVER_R[location] * place.radius_m
-    s = HAND_SPREAD_M if hand == "R" else -HAND_SPREAD_M
+    spread = CENTER_HAND_SPREAD_M if location == "center" else HAND_SPREAD_M
+    s = spread if hand == "R" else -spread
     xy = np.array([cx, cy]) + toward * r + side * s
     return np.array([xy[0], xy[1], cz])
 

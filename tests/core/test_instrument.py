@@ -58,6 +58,9 @@ def test_strike_points_lie_at_their_radius_and_hands_apart(location):
     (p,) = place_drums([drum("g", 29, "G2")])
     r = strike_point(p, location, "R")
     l = strike_point(p, location, "L")
+    if location == "center":
+        assert np.allclose(r, p.center) and np.allclose(l, p.center)
+        return
     assert r[0] > l[0]  # right hand to the right
     for pt in (r, l):
         rr, _ = polar_on_head(p, pt)

@@ -68,7 +68,7 @@ def test_analyze_a_trajectory(tmp_path, capsys):
 
 
 def test_library_import_and_info(tmp_path, capsys):
-    from test_mocap import known_take, write_c3d
+    from .test_mocap import known_take, write_c3d
 
     r_pos, _ = known_take("german", "tenuto", "R", 8, 9)
     path = tmp_path / "german_tenuto_rim.c3d"

@@ -39,6 +39,11 @@ HOOP_WIDTH_M = 0.02
 # of the heads, in m.  A standing timpanist keeps the nearest edge ~30 cm in front.
 NEAREST_EDGE_M = 0.30
 
+# Widest angle the set may span around the performer (rad).  Four drums of 32"-23" need
+# ~170 degrees with their hoops nearly touching; players keep the outer drums no further
+# round than about 85 degrees from straight ahead.
+MAX_ARC_SPAN_RAD = math.radians(170.0)
+
 # Gap between neighbouring bowls along the arc (m).
 BOWL_GAP_M = 0.04
 
@@ -117,11 +122,18 @@ def place_drums(drums: Sequence[Drum], setup: str = "low-left") -> tuple[DrumPla
     elif setup != "low-left":
         raise ValueError(f"unknown setup {setup!r}")
     radii = [head_radius_m(drums[i].size_in) for i in order]
-    # Arc radius: the centres lie on a circle around the performer; its radius is set so
-    # the nearest edge of the largest drum is NEAREST_EDGE_M away.
+    # Arc radius: the centres lie on a circle around the performer.  It starts where the
+    # nearest edge of the largest drum is NEAREST_EDGE_M away, and grows until the whole
+    # set spans at most MAX_ARC_SPAN_RAD, so with three or four drums the outer ones stay
+    # in front of the shoulders (within reach) instead of wrapping round to the sides.
+    def widths_at(arc: float) -> list[float]:
+        # angular width of each drum on the arc (chord = diameter + gap)
+        return [2 * math.asin(min(0.99, (r + BOWL_GAP_M / 2) / arc)) for r in radii]
+
     arc = NEAREST_EDGE_M + max(radii)
-    # Angular width of each drum on the arc (chord = diameter + gap).
-    widths = [2 * math.asin(min(0.99, (r + BOWL_GAP_M / 2) / arc)) for r in radii]
+    while sum(widths_at(arc)) > MAX_ARC_SPAN_RAD:
+        arc += 0.01
+    widths = widths_at(arc)
     total = sum(widths)
     angles, acc = [], -total / 2
     for w in widths:

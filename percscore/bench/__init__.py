@@ -7,18 +7,22 @@ the keys the issue asks for are always present at the top level:
 ``compile_strokes_per_s``, ``physics_realtime_factor``, ``physics_vs_bare_ratio``,
 ``sound_realtime_factor``, ``video_fps``, ``video_vs_bare_ratio``,
 ``end_to_end_realtime_factor``, ``peak_memory_mb`` — plus the raw times behind them, the
-scenario sizes, and the machine (``machine``: cores, CPU model, library versions).
+scenario sizes, and the machine (``machine``: cores, CPU model, library versions, load).
+A scenario that a stage rejects (a PercscoreError, e.g. an unstable simulation) does not
+stop the bench: its figures are null and ``errors`` maps the scenario to the message.
 """
 
 from __future__ import annotations
 
 import os
+import subprocess
 import time
 from dataclasses import dataclass
 from typing import Callable
 
 from percscore.bench import scenarios, stages
 from percscore.bench.measure import current_rss_mb, machine_info, peak_rss_mb
+from percscore.errors import PercscoreError
 
 SCHEMA = "percscore.bench/1"
 
@@ -89,54 +93,79 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
                                "memory_probe_s": [sz.memory_short_s, sz.memory_long_s],
                                "drums": len(scenarios.DRUM_IDS)}}
     rss: dict[str, float] = {"start_mb": current_rss_mb()}
+    errors: dict[str, str] = {}
     t_all = time.perf_counter()
 
+    def stage(name: str, fn: Callable[[], dict]) -> bool:
+        """Run one scenario; a stage that rejects it (PercscoreError: e.g. the simulation
+        became unstable) or whose probe process fails is recorded in ``errors`` and the
+        bench goes on with the scenarios that do not depend on it."""
+        try:
+            doc.update(fn())
+            return True
+        except PercscoreError as e:
+            errors[name] = e.format()
+        except subprocess.CalledProcessError as e:
+            errors[name] = f"probe process failed (exit {e.returncode}): {(e.stderr or '').strip()[-600:]}"
+        log(f"{name}: FAILED\n{errors[name]}")
+        return False
+
     log(f"compile: {sz.compile_strokes} strokes")
-    doc.update(stages.bench_compile(scenarios.compile_score(sz.compile_strokes)))
+    stage("compile", lambda: stages.bench_compile(scenarios.compile_score(sz.compile_strokes)))
     rss["after_compile_mb"] = current_rss_mb()
 
     log(f"physics: {sz.physics_s:g} s two-arm exercise on four drums")
-    perf, phys = stages.simulate_exercise(scenarios.exercise(sz.physics_s))
-    doc.update(phys)
-    doc.update(stages.bench_bare_physics(perf))
-    doc["physics_vs_bare_ratio"] = doc["physics_realtime_factor"] / doc["bare_mj_step_realtime_factor"]
-    rss["after_physics_mb"] = current_rss_mb()
+    held: dict = {}
 
-    log(f"sound: the first {sz.sound_s:g} s of the exercise, four drums")
-    doc.update(stages.bench_sound(stages.slice_performance(perf, sz.sound_s)))
-    rss["after_sound_mb"] = current_rss_mb()
+    def physics() -> dict:
+        perf, out = stages.simulate_exercise(scenarios.exercise(sz.physics_s))
+        held["perf"] = perf
+        out.update(stages.bench_bare_physics(perf))
+        out["physics_vs_bare_ratio"] = out["physics_realtime_factor"] / out["bare_mj_step_realtime_factor"]
+        return out
 
-    log(f"video: {sz.video_s:g} s at {sz.width}x{sz.height}")
-    doc.update(stages.bench_video(stages.slice_performance(perf, sz.video_s), width=sz.width,
-                                  height=sz.height, fps=sz.fps))
-    rss["after_video_mb"] = current_rss_mb()
-    del perf
+    if stage("physics", physics):
+        rss["after_physics_mb"] = current_rss_mb()
+        perf = held.pop("perf")
+        log(f"sound: the first {sz.sound_s:g} s of the exercise, four drums")
+        stage("sound", lambda: stages.bench_sound(stages.slice_performance(perf, sz.sound_s)))
+        rss["after_sound_mb"] = current_rss_mb()
+        log(f"video: {sz.video_s:g} s at {sz.width}x{sz.height}")
+        stage("video", lambda: stages.bench_video(stages.slice_performance(perf, sz.video_s), width=sz.width,
+                                                  height=sz.height, fps=sz.fps))
+        rss["after_video_mb"] = current_rss_mb()
+        del perf
+    else:
+        errors["sound"] = errors["video"] = "not measured: they play the physics scenario's performance"
 
     log(f"end to end: {sz.end_to_end_s:g} s exercise to MP4 with sound")
-    doc.update(stages.bench_end_to_end(scenarios.exercise(sz.end_to_end_s), width=sz.width, height=sz.height,
-                                       fps=sz.fps))
+    stage("end_to_end", lambda: stages.bench_end_to_end(scenarios.exercise(sz.end_to_end_s), width=sz.width,
+                                                        height=sz.height, fps=sz.fps))
     rss["after_end_to_end_mb"] = current_rss_mb()
 
     log(f"memory: fresh renders of {sz.memory_short_s:g} s and {sz.memory_long_s:g} s, extrapolated to 10 min")
-    doc.update(memory_10min_estimate(sz.memory_short_s, sz.memory_long_s))
+    stage("memory", lambda: memory_10min_estimate(sz.memory_short_s, sz.memory_long_s))
 
     # The same rates per CPU second (this process, all threads): less sensitive to other
     # work on the machine than wall time; a stage using several threads can exceed its wall rate
-    def per_cpu(work: float, key: str) -> float | None:
-        return work / doc[key] if doc.get(key) else None
+    def per_cpu(work_key: str, cpu_key: str) -> float | None:
+        return doc[work_key] / doc[cpu_key] if doc.get(cpu_key) and work_key in doc else None
 
-    doc["compile_cpu_strokes_per_s"] = per_cpu(doc["compile_strokes"], "compile_cpu_s")
-    doc["physics_cpu_realtime_factor"] = per_cpu(doc["physics_simulated_s"], "physics_cpu_s")
-    doc["sound_cpu_realtime_factor"] = per_cpu(doc["sound_audio_s"], "sound_cpu_s")
-    doc["video_cpu_fps"] = per_cpu(doc["video_frames"], "video_cpu_s")
-    doc["end_to_end_cpu_realtime_factor"] = per_cpu(doc["end_to_end_music_s"], "end_to_end_cpu_s")
+    doc["compile_cpu_strokes_per_s"] = per_cpu("compile_strokes", "compile_cpu_s")
+    doc["physics_cpu_realtime_factor"] = per_cpu("physics_simulated_s", "physics_cpu_s")
+    doc["sound_cpu_realtime_factor"] = per_cpu("sound_audio_s", "sound_cpu_s")
+    doc["video_cpu_fps"] = per_cpu("video_frames", "video_cpu_s")
+    doc["end_to_end_cpu_realtime_factor"] = per_cpu("end_to_end_music_s", "end_to_end_cpu_s")
     doc["rss_mb"] = rss
     doc["peak_memory_mb"] = peak_rss_mb()
     doc["bench_wall_s"] = time.perf_counter() - t_all
     if hasattr(os, "getloadavg"):
         doc["machine"]["load_average_1min_end"] = os.getloadavg()[0]
+    for key in KEY_FIGURES + ("memory_10min_estimate_mb",):
+        doc.setdefault(key, None)  # always present; null where its scenario failed (see "errors")
+    doc["errors"] = errors
     doc["targets"] = {k: {"op": op, "value": v, "met": (doc[k] >= v) if op == ">=" else (doc[k] <= v)}
-                      for k, (op, v) in TARGETS.items() if k in doc}
+                      for k, (op, v) in TARGETS.items() if doc.get(k) is not None}
     return doc
 
 

@@ -18,7 +18,9 @@ from pathlib import Path
 
 
 def probe(seconds: float, *, width: int = 320, height: int = 180, timeout_s: float = 1800.0) -> float:
-    """Peak RSS (MiB) of a fresh process rendering a ``seconds``-long exercise to MP4."""
+    """Peak RSS (MiB) of a fresh process rendering a ``seconds``-long exercise to MP4.
+
+    Raises subprocess.CalledProcessError (with the child's stderr) if the render fails."""
     r = subprocess.run([sys.executable, "-m", "percscore.bench.memory_probe", f"{seconds:g}", str(width),
                         str(height)], capture_output=True, text=True, timeout=timeout_s, check=True)
     return float(json.loads(r.stdout.strip().splitlines()[-1])["peak_rss_mb"])
@@ -28,6 +30,7 @@ def _main(argv: list[str]) -> int:
     from percscore.bench import scenarios
     from percscore.bench.measure import peak_rss_mb
     from percscore.cli.commands.render import Job, render_one
+    from percscore.errors import PercscoreError
 
     seconds, width, height = float(argv[0]), int(argv[1]), int(argv[2])
     with tempfile.TemporaryDirectory(prefix="percscore-memprobe-") as tmp:
@@ -35,7 +38,11 @@ def _main(argv: list[str]) -> int:
         score.write_text(scenarios.exercise(seconds), encoding="utf-8")
         job = Job(score=str(score), output=str(Path(tmp) / "probe.mp4"), audio=None, impacts=None, perf=None,
                   midi=None, control="hybrid", rate=48000, room="dry", size=(width, height), fps=30, camera="front")
-        render_one(job, lambda label: None)
+        try:
+            render_one(job, lambda label: None)
+        except PercscoreError as e:
+            print(e.format(), file=sys.stderr)
+            return 1
     print(json.dumps({"seconds": seconds, "peak_rss_mb": peak_rss_mb()}))
     return 0
 

@@ -29,6 +29,7 @@ def test_json_on_stdout_is_the_written_document(quick):
     r, doc = quick
     assert json.loads(r.stdout) == doc
     assert doc["schema"] == "percscore.bench/1" and doc["quick"] is True
+    assert doc["errors"] == {}
 
 
 @pytest.mark.parametrize("key", KEY_FIGURES + ("sound_vs_bare_ratio", "memory_10min_estimate_mb"))
@@ -79,3 +80,23 @@ def test_table_names_every_figure(quick):
                   "end to end", "peak memory", "10-min piece"):
         assert label in table
     assert "(--quick)" in table
+
+
+def test_a_rejected_scenario_is_reported_and_the_rest_still_measured(monkeypatch):
+    """A stage that rejects its input (here: the exercise text does not compile) leaves its
+    figures null with the positioned error; compile and the memory probes still run."""
+    from percscore.bench import run_benchmarks, scenarios
+
+    monkeypatch.setattr(scenarios, "exercise", lambda seconds: "tempo 120\nR4 Q4 |\n")
+    doc = run_benchmarks(quick=True)
+    assert doc["compile_strokes_per_s"] > 0
+    for key in ("physics_realtime_factor", "physics_vs_bare_ratio", "sound_realtime_factor", "video_fps",
+                "end_to_end_realtime_factor"):
+        assert key in doc and doc[key] is None
+    assert "bench-exercise.pscore:2:4: error:" in doc["errors"]["physics"]
+    assert "not measured" in doc["errors"]["sound"] and "not measured" in doc["errors"]["video"]
+    assert "bench-e2e.pscore:2:4: error:" in doc["errors"]["end_to_end"]
+    assert doc["memory_10min_estimate_mb"] > 0  # the probes run the real exercise in fresh processes
+    assert "physics_realtime_factor" not in doc["targets"]
+    table = format_table(doc)
+    assert "not measured" in table and "error in the physics scenario:" in table

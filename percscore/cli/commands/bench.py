@@ -64,6 +64,9 @@ def format_table(doc: dict) -> str:
     for key, label, fmt, cpu_key, cpu_fmt in _ROWS:
         if key not in doc:
             continue
+        if doc[key] is None:
+            lines.append(f"  {label:<26} not measured (see the errors below)")
+            continue
         text = fmt.format(doc[key])
         if cpu_key and doc.get(cpu_key):
             text += f" [per CPU s: {cpu_fmt.format(doc[cpu_key])}]"
@@ -71,6 +74,9 @@ def format_table(doc: dict) -> str:
         if t and not doc["quick"]:  # targets are for the full scenarios
             text += f"   (target {t['op']} {t['value']:g}: {'met' if t['met'] else 'NOT met'})"
         lines.append(f"  {label:<26} {text}")
+    for name, message in doc.get("errors", {}).items():
+        lines.append(f"error in the {name} scenario:")
+        lines.extend("    " + ln for ln in message.splitlines())
     return "\n".join(lines)
 
 
@@ -90,4 +96,8 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(text)
     else:
         print(format_table(doc))
+    if doc["errors"]:
+        print(f"percscore bench: {len(doc['errors'])} scenario(s) could not be measured: "
+              f"{', '.join(doc['errors'])}", file=sys.stderr)
+        return 1
     return 0

@@ -9,7 +9,9 @@ Each score is compiled, planned and simulated with both controllers (``hybrid`` 
 ``hybrid``, ``id``, with their standard deviations over strokes — FIG 5.5),
 ``timing_error_ms`` (``median_abs``, ``p99_abs``, ``mean``), ``precision``, ``recall``
 (impacts on the right drum's membrane against the scored strokes), ``location_error_mm``
-(``median``) and ``location_in_zone``, ``simulated_mode_accuracy`` (TAB 5.1) and per-score
+(``median``) and ``location_in_zone``, ``simulated_mode_accuracy`` (TAB 5.1; SVM on the gesture stage's "robust" feature
+subset, with the thesis-subset figure beside it as
+``simulated_mode_accuracy_thesis_features``) and per-score
 rows; the figures are ``fig5_4_heights.png``, ``fig5_5_rms.png`` and
 ``fig6_7_locations.png``.  The headline figures are for the hybrid controller; the same
 numbers for ``id`` sit under ``by_control``.
@@ -57,11 +59,12 @@ def _stats(x: Sequence[float]) -> dict:
 
 def metrics_document(runs: list[ScoreRun]) -> dict:
     """The metrics JSON (see the module docstring)."""
-    classifiers = _classifiers(runs)
+    classifiers = _classifiers(runs, "robust")
+    thesis_classifiers = _classifiers(runs, "thesis")
     by_control = {}
     for c in CONTROLS:
         rms = {m: [] for m in MODES}
-        te, locs, modes = [], [], []
+        te, locs, modes, modes_thesis = [], [], [], []
         good = total_impacts = strokes = 0
         for r in runs:
             p = r.perf[c]
@@ -72,6 +75,7 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
             good, total_impacts, strokes = good + g, total_impacts + n_imp, strokes + n_str
             locs.extend(metrics.location_records(p))
             modes.extend(metrics.simulated_modes(p, classifiers))
+            modes_thesis.extend(metrics.simulated_modes(p, thesis_classifiers))
         te_a = np.abs(np.array(te)) if te else np.zeros(0)
         by_control[c] = {
             "tip_rms_mm": {m: _stats(v) for m, v in rms.items() if v},
@@ -87,6 +91,8 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
                 for loc in sorted({x["location"] for x in locs})},
             "simulated_mode_accuracy": (sum(a == b for _, a, b in modes) / len(modes)) if modes else None,
             "simulated_mode_n": len(modes),
+            "simulated_mode_accuracy_thesis_features": (
+                sum(a == b for _, a, b in modes_thesis) / len(modes_thesis)) if modes_thesis else None,
         }
     h, i = by_control["hybrid"], by_control["id"]
     tip = {m: {"hybrid": h["tip_rms_mm"][m]["mean"], "hybrid_sd": h["tip_rms_mm"][m]["sd"],
@@ -110,18 +116,24 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
         "tip_rms_mm": tip, "timing_error_ms": h["timing_error_ms"], "precision": h["precision"],
         "recall": h["recall"], "location_error_mm": h["location_error_mm"],
         "location_in_zone": h["location_in_zone"], "simulated_mode_accuracy": h["simulated_mode_accuracy"],
+        "simulated_mode_features": "robust",
+        "simulated_mode_accuracy_thesis_features": h["simulated_mode_accuracy_thesis_features"],
         "by_control": by_control, "per_score": per_score,
     }
 
 
-def _classifiers(runs: list[ScoreRun]) -> dict:
+def _classifiers(runs: list[ScoreRun], features: str) -> dict:
+    """One SVM per grip trained on the library.  ``features="robust"`` (the headline
+    ``simulated_mode_accuracy``): the subset the gesture stage found to survive the
+    simulator's different accelerations around contact; ``"thesis"``: §4.3.4's subsets,
+    reported beside it as ``simulated_mode_accuracy_thesis_features``."""
     from percscore.gestures import analysis, library
 
     lib = library.bundled()
     out = {}
     for grip in sorted({r.timeline.grip for r in runs}):
         try:
-            out[grip] = analysis.fit_mode_classifier(lib, grip)
+            out[grip] = analysis.fit_mode_classifier(lib, grip, features=features)
         except ValueError:
             continue
     return out

@@ -11,7 +11,9 @@ Three passes, each reporting every problem it can before giving up:
    repeat count is an error, not a hang), integrating the tempo map exactly, checking
    each bar against the meter, and emitting strokes at absolute times.
 
-Musical positions are exact fractions of a quarter note; only times are floats.
+Musical positions are exact: integer ticks of ``1/TICKS_PER_QUARTER`` quarter note
+(constants.py), or a Fraction of ticks for the rare position that is not a whole tick;
+only times are floats, each rounded once from an exact value.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from percscore.dsl import ast
 from percscore.dsl import constants as C
 from percscore.dsl.parser import parse_text
 from percscore.dsl.report import Reporter, did_you_mean, suggest
-from percscore.dsl.tempo import DynamicsMap, TempoMap
+from percscore.dsl.tempo import DynamicsMap, TempoMap, Ticks, _f
 from percscore.types import (
     DYNAMICS, GRIPS, LOCATIONS, MODES, Bar, Drum, Stroke, TempoPoint, Timeline, Warning_,
     dynamic_intensity, intensity_dynamic,
@@ -374,22 +376,34 @@ class _State:
     next_hand: str = "R"
 
 
-@dataclass
-class _Pending:
-    """A stroke emitted by the walk, before its times are known."""
+S = C.TICKS_PER_QUARTER
+_ONE = Fraction(1)  # the factor outside any tuplet (compared by identity)
 
-    q: Fraction
-    dur_q: Fraction
-    written_q: Fraction
-    hand: str
-    mode: str
-    location: str
-    drum: str
-    grip: str
-    intensity: float
-    tuplet: tuple[int, int] | None
-    roll_id: int | None
-    span: ast.Span
+# A stroke emitted by the walk, before its times are known: a plain tuple (made 10⁴-10⁵
+# times a compile) of
+#   (q, dur_q, written_q, hand, mode, location, drum, grip, intensity, tuplet, roll_id, span)
+# with q, dur_q, written_q in ticks.
+_Pending = tuple
+
+
+def _ticks(x: Fraction) -> Ticks:
+    """Quarter notes (exact) -> ticks: an int when whole, else a Fraction of ticks."""
+    n, d = x.numerator * S, x.denominator
+    return n // d if n % d == 0 else Fraction(n, d)
+
+
+def _ratio(x: Ticks, num: int, den: int) -> Ticks:
+    """``x · num / den`` exactly, as an int whenever it is whole."""
+    y = x * num
+    if type(y) is int:
+        return y // den if y % den == 0 else Fraction(y, den)
+    r = y / den
+    return r.numerator if r.denominator == 1 else r
+
+
+def _quarters(x: Ticks) -> Fraction:
+    """Ticks -> exact quarter notes (for messages)."""
+    return Fraction(x) / S
 
 
 class Scheduler:
@@ -401,13 +415,16 @@ class Scheduler:
         self.items = items
         self.patterns: dict[str, ast.PatternDef] = {}
         self.st = _State(drum=header.drums[0].id if header.drums else "")
-        self.q = Fraction(0)
+        self.q: Ticks = 0
         self.meter = C.DEFAULT_METER
-        self.bar_start = Fraction(0)
+        self.bar_start: Ticks = 0
         self.bar_no = 1
         self.bar_meter = self.meter
-        self.bars: list[tuple[int, Fraction, Fraction, tuple[int, int]]] = []
-        self.tempo = TempoMap(C.DEFAULT_TEMPO_QBPM)
+        self.bar_len: Ticks = 4 * self.meter[0] * S // self.meter[1]
+        self.bars: list[tuple[int, Ticks, Ticks, tuple[int, int]]] = []
+        self.tempo = TempoMap(C.DEFAULT_TEMPO_QBPM, S)
+        # Drums a stroke may name without a lookup (none when the score declares none).
+        self.drum_ids = frozenset(() if header.default_drum else (d.id for d in header.drums))
         self.dyn = DynamicsMap(dynamic_intensity(C.DEFAULT_DYNAMIC))
         self.pending: list[_Pending] = []
         self.n_rolls = 0
@@ -420,21 +437,19 @@ class Scheduler:
         self.depth = 0
 
     # --- helpers ---------------------------------------------------------------------
-    @property
-    def bar_len(self) -> Fraction:
-        n, d = self.bar_meter
-        return Fraction(4 * n, d)
+    # bar_len: the length of the bar being filled (ticks), kept with bar_meter.
 
     @property
     def beat_q(self) -> Fraction:
         return Fraction(4, self.meter[1])
 
-    def span_q(self, amount: float, unit: str, span: ast.Span) -> Fraction | None:
+    def span_q(self, amount: float, unit: str, span: ast.Span) -> Ticks | None:
+        """``amount`` bars or beats of the meter in force, in ticks."""
         if not (amount > 0) or not math.isfinite(amount):
             self.rep.error(span, f"the span must be more than 0 {unit}")
             return None
         a = Fraction(amount).limit_denominator(1000)
-        return a * (Fraction(4 * self.meter[0], self.meter[1]) if unit == "bars" else self.beat_q)
+        return _ticks(a * (Fraction(4 * self.meter[0], self.meter[1]) if unit == "bars" else self.beat_q))
 
     def check_bpm(self, spec: ast.TempoSpec) -> float | None:
         q = spec.quarter_bpm
@@ -452,7 +467,7 @@ class Scheduler:
             if isinstance(it, ast.PatternDef):
                 self._define(it)
         self.has_barlines = self._any_barline(self.items)
-        self.walk(self.items, top=True, factor=Fraction(1), tuplet=None)
+        self.walk(self.items, top=True, factor=_ONE, tuplet=None)
         self.finish_bars()
 
     def _define(self, it: ast.PatternDef) -> None:
@@ -489,11 +504,15 @@ class Scheduler:
             self.depth -= 1
 
     def _walk(self, nodes, *, top: bool, factor: Fraction, tuplet: tuple[int, int] | None) -> None:
+        stroke, Stroke_ = self.stroke, ast.StrokeTok
         for n in nodes:
             self.events += 1
             if self.events > C.MAX_EVENTS:
                 raise _TooBig()
-            self.node(n, top=top, factor=factor, tuplet=tuplet)
+            if type(n) is Stroke_:  # by far the most common node: no dispatch
+                stroke(n, factor, tuplet)
+            else:
+                self.node(n, top=top, factor=factor, tuplet=tuplet)
 
     def node(self, n: ast.Node, *, top: bool, factor: Fraction, tuplet) -> None:
         rep, st = self.rep, self.st
@@ -514,7 +533,7 @@ class Scheduler:
         elif isinstance(n, ast.Rest):
             d = n.duration_q if n.duration_q is not None else st.duration_q
             st.duration_q = d
-            self.q += d * factor
+            self.q += self.scaled(d, factor)
             self.last_span = n.span
             self.auto_bars()
         elif isinstance(n, ast.BarLine):
@@ -526,6 +545,7 @@ class Scheduler:
         elif isinstance(n, ast.Tuplet):
             self.walk(n.body, top=False, factor=factor * Fraction(n.normal, n.actual), tuplet=(n.actual, n.normal),
                       at=n.span)
+            self.q = self.whole(self.q)
         elif isinstance(n, ast.Word):
             self.word(n, factor, tuplet)
         elif isinstance(n, ast.Directive):
@@ -541,24 +561,45 @@ class Scheduler:
         elif isinstance(n, ast.DynamicRamp):
             self.dyn_ramp(n)
 
+    @staticmethod
+    def scaled(d: Fraction, factor: Fraction) -> Ticks:
+        """A written duration (quarters) under a tuplet factor, in ticks."""
+        t = _ticks(d)
+        return t if factor is _ONE else _ratio(t, factor.numerator, factor.denominator)
+
+    @staticmethod
+    def whole(x: Ticks) -> Ticks:
+        """A Fraction of ticks that has become whole again (a tuplet ended) -> int."""
+        return x if type(x) is int or x.denominator != 1 else x.numerator
+
     def stroke(self, n: ast.StrokeTok, factor: Fraction, tuplet) -> None:
         st = self.st
-        d = n.duration_q if n.duration_q is not None else st.duration_q
-        st.duration_q = d
+        d = n.duration_q
+        if d is None:
+            d = st.duration_q
+        else:
+            st.duration_q = d
         hand = n.hand or st.next_hand
         st.next_hand = "L" if hand == "R" else "R"
-        drum = self.resolve_drum(n.drum, n.span) if n.drum else st.drum
+        drum = n.drum
+        if not drum:
+            drum = st.drum
+        elif drum not in self.drum_ids:
+            drum = self.resolve_drum(drum, n.span)
         if self.first_grip is None:
             self.first_grip = st.grip
-        self.pending.append(_Pending(self.q, d * factor, d * factor, hand, n.mode or st.mode,
-                                     n.location or st.location, drum, st.grip, self.intensity(n.dynamic, self.q),
-                                     tuplet, None, n.span))
-        self.q += d * factor
+        q = self.q
+        dq = self.scaled(d, factor)
+        self.pending.append((q, dq, dq, hand, n.mode or st.mode, n.location or st.location, drum, st.grip,
+                             self.intensity(n.dynamic, q), tuplet, None, n.span))
+        self.q = q + dq
         self.last_span = n.span
-        self.check_strokes(n.span)
-        self.auto_bars()
+        if len(self.pending) > C.MAX_STROKES:
+            self.check_strokes(n.span)
+        if not self.has_barlines:
+            self.auto_bars()
 
-    def intensity(self, dynamic: str | None, q: Fraction) -> float:
+    def intensity(self, dynamic: str | None, q: Ticks) -> float:
         """A stroke's own ``!dyn`` wins over the dynamics in force (steps and hairpins)."""
         return dynamic_intensity(dynamic) if dynamic else self.dyn.at(q)
 
@@ -573,7 +614,7 @@ class Scheduler:
         s = n.stroke
         d = s.duration_q if s.duration_q is not None else st.duration_q
         st.duration_q = d
-        written = d * factor
+        written = self.scaled(d, factor)
         hand = s.hand or st.next_hand
         drum = self.resolve_drum(s.drum, s.span) if s.drum else st.drum
         if self.first_grip is None:
@@ -589,18 +630,18 @@ class Scheduler:
                 count = max(1, round(secs * n.per_second))
         else:
             note = n.per_note or C.DEFAULT_ROLL_NOTE
-            count = max(1, round(written / (Fraction(4, note) * factor)))
+            count = max(1, round(Fraction(written) / (Fraction(4 * S, note) * factor)))
         if len(self.pending) + count > C.MAX_STROKES:
             self.rep.error(n.span, f"this roll makes the score more than {C.MAX_STROKES} strokes")
             raise _TooBig()
-        sub = written / count
+        sub = _ratio(written, 1, count)
         for k in range(count):
-            self.pending.append(_Pending(self.q + sub * k, sub, written, hand, s.mode or st.mode,
-                                         s.location or st.location, drum, st.grip,
-                                         self.intensity(s.dynamic, self.q + sub * k), tuplet, rid, s.span))
+            qk = self.q + _ratio(written, k, count)
+            self.pending.append((qk, sub, written, hand, s.mode or st.mode, s.location or st.location, drum,
+                                 st.grip, self.intensity(s.dynamic, qk), tuplet, rid, s.span))
             hand = "L" if hand == "R" else "R"
         st.next_hand = hand
-        self.q += written
+        self.q = self.whole(self.q + written)
         self.last_span = n.span
         self.auto_bars()
 
@@ -718,6 +759,7 @@ class Scheduler:
             return
         self.meter = (n.num, n.den)
         self.bar_meter = self.meter
+        self.bar_len = 4 * n.num * S // n.den
 
     def tempo_ramp(self, n: ast.TempoRamp) -> None:
         if n.start is not None:
@@ -762,11 +804,12 @@ class Scheduler:
         while self.q >= self.bar_start + self.bar_len:
             self.close_bar(self.bar_start + self.bar_len)
 
-    def close_bar(self, end: Fraction) -> None:
+    def close_bar(self, end: Ticks) -> None:
         self.bars.append((self.bar_no, self.bar_start, end - self.bar_start, self.bar_meter))
         self.bar_no += 1
         self.bar_start = end
         self.bar_meter = self.meter
+        self.bar_len = 4 * self.meter[0] * S // self.meter[1]
 
     def barline(self, n: ast.BarLine) -> None:
         length = self.q - self.bar_start
@@ -775,8 +818,8 @@ class Scheduler:
         elif length != self.bar_len:
             n_, d_ = self.bar_meter
             beat = Fraction(4, d_)
-            self.rep.error(n.span, f"bar {self.bar_no} has {_plural(length / beat, 'beat')} but the meter {n_}/{d_} needs {n_}",
-                           hint=("add " if length < self.bar_len else "remove ") + _plural(abs(self.bar_len - length) / beat, "beat"))
+            self.rep.error(n.span, f"bar {self.bar_no} has {_plural(_quarters(length) / beat, 'beat')} but the meter {n_}/{d_} needs {n_}",
+                           hint=("add " if length < self.bar_len else "remove ") + _plural(_quarters(abs(self.bar_len - length)) / beat, "beat"))
         self.close_bar(self.q)
 
     def finish_bars(self) -> None:
@@ -786,12 +829,17 @@ class Scheduler:
         if self.has_barlines and length != self.bar_len and self.last_span is not None:
             n_, d_ = self.bar_meter
             beat = Fraction(4, d_)
-            self.rep.error(self.last_span, f"the last bar (bar {self.bar_no}) has {_plural(length / beat, 'beat')} but the meter {n_}/{d_} needs {n_}",
+            self.rep.error(self.last_span, f"the last bar (bar {self.bar_no}) has {_plural(_quarters(length) / beat, 'beat')} but the meter {n_}/{d_} needs {n_}",
                            hint="complete it, e.g. with a rest such as z4, and end it with '|'")
         self.close_bar(self.q)
 
 
 # ============================================================================ timeline
+
+
+def _intensity_dynamic(intensity: float) -> str:
+    """``types.intensity_dynamic`` without numpy (same rounding): the nearest marking."""
+    return DYNAMICS[int(round(min(max(float(intensity), 0.0), 1.0) * (len(DYNAMICS) - 1)))]
 
 
 def _timing_warnings(strokes: list[Stroke], drums: tuple[Drum, ...], setup: str, rep: Reporter,
@@ -853,33 +901,39 @@ def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, b
                   hint="write at least one stroke, e.g. R4 (right hand, quarter note)")
         return None
     tm = sch.tempo
+    cur = tm.cursor(sch.q)  # every position below is at most sch.q, visited in order
     # Bars and their times.
-    bars = tuple(Bar(number=no, time_s=tm.time_at(start), beats=float(length / Fraction(4, m[1])), meter=m)
+    bars = tuple(Bar(number=no, time_s=tm.time_at(start), beats=_f(length * m[1], 4 * S), meter=m)
                  for no, start, length, m in sch.bars)
     strokes: list[Stroke] = []
     spans: list[ast.Span] = []
+    sbars = sch.bars
+    nbars = len(sbars)
     bi = 0
-    for k, p in enumerate(sch.pending):
-        while bi + 1 < len(sch.bars) and sch.bars[bi + 1][1] <= p.q:
-            bi += 1
-        no, start, _, m = sch.bars[bi]
-        t0 = tm.time_at(p.q)
-        intensity = p.intensity
+    no, start, _, m = sbars[0]
+    beat_den = 4 * S  # beat = 1 + (q - start)·m[1] / (4·S)
+    time, time_bpm = cur.time, cur.time_bpm
+    for k, (q, dur, written, hand, mode, location, drum, grip, intensity, tuplet, roll_id, span) in enumerate(sch.pending):
+        if bi + 1 < nbars and sbars[bi + 1][1] <= q:
+            while bi + 1 < nbars and sbars[bi + 1][1] <= q:
+                bi += 1
+            no, start, _, m = sbars[bi]
+        t0, bpm = time_bpm(q)
         strokes.append(Stroke(
-            index=k, time_s=t0, bar=no, beat=float(1 + (p.q - start) / Fraction(4, m[1])), hand=p.hand,
-            grip=p.grip, mode=p.mode, location=p.location, drum=p.drum,
-            dynamic=intensity_dynamic(intensity), intensity=float(intensity),
-            duration_s=tm.time_at(p.q + p.dur_q) - t0, tempo_bpm=tm.bpm_at(p.q), roll=p.roll_id is not None,
-            offset_q=float(p.q), written_q=float(p.written_q), tuplet=p.tuplet, roll_id=p.roll_id,
-            line=p.span.line, col=p.span.col, file=p.span.file))
-        spans.append(p.span)
+            index=k, time_s=t0, bar=no, beat=_f(beat_den + (q - start) * m[1], beat_den), hand=hand,
+            grip=grip, mode=mode, location=location, drum=drum,
+            dynamic=_intensity_dynamic(intensity), intensity=float(intensity),
+            duration_s=time(q + dur) - t0, tempo_bpm=bpm, roll=roll_id is not None,
+            offset_q=_f(q, S), written_q=_f(written, S), tuplet=tuplet, roll_id=roll_id,
+            line=span.line, col=span.col, file=span.file))
+        spans.append(span)
     drums = tuple(header.drums)
     _timing_warnings(strokes, drums, header.setup, rep, spans)
     tempo_pts = tuple(TempoPoint(time_s=t, beat=q, bpm=b) for t, q, b in tm.points(sch.q))
     warnings = tuple(Warning_(file=d.file, line=d.line, col=d.col, message=d.message) for d in rep.warnings)
     return Timeline(
         title=header.title, composer=header.composer, grip=sch.first_grip or sch.st.grip, seed=header.seed,
-        meter=sch.bars[0][3] if sch.bars else sch.meter, tempo_bpm=tm.bpm_at(Fraction(0)), drums=drums,
+        meter=sch.bars[0][3] if sch.bars else sch.meter, tempo_bpm=tm.bpm_at(0), drums=drums,
         strokes=tuple(strokes), duration_s=tm.time_at(sch.q), bars=bars, tempo=tempo_pts, warnings=warnings,
         performer_height_m=header.height_m, performer_mass_kg=header.mass_kg, setup=header.setup,
         library=header.library, source=main_display)

@@ -32,6 +32,15 @@ MAX_WALK_DEPTH = 96
 MAX_PATTERN_DEPTH = 32
 
 # Values -------------------------------------------------------------------------------
+# The scheduler counts musical time in integer ticks of 1/TICKS_PER_QUARTER quarter note
+# (integer arithmetic is ~10x faster than Fraction's).  2^8 covers every note value with
+# up to three dots (the shortest, a triple-dotted thirty-second, is 15/64 of a quarter)
+# and their halvings; 3^3, 5^2, 7^2, 11 and 13 cover triplets, quintuplets, septuplets
+# ... nested up to those powers.  A position that is not a whole number of ticks (a
+# 17-tuplet, a roll of 23 strokes) stays exact as a Fraction of ticks.  The largest
+# position (10^6 whole-note rests ~ 7.5·10^6 quarters) is ~10^16 ticks, well inside
+# exact float range for the divisions that make times.
+TICKS_PER_QUARTER = 2 ** 8 * 3 ** 3 * 5 ** 2 * 7 ** 2 * 11 * 13
 NOTE_VALUES = (1, 2, 4, 8, 16, 32)  # whole .. thirty-second
 MAX_DOTS = 3
 # Tempo limits (quarter-note beats per minute).  Metronomes span 20–300 (Maelzel's went

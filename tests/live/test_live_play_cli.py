@@ -34,7 +34,8 @@ def test_play_saved_performance_over_osc(osc_receiver, saved_perf, tmp_path):
     host, port, got = osc_receiver
     perf, path = saved_perf
     report = tmp_path / "latency.json"
-    r = _percscore("play", str(path), "--osc", f"{host}:{port}", "--no-audio", "--report", str(report), "-q")
+    r = _percscore("play", str(path), "--osc", f"{host}:{port}", "--no-audio", "--report", str(report), "-q",
+                   "--tip-rate", "20")
     assert r.returncode == 0, r.stderr
     end = time.monotonic() + 2
     while len(got.of(ADDRESS_IMPACT)) < 12 and time.monotonic() < end:
@@ -48,6 +49,12 @@ def test_play_saved_performance_over_osc(osc_receiver, saved_perf, tmp_path):
     assert doc["audio"] == "audio: off (--no-audio)"
     assert doc["latency_ms"]["max"] >= doc["latency_ms"]["median"] >= 0
     assert doc["spread_ms"] <= JITTER_LIMIT_S * 1000
+    # the tip stream: both hands at 20 Hz over the pass (0 .. last frame)
+    n_per_hand = int(np.floor(float(perf.t[-1]) * 20 + 1e-9)) + 1
+    assert doc["tips_sent"] == 2 * n_per_hand
+    tips = got.of("/percscore/tip")
+    assert len(tips) == 2 * n_per_hand
+    assert [a[1] for _, a in tips[::2]] == pytest.approx([k / 20 for k in range(n_per_hand)], abs=1e-6)
 
 
 def test_play_without_osc_prints_each_impact(saved_perf):

@@ -420,14 +420,23 @@ def _recover(e: UnexpectedToken) -> None:
         return
 
 
-def parse_text(text: str, file: str, rep: Reporter) -> ast.Score | None:
-    """Parse one file's text.  Errors go to ``rep``; returns None when it did not parse."""
+def parse_text(text: str, file: str, rep: Reporter, *, fast: bool = True) -> ast.Score | None:
+    """Parse one file's text.  Errors go to ``rep``; returns None when it did not parse.
+
+    ``fast=False`` always parses with lark (the fast reader's tests compare the two)."""
     rep.add_source(file, text)
     problem = _brace_problem(text)
     if problem and problem[1] == "deep":
         rep.error(_offset_span(text, file, problem[0]), f"blocks nested more than {MAX_NESTING} deep",
                   hint="flatten the repeats, or use a pattern")
         return None
+    # A well-formed file is read by the fast reader (the same AST, ~10x sooner); anything
+    # it does not vouch for is parsed by lark below, with lark's error recovery.
+    from percscore.dsl import fastread  # imported here: it builds on this module
+
+    items = fastread.read(text, file) if fast else None
+    if items is not None:
+        return ast.Score(file, items)
     errors: list[tuple[ast.Span, str, str | None]] = []
     seen_lines: set[int] = set()
 

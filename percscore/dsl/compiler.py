@@ -22,6 +22,7 @@ import math
 import os
 import re
 from dataclasses import dataclass, field
+from dataclasses import fields as dataclass_fields
 from fractions import Fraction
 from pathlib import Path, PurePosixPath
 import numpy as np
@@ -842,6 +843,25 @@ def _intensity_dynamic(intensity: float) -> str:
     return DYNAMICS[int(round(min(max(float(intensity), 0.0), 1.0) * (len(DYNAMICS) - 1)))]
 
 
+# Strokes are made without Stroke.__init__ (a frozen dataclass sets its 21 fields one
+# object.__setattr__ at a time: 2/3 of the cost of a stroke's timing).  Stroke's checks
+# (__post_init__) are made once per compile on the distinct values instead (_check_values),
+# and only while Stroke is the plain dataclass this was written for: any other shape
+# (slots, a new field) falls back to the constructor.
+_STROKE_FIELDS = ("index", "time_s", "bar", "beat", "hand", "grip", "mode", "location", "drum", "dynamic",
+                  "intensity", "duration_s", "tempo_bpm", "roll", "offset_q", "written_q", "tuplet",
+                  "roll_id", "line", "col", "file")
+_FAST_STROKES = (tuple(f.name for f in dataclass_fields(Stroke)) == _STROKE_FIELDS
+                 and "__slots__" not in vars(Stroke) and "__dict__" in dir(Stroke))
+
+
+def _check_values(pending: list) -> None:
+    """What Stroke.__post_init__ checks, once for each distinct (hand, mode, location, grip)."""
+    for hand, mode, location, grip in {(p[3], p[4], p[5], p[7]) for p in pending}:
+        Stroke(index=0, time_s=0.0, bar=1, beat=1.0, hand=hand, grip=grip, mode=mode, location=location,
+               drum="", dynamic="mf", intensity=0.0, duration_s=0.0, tempo_bpm=0.0)
+
+
 def _timing_warnings(strokes: list[Stroke], drums: tuple[Drum, ...], setup: str, rep: Reporter,
                      spans: list[ast.Span]) -> None:
     """A hand faster than ~15 strokes/s; a drum change faster than an arm can travel.
@@ -854,6 +874,7 @@ def _timing_warnings(strokes: list[Stroke], drums: tuple[Drum, ...], setup: str,
     places = {p.drum.id: p for p in instrument.place_drums(drums, setup)} if drums else {}
     last: dict[str, Stroke] = {}
     fast_run: dict[str, bool] = {"R": False, "L": False}
+    travel: dict[tuple[str, str, str, str, str], float] = {}  # strike point to strike point (m)
     for i, s in enumerate(strokes):
         prev = last.get(s.hand)
         last[s.hand] = s
@@ -873,9 +894,13 @@ def _timing_warnings(strokes: list[Stroke], drums: tuple[Drum, ...], setup: str,
         else:
             fast_run[s.hand] = False
         if prev.drum != s.drum and s.drum in places and prev.drum in places:
-            a = instrument.strike_point(places[prev.drum], prev.location, s.hand)
-            b = instrument.strike_point(places[s.drum], s.location, s.hand)
-            speed = float(np.linalg.norm(b - a)) / dt
+            key = (prev.drum, prev.location, s.drum, s.location, s.hand)
+            dist = travel.get(key)
+            if dist is None:  # a few distinct moves per score, thousands of strokes
+                a = instrument.strike_point(places[prev.drum], prev.location, s.hand)
+                b = instrument.strike_point(places[s.drum], s.location, s.hand)
+                dist = travel[key] = float(np.linalg.norm(b - a))
+            speed = dist / dt
             if speed > C.MAX_TRAVEL_MPS:
                 rep.warning(spans[i], f"the {hand} hand must move from drum {prev.drum} to {s.drum} "
                                       f"at {speed:.1f} m/s (more than about {C.MAX_TRAVEL_MPS:g} m/s)",
@@ -913,19 +938,31 @@ def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, b
     no, start, _, m = sbars[0]
     beat_den = 4 * S  # beat = 1 + (q - start)·m[1] / (4·S)
     time, time_bpm = cur.time, cur.time_bpm
+    if _FAST_STROKES:
+        _check_values(sch.pending)
+    new, setattr_ = object.__new__, object.__setattr__
+    marking: dict[float, str] = {}  # intensity -> nearest dynamic (few distinct values)
     for k, (q, dur, written, hand, mode, location, drum, grip, intensity, tuplet, roll_id, span) in enumerate(sch.pending):
         if bi + 1 < nbars and sbars[bi + 1][1] <= q:
             while bi + 1 < nbars and sbars[bi + 1][1] <= q:
                 bi += 1
             no, start, _, m = sbars[bi]
         t0, bpm = time_bpm(q)
-        strokes.append(Stroke(
-            index=k, time_s=t0, bar=no, beat=_f(beat_den + (q - start) * m[1], beat_den), hand=hand,
-            grip=grip, mode=mode, location=location, drum=drum,
-            dynamic=_intensity_dynamic(intensity), intensity=float(intensity),
-            duration_s=time(q + dur) - t0, tempo_bpm=bpm, roll=roll_id is not None,
-            offset_q=_f(q, S), written_q=_f(written, S), tuplet=tuplet, roll_id=roll_id,
-            line=span.line, col=span.col, file=span.file))
+        dynamic = marking.get(intensity)
+        if dynamic is None:
+            dynamic = marking[intensity] = _intensity_dynamic(intensity)
+        fields = {
+            "index": k, "time_s": t0, "bar": no, "beat": _f(beat_den + (q - start) * m[1], beat_den),
+            "hand": hand, "grip": grip, "mode": mode, "location": location, "drum": drum,
+            "dynamic": dynamic, "intensity": float(intensity), "duration_s": time(q + dur) - t0,
+            "tempo_bpm": bpm, "roll": roll_id is not None, "offset_q": _f(q, S), "written_q": _f(written, S),
+            "tuplet": tuplet, "roll_id": roll_id, "line": span.line, "col": span.col, "file": span.file}
+        if _FAST_STROKES:
+            stroke = new(Stroke)
+            setattr_(stroke, "__dict__", fields)
+        else:  # pragma: no cover - only if types.Stroke changes shape
+            stroke = Stroke(**fields)
+        strokes.append(stroke)
         spans.append(span)
     drums = tuple(header.drums)
     _timing_warnings(strokes, drums, header.setup, rep, spans)

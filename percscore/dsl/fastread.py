@@ -33,6 +33,7 @@ _SKIP = re.compile(r"(?:[ \t\f\r\n]+|#[^\n]*)*")
 # What may directly follow a token without changing how lark splits the text: the end,
 # whitespace, a comment, or a one-character punctuation token.
 _END_OK = frozenset(" \t\f\r\n#|{}")
+_BLANK = frozenset(" \t\f\r\n#")  # what starts a separator
 # Keywords that start an item (the string terminals lark accepts where an item may begin;
 # there a WORD equal to one of them is that keyword, any other word is a WORD).
 _ITEM_KEYWORDS = frozenset((
@@ -162,61 +163,99 @@ class _Reader:
 
     # --- items --------------------------------------------------------------------------
     def items(self, in_block: bool) -> tuple:
+        """Items up to the end (top level) or the closing brace (in a block).
+
+        Strokes, rests and bar lines (nearly every token of a long score) are handled
+        inline with the position and line in locals; their nodes are made without the
+        frozen dataclasses' per-field setattr (``_node``), which is what they would hold.
+        """
         out: list = []
         append = out.append
-        text, n = self.text, self.n
-        STROKE, REST, WORD = self.STROKE, self.REST, self.WORD
-        StrokeTok = ast.StrokeTok
+        text, n, file = self.text, self.n, self.file
+        STROKE, REST, WORD, SKIP = self.STROKE, self.REST, self.WORD, _SKIP.match
+        Span, StrokeTok = ast.Span, ast.StrokeTok
+        new, setattr_ = object.__new__, object.__setattr__
+        end_ok, blank = _END_OK, _BLANK
+        pos, line, line_start = self.pos, self.line, self.line_start
         while True:
-            pos = self.pos
             if pos >= n:
                 if in_block:
                     raise _GiveUp()
+                self.pos = pos
                 return tuple(out)
             c = text[pos]
-            if c == "|":
-                col = pos - self.line_start + 1
-                append(ast.BarLine(ast.Span(self.file, self.line, col, col + 1)))
-                self.pos = pos + 1
-                self.skip()
-                continue
-            if c == "}":
-                if not in_block:
-                    raise _GiveUp()
-                self.pos = pos + 1
-                self.skip()
-                return tuple(out)
-            m = STROKE(text, pos)
-            if m is not None:
-                tok, sp = self.take(m.end())
-                f = _stroke_fields(tok)
-                if f is None:
-                    raise _GiveUp()
-                append(StrokeTok(f[0], f[1], f[2], f[3], f[4], f[5], tok, sp))
-                continue
-            m = REST(text, pos)
-            if m is not None:
-                tok, sp = self.take(m.end())
-                s = tok[1:]
-                digits = s.rstrip(".")
-                append(ast.Rest(_note_value(digits, s[len(digits):]), sp))
-                continue
-            m = self.RAMP(text, pos)
-            if m is not None:
-                append(self.tempo_ramp(self.take(m.end())))
-                continue
-            m = self.HAIRPIN(text, pos)
-            if m is not None:
-                append(self.dyn_ramp(self.take(m.end())))
-                continue
-            m = WORD(text, pos)
-            if m is None:
-                raise _GiveUp()
-            word, sp = self.take(m.end())
-            if word in _ITEM_KEYWORDS:
-                append(self.statement(word, sp))
+            if c == "|" or c == "}":
+                e = pos + 1
+                if c == "}":
+                    if not in_block:
+                        raise _GiveUp()
+                else:
+                    col = pos - line_start + 1
+                    sp = new(Span)
+                    setattr_(sp, "__dict__", {"file": file, "line": line, "col": col, "end_col": col + 1})
+                    bar = new(ast.BarLine)
+                    setattr_(bar, "__dict__", {"span": sp})
+                    append(bar)
             else:
-                append(ast.Word(word, sp))
+                m = STROKE(text, pos)
+                if m is None:
+                    m = REST(text, pos)
+                    if m is None:  # anything else: the general path
+                        self.pos, self.line, self.line_start = pos, line, line_start
+                        append(self.other())
+                        pos, line, line_start = self.pos, self.line, self.line_start
+                        continue
+                e = m.end()
+                if e < n and text[e] not in end_ok:
+                    raise _GiveUp()
+                tok = text[pos:e]
+                col = pos - line_start + 1
+                sp = new(Span)
+                setattr_(sp, "__dict__", {"file": file, "line": line, "col": col, "end_col": col + e - pos})
+                if c == "z":
+                    d = tok[1:]
+                    digits = d.rstrip(".")
+                    rest = new(ast.Rest)
+                    setattr_(rest, "__dict__", {"duration_q": _note_value(digits, d[len(digits):]), "span": sp})
+                    append(rest)
+                else:
+                    f = _stroke_fields(tok)
+                    if f is None:
+                        raise _GiveUp()
+                    st = new(StrokeTok)
+                    setattr_(st, "__dict__", {"mode": f[0], "hand": f[1], "duration_q": f[2], "location": f[3],
+                                              "drum": f[4], "dynamic": f[5], "text": tok, "span": sp})
+                    append(st)
+            # Skip what follows: most often one space before the next token.
+            if e < n and text[e] == " " and (e + 1 >= n or text[e + 1] not in blank):
+                pos = e + 1
+            else:
+                pos = SKIP(text, e).end()
+                if pos != e:
+                    k = text.count("\n", e, pos)
+                    if k:
+                        line += k
+                        line_start = text.rindex("\n", e, pos) + 1
+            if c == "}":
+                self.pos, self.line, self.line_start = pos, line, line_start
+                return tuple(out)
+
+    def other(self):
+        """An item that is not a stroke, a rest or a bar line."""
+        text, pos = self.text, self.pos
+        m = self.RAMP(text, pos)
+        if m is not None:
+            return self.tempo_ramp(self.take(m.end()))
+        m = self.HAIRPIN(text, pos)
+        if m is not None:
+            return self.dyn_ramp(self.take(m.end()))
+        m = self.WORD(text, pos)
+        if m is None:
+            raise _GiveUp()
+        word, sp = self.take(m.end())
+        if word in _ITEM_KEYWORDS:
+            return self.statement(word, sp)
+        return ast.Word(word, sp)
 
     def block(self) -> tuple:
         self.punct("{")

@@ -191,7 +191,10 @@ def _fmt_sizes() -> str:
 def read_header(items: list[ast.Node], rep: Reporter, base_dir: Path, main_display: str) -> Header:
     h = Header()
     seen: dict[type, ast.Span] = {}
+    music = (ast.StrokeTok, ast.Rest, ast.BarLine, ast.Word)  # most items: not header
     for it in items:
+        if type(it) in music:
+            continue
         if isinstance(it, (ast.Title, ast.Composer, ast.Seed, ast.Setup, ast.Library, ast.Performer)):
             if type(it) in seen and not isinstance(it, ast.Performer):
                 prev = seen[type(it)]
@@ -426,6 +429,7 @@ class Scheduler:
         self.tempo = TempoMap(C.DEFAULT_TEMPO_QBPM, S)
         # Drums a stroke may name without a lookup (none when the score declares none).
         self.drum_ids = frozenset(() if header.default_drum else (d.id for d in header.drums))
+        self.tick_cache: dict[int, tuple[Fraction, Ticks]] = {}  # see scaled()
         self.dyn = DynamicsMap(dynamic_intensity(C.DEFAULT_DYNAMIC))
         self.pending: list[_Pending] = []
         self.n_rolls = 0
@@ -562,10 +566,17 @@ class Scheduler:
         elif isinstance(n, ast.DynamicRamp):
             self.dyn_ramp(n)
 
-    @staticmethod
-    def scaled(d: Fraction, factor: Fraction) -> Ticks:
+    def scaled(self, d: Fraction, factor: Fraction) -> Ticks:
         """A written duration (quarters) under a tuplet factor, in ticks."""
-        t = _ticks(d)
+        # Note values are a few shared Fraction objects: remember their ticks by identity
+        # (hashing a Fraction costs more than converting it; the entry keeps d alive, so
+        # its id is not reused).
+        hit = self.tick_cache.get(id(d))
+        if hit is not None and hit[0] is d:
+            t = hit[1]
+        else:
+            t = _ticks(d)
+            self.tick_cache[id(d)] = (d, t)
         return t if factor is _ONE else _ratio(t, factor.numerator, factor.denominator)
 
     @staticmethod

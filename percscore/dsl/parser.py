@@ -313,12 +313,20 @@ def _parser() -> lark.Lark:
     return build_parser(transformer=_Builder())
 
 
+_BRACE_CHARS = re.compile(r'[{}"#]')  # the only characters _brace_problem acts on
+
+
 def _brace_problem(text: str) -> tuple[int, str] | None:
     """First unbalanced brace: (offset, "open"|"close"|"deep"), ignoring comments and
     strings; "deep" is the first '{' nested more than MAX_NESTING levels."""
     stack: list[int] = []
     i, n = 0, len(text)
-    while i < n:
+    search = _BRACE_CHARS.search
+    while True:
+        m = search(text, i)
+        if m is None:
+            break
+        i = m.start()
         ch = text[i]
         if ch == "#":
             j = text.find("\n", i)
@@ -333,9 +341,9 @@ def _brace_problem(text: str) -> tuple[int, str] | None:
             stack.append(i)
             if len(stack) > MAX_NESTING:
                 return i, "deep"
-        elif ch == "}":
-            if not stack:
-                return i, "close"
+        elif not stack:
+            return i, "close"
+        else:
             stack.pop()
         i += 1
     return (stack[-1], "open") if stack else None

@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import abc
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -58,13 +58,16 @@ from percscore.types import Timeline, TipTrajectory
 # enough to break playing-mode recognition of the simulated strokes, so it is off for
 # French; German strokes start from a rest just above the head and are small and slow,
 # and without a 6 mm dip the servo sag leaves some of them grazing or missing the head.
-TIME_ADVANCE_S = {("hybrid", "french"): -0.002, ("id", "french"): -0.002,
-                  ("hybrid", "german"): -0.001, ("id", "german"): -0.001}
-IMPACT_DIP_M = {"french": 0.0, "german": 0.006}
+TIME_ADVANCE_S = {("hybrid", "french"): -0.0004, ("id", "french"): -0.0004,
+                  ("hybrid", "german"): 0.001, ("id", "german"): 0.001}
+IMPACT_DIP_M = {"french": 0.0, "german": 0.010}
 IMPACT_DIP_HALF_WIDTH_S = 0.015
-# Extra dip for slow strokes: up to SLOW_DIP_M when the target's downward speed
-# SLOW_PROBE_S before the impact is 0, none above SLOW_SPEED_MPS.
-SLOW_DIP_M = 0.012
+# Extra dip for slow strokes: up to SLOW_DIP_M[grip] when the target's downward speed
+# SLOW_PROBE_S before the impact is 0, none above SLOW_SPEED_MPS.  French: 6 mm (12 mm
+# made a pp stroke arrive at 2.1 m/s instead of its target's 1.6-1.9 and flattened the
+# dynamics; the timing correction's extra dip catches a stroke that then grazes);
+# German strokes start from a rest just above the head and need the 12 mm.
+SLOW_DIP_M = {"french": 0.006, "german": 0.012}
 SLOW_SPEED_MPS = 2.5
 SLOW_PROBE_S = 0.012
 IMPACT_DIP_RELEASE_S = 0.004
@@ -73,6 +76,7 @@ IMPACT_DIP_RELEASE_S = 0.004
 REBOUND_ADVANCE_S = 0.010
 REBOUND_RISE_S = 0.006
 REBOUND_DECAY_S = 0.150
+REBOUND_EARLY_S = 0.0
 # Around each impact the fingers loosen (the "let it bounce" of timpani technique): the
 # fulcrum spring drops to this fraction of its stiffness, so the felt rebounds off the
 # head instead of being pressed on by a hand that is still coming down.
@@ -86,7 +90,20 @@ CARTESIAN_GAIN = 0.7
 FEEDBACK_OFF_BEFORE_S = 0.010
 FEEDBACK_OFF_AFTER_S = 0.030
 FEEDBACK_RAMP_S = 0.020
+# Only the vertical feedback is switched off around impacts (pressing down is what would
+# strike twice); the horizontal one stays on so the felt lands on its strike point.
+FEEDBACK_KEEP_XY = True
 FF_SMOOTHING = 0.5
+# The trunk follows a slow planned lean instead of taking part in each stroke: the full
+# IK is solved offline at every scheduled impact (where the reach is longest), the trunk
+# angles of those poses are joined by a shape-preserving cubic (held before the first and
+# after the last) and smoothed over TRUNK_SMOOTH_S, and the online IK then moves only
+# the arms.  Solved jointly at every tick, the
+# IK put part of each stroke's reversal into the trunk, whose feed-forward asked for
+# thousands of N m at an impact; saturated at its 250 N m the trunk then bent on for tens
+# of ms, the hands kept sinking after the impact and the felt struck again (double
+# bounces), and the strokes needing a lean (outer drums) landed 8-10 ms early.
+TRUNK_SMOOTH_S = 0.04
 
 
 @dataclass(frozen=True)
@@ -101,6 +118,7 @@ class Targets:
     dt: float
     feedback: np.ndarray   # (T, 2) weight of the Cartesian feedback, 0 around impacts
     relax: np.ndarray      # (T, 2) bool: the fingers loosen the grip (around impacts)
+    impact_ticks: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))   # (N,) ticks of the scheduled impacts, sorted
 
 
 def _hermite(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -134,7 +152,8 @@ def _rebound_advance(t: np.ndarray, impacts: np.ndarray) -> tuple[np.ndarray, np
         nxt = impacts[k + 1] if k + 1 < len(impacts) else np.inf
         decay = float(min(REBOUND_DECAY_S, 0.5 * (nxt - ti)))
         decay = max(decay, 2.0 * A)   # keeps t + a(t) increasing
-        t0, t1, t2 = ti - rise / 2, ti + rise / 2, ti + rise / 2 + decay
+        tc = ti - REBOUND_EARLY_S
+        t0, t1, t2 = tc - rise / 2, tc + rise / 2, tc + rise / 2 + decay
         up = (t >= t0) & (t < t1)
         s = (t[up] - t0) / rise
         a[up] += A * (3 * s**2 - 2 * s**3)
@@ -145,10 +164,35 @@ def _rebound_advance(t: np.ndarray, impacts: np.ndarray) -> tuple[np.ndarray, np
     return a, da
 
 
+def _learned_advance(t: np.ndarray, impacts: np.ndarray, strokes: np.ndarray,
+                     corrections: dict[int, float]) -> tuple[np.ndarray, np.ndarray]:
+    """Per-stroke advance L(t) (s) and its derivative from a first pass's timing errors.
+
+    L is the stroke's measured lateness at its own impact, interpolated linearly between
+    one hand's consecutive impacts and held before the first and after the last, so each
+    approach is commanded that much earlier (or later) and the warped time stays monotonic.
+    """
+    if not corrections or not len(impacts):
+        return np.zeros_like(t), np.zeros_like(t)
+    order = np.argsort(impacts)
+    ti = impacts[order]
+    c = np.array([corrections.get(int(k), 0.0) for k in strokes[order]])
+    L = np.interp(t, ti, c)
+    return L, np.gradient(L, t) if len(t) > 1 else np.zeros_like(t)
+
+
 def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, control: str, settings) -> Targets:
-    """The commanded targets: advanced in time, with the impact dips, at the task rate."""
+    """The commanded targets: advanced in time, with the impact dips, at the task rate.
+
+    ``settings.corrections`` (stroke -> s) and ``settings.extra_dip`` (stroke -> m) come
+    from a first pass (simulation.py's timing correction): how late each stroke landed,
+    and a deeper dip for strokes that did not reach the head.
+    """
     T = len(traj.t)
     dt = 1.0 / traj.rate_hz
+    corrections = dict(settings.corrections)
+    extra_dip = dict(settings.extra_dip)
+    shifts = {k: (dx, dy) for k, dx, dy in settings.shifts}
     adv = TIME_ADVANCE_S[control, timeline.grip] if settings.time_advance_s is None else settings.time_advance_s
     dip = IMPACT_DIP_M[timeline.grip] if settings.impact_dip_m is None else settings.impact_dip_m
     # ctrl is held for a whole tick: aim at the middle of it.
@@ -162,20 +206,30 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                 x[:, col] = (s * REST_TIP[0], REST_TIP[1], REST_TIP[2])
                 continue
             row = traj.hands.index(h)
-            imps = np.sort(traj.impact_t[traj.impact_hand == row])
+            sel = traj.impact_hand == row
+            order = np.argsort(traj.impact_t[sel])
+            imps = traj.impact_t[sel][order]
+            imp_strokes = traj.impact_stroke[sel][order]
             if warp:
                 a, da = _rebound_advance(traj.t, imps)
-                tq, rate = traj.t + adv + dt / 2 + a, 1.0 + da
+                lrn, dl = _learned_advance(traj.t, imps, imp_strokes, corrections)
+                tq, rate = traj.t + adv + dt / 2 + a + lrn, 1.0 + da + dl
             else:
                 tq, rate = traj.t, np.ones(T)
             p, pv = _hermite(traj.t, traj.tip[row], traj.vel[row], tq)
             pv = pv * rate[:, None]
-            for ti in imps:
+            if shifts and len(imps):
+                # a first pass's landing error on the head, removed stroke by stroke
+                for c in range(2):
+                    sh = np.array([-shifts.get(int(k), (0.0, 0.0))[c] for k in imp_strokes])
+                    p[:, c] += np.interp(tq if warp else traj.t, imps, sh)
+            for ti, stroke in zip(imps, imp_strokes):
                 # Slow, small strokes (soft tuplets, German rests) get a dip whatever the grip:
                 # their servo lag would leave them grazing the head.
                 k0 = int(np.clip(round((ti - SLOW_PROBE_S) * traj.rate_hz), 0, T - 1))
                 v_down = max(0.0, -float(traj.vel[row, k0, 2]))
-                dip_k = max(dip, SLOW_DIP_M * float(np.clip(1.0 - v_down / SLOW_SPEED_MPS, 0.0, 1.0)))
+                dip_k = max(dip, SLOW_DIP_M[timeline.grip] * float(np.clip(1.0 - v_down / SLOW_SPEED_MPS, 0.0, 1.0)))
+                dip_k += extra_dip.get(int(stroke), 0.0)
                 # cos² bump, slow in (IMPACT_DIP_HALF_WIDTH_S) and quick out (..._RELEASE_S):
                 # once the felt has hit, the arm must not press on and strike twice.
                 w = np.where(tq < ti, IMPACT_DIP_HALF_WIDTH_S, IMPACT_DIP_RELEASE_S)
@@ -199,7 +253,9 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
             dist = np.maximum(lo - traj.t, traj.t - hi)   # < 0 inside the window
             fb[:, col] = np.minimum(fb[:, col], np.clip(dist / FEEDBACK_RAMP_S, 0.0, 1.0))
             relax[:, col] |= (traj.t >= ti - GRIP_RELAX_BEFORE_S) & (traj.t <= ti + GRIP_RELAX_AFTER_S)
-    return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt, feedback=fb, relax=relax)
+    ticks = np.unique(np.clip(np.round((np.asarray(traj.impact_t) - adv) * traj.rate_hz).astype(int), 0, T - 1))
+    return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt, feedback=fb, relax=relax,
+                   impact_ticks=ticks)
 
 
 class Controller(abc.ABC):
@@ -225,8 +281,32 @@ class Controller(abc.ABC):
 
     def initial_posture(self) -> np.ndarray:
         r = self.layer.settle(self.layer.seed(), self.targets.x[0])
-        self.q = r.q
-        return r.q.copy()
+        self.trunk_ref, self.trunk_vel = self._plan_trunk(r.q)
+        self.q = r.q.copy()
+        self.q[:3] = self.trunk_ref[0]
+        self.q = self.layer.settle(self.q, self.targets.x[0], trunk=self.trunk_ref[0]).q
+        return self.q.copy()
+
+    def _plan_trunk(self, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Trunk angles (T, 3) rad and their rates (T, 3) rad/s: the full IK's trunk at
+        the impacts, interpolated and smoothed (see TRUNK_SMOOTH_S)."""
+        from scipy.interpolate import PchipInterpolator
+
+        tg = self.targets
+        T = len(tg.x)
+        ks = np.unique(np.r_[0, tg.impact_ticks, T - 1])
+        q = q0.copy()
+        samples = np.zeros((len(ks), 3))
+        for j, k in enumerate(ks):
+            q = self.layer.settle(q, tg.x[k], iterations=8).q
+            samples[j] = q[:3]
+        t = np.arange(T)
+        raw = PchipInterpolator(ks, samples, axis=0)(t) if len(ks) > 1 else np.repeat(samples, T, axis=0)
+        w = max(1, int(round(TRUNK_SMOOTH_S / tg.dt)) | 1)
+        pad = np.pad(raw, ((w // 2, w // 2), (0, 0)), mode="edge")
+        ker = np.ones(w) / w
+        ref = np.stack([np.convolve(pad[:, c], ker, mode="valid") for c in range(3)], axis=1)
+        return ref, np.gradient(ref, tg.dt, axis=0)
 
     def _write(self, d: mujoco.MjData, q: np.ndarray, qd: np.ndarray, tau: np.ndarray | None) -> None:
         u = q + self.kd * qd / self.kp
@@ -257,8 +337,9 @@ class HybridController(Controller):
 
     def apply(self, d: mujoco.MjData, k: int) -> None:
         tg = self.targets
-        r = self.layer.solve(self.q, tg.x[k])
+        r = self.layer.solve(self.q, tg.x[k], trunk=self.trunk_ref[k])
         qd = r.pinv @ tg.v[k].reshape(6)
+        qd[:3] = self.trunk_vel[k]
         # q̈_t by finite difference, low-passed: the target's velocity reversal at an impact
         # is the membrane's job, not a torque spike the arm should fight it with.
         qdd_raw = (qd - self.qd_prev) / tg.dt if k > 0 else np.zeros(17)
@@ -269,7 +350,10 @@ class HybridController(Controller):
         # rebounds) is mapped into joint space and added to the target posture.
         x_sim = d.geom_xpos[self.heads].copy()
         x_sim[:, 2] -= C.MALLET_HEAD_RADIUS_M
-        e = ((tg.x_now[k] - x_sim) * tg.feedback[k][:, None]).reshape(6)
+        w = np.repeat(tg.feedback[k][:, None], 3, axis=1)
+        if FEEDBACK_KEEP_XY:
+            w[:, :2] = 1.0
+        e = ((tg.x_now[k] - x_sim) * w).reshape(6)
         q_cmd = np.clip(r.q + CARTESIAN_GAIN * (r.pinv @ e), self.layer.lower, self.layer.upper)
         m, di = self.scene.model, self.di
         di.qpos[self.layer.qadr] = r.q
@@ -296,10 +380,11 @@ class JointPDController(Controller):
         q0 = super().initial_posture()
         q = q0
         for k in range(len(self.targets.x)):
-            r = self.layer.solve(q, self.targets.x[k])
+            r = self.layer.solve(q, self.targets.x[k], trunk=self.trunk_ref[k])
             q = r.q
             self.q_ref[k] = q
             self.qd_ref[k] = r.pinv @ self.targets.v[k].reshape(6)
+            self.qd_ref[k, :3] = self.trunk_vel[k]
         return q0
 
     def apply(self, d: mujoco.MjData, k: int) -> None:

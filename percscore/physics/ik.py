@@ -84,6 +84,12 @@ class KinematicLayer:
         self.q_pref = np.concatenate([np.zeros(3), pref, pref])
         self.p_w = np.concatenate([[TRUNK_POSTURE_WEIGHT] * 3, POSTURE_WEIGHT, POSTURE_WEIGHT])
         self.winv = 1.0 / np.concatenate([[TRUNK_METRIC] * 3, ARM_METRIC, ARM_METRIC])
+        # The same with the trunk frozen (its angles given): for the online solves, where
+        # the trunk follows a slow planned lean (see control.py) and only the arms strike.
+        self.winv_arms = self.winv.copy()
+        self.winv_arms[:3] = 0.0
+        self.p_w_arms = self.p_w.copy()
+        self.p_w_arms[:3] = 0.0
         self._jp = np.zeros((3, m.nv))
         self._J = np.zeros((6, 17))
         self._Je = np.zeros((6, 17))
@@ -133,9 +139,16 @@ class KinematicLayer:
         return JW.T @ np.linalg.inv(JW @ J.T + self._lam6)
 
     def solve(self, q0: np.ndarray, targets: np.ndarray, iterations: int = C.IK_ITERATIONS,
-              posture: bool = True) -> IKResult:
-        """Move ``q0`` (17,) towards tips on ``targets`` (2, 3)."""
+              posture: bool = True, trunk: np.ndarray | None = None) -> IKResult:
+        """Move ``q0`` (17,) towards tips on ``targets`` (2, 3).
+
+        ``trunk`` (3,) rad: hold the trunk at these angles and move only the arms.
+        """
         q = q0.copy()
+        winv, p_w = self.winv, self.p_w
+        if trunk is not None:
+            q[:3] = trunk
+            winv, p_w = self.winv_arms, self.p_w_arms
         P = np.zeros((17, 6))
         e = np.zeros((2, 3))
         # The posture step is projected with the first-order null space, so a large one
@@ -144,16 +157,16 @@ class KinematicLayer:
             x = self.forward(q)
             e = targets - x
             J = self.jacobian(x)
-            P = self.pinv(J)
+            P = self.pinv(J, winv)
             dq = P @ e.reshape(6)
             # A joint at its limit that the step would push further is frozen (its column
             # removed) and the step recomputed, so the other joints take over the task.
             blocked = ((q <= self.lower + 1e-6) & (dq < 0)) | ((q >= self.upper - 1e-6) & (dq > 0))
             if blocked.any():
-                P = self.pinv(J, np.where(blocked, 0.0, self.winv))
+                P = self.pinv(J, np.where(blocked, 0.0, winv))
                 dq = P @ e.reshape(6)
             if posture and it < iterations:
-                dpost = POSTURE_GAIN * self.p_w * (self.q_pref - q)
+                dpost = POSTURE_GAIN * p_w * (self.q_pref - q)
                 el = self.d.xpos[self._elbow_idx]                       # (2, 3)
                 star = self.d.xpos[self._shoulder_idx] + self._elbow_offset
                 Je = np.stack([self._point_jac(self.elbow_body[k], el[k], self._elbow_cols[k]) for k in range(2)])
@@ -167,9 +180,10 @@ class KinematicLayer:
         # forward pass cheaper than measuring it again.
         return IKResult(q=q, err_m=np.sqrt((e * e).sum(axis=1)), pinv=P)
 
-    def settle(self, q0: np.ndarray, targets: np.ndarray, iterations: int = 100) -> IKResult:
+    def settle(self, q0: np.ndarray, targets: np.ndarray, iterations: int = 100,
+               trunk: np.ndarray | None = None) -> IKResult:
         """Many iterations from a cold start (the initial posture); err_m measured."""
-        r = self.solve(q0, targets, iterations=iterations)
+        r = self.solve(q0, targets, iterations=iterations, trunk=trunk)
         r.err_m = np.linalg.norm(targets - self.forward(r.q), axis=1)
         return r
 

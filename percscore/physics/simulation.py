@@ -53,6 +53,12 @@ class SimSettings:
     max_joint_speed: float = C.MAX_JOINT_SPEED
     fine_timestep_s: float = C.FINE_TIMESTEP_S
     coarse_timestep_s: float = C.COARSE_TIMESTEP_S
+    # Timing correction (see run_simulation): on by default; the per-stroke corrections
+    # (stroke, s) and extra dips (stroke, m) are what a first pass measured.
+    correct_timing: bool = True
+    corrections: tuple[tuple[int, float], ...] = ()
+    extra_dip: tuple[tuple[int, float], ...] = ()
+    shifts: tuple[tuple[int, float, float], ...] = ()   # (stroke, dx, dy) m: landing error
 
 
 def _instability(timeline: Timeline, t: float, reason: str) -> PercscoreError:
@@ -122,9 +128,86 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
     return run_simulation(timeline, trajectory, control=control, progress=progress, settings=settings)[0]
 
 
+# Timing correction: a second pass is run when a first one left a stroke more than
+# CORRECT_IF_ABOVE_S off its scored time, or missing.  Each stroke's command is then
+# shifted by CORRECTION_GAIN times its measured error, and a missed stroke gets
+# MISSED_EXTRA_DIP_M more dip (an iterative-learning step, as a player adjusts in
+# rehearsal).  The servo lag differs per stroke (its speed, the posture, the other arm):
+# one constant advance leaves a 3-6 ms tail on fast rolls and soft strokes.
+CORRECT_IF_ABOVE_S = 0.0015
+CORRECTION_GAIN = 1.0
+MISSED_EXTRA_DIP_M = 0.006
+MAX_PASSES = 3   # the best pass (fewest missed strokes, then smallest worst error) is kept
+# A center stroke must land on the axis (5 cm off it the (1,1) mode is only 14 dB down,
+# instrument.py): one farther than CENTER_TOLERANCE_M from its strike point also asks
+# for another pass, and every correction pass also moves each stroke's target by its
+# landing error (the felt slides a few mm on the head as the arm recoils).
+CENTER_TOLERANCE_M = 0.002
+
+
 def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
                    progress: ProgressFn | None = None,
                    settings: SimSettings | None = None) -> tuple[Performance, SimStats]:
+    """Play ``trajectory`` (see :func:`_run_once`), with the timing correction: while a
+    pass lands a stroke more than CORRECT_IF_ABOVE_S off (or misses one), another pass
+    with the accumulated per-stroke corrections is run, up to MAX_PASSES; the best pass
+    is returned."""
+    from dataclasses import replace
+
+    settings = settings or SimSettings()
+    if not settings.correct_timing:
+        return _run_once(timeline, trajectory, control=control, progress=progress, settings=settings)
+    best = None
+    for p in range(MAX_PASSES):
+        part = None if progress is None else (lambda f, p=p: progress((p + f) / MAX_PASSES))
+        perf, stats = _run_once(timeline, trajectory, control=control, progress=part, settings=settings)
+        errs = {im.stroke: im.time_s - im.score_time_s for im in perf.impacts if im.stroke is not None}
+        worst = max((abs(e) for e in errs.values()), default=0.0)
+        offs = _landing_errors(perf, trajectory)
+        off_center = max((math.hypot(*offs[s.index]) for s in timeline.strokes
+                          if s.location == "center" and s.index in offs), default=0.0)
+        score = (len(perf.missing), max(worst, 0.75 * off_center))
+        if best is None or score < best[0]:
+            best = (score, perf, stats)
+        if not perf.missing and worst <= CORRECT_IF_ABOVE_S and off_center <= CENTER_TOLERANCE_M:
+            break
+        sh = {k: (dx, dy) for k, dx, dy in settings.shifts}
+        for k, (dx, dy) in offs.items():
+            ox, oy = sh.get(k, (0.0, 0.0))
+            sh[k] = (ox + dx, oy + dy)
+        corr = dict(settings.corrections)
+        for k, e in errs.items():
+            corr[k] = corr.get(k, 0.0) + CORRECTION_GAIN * e
+        dips = dict(settings.extra_dip)
+        for k in perf.missing:
+            dips[k] = dips.get(k, 0.0) + MISSED_EXTRA_DIP_M
+        settings = replace(settings, corrections=tuple(sorted(corr.items())), extra_dip=tuple(sorted(dips.items())),
+                           shifts=tuple(sorted((k, dx, dy) for k, (dx, dy) in sh.items())))
+    if progress is not None:
+        progress(1.0)
+    return best[1], best[2]
+
+
+def _landing_errors(perf: Performance, trajectory: TipTrajectory) -> dict[int, tuple[float, float]]:
+    """stroke -> (dx, dy) m: where its membrane impact landed minus the aimed point."""
+    from percscore import instrument
+
+    place = {p.drum.id: p for p in instrument.place_drums(perf.timeline.drums, perf.timeline.setup)}
+    aim = {int(k): trajectory.impact_point[j] for j, k in enumerate(trajectory.impact_stroke)}
+    out = {}
+    for im in perf.impacts:
+        if im.stroke is None or im.surface != "membrane" or im.stroke not in aim:
+            continue
+        p = place[im.drum]
+        x = p.center[0] + im.r_over_R * p.radius_m * math.cos(im.theta_rad)
+        y = p.center[1] + im.r_over_R * p.radius_m * math.sin(im.theta_rad)
+        out[im.stroke] = (x - float(aim[im.stroke][0]), y - float(aim[im.stroke][1]))
+    return out
+
+
+def _run_once(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
+              progress: ProgressFn | None = None,
+              settings: SimSettings | None = None) -> tuple[Performance, SimStats]:
     """Play ``trajectory`` with the MuJoCo percussionist of ``timeline``'s setup.
 
     control : "hybrid" (online IK + inverse-dynamics feed-forward + PD, the default) or

@@ -32,3 +32,13 @@ def french_id():
 @pytest.fixture(scope="session")
 def german():
     return _run("short-german.pscore")
+
+
+@pytest.fixture(scope="session")
+def four_drums():
+    """The sound stage's four-drum score (outer drums at the ends of a 170-degree arc,
+    center and rim strokes, a stroke at every dynamic), hybrid."""
+    path = Path(__file__).parent.parent / "sound" / "scores" / "chain.pscore"
+    tl = pipeline.compile_file(path)
+    plan, traj = pipeline.plan(tl)
+    return tl, plan, traj, simulate(tl, traj)

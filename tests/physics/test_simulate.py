@@ -17,7 +17,7 @@ def _correct(perf):
     return [i for i in perf.impacts if i.stroke is not None and i.surface == "membrane" and i.drum == drums[i.stroke]]
 
 
-@pytest.mark.parametrize("which", ["french", "german", "french_id"])
+@pytest.mark.parametrize("which", ["french", "german", "french_id", "four_drums"])
 def test_every_stroke_gets_exactly_one_impact_on_its_drum(which, request):
     tl, _, _, perf = request.getfixturevalue(which)
     good = _correct(perf)
@@ -27,12 +27,29 @@ def test_every_stroke_gets_exactly_one_impact_on_its_drum(which, request):
     assert [i.time_s for i in perf.impacts] == sorted(i.time_s for i in perf.impacts)
 
 
-@pytest.mark.parametrize("which", ["french", "german"])
+@pytest.mark.parametrize("which", ["french", "german", "four_drums"])
 def test_strokes_land_on_time(which, request):
     _, _, _, perf = request.getfixturevalue(which)
     err = np.array([(i.time_s - i.score_time_s) * 1000 for i in _correct(perf)])
-    assert np.median(np.abs(err)) <= 1.5
-    assert np.abs(err).max() <= 6.0
+    assert np.median(np.abs(err)) <= 1.0
+    assert np.abs(err).max() <= 3.0
+
+
+def test_four_drums_no_double_bounce_and_center_on_axis(four_drums):
+    """Outer drums land as timely as the inner ones, every contact is one short bounce
+    (no resting felt, no re-contact: the stray list is empty) and the center stroke hits
+    the axis, where the sound's (1,1) mode is not excited."""
+    tl, _, _, perf = four_drums
+    strokes = {s.index: s for s in tl.strokes}
+    assert {s.drum for s in tl.strokes} == {"d32", "d29", "d26", "d23"}
+    assert [i for i in perf.impacts if i.stroke is None] == []
+    for im in _correct(perf):
+        assert 3.0 <= im.contact_ms <= 7.0, (im.stroke, im.contact_ms)
+        assert im.peak_force_n < 400.0, (im.stroke, im.peak_force_n)
+        if strokes[im.stroke].drum in ("d32", "d23"):
+            assert abs(im.time_s - im.score_time_s) <= 0.002
+    center = [im for im in _correct(perf) if strokes[im.stroke].location == "center"]
+    assert len(center) == 1 and center[0].r_over_R < 0.01
 
 
 @pytest.mark.parametrize("which", ["french", "german"])

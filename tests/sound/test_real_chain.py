@@ -111,8 +111,6 @@ def test_center_stroke_weakens_the_principal_as_its_position_predicts(chain, loc
     assert measured > 3.0
 
 
-@pytest.mark.xfail(strict=True, reason="the simulated center stroke lands at r/R ≈ 0.14 (hands 5 cm off the "
-                                       "axis); 30 dB needs r/R < 0.01, see docs/sound.md")
 def test_center_stroke_30db_below_one_third(chain, locations):
     assert _principal_db(chain, locations["one-third"]) - _principal_db(chain, locations["center"]) >= 30.0
 

@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import functools
 import io
+from concurrent.futures import ThreadPoolExecutor
 import re
+import threading
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Sequence
@@ -60,7 +62,10 @@ def musicxml_bytes(score: stream.Score) -> bytes:
 def _verovio_resources() -> str:
     import verovio
 
-    return verovio.toolkit(False).getResourcePath()
+    # Called from inside _svg_pages (on the verovio thread already) and from elsewhere.
+    if threading.current_thread().name.startswith("verovio"):
+        return verovio.toolkit(False).getResourcePath()
+    return _VEROVIO_THREAD.submit(lambda: verovio.toolkit(False).getResourcePath()).result()
 
 
 @functools.lru_cache(maxsize=None)
@@ -88,8 +93,19 @@ def _advances() -> dict[str, float]:
     return out
 
 
+# verovio loads its fonts into state bound to the first thread that uses it: a toolkit
+# made later on another thread (the preview's worker, after a sheet written on the main
+# thread, or the reverse) finds no fonts and reads nothing.  So every verovio call runs on
+# this one thread, whichever thread asks for a sheet.
+_VEROVIO_THREAD = ThreadPoolExecutor(max_workers=1, thread_name_prefix="verovio")
+
+
 def svg_pages(musicxml: bytes, *, legend: bool = True) -> list[str]:
     """Render MusicXML to one SVG document per A4 page (legend at the foot of page 1)."""
+    return _VEROVIO_THREAD.submit(_svg_pages, musicxml, legend).result()
+
+
+def _svg_pages(musicxml: bytes, legend: bool) -> list[str]:
     import verovio
 
     tk = verovio.toolkit()

@@ -405,6 +405,36 @@ _PLACEHOLDERS: tuple[tuple[str, str], ...] = (
 )
 
 
+def _copy_value(v):
+    """What ``copy.deepcopy`` makes of a parser value, without copying the AST nodes.
+
+    The AST is immutable (frozen dataclasses, tuples, strings), so it is shared.  lark's
+    Trees (the lists of items being collected) get new child lists: lark's LALR child
+    filter appends to a list it took from the value stack.  Tokens are copied as
+    ``Token.__deepcopy__`` copies them (without their end position), which is what the
+    spans of the diagnostics after a recovery have always been made from.
+    """
+    if isinstance(v, Token):
+        return Token(v.type, v.value, v.start_pos, v.line, v.column)
+    if isinstance(v, lark.Tree):
+        return type(v)(v.data, [_copy_value(c) for c in v.children], meta=v._meta)
+    if isinstance(v, list):
+        return [_copy_value(c) for c in v]
+    return v
+
+
+def _copy(ip):
+    """``ip.copy()`` with the same values, made by copying lists instead of deep-copying
+    every AST node parsed so far (which took tens of seconds for an error near the end of
+    a long file)."""
+    try:
+        c = ip.copy(deepcopy_values=False)
+    except TypeError:  # a lark without the option
+        return ip.copy()
+    c.parser_state.value_stack = [_copy_value(v) for v in ip.parser_state.value_stack]
+    return c
+
+
 def _recover(e: UnexpectedToken) -> None:
     """Feed a stand-in for what was expected, then the offending token again."""
     ip = e.interactive_parser
@@ -413,12 +443,12 @@ def _recover(e: UnexpectedToken) -> None:
     for term, value in _PLACEHOLDERS:
         if term not in e.expected:
             continue
-        trial = ip.copy()
+        trial = _copy(ip)
         try:
             trial.feed_token(Token(term, value))
         except UnexpectedInput:
             continue
-        again = trial.copy()
+        again = _copy(trial)
         try:
             again.feed_token(e.token)
             trial = again

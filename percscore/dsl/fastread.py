@@ -7,12 +7,15 @@ lark's contextual lexer does (the same terminal regexes, taken from the built la
 parser, tried in lark's priority order in each parser state) and builds the same nodes
 with the same spans as ``parser._Builder``.
 
-It only ever *accepts*: at the first thing it is not sure of — a syntax error, a token
-the builder would report (``R5``, ``z.``), two tokens written together where a keyword
-or number could run on — it gives up (returns None) and ``parse_text`` parses the file
-with lark, which reports every problem with its recovery and messages.  So its output
-for any input is either lark's own result or nothing; tests/dsl/test_fastread.py holds it
-to that on the examples, on generated scores and on random token soup.
+It only ever *accepts*: at the first thing it is not sure of — a syntax error, a rare
+construct written oddly, two tokens written together where a keyword or number could run
+on — it gives up (returns None) and ``parse_text`` parses the file with lark, which
+reports every problem with its recovery and messages.  Mistakes inside a stroke or a
+rest (``R5``, ``z.``: the usual typo in a long score) it reports itself, through the
+builder's own code, so a typo does not cost a lark parse of the whole file.  Its output
+for any input is lark's own result (items and diagnostics) or nothing;
+tests/dsl/test_fastread.py holds it to that on the examples, on generated scores and on
+random token soup.
 """
 
 from __future__ import annotations
@@ -24,7 +27,9 @@ from typing import Callable
 
 from percscore.dsl import ast
 from percscore.dsl.constants import LOCATION_LETTERS, MODE_SYMBOLS, NOTE_VALUES
-from percscore.dsl.parser import _STROKE_RE, _parser, note_value_q
+from lark import Token
+
+from percscore.dsl.parser import _CONTEXT, _STROKE_RE, _Builder, _Context, _parser, note_value_q
 from percscore.dsl.report import Reporter
 from percscore.types import DYNAMICS
 
@@ -41,6 +46,9 @@ _ITEM_KEYWORDS = frozenset((
     "include", "mode", "location", "dynamic", "grip", "sticking", "roll", "repeat", "tuplet",
     "triplet", "pattern"))
 _DIRECTIVES = frozenset(("mode", "location", "dynamic", "grip", "sticking"))
+
+
+_BUILDER = _Builder()  # for the mistakes: its messages, reported as the lark parse would
 
 
 class _GiveUp(Exception):
@@ -155,6 +163,10 @@ class _Reader:
             return None
         return self.take(m.end())
 
+    def token(self, kind: str, value: str, pos: int, line: int, col: int) -> Token:
+        """The lark Token the builder would have been given (to report a mistake)."""
+        return Token(kind, value, pos, line, col, line, col + len(value), pos + len(value))
+
     def rspan(self, first: ast.Span, last: ast.Span) -> ast.Span:
         """``_Builder.rspan``: from the first token to the last one on the same line."""
         if last.line == first.line:
@@ -215,17 +227,23 @@ class _Reader:
                 if c == "z":
                     d = tok[1:]
                     digits = d.rstrip(".")
-                    rest = new(ast.Rest)
-                    setattr_(rest, "__dict__", {"duration_q": _note_value(digits, d[len(digits):]), "span": sp})
-                    append(rest)
+                    try:
+                        value = _note_value(digits, d[len(digits):])
+                    except _GiveUp:  # a mistake: the builder reports it
+                        append(_BUILDER.rest([self.token("REST", tok, pos, line, col)]))
+                    else:
+                        rest = new(ast.Rest)
+                        setattr_(rest, "__dict__", {"duration_q": value, "span": sp})
+                        append(rest)
                 else:
                     f = _stroke_fields(tok)
-                    if f is None:
-                        raise _GiveUp()
-                    st = new(StrokeTok)
-                    setattr_(st, "__dict__", {"mode": f[0], "hand": f[1], "duration_q": f[2], "location": f[3],
-                                              "drum": f[4], "dynamic": f[5], "text": tok, "span": sp})
-                    append(st)
+                    if f is None:  # a mistake: the builder reports it
+                        append(_BUILDER.parse_stroke(self.token("STROKE", tok, pos, line, col)))
+                    else:
+                        st = new(StrokeTok)
+                        setattr_(st, "__dict__", {"mode": f[0], "hand": f[1], "duration_q": f[2], "location": f[3],
+                                                  "drum": f[4], "dynamic": f[5], "text": tok, "span": sp})
+                        append(st)
             # Skip what follows: most often one space before the next token.
             if e < n and text[e] == " " and (e + 1 >= n or text[e + 1] not in blank):
                 pos = e + 1
@@ -305,11 +323,13 @@ class _Reader:
                 if key is None:
                     return ast.Performer(height, mass, ksp)
         if kw == "roll":
+            start, line = self.pos, self.line
             tok, ssp = self.expect("STROKE")
             f = _stroke_fields(tok)
-            if f is None:
-                raise _GiveUp()
-            stroke = ast.StrokeTok(f[0], f[1], f[2], f[3], f[4], f[5], tok, ssp)
+            if f is None:  # a mistake: the builder reports it
+                stroke = _BUILDER.parse_stroke(self.token("STROKE", tok, start, line, ssp.col))
+            else:
+                stroke = ast.StrokeTok(f[0], f[1], f[2], f[3], f[4], f[5], tok, ssp)
             last = ssp
             per_note = per_second = None
             m = self.WORD(self.text, self.pos)
@@ -378,10 +398,18 @@ class _Reader:
                                self.rspan(kind[1], usp), tsp, asp)
 
 
-def read(text: str, file: str) -> tuple | None:
-    """The items of a well-formed file exactly as lark + ``_Builder`` make them, or None
-    when the text has anything this reader does not vouch for (lark then parses it)."""
+def read(text: str, file: str, rep: Reporter) -> tuple | None:
+    """The items of a file exactly as lark + ``_Builder`` make them, or None when the text
+    has anything this reader does not vouch for (lark then parses it).
+
+    Token mistakes (``R5``, ``z.``, ``R4!fff``) are reported to ``rep`` by the builder's
+    own code, as during a lark parse; after None the caller takes them back
+    (``Reporter.mark``/``rollback``).
+    """
+    token = _CONTEXT.set(_Context(file, rep))
     try:
         return _Reader(text, file).items(in_block=False)
     except (_GiveUp, RecursionError):
         return None
+    finally:
+        _CONTEXT.reset(token)

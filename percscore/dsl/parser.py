@@ -472,9 +472,15 @@ def parse_text(text: str, file: str, rep: Reporter, *, fast: bool = True) -> ast
     # it does not vouch for is parsed by lark below, with lark's error recovery.
     from percscore.dsl import fastread  # imported here: it builds on this module
 
-    items = fastread.read(text, file) if fast else None
-    if items is not None:
-        return ast.Score(file, items)
+    if fast:
+        # The reader reports token mistakes (R5, z.) through the builder, as lark's parse
+        # would; when it gives up, those reports are taken back and lark parses.
+        mark = rep.mark()
+        items = fastread.read(text, file, rep)
+        if items is not None:
+            rep.diagnostics[mark[0]:] = sorted(rep.diagnostics[mark[0]:], key=lambda d: (d.line, d.col))
+            return ast.Score(file, items)
+        rep.rollback(mark)
     errors: list[tuple[ast.Span, str, str | None]] = []
     seen_lines: set[int] = set()
 

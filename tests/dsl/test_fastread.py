@@ -25,19 +25,25 @@ SOURCES = {p.name: p.read_text(encoding="utf-8") for p in sorted(EXAMPLES.rglob(
 FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
-def lark_items(text: str):
+def parsed(text: str, fast: bool):
+    """The AST (None when it did not parse) and every diagnostic, as printed."""
     rep = Reporter()
-    score = parse_text(text, "f.pscore", rep, fast=False)
-    return None if score is None or rep.errors else score.items
+    score = parse_text(text, "f.pscore", rep, fast=fast)
+    return (None if score is None else score.items), [(d.severity, d.format()) for d in rep.diagnostics]
+
+
+def read_fast(text: str) -> bool:
+    """Whether the fast reader reads the text (instead of giving up)."""
+    rep = Reporter()
+    rep.add_source("f.pscore", text)
+    return fastread.read(text, "f.pscore", rep) is not None
 
 
 def agree(text: str) -> bool:
-    """True when the fast reader read the text (and then it must equal lark's AST)."""
-    fast = fastread.read(text, "f.pscore")
-    if fast is None:
-        return False
-    assert fast == lark_items(text), text
-    return True
+    """True when the fast reader read the text; either way parse_text's result (AST and
+    diagnostics) is lark's."""
+    assert parsed(text, fast=True) == parsed(text, fast=False), text
+    return read_fast(text)
 
 
 @pytest.mark.parametrize("name", sorted(SOURCES))
@@ -66,11 +72,17 @@ def test_corners_read_as_lark_reads_them(text):
 
 
 @pytest.mark.parametrize("text", [
-    "R5", "R4x", "z.", "roll R at 7", "tuplet 0:2 { R }", "tempo 3=60", "R4|}", "{", "R4{",
+    "roll R at 7", "tuplet 0:2 { R }", "tempo 3=60", "R4|}", "{", "R4{", "R5 R4 {",
     "accel to 100 over 2bars", "meter 4/4x", "R4 L\x0bR", 'title "x', "accel tofu 100 over 1 bar",
 ])
-def test_what_the_builder_or_grammar_rejects_goes_to_lark(text):
-    assert fastread.read(text, "f.pscore") is None
+def test_what_the_grammar_rejects_goes_to_lark(text):
+    assert not agree(text)
+
+
+@pytest.mark.parametrize("text", ["R5", "R4 L4x R", "z. z4", "R4!fff |", "roll R5 at 16", "R4 L R L | " * 50 + "R5"])
+def test_typos_in_strokes_are_reported_by_the_fast_reader_as_lark_reports_them(text):
+    assert agree(text)
+    assert any(sev == "error" for sev, _ in parsed(text, fast=True)[1])
 
 
 ATOMS = [

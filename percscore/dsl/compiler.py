@@ -948,7 +948,7 @@ def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, b
     bi = 0
     no, start, _, m = sbars[0]
     beat_den = 4 * S  # beat = 1 + (q - start)·m[1] / (4·S)
-    time, time_bpm = cur.time, cur.time_bpm
+    stroke_times = cur.stroke
     if _FAST_STROKES:
         _check_values(sch.pending)
     new, setattr_ = object.__new__, object.__setattr__
@@ -958,15 +958,19 @@ def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, b
             while bi + 1 < nbars and sbars[bi + 1][1] <= q:
                 bi += 1
             no, start, _, m = sbars[bi]
-        t0, bpm = time_bpm(q)
+        t0, bpm, t1 = stroke_times(q, q + dur)
         dynamic = marking.get(intensity)
         if dynamic is None:
             dynamic = marking[intensity] = _intensity_dynamic(intensity)
+        if type(q) is int and type(start) is int and type(written) is int:  # whole ticks: int / int
+            beat, offset_q, written_q = (beat_den + (q - start) * m[1]) / beat_den, q / S, written / S
+        else:
+            beat, offset_q, written_q = _f(beat_den + (q - start) * m[1], beat_den), _f(q, S), _f(written, S)
         fields = {
-            "index": k, "time_s": t0, "bar": no, "beat": _f(beat_den + (q - start) * m[1], beat_den),
+            "index": k, "time_s": t0, "bar": no, "beat": beat,
             "hand": hand, "grip": grip, "mode": mode, "location": location, "drum": drum,
-            "dynamic": dynamic, "intensity": float(intensity), "duration_s": time(q + dur) - t0,
-            "tempo_bpm": bpm, "roll": roll_id is not None, "offset_q": _f(q, S), "written_q": _f(written, S),
+            "dynamic": dynamic, "intensity": float(intensity), "duration_s": t1 - t0,
+            "tempo_bpm": bpm, "roll": roll_id is not None, "offset_q": offset_q, "written_q": written_q,
             "tuplet": tuplet, "roll_id": roll_id, "line": span.line, "col": span.col, "file": span.file}
         if _FAST_STROKES:
             stroke = new(Stroke)

@@ -197,6 +197,24 @@ class TempoCursor:
         self.last_q, self.last_t = q, t
         return t
 
+    def stroke(self, q: Ticks, end: Ticks) -> tuple[float, float, float]:
+        """(time at q, bpm at q, time at end) for q <= end: a stroke and where it ends."""
+        s = self._seg(q)
+        scale = self.scale
+        u = q - s.q0
+        uf = u / scale if type(u) is int else float(u / scale)
+        t0 = self.last_t if q == self.last_q else s.t0 + s.elapsed(uf)
+        bpm = s.b0 if s.flat else s.bpm(uf)
+        i = self.i
+        if i + 1 < self.n and end >= self.q0s[i + 1]:  # ends in a later segment
+            self.last_q = q
+            self.last_t = t0
+            return t0, bpm, self.time(end)
+        u = end - s.q0
+        t1 = s.t0 + s.elapsed(u / scale if type(u) is int else float(u / scale))
+        self.last_q, self.last_t = end, t1
+        return t0, bpm, t1
+
     def time_bpm(self, q: Ticks) -> tuple[float, float]:
         s = self._seg(q)
         u = q - s.q0

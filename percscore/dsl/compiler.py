@@ -430,6 +430,11 @@ class Scheduler:
         # Drums a stroke may name without a lookup (none when the score declares none).
         self.drum_ids = frozenset(() if header.default_drum else (d.id for d in header.drums))
         self.tick_cache: dict[int, tuple[Fraction, Ticks]] = {}  # see scaled()
+        # The last stroke's written value, tuplet factor and their ticks (most strokes
+        # carry the previous value forward).
+        self.last_d: Fraction | None = None
+        self.last_factor: Fraction | None = None
+        self.last_dq: Ticks = 0
         self.dyn = DynamicsMap(dynamic_intensity(C.DEFAULT_DYNAMIC))
         self.pending: list[_Pending] = []
         self.n_rolls = 0
@@ -601,9 +606,14 @@ class Scheduler:
         if self.first_grip is None:
             self.first_grip = st.grip
         q = self.q
-        dq = self.scaled(d, factor)
+        if d is self.last_d and factor is self.last_factor:  # the same value as the last stroke
+            dq = self.last_dq
+        else:
+            dq = self.scaled(d, factor)
+            self.last_d, self.last_factor, self.last_dq = d, factor, dq
         self.pending.append((q, dq, dq, hand, n.mode or st.mode, n.location or st.location, drum, st.grip,
-                             self.intensity(n.dynamic, q), tuplet, None, n.span))
+                             dynamic_intensity(n.dynamic) if n.dynamic else self.dyn.at(q), tuplet, None,
+                             n.span))
         self.q = q + dq
         self.last_span = n.span
         if len(self.pending) > C.MAX_STROKES:

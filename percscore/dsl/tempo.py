@@ -165,7 +165,7 @@ class TempoCursor:
 
     The segment is found by advancing an index instead of a bisection per position, and
     the last position's time is kept (a stroke's end is usually the next one's start).
-    Gives exactly :meth:`TempoMap.time_at` / :meth:`TempoMap.bpm_at`.
+    Gives exactly what :meth:`TempoMap.time_at` / :meth:`TempoMap.bpm_at` give.
     """
 
     __slots__ = ("segs", "q0s", "n", "i", "scale", "last_q", "last_t")
@@ -214,14 +214,6 @@ class TempoCursor:
         t1 = s.t0 + s.elapsed(u / scale if type(u) is int else float(u / scale))
         self.last_q, self.last_t = end, t1
         return t0, bpm, t1
-
-    def time_bpm(self, q: Ticks) -> tuple[float, float]:
-        s = self._seg(q)
-        u = q - s.q0
-        uf = u / self.scale if type(u) is int else float(u / self.scale)
-        t = self.last_t if q == self.last_q else s.t0 + s.elapsed(uf)
-        self.last_q, self.last_t = q, t
-        return t, s.bpm(uf)
 
 
 class DynamicsMap:

@@ -6,9 +6,11 @@ from fractions import Fraction
 
 # Reading ------------------------------------------------------------------------------
 # A 16-bar exercise is a few hundred bytes; a whole concerto timpani part written out
-# stroke by stroke is well under 100 kB.  Parsing costs ~50-100 µs a token, so 1 MB
-# (~90 000 tokens) still checks in a few seconds, and a wrong file (an audio file, a log,
-# 50 MB of anything) is rejected by its size before it is read.
+# stroke by stroke is well under 100 kB.  A well-formed score compiles at ~15 µs a stroke
+# (the fast reader, fastread.py, ~5 µs a token), so 1 MB compiles in a few seconds; a
+# file with a syntax error is parsed by lark at ~40 µs a token (~20 s for 1 MB of short
+# tokens), and a wrong file (an audio file, a log, 50 MB of anything) is rejected by its
+# size before it is read.
 MAX_FILE_BYTES = 1024 * 1024
 # Syntax errors reported per file before giving up (later ones are mostly cascades).
 MAX_ERRORS = 20
@@ -37,9 +39,9 @@ MAX_PATTERN_DEPTH = 32
 # up to three dots (the shortest, a triple-dotted thirty-second, is 15/64 of a quarter)
 # and their halvings; 3^3, 5^2, 7^2, 11 and 13 cover triplets, quintuplets, septuplets
 # ... nested up to those powers.  A position that is not a whole number of ticks (a
-# 17-tuplet, a roll of 23 strokes) stays exact as a Fraction of ticks.  The largest
-# position (10^6 whole-note rests ~ 7.5·10^6 quarters) is ~10^16 ticks, well inside
-# exact float range for the divisions that make times.
+# 17-tuplet, a roll of 23 strokes) stays exact as a Fraction of ticks.  Ticks are Python
+# ints (no overflow), and a time is made from an exact tick difference by one correctly
+# rounded division, so it is the float the same formula gives on exact fractions.
 TICKS_PER_QUARTER = 2 ** 8 * 3 ** 3 * 5 ** 2 * 7 ** 2 * 11 * 13
 NOTE_VALUES = (1, 2, 4, 8, 16, 32)  # whole .. thirty-second
 MAX_DOTS = 3

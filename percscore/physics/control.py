@@ -32,7 +32,11 @@ Landing on time and rebounding (the thesis's weak spots, §6.3.1.2):
 * grip relaxation — around each impact the finger fulcrum softens so the felt bounces off
   the head instead of being pressed on by a hand still coming down (no double strokes);
 * no Cartesian feedback around impacts — there the membrane reverses the mallet;
-* impact dip (German only) — the target dips a few mm below the head before the impact.
+* impact dips (German strokes, slow strokes) — the target dips a few mm below the head;
+* the trunk follows a slow planned lean and the online IK moves only the arms
+  (:meth:`Controller._plan_trunk`);
+* per-stroke corrections from a previous pass (``settings.corrections``, ``extra_dip``,
+  ``shifts``; see ``simulation.run_simulation``).
 
 The values were tuned on the bundled examples; docs/physics.md has the measurements.
 """
@@ -90,9 +94,6 @@ CARTESIAN_GAIN = 0.7
 FEEDBACK_OFF_BEFORE_S = 0.010
 FEEDBACK_OFF_AFTER_S = 0.030
 FEEDBACK_RAMP_S = 0.020
-# Only the vertical feedback is switched off around impacts (pressing down is what would
-# strike twice); the horizontal one stays on so the felt lands on its strike point.
-FEEDBACK_KEEP_XY = True
 FF_SMOOTHING = 0.5
 # The trunk follows a slow planned lean instead of taking part in each stroke: the full
 # IK is solved offline at every scheduled impact (where the reach is longest), the trunk
@@ -350,10 +351,7 @@ class HybridController(Controller):
         # rebounds) is mapped into joint space and added to the target posture.
         x_sim = d.geom_xpos[self.heads].copy()
         x_sim[:, 2] -= C.MALLET_HEAD_RADIUS_M
-        w = np.repeat(tg.feedback[k][:, None], 3, axis=1)
-        if FEEDBACK_KEEP_XY:
-            w[:, :2] = 1.0
-        e = ((tg.x_now[k] - x_sim) * w).reshape(6)
+        e = ((tg.x_now[k] - x_sim) * tg.feedback[k][:, None]).reshape(6)
         q_cmd = np.clip(r.q + CARTESIAN_GAIN * (r.pinv @ e), self.layer.lower, self.layer.upper)
         m, di = self.scene.model, self.di
         di.qpos[self.layer.qadr] = r.q

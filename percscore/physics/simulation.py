@@ -114,12 +114,14 @@ def _with_preroll(traj: TipTrajectory) -> tuple[TipTrajectory, int]:
 
 @dataclass(frozen=True)
 class SimStats:
-    """Where the time went: task ticks run coarse / fine / rewound, and the pre-roll."""
+    """Where the time went: task ticks run coarse / fine / rewound, and the pre-roll (of
+    the pass returned), and how many passes the timing correction ran."""
 
     ticks: int
     fine_ticks: int
     rewound_ticks: int
     preroll_ticks: int
+    passes: int = 1
 
 
 def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
@@ -140,8 +142,10 @@ MISSED_EXTRA_DIP_M = 0.006
 MAX_PASSES = 3   # the best pass (fewest missed strokes, then smallest worst error) is kept
 # A center stroke must land on the axis (5 cm off it the (1,1) mode is only 14 dB down,
 # instrument.py): one farther than CENTER_TOLERANCE_M from its strike point also asks
-# for another pass, and every correction pass also moves each stroke's target by its
-# landing error (the felt slides a few mm on the head as the arm recoils).
+# for another pass, and every correction pass also moves each center stroke's target by
+# its landing error (the felt slides a few mm on the head as the arm recoils).  Only
+# center strokes: elsewhere a few mm do not matter, and moving the other strokes' targets
+# upset the timing correction of the German example's grazing strokes.
 CENTER_TOLERANCE_M = 0.002
 
 
@@ -158,7 +162,10 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     if not settings.correct_timing:
         return _run_once(timeline, trajectory, control=control, progress=progress, settings=settings)
     best = None
+    passes = 0
+    centers = {s.index for s in timeline.strokes if s.location == "center"}
     for p in range(MAX_PASSES):
+        passes += 1
         part = None if progress is None else (lambda f, p=p: progress((p + f) / MAX_PASSES))
         perf, stats = _run_once(timeline, trajectory, control=control, progress=part, settings=settings)
         errs = {im.stroke: im.time_s - im.score_time_s for im in perf.impacts if im.stroke is not None}
@@ -173,6 +180,8 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
             break
         sh = {k: (dx, dy) for k, dx, dy in settings.shifts}
         for k, (dx, dy) in offs.items():
+            if k not in centers:
+                continue
             ox, oy = sh.get(k, (0.0, 0.0))
             sh[k] = (ox + dx, oy + dy)
         corr = dict(settings.corrections)
@@ -185,7 +194,7 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
                            shifts=tuple(sorted((k, dx, dy) for k, (dx, dy) in sh.items())))
     if progress is not None:
         progress(1.0)
-    return best[1], best[2]
+    return best[1], replace(best[2], passes=passes)
 
 
 def _landing_errors(perf: Performance, trajectory: TipTrajectory) -> dict[int, tuple[float, float]]:

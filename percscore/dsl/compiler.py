@@ -896,6 +896,7 @@ def _timing_warnings(strokes: list[Stroke], drums: tuple[Drum, ...], setup: str,
     last: dict[str, Stroke] = {}
     fast_run: dict[str, bool] = {"R": False, "L": False}
     travel: dict[tuple[str, str, str, str, str], float] = {}  # strike point to strike point (m)
+    max_rate, max_speed = C.MAX_HAND_RATE_HZ, C.MAX_TRAVEL_MPS
     for i, s in enumerate(strokes):
         prev = last.get(s.hand)
         last[s.hand] = s
@@ -904,15 +905,15 @@ def _timing_warnings(strokes: list[Stroke], drums: tuple[Drum, ...], setup: str,
         dt = s.time_s - prev.time_s
         if dt <= 0:
             continue
-        hand = "right" if s.hand == "R" else "left"
         rate = 1.0 / dt
-        if rate > C.MAX_HAND_RATE_HZ:
+        if rate > max_rate:
+            hand = "right" if s.hand == "R" else "left"
             if not fast_run[s.hand]:
                 rep.warning(spans[i], f"the {hand} hand strikes {rate:.1f} times a second here "
                                       f"(more than about {C.MAX_HAND_RATE_HZ:g})",
                             hint="slow the tempo or share the strokes between the hands")
             fast_run[s.hand] = True
-        else:
+        elif fast_run[s.hand]:
             fast_run[s.hand] = False
         if prev.drum != s.drum and s.drum in places and prev.drum in places:
             key = (prev.drum, prev.location, s.drum, s.location, s.hand)
@@ -922,7 +923,8 @@ def _timing_warnings(strokes: list[Stroke], drums: tuple[Drum, ...], setup: str,
                 b = instrument.strike_point(places[s.drum], s.location, s.hand)
                 dist = travel[key] = float(np.linalg.norm(b - a))
             speed = dist / dt
-            if speed > C.MAX_TRAVEL_MPS:
+            if speed > max_speed:
+                hand = "right" if s.hand == "R" else "left"
                 rep.warning(spans[i], f"the {hand} hand must move from drum {prev.drum} to {s.drum} "
                                       f"at {speed:.1f} m/s (more than about {C.MAX_TRAVEL_MPS:g} m/s)",
                             hint="give the hand more time, or play this stroke with the other hand")
@@ -957,6 +959,7 @@ def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, b
     nbars = len(sbars)
     bi = 0
     no, start, _, m = sbars[0]
+    next_start = sbars[1][1] if nbars > 1 else None  # where the next bar starts
     beat_den = 4 * S  # beat = 1 + (q - start)·m[1] / (4·S)
     stroke_times = cur.stroke
     if _FAST_STROKES:
@@ -964,10 +967,11 @@ def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, b
     new, setattr_ = object.__new__, object.__setattr__
     marking: dict[float, str] = {}  # intensity -> nearest dynamic (few distinct values)
     for k, (q, dur, written, hand, mode, location, drum, grip, intensity, tuplet, roll_id, span) in enumerate(sch.pending):
-        if bi + 1 < nbars and sbars[bi + 1][1] <= q:
+        if next_start is not None and next_start <= q:
             while bi + 1 < nbars and sbars[bi + 1][1] <= q:
                 bi += 1
             no, start, _, m = sbars[bi]
+            next_start = sbars[bi + 1][1] if bi + 1 < nbars else None
         t0, bpm, t1 = stroke_times(q, q + dur)
         dynamic = marking.get(intensity)
         if dynamic is None:

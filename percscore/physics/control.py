@@ -31,7 +31,7 @@ Landing on time and rebounding (the thesis's weak spots, §6.3.1.2):
   as fast as the felt rebounds (:func:`_rebound_advance`);
 * grip relaxation — around each impact the finger fulcrum softens so the felt bounces off
   the head instead of being pressed on by a hand still coming down (no double strokes);
-* no Cartesian feedback around impacts — there the membrane reverses the mallet;
+* no (vertical) Cartesian feedback around impacts — there the membrane reverses the mallet;
 * impact dips (German strokes, slow strokes) — the target dips a few mm below the head;
 * the trunk follows a slow planned lean and the online IK moves only the arms
   (:meth:`Controller._plan_trunk`);
@@ -94,6 +94,12 @@ CARTESIAN_GAIN = 0.7
 FEEDBACK_OFF_BEFORE_S = 0.010
 FEEDBACK_OFF_AFTER_S = 0.030
 FEEDBACK_RAMP_S = 0.020
+# French: only the vertical feedback is switched off around impacts (pressing down is what
+# would strike twice); the horizontal one stays on, so the felt lands on its strike point
+# (median location error 0.6 mm instead of 5.4) and the tip follows better after impacts.
+# German: off in all directions — kept on, it upset the timing correction of that grip's
+# small, grazing strokes (2 of the example's 17 missed).
+FEEDBACK_KEEP_XY = {"french": True, "german": False}
 FF_SMOOTHING = 0.5
 # The trunk follows a slow planned lean instead of taking part in each stroke: the full
 # IK is solved offline at every scheduled impact (where the reach is longest), the trunk
@@ -351,7 +357,10 @@ class HybridController(Controller):
         # rebounds) is mapped into joint space and added to the target posture.
         x_sim = d.geom_xpos[self.heads].copy()
         x_sim[:, 2] -= C.MALLET_HEAD_RADIUS_M
-        e = ((tg.x_now[k] - x_sim) * tg.feedback[k][:, None]).reshape(6)
+        w = np.repeat(tg.feedback[k][:, None], 3, axis=1)
+        if FEEDBACK_KEEP_XY[self.scene.grip]:
+            w[:, :2] = 1.0
+        e = ((tg.x_now[k] - x_sim) * w).reshape(6)
         q_cmd = np.clip(r.q + CARTESIAN_GAIN * (r.pinv @ e), self.layer.lower, self.layer.upper)
         m, di = self.scene.model, self.di
         di.qpos[self.layer.qadr] = r.q

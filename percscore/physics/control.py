@@ -95,8 +95,8 @@ FEEDBACK_OFF_BEFORE_S = 0.010
 FEEDBACK_OFF_AFTER_S = 0.030
 FEEDBACK_RAMP_S = 0.020
 # French: only the vertical feedback is switched off around impacts (pressing down is what
-# would strike twice); the horizontal one stays on, so the felt lands on its strike point
-# (median location error 0.6 mm instead of 5.4) and the tip follows better after impacts.
+# would strike twice); the horizontal one stays on (measured on the examples: p99 timing
+# 2.1 -> 1.4 ms, median location error 5.4 -> 5.1 mm, tip RMS 0.1-0.9 mm lower per mode).
 # German: off in all directions — kept on, it upset the timing correction of that grip's
 # small, grazing strokes (2 of the example's 17 missed).
 FEEDBACK_KEEP_XY = {"french": True, "german": False}

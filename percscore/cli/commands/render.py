@@ -9,6 +9,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
+from percscore.cli.argtypes import int_in, video_size
 from percscore.errors import Diagnostic, PercscoreError
 
 NAME = "render"
@@ -37,26 +38,6 @@ VIDEO_EXT = {".mp4", ".gif"}
 FORMATS = ("wav", "flac", "mp4", "gif")
 
 
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(x) for x in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1280x720, got {text!r}") from None
-    if not (16 <= w <= 7680 and 16 <= h <= 4320) or w % 2 or h % 2:
-        raise argparse.ArgumentTypeError("size must be even numbers between 16x16 and 7680x4320")
-    return w, h
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError("must be at least 1")
-    return v
-
-
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scores", nargs="+", metavar="FILE", help=".pscore file(s) to render")
     p.add_argument("-o", "--output", required=True, metavar="OUT",
@@ -66,16 +47,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--audio", metavar="PATH", help="also keep the audio as PATH (.wav/.flac) when rendering video")
     p.add_argument("--control", choices=("hybrid", "id"), default="hybrid",
                    help="controller: hybrid IK+PD (default) or joint-space PD tracking (ID only)")
-    p.add_argument("--rate", type=_positive_int, default=48000, help="audio sample rate in Hz (default 48000)")
+    p.add_argument("--rate", type=int_in(8000, 384000, "the sample rate"), default=48000, help="audio sample rate in Hz (default 48000)")
     p.add_argument("--room", choices=("dry", "studio", "hall"), default="dry", help="room acoustics (default dry)")
     p.add_argument("--impacts", metavar="JSON", help="also write the simulated impacts (percscore.impacts/1)")
     p.add_argument("--perf", metavar="NPZ", help="also write the performance (for 'percscore synth' / 'video')")
     p.add_argument("--midi", metavar="MID", help="also write a MIDI file at the simulated impact times")
-    p.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH", help="video size (default 1280x720)")
-    p.add_argument("--fps", type=_positive_int, default=30, help="video frame rate (default 30)")
+    p.add_argument("--size", type=video_size, default=(1280, 720), metavar="WxH", help="video size (default 1280x720)")
+    p.add_argument("--fps", type=int_in(1, 240, "the frame rate"), default=30, help="video frame rate (default 30)")
     p.add_argument("--camera", choices=("front", "side", "top", "orbit"), default="front",
                    help="camera preset (default front)")
-    p.add_argument("--jobs", "-j", type=_positive_int, default=1, help="parallel processes for several scores")
+    p.add_argument("--jobs", "-j", type=int_in(1, None, "the number of jobs"), default=1, help="parallel processes for several scores")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bars")
 
 

@@ -6,6 +6,7 @@ import argparse
 import zipfile
 from pathlib import Path
 
+from percscore.cli.argtypes import int_in
 from percscore.errors import Diagnostic, PercscoreError
 
 NAME = "synth"
@@ -25,21 +26,11 @@ examples:
 """
 
 
-def _rate(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number of Hz, got {text!r}") from None
-    if not 8000 <= v <= 384000:
-        raise argparse.ArgumentTypeError("sample rate must be between 8000 and 384000 Hz")
-    return v
-
-
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("performance", metavar="PERF", help="saved performance (.npz, from --perf)")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output audio file (.wav or .flac)")
     p.add_argument("--room", choices=("dry", "studio", "hall"), default="dry", help="room acoustics (default dry)")
-    p.add_argument("--rate", type=_rate, default=48000, help="sample rate in Hz (default 48000)")
+    p.add_argument("--rate", type=int_in(8000, 384000, "the sample rate"), default=48000, help="sample rate in Hz (default 48000)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
 

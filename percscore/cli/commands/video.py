@@ -7,6 +7,7 @@ import sys
 import zipfile
 from pathlib import Path
 
+from percscore.cli.argtypes import float_in, int_in, video_size
 from percscore.errors import Diagnostic, PercscoreError
 
 NAME = "video"
@@ -31,36 +32,6 @@ examples:
 """
 
 
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(x) for x in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1280x720, got {text!r}") from None
-    if not (16 <= w <= 7680 and 16 <= h <= 4320) or w % 2 or h % 2:
-        raise argparse.ArgumentTypeError("size must be even numbers between 16x16 and 7680x4320")
-    return w, h
-
-
-def _fps(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number of frames per second, got {text!r}") from None
-    if not 1 <= v <= 240:
-        raise argparse.ArgumentTypeError("frame rate must be between 1 and 240")
-    return v
-
-
-def _seconds(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a time in seconds such as 3.2, got {text!r}") from None
-    if not v >= 0:
-        raise argparse.ArgumentTypeError("time must be 0 or more seconds")
-    return v
-
-
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("performance", metavar="PERF", help="saved performance (.npz, from 'render --perf')")
     p.add_argument("-o", "--output", metavar="OUT",
@@ -68,9 +39,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--audio", metavar="WAV", help="sound track (.wav/.flac, e.g. from 'render' or 'synth')")
     p.add_argument("--camera", choices=("front", "side", "top", "orbit"), default="front",
                    help="camera preset (default front)")
-    p.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH", help="frame size (default 1280x720)")
-    p.add_argument("--fps", type=_fps, default=30, help="frame rate (default 30)")
-    p.add_argument("--still", type=_seconds, metavar="T", help="write only the frame at T seconds, as PNG")
+    p.add_argument("--size", type=video_size, default=(1280, 720), metavar="WxH", help="frame size (default 1280x720)")
+    p.add_argument("--fps", type=int_in(1, 240, "the frame rate"), default=30, help="frame rate (default 30)")
+    p.add_argument("--still", type=float_in(0.0, None, "the time", example=" in seconds such as 3.2"), metavar="T", help="write only the frame at T seconds, as PNG")
     p.add_argument("--gif", action="store_true", help="write an animated GIF (no sound) instead of MP4")
     p.add_argument("--color-by", choices=("location", "mode"), default="location",
                    help="colour impact markers by location class (default) or playing mode")

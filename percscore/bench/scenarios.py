@@ -8,8 +8,8 @@ runs on two machines measure the same work.
   and the scheduler both see every stroke: 16ths in 4/4 with all modes, locations, the
   four drums, dynamics, hairpins and tempo ramps in rotation.
 * ``exercise(duration_s)`` — a playable two-arm exercise on four drums: eighth notes at
-  ♩ = 120 alternating R/L (4 strokes/s, 2 per hand), one drum per bar walking along the
-  set and back, the mode and location changing every bar.  Used for physics, sound and end to end.
+  ♩ = 120 alternating R/L (4 strokes/s, 2 per hand), each hand on its own side of the set
+  (outer and inner pair in turn), the mode changing every bar.  Used for physics, sound and end to end.
 """
 
 from __future__ import annotations
@@ -63,19 +63,32 @@ def compile_score(n_strokes: int) -> str:
 
 
 def exercise(duration_s: float) -> str:
-    """A two-arm four-drum exercise lasting at least ``duration_s`` seconds of music."""
+    """A two-arm four-drum exercise lasting at least ``duration_s`` seconds of music.
+
+    Eighth notes at ♩ = 120, hands alternating; each hand keeps to its own side of the set
+    (left hand on the two low drums A/B, right hand on the high C/D), moving between the
+    outer and the inner pair every two bars, as timpanists play a four-drum passage.  The
+    mode changes every bar; every tenth bar on the inner pair is played at the center.
+    (An earlier version walked *both* hands along the whole set, crossing over to the far
+    outer drum at every location: the simulated percussionist cannot reach those spots
+    yet — see docs/physics.md — so it measured failures, not speed.)
+    """
     bar_s = 4 * 60.0 / EXERCISE_TEMPO_BPM
     bars = max(1, math.ceil(duration_s / bar_s - 1e-9))
     out = [f'title "bench: {bars}-bar two-arm exercise"\n', "meter 4/4\n",
            f"tempo {EXERCISE_TEMPO_BPM:g}\n", DRUMS_DECL, "mf\n"]
     for b in range(bars):
-        drum = DRUM_IDS[_DRUM_WALK[b % len(_DRUM_WALK)]]
         mode = _MODE_SYMBOLS[b % len(_MODE_SYMBOLS)]
-        loc = ("o", "o", "r", "o", "c")[b % 5]
         if b % 8 == 4:
             out.append("cresc to f over 2 bars\n")
         if b % 8 == 0 and b:
             out.append("mf\n")
-        toks = [f"{mode}{'RL'[k % 2]}{'8' if k == 0 else ''}{loc}@{drum}" for k in range(EXERCISE_STROKES_PER_BAR)]
+        inner = (b // 2) % 2
+        loc = "c" if (inner and b % 5 == 4) else "o"
+        toks = []
+        for k in range(EXERCISE_STROKES_PER_BAR):
+            hand = "RL"[k % 2]
+            drum = ("C" if inner else "D") if hand == "R" else ("B" if inner else "A")
+            toks.append(f"{mode}{hand}{'8' if k == 0 else ''}{loc}@{drum}")
         out.append(" ".join(toks) + " |\n")
     return "".join(out)

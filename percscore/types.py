@@ -346,8 +346,9 @@ class Performance:
 
     t : (F,) s, uniform at ``frame_rate_hz``, the recorded frames
     geoms : (G,) static description of each drawable solid
-    geom_pos : (F, G, 3) m, world position of each geom
-    geom_mat : (F, G, 3, 3) world rotation matrix of each geom
+    geom_pos : (F, G, 3) m, world position of each geom (float32: ~0.1 mm at 2 m, plenty
+        for drawing, and half the memory of a long piece's largest arrays)
+    geom_mat : (F, G, 3, 3) world rotation matrix of each geom (float32)
     hands : (H,) "R"/"L"
     tip : (H, F, 3) m, simulated mallet-tip positions
     tip_target : (H, F, 3) m, the target X_t at the same instants
@@ -435,8 +436,8 @@ class Performance:
             )
             return cls(
                 timeline=Timeline.from_dict(meta["timeline"]), control=meta["control"],
-                t=z["t"], geoms=geoms, geom_pos=z["geom_pos"].astype(np.float64),
-                geom_mat=z["geom_mat"].astype(np.float64), hands=tuple(meta["hands"]),
+                t=z["t"], geoms=geoms, geom_pos=z["geom_pos"], geom_mat=z["geom_mat"],
+                hands=tuple(meta["hands"]),
                 tip=z["tip"], tip_target=z["tip_target"], wrist=z["wrist"], elbow=z["elbow"],
                 impacts=impacts, missing=tuple(meta["missing"]),
                 frame_rate_hz=meta["frame_rate_hz"], sim_timestep_s=meta["sim_timestep_s"],

@@ -259,8 +259,8 @@ def _run_once(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "
     arm_dofs = ctl.layer.dadr
 
     G = m.ngeom
-    geom_pos = np.zeros((T, G, 3))
-    geom_mat = np.zeros((T, G, 3, 3))
+    geom_pos = np.zeros((T, G, 3), dtype=np.float32)
+    geom_mat = np.zeros((T, G, 3, 3), dtype=np.float32)
     tip = np.zeros((2, T, 3))
     wrist = np.zeros((2, T, 3))
     elbow = np.zeros((2, T, 3))

@@ -42,20 +42,16 @@ class QuitScreen(ModalScreen[str]):
         self.dismiss(choice)
 
 
-class SummaryScreen(ModalScreen[None]):
-    """The evaluation summary of the last simulation (impact timing, counts)."""
+class _TextScreen(ModalScreen[None]):
+    """A wide modal with text and a Close button; subclasses say what text."""
 
-    BINDINGS = [Binding("escape,q,enter", "close", "Close")]
-
-    def __init__(self, title: str, lines: list[str]) -> None:
-        super().__init__()
-        self._title = title
-        self._lines = lines
+    def body(self) -> ComposeResult:
+        """The widgets above the Close button (none here; subclasses add theirs)."""
+        yield from ()
 
     def compose(self) -> ComposeResult:
         with Vertical(id="dialog", classes="-wide"):
-            yield Label(self._title, id="question")
-            yield Static("\n".join(self._lines), id="summary-text")
+            yield from self.body()
             with Horizontal(id="buttons"):
                 yield Button("Close", id="close")
 
@@ -65,6 +61,21 @@ class SummaryScreen(ModalScreen[None]):
 
     def action_close(self) -> None:
         self.dismiss(None)
+
+
+class SummaryScreen(_TextScreen):
+    """The evaluation summary of the last simulation (impact timing, counts)."""
+
+    BINDINGS = [Binding("escape,q,enter", "close", "Close")]
+
+    def __init__(self, title: str, lines: list[str]) -> None:
+        super().__init__()
+        self._title = title
+        self._lines = lines
+
+    def body(self) -> ComposeResult:
+        yield Label(self._title, id="question")
+        yield Static("\n".join(self._lines), id="summary-text")
 
 
 HELP_TEXT = """\
@@ -84,20 +95,10 @@ Gestures: mallet-tip height per hand over the bars the timeline shows;
   yellow columns are the scheduled impacts."""
 
 
-class HelpScreen(ModalScreen[None]):
+class HelpScreen(_TextScreen):
     """Keys and the legend of the timeline and gesture panels."""
 
     BINDINGS = [Binding("escape,q,enter,f1", "close", "Close")]
 
-    def compose(self) -> ComposeResult:
-        with Vertical(id="dialog", classes="-wide"):
-            yield Static(HELP_TEXT, id="summary-text")
-            with Horizontal(id="buttons"):
-                yield Button("Close", id="close")
-
-    def on_button_pressed(self, event: Button.Pressed) -> None:
-        event.stop()
-        self.dismiss(None)
-
-    def action_close(self) -> None:
-        self.dismiss(None)
+    def body(self) -> ComposeResult:
+        yield Static(HELP_TEXT, id="summary-text")

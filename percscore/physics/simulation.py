@@ -31,6 +31,7 @@ import numpy as np
 
 from percscore.errors import Diagnostic, PercscoreError
 from percscore.physics import model_constants as C
+from percscore.physics.frames import FrameRecorder
 from percscore.physics.control import Controller, make_controller, prepare_targets
 from percscore.physics.impacts import ContactRecorder, episodes_to_impacts, match_impacts
 from percscore.physics.model import Scene, build_scene
@@ -258,15 +259,7 @@ def _run_once(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "
     badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
     arm_dofs = ctl.layer.dadr
 
-    G = m.ngeom
-    geom_pos = np.zeros((T, G, 3), dtype=np.float32)
-    geom_mat = np.zeros((T, G, 3, 3), dtype=np.float32)
-    tip = np.zeros((2, T, 3))
-    wrist = np.zeros((2, T, 3))
-    elbow = np.zeros((2, T, 3))
-    heads = [scene.hands[h].head_geom for h in ("R", "L")]
-    wrists = [scene.hands[h].wrist_body for h in ("R", "L")]
-    elbows = [scene.hands[h].elbow_body for h in ("R", "L")]
+    frames = FrameRecorder(scene, T)
     joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, int(m.dof_jntid[k])) for k in range(m.nv)]
 
     def near() -> bool:
@@ -295,14 +288,7 @@ def _run_once(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "
     for kk in range(T + n_pre):
         k = kk - n_pre
         if k >= 0:
-            # record frame k: the state at t_k
-            geom_pos[k] = d.geom_xpos
-            geom_mat[k] = d.geom_xmat.reshape(G, 3, 3)
-            hp = d.geom_xpos[heads]
-            tip[:, k] = hp
-            tip[:, k, 2] -= C.MALLET_HEAD_RADIUS_M
-            wrist[:, k] = d.xpos[wrists]
-            elbow[:, k] = d.xpos[elbows]
+            frames.record(k, d)   # frame k: the state at t_k
         if k == T - 1:
             break
         ctl.apply(d, kk)
@@ -342,8 +328,8 @@ def _run_once(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "
     stats = SimStats(ticks=T + n_pre - 1, fine_ticks=n_fine_ticks, rewound_ticks=n_rewound, preroll_ticks=n_pre)
     return Performance(
         timeline=timeline, control=control, t=np.asarray(trajectory.t, dtype=np.float64).copy(),
-        geoms=scene.geoms, geom_pos=geom_pos, geom_mat=geom_mat, hands=tuple(trajectory.hands),
-        tip=tip[hand_rows], tip_target=np.asarray(trajectory.tip, dtype=np.float64).copy(),
-        wrist=wrist[hand_rows], elbow=elbow[hand_rows], impacts=tuple(impacts), missing=missing,
+        geoms=scene.geoms, hands=tuple(trajectory.hands),
+        tip_target=np.asarray(trajectory.tip, dtype=np.float64).copy(),
+        impacts=tuple(impacts), missing=missing, **frames.arrays(hand_rows),
         frame_rate_hz=rate, sim_timestep_s=dt_f,
     ), stats

@@ -29,7 +29,6 @@ import functools
 import math
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 from scipy.special import gamma
 
 from percscore.types import Impact
@@ -109,6 +108,64 @@ def series_is_resolved(impact: Impact) -> bool:
     return impact.force_rate_hz > 0 and int(np.count_nonzero(f > 0)) >= MIN_SERIES_SAMPLES
 
 
+def _sign(v: float) -> int:
+    return (v > 0.0) - (v < 0.0)
+
+
+def _pchip_edge(h0: float, h1: float, m0: float, m1: float) -> float:
+    """End-point derivative: the one-sided three-point estimate, kept shape-preserving
+    (Moler, *Numerical Computing with MATLAB*, §3.6, pchiptx.m)."""
+    d = ((2.0 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+    if _sign(d) != _sign(m0):
+        return 0.0
+    if _sign(m0) != _sign(m1) and abs(d) > 3.0 * abs(m0):
+        return 3.0 * m0
+    return d
+
+
+def pchip(x: np.ndarray, y: np.ndarray, xi: np.ndarray) -> np.ndarray:
+    """Monotone piecewise-cubic Hermite interpolation (PCHIP, Fritsch–Carlson derivatives:
+    weighted harmonic mean of the neighbouring slopes, zero at a local extremum) of the
+    knots (x (K,) increasing, y (K,)) at xi (M,) inside [x[0], x[-1]] → (M,).
+
+    The same operations, in the same order, as ``scipy.interpolate.PchipInterpolator``
+    evaluated through its piecewise polynomial (tests compare the two bit for bit); written
+    out because building scipy's object costs ~1 ms per call — more than rendering a
+    stroke — and a render interpolates one series per impact and band.
+    """
+    h = x[1:] - x[:-1]
+    m = (y[1:] - y[:-1]) / h
+    if len(x) == 2:
+        d = np.full_like(y, m[0])
+    else:
+        sm = np.sign(m)
+        flat = (sm[1:] != sm[:-1]) | (m[1:] == 0) | (m[:-1] == 0)  # extremum or flat: d = 0
+        w1 = 2 * h[1:] + h[:-1]
+        w2 = h[1:] + 2 * h[:-1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inner = 1.0 / ((w1 / m[:-1] + w2 / m[1:]) / (w1 + w2))  # the weighted harmonic mean
+        d = np.empty_like(y)
+        d[1:-1] = np.where(flat, 0.0, inner)
+        d[0] = _pchip_edge(float(h[0]), float(h[1]), float(m[0]), float(m[1]))
+        d[-1] = _pchip_edge(float(h[-1]), float(h[-2]), float(m[-1]), float(m[-2]))
+    # Coefficients of each interval's cubic in s = xi − x[k], highest power first.
+    t = (d[:-1] + d[1:] - 2 * m) / h
+    c0 = t / h
+    c1 = (m - d[:-1]) / h - t
+    k = np.minimum(np.maximum(np.searchsorted(x, xi, side="right") - 1, 0), len(x) - 2)  # x[k] ≤ xi < x[k+1]
+    s = xi - x[k]
+    ss = s * s
+    return ((y[k] + d[k] * s) + c1[k] * ss) + c0[k] * (ss * s)
+
+
+@functools.lru_cache(maxsize=16)
+def _felt_kernel(sample_rate: float) -> np.ndarray:
+    """The onset-smoothing kernel of ``pulse_samples`` at ``sample_rate``: a Hann window
+    of FELT_SMOOTHING_S (at least one sample), summing to 1."""
+    w = np.hanning(max(3, int(round(FELT_SMOOTHING_S * sample_rate)) + 2))[1:-1]
+    return w / w.sum()
+
+
 def pulse_samples(impact: Impact, sample_rate: float) -> tuple[int, np.ndarray]:
     """The impact's force pulse at ``sample_rate``: (first sample index, values in N).
 
@@ -123,17 +180,18 @@ def pulse_samples(impact: Impact, sample_rate: float) -> tuple[int, np.ndarray]:
     t0 = impact.time_s * sample_rate
     first = int(math.ceil(t0))
     if series_is_resolved(impact):
-        f = np.clip(np.asarray(impact.force_n, dtype=np.float64), 0.0, None)
+        f = np.maximum(np.asarray(impact.force_n, dtype=np.float64), 0.0)
         step = sample_rate / impact.force_rate_hz  # audio samples per series sample
         knots_t = np.concatenate([[0.0], (np.arange(len(f)) + 0.5) * step, [(len(f) + 0.5) * step]])
         knots_f = np.concatenate([[0.0], f, [0.0]])
         n = np.arange(first, int(math.floor(t0 + knots_t[-1])) + 1, dtype=np.float64)
-        shape = np.clip(PchipInterpolator(knots_t, knots_f)(np.clip(n - t0, 0.0, knots_t[-1])), 0.0, None)
+        # (np.maximum / np.minimum rather than np.clip: the same values, without np.clip's
+        # per-call overhead, which showed in profiles at two calls per impact and band)
+        shape = np.maximum(pchip(knots_t, knots_f, np.minimum(np.maximum(n - t0, 0.0), knots_t[-1])), 0.0)
         # The simulated contact switches on within one physics step (its first sample
         # already carries a good part of the peak), faster than felt can compress: smooth
         # with a causal Hann kernel of FELT_SMOOTHING_S, which bounds the onset's rise time.
-        w = np.hanning(max(3, int(round(FELT_SMOOTHING_S * sample_rate)) + 2))[1:-1]
-        shape = np.convolve(shape, w / w.sum())
+        shape = np.convolve(shape, _felt_kernel(float(sample_rate)))
         impulse = impact.impulse_ns if impact.impulse_ns and math.isfinite(impact.impulse_ns) and impact.impulse_ns > 0 \
             else float(f.sum() / impact.force_rate_hz)
     else:

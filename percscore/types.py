@@ -346,15 +346,25 @@ class Performance:
 
     t : (F,) s, uniform at ``frame_rate_hz``, the recorded frames
     geoms : (G,) static description of each drawable solid
-    geom_pos : (F, G, 3) m, world position of each geom (float32: ~0.1 mm at 2 m, plenty
-        for drawing, and half the memory of a long piece's largest arrays)
-    geom_mat : (F, G, 3, 3) world rotation matrix of each geom (float32)
+    moving_geoms : (M,) strictly increasing indices into ``geoms`` of the geoms whose pose
+        is recorded per frame (those on a body with a joint path); None = all G of them
+    geom_pos : (F, M, 3) m, world position of each moving geom (float32: ~0.1 mm at 2 m,
+        plenty for drawing, and half the memory of float64)
+    geom_mat : (F, M, 3, 3) world rotation matrix of each moving geom (float32)
+    rest_pos : (G, 3) m and rest_mat : (G, 3, 3), float32: every geom's pose at the first
+        frame; the geoms not in ``moving_geoms`` (drums, hoops, floor, a fixed pelvis) keep
+        it throughout.  Required when ``moving_geoms`` is given, None otherwise.
+        Storing the ~110 static geoms once instead of per frame is 9/10 of a long piece's
+        largest arrays (123 geoms x 12 float32 x 250 frames/s = 1.5 MB per second of music).
     hands : (H,) "R"/"L"
     tip : (H, F, 3) m, simulated mallet-tip positions
     tip_target : (H, F, 3) m, the target X_t at the same instants
     wrist : (H, F, 3) m, elbow : (H, F, 3) m — joint centres, for FIG 5.4-style plots
     impacts : every contact episode, sorted by time
     missing : stroke indices with no impact
+
+    Read poses through :meth:`frame_poses` (all G geoms at one frame) and
+    :meth:`geom_track` (one geom over all frames), which work for either layout.
     """
 
     timeline: Timeline
@@ -372,14 +382,68 @@ class Performance:
     missing: tuple[int, ...] = ()
     frame_rate_hz: float = 250.0
     sim_timestep_s: float = 0.001
+    moving_geoms: tuple[int, ...] | None = None
+    rest_pos: np.ndarray | None = None
+    rest_mat: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         F, G, H = len(self.t), len(self.geoms), len(self.hands)
         _check_shape("t", self.t, (F,))
-        _check_shape("geom_pos", self.geom_pos, (F, G, 3))
-        _check_shape("geom_mat", self.geom_mat, (F, G, 3, 3))
+        if self.moving_geoms is None:
+            if self.rest_pos is not None or self.rest_mat is not None:
+                raise ValueError("rest_pos/rest_mat are only for a Performance with moving_geoms")
+            M = G
+        else:
+            mv = self.moving_geoms
+            if any(not 0 <= k < G for k in mv) or any(a >= b for a, b in zip(mv, mv[1:])):
+                raise ValueError(f"moving_geoms must be strictly increasing indices below {G}, got {mv}")
+            if self.rest_pos is None or self.rest_mat is None:
+                raise ValueError("a Performance with moving_geoms needs rest_pos and rest_mat")
+            _check_shape("rest_pos", self.rest_pos, (G, 3))
+            _check_shape("rest_mat", self.rest_mat, (G, 3, 3))
+            M = len(mv)
+        _check_shape("geom_pos", self.geom_pos, (F, M, 3))
+        _check_shape("geom_mat", self.geom_mat, (F, M, 3, 3))
         for name in ("tip", "tip_target", "wrist", "elbow"):
             _check_shape(name, getattr(self, name), (H, F, 3))
+
+    # Poses ---------------------------------------------------------------------------
+    @property
+    def moving_index(self) -> np.ndarray:
+        """(M,) int64: the geoms whose poses ``geom_pos``/``geom_mat`` hold per frame."""
+        if self.moving_geoms is None:
+            return np.arange(len(self.geoms), dtype=np.int64)
+        return np.asarray(self.moving_geoms, dtype=np.int64)
+
+    def geom_moves(self, gi: int) -> bool:
+        """Whether geom ``gi`` is recorded per frame (False: it keeps its rest pose)."""
+        return self.moving_geoms is None or gi in self.moving_geoms
+
+    def frame_poses(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Every geom's pose at frame ``i``: pos (G, 3) m and mat (G, 3, 3), in the stored
+        dtype (float32 from the simulation).  New arrays (or views of the per-frame arrays
+        when every geom is recorded): do not write into them."""
+        if self.moving_geoms is None:
+            return self.geom_pos[i], self.geom_mat[i]
+        assert self.rest_pos is not None and self.rest_mat is not None
+        pos = self.rest_pos.astype(np.result_type(self.rest_pos, self.geom_pos), copy=True)
+        mat = self.rest_mat.astype(np.result_type(self.rest_mat, self.geom_mat), copy=True)
+        mv = self.moving_index
+        pos[mv] = self.geom_pos[i]
+        mat[mv] = self.geom_mat[i]
+        return pos, mat
+
+    def geom_track(self, gi: int) -> tuple[np.ndarray, np.ndarray]:
+        """Geom ``gi`` over every frame: pos (F, 3) m and mat (F, 3, 3); a static geom's
+        are read-only broadcasts of its rest pose (no copy)."""
+        if self.moving_geoms is None:
+            return self.geom_pos[:, gi], self.geom_mat[:, gi]
+        if gi in self.moving_geoms:
+            j = self.moving_geoms.index(gi)
+            return self.geom_pos[:, j], self.geom_mat[:, j]
+        assert self.rest_pos is not None and self.rest_mat is not None
+        F = len(self.t)
+        return (np.broadcast_to(self.rest_pos[gi], (F, 3)), np.broadcast_to(self.rest_mat[gi], (F, 3, 3)))
 
     def impacts_json(self) -> dict[str, Any]:
         """The ``percscore.impacts/1`` document of DESIGN.md §4."""
@@ -391,6 +455,11 @@ class Performance:
         }
 
     # NPZ (``--perf perf.npz``) -----------------------------------------------------
+    # percscore.performance/2 adds moving_geoms (in meta) and rest_pos/rest_mat; a /1 file
+    # (every geom per frame) still loads, as a Performance with moving_geoms None.
+    SCHEMA = "percscore.performance/2"
+    _READABLE = ("percscore.performance/1", "percscore.performance/2")
+
     def save(self, path: str | Path) -> None:
         from percscore.io import atomic_write_npz
 
@@ -398,29 +467,32 @@ class Performance:
         lens = np.array([len(i.force_n) for i in self.impacts], dtype=np.int64)
         forces = np.concatenate([i.force_n for i in self.impacts]) if K else np.zeros(0)
         meta = {
-            "schema": "percscore.performance/1",
+            "schema": self.SCHEMA,
             "control": self.control,
             "frame_rate_hz": self.frame_rate_hz,
             "sim_timestep_s": self.sim_timestep_s,
             "hands": list(self.hands),
             "missing": list(self.missing),
             "geoms": [asdict(g) for g in self.geoms],
+            "moving_geoms": None if self.moving_geoms is None else list(self.moving_geoms),
             "impacts": [{**i.to_json_dict(), "force_rate_hz": i.force_rate_hz} for i in self.impacts],
             "timeline": self.timeline.to_dict(),
         }
+        rest = {} if self.rest_pos is None or self.rest_mat is None else {
+            "rest_pos": self.rest_pos.astype(np.float32), "rest_mat": self.rest_mat.astype(np.float32)}
         atomic_write_npz(
             path,
             meta=np.array(json.dumps(meta, sort_keys=True)),
             t=self.t, geom_pos=self.geom_pos.astype(np.float32), geom_mat=self.geom_mat.astype(np.float32),
             tip=self.tip, tip_target=self.tip_target, wrist=self.wrist, elbow=self.elbow,
-            force_len=lens, force=forces,
+            force_len=lens, force=forces, **rest,
         )
 
     @classmethod
     def load(cls, path: str | Path) -> "Performance":
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(str(z["meta"]))
-            if meta.get("schema") != "percscore.performance/1":
+            if meta.get("schema") not in cls._READABLE:
                 raise ValueError(f"{path}: not a percscore performance file")
             lens = z["force_len"]
             offs = np.concatenate([[0], np.cumsum(lens)])
@@ -434,13 +506,16 @@ class Performance:
                          group=g["group"])
                 for g in meta["geoms"]
             )
+            moving = meta.get("moving_geoms")
+            rest = {} if moving is None else {"moving_geoms": tuple(int(k) for k in moving),
+                                              "rest_pos": z["rest_pos"], "rest_mat": z["rest_mat"]}
             return cls(
                 timeline=Timeline.from_dict(meta["timeline"]), control=meta["control"],
                 t=z["t"], geoms=geoms, geom_pos=z["geom_pos"], geom_mat=z["geom_mat"],
                 hands=tuple(meta["hands"]),
                 tip=z["tip"], tip_target=z["tip_target"], wrist=z["wrist"], elbow=z["elbow"],
                 impacts=impacts, missing=tuple(meta["missing"]),
-                frame_rate_hz=meta["frame_rate_hz"], sim_timestep_s=meta["sim_timestep_s"],
+                frame_rate_hz=meta["frame_rate_hz"], sim_timestep_s=meta["sim_timestep_s"], **rest,
             )
 
 

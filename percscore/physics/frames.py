@@ -3,6 +3,13 @@
 :class:`FrameRecorder` is the only place the simulation loop writes its per-frame
 output, so how frames are stored (which geoms, which precision) is decided here and in
 :class:`percscore.types.Performance`, not in the loop.
+
+Only the geoms that can move are recorded per frame: a geom whose body is welded to the
+world (no joint on its path to the world body, and not a mocap body) has the same pose at
+every step, so its pose is stored once.  In the percussionist scene that is 110 of 123
+geoms (the 96 hoop capsules, the bowls, membranes, floor and the fixed pelvis): a
+10-minute piece's poses shrink from 845 MiB to 89 MiB (12 float32 per geom and frame,
+250 frames/s).
 """
 
 from __future__ import annotations
@@ -14,19 +21,40 @@ from percscore.physics import model_constants as C
 from percscore.physics.model import Scene
 
 
+def moving_geoms(model: mujoco.MjModel) -> np.ndarray:
+    """(M,) int64, increasing: the geoms whose world pose can change during a simulation.
+
+    MuJoCo's ``body_weldid`` is the body each body is rigidly welded to (0: the world, i.e.
+    no joint between it and the world); a mocap body (always a child of the world) can be
+    moved by the user, so its subtree counts as moving too."""
+    body = model.geom_bodyid
+    welded_to_world = model.body_weldid[body] == 0
+    mocap_root = model.body_mocapid[model.body_rootid[body]] >= 0
+    return np.nonzero(~welded_to_world | mocap_root)[0].astype(np.int64)
+
+
 class FrameRecorder:
-    """Per-frame poses of every geom, and the tip / wrist / elbow of both hands.
+    """Per-frame poses of the moving geoms, the rest pose of every geom, and the tip /
+    wrist / elbow of both hands.
 
     ``record(k, d)`` stores frame ``k`` (0..T-1) from the MuJoCo state ``d``;
-    ``arrays()`` returns the Performance fields it filled: geom_pos (T, G, 3) float32 m,
-    geom_mat (T, G, 3, 3) float32, tip/wrist/elbow (2, T, 3) float64 m in (R, L) order.
+    ``arrays()`` returns the Performance fields it filled: geom_pos (T, M, 3) float32 m and
+    geom_mat (T, M, 3, 3) float32 of the M geoms in moving_geoms, rest_pos (G, 3) and
+    rest_mat (G, 3, 3) float32 (every geom at frame 0), tip/wrist/elbow (2, T, 3) float64 m
+    in (R, L) order.
     """
 
     def __init__(self, scene: Scene, T: int) -> None:
         m = scene.model
         self.G = G = m.ngeom
-        self.geom_pos = np.zeros((T, G, 3), dtype=np.float32)
-        self.geom_mat = np.zeros((T, G, 3, 3), dtype=np.float32)
+        self.T = T
+        self.moving = moving_geoms(m)
+        self._static = np.setdiff1d(np.arange(G), self.moving)
+        M = len(self.moving)
+        self.geom_pos = np.zeros((T, M, 3), dtype=np.float32)
+        self.geom_mat = np.zeros((T, M, 3, 3), dtype=np.float32)
+        self.rest_pos = np.zeros((G, 3), dtype=np.float32)
+        self.rest_mat = np.zeros((G, 3, 3), dtype=np.float32)
         self.tip = np.zeros((2, T, 3))
         self.wrist = np.zeros((2, T, 3))
         self.elbow = np.zeros((2, T, 3))
@@ -35,15 +63,32 @@ class FrameRecorder:
         self._elbows = [scene.hands[h].elbow_body for h in ("R", "L")]
 
     def record(self, k: int, d: mujoco.MjData) -> None:
-        self.geom_pos[k] = d.geom_xpos
-        self.geom_mat[k] = d.geom_xmat.reshape(self.G, 3, 3)
+        xmat = d.geom_xmat.reshape(self.G, 3, 3)
+        if k == 0:
+            self.rest_pos[:] = d.geom_xpos
+            self.rest_mat[:] = xmat
+        elif k == self.T - 1:
+            self._check_static(d)
+        self.geom_pos[k] = d.geom_xpos[self.moving]
+        self.geom_mat[k] = xmat[self.moving]
         # the recorded tip is the felt's lowest point, the IK targets' convention
         self.tip[:, k] = d.geom_xpos[self._heads]
         self.tip[:, k, 2] -= C.MALLET_HEAD_RADIUS_M
         self.wrist[:, k] = d.xpos[self._wrists]
         self.elbow[:, k] = d.xpos[self._elbows]
 
-    def arrays(self, hand_rows: list[int]) -> dict[str, np.ndarray]:
+    def _check_static(self, d: mujoco.MjData) -> None:
+        """The geoms stored once must still be where they were at frame 0 (bit for bit, as
+        float32): if the model ever gains a way to move them, fail here, not in a video."""
+        s = self._static
+        if not (np.array_equal(d.geom_xpos[s].astype(np.float32), self.rest_pos[s])
+                and np.array_equal(d.geom_xmat.reshape(self.G, 3, 3)[s].astype(np.float32), self.rest_mat[s])):
+            raise RuntimeError("a geom welded to the world moved during the simulation; "
+                               "percscore.physics.frames.moving_geoms must record it")
+
+    def arrays(self, hand_rows: list[int]) -> dict:
         """The Performance fields, hands in ``hand_rows`` order (0 = R, 1 = L)."""
-        return dict(geom_pos=self.geom_pos, geom_mat=self.geom_mat, tip=self.tip[hand_rows],
+        return dict(geom_pos=self.geom_pos, geom_mat=self.geom_mat,
+                    moving_geoms=tuple(int(k) for k in self.moving), rest_pos=self.rest_pos,
+                    rest_mat=self.rest_mat, tip=self.tip[hand_rows],
                     wrist=self.wrist[hand_rows], elbow=self.elbow[hand_rows])

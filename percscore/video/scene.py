@@ -133,7 +133,7 @@ class Scene:
         if len(p.t) == 0:
             return {k: np.zeros((0, INSTANCE_FLOATS), np.float32) for k in self.batches}
         i = self.frame_index(t)
-        pos_all, mat_all = p.geom_pos[i], p.geom_mat[i]
+        pos_all, mat_all = p.frame_poses(i)
         for k, b in self.batches.items():
             n = len(b.geom)
             a = np.empty((n, INSTANCE_FLOATS), dtype=np.float32)
@@ -164,16 +164,19 @@ class Scene:
         best, best_z = None, np.inf
         for gi, g in enumerate(p.geoms):
             # The hip is a body solid that stays put (the pelvis), not a hand that dips low.
-            if g.group != "body" or np.ptp(p.geom_pos[:, gi], axis=0).max() > 0.01:
+            if g.group != "body":
                 continue
-            bottom = float(p.geom_pos[0, gi, 2]) - _z_extent(g, p.geom_mat[0, gi])
+            pos, mat = p.geom_track(gi)
+            if p.geom_moves(gi) and np.ptp(pos, axis=0).max() > 0.01:
+                continue
+            bottom = float(pos[0, 2]) - _z_extent(g, mat[0])
             if bottom < best_z:
                 best, best_z = gi, bottom
         return best if best is not None and best_z > C.LEGS_MIN_GAP_M else None
 
     def _legs(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         """Stand-in legs at frame i: cylinder rows (2, 19) and sphere rows (4, 19)."""
-        hip_c = self.performance.geom_pos[i, self._hip]
+        hip_c = self.performance.geom_track(self._hip)[0][i]
         r = C.LEG_RADIUS_M
         cyl, sph = [], []
         for side in (-1.0, 1.0):

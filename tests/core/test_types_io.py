@@ -105,3 +105,98 @@ def test_atomic_write_gives_ordinary_permissions(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert stat.S_IMODE(target.stat().st_mode) == 0o666 & ~mask
+
+
+def _compact_performance(F: int = 6) -> Performance:
+    """Three geoms, the middle one moving: per-frame poses for it, rest poses for all."""
+    rng = np.random.default_rng(1)
+    geoms = tuple(GeomInfo(n, "sphere", (0.1, 0, 0), (1, 0, 0, 1), g)
+                  for n, g in (("floor", "floor"), ("hand", "body"), ("hoop", "hoop")))
+    rest = rng.normal(size=(3, 3)).astype(np.float32)
+    rot = np.tile(np.eye(3, dtype=np.float32), (3, 1, 1))
+    return Performance(
+        timeline=small_timeline(), control="hybrid", t=np.arange(F) / 250.0, geoms=geoms,
+        geom_pos=rng.normal(size=(F, 1, 3)).astype(np.float32),
+        geom_mat=np.tile(np.eye(3, dtype=np.float32)[::-1], (F, 1, 1, 1)),
+        moving_geoms=(1,), rest_pos=rest, rest_mat=rot,
+        hands=("R", "L"), tip=np.zeros((2, F, 3)), tip_target=np.zeros((2, F, 3)), wrist=np.zeros((2, F, 3)),
+        elbow=np.zeros((2, F, 3)), impacts=(),
+    )
+
+
+def test_static_geoms_keep_their_rest_pose_and_moving_ones_their_frames():
+    perf = _compact_performance()
+    pos, mat = perf.frame_poses(4)
+    assert pos.shape == (3, 3) and mat.shape == (3, 3, 3) and pos.dtype == np.float32
+    np.testing.assert_array_equal(pos[[0, 2]], perf.rest_pos[[0, 2]])
+    np.testing.assert_array_equal(pos[1], perf.geom_pos[4, 0])
+    np.testing.assert_array_equal(mat[1], np.eye(3)[::-1])
+    np.testing.assert_array_equal(mat[0], np.eye(3))
+    track, rot = perf.geom_track(2)
+    assert track.shape == (6, 3) and rot.shape == (6, 3, 3) and not track.flags.writeable
+    np.testing.assert_array_equal(track, np.tile(perf.rest_pos[2], (6, 1)))
+    np.testing.assert_array_equal(perf.geom_track(1)[0], perf.geom_pos[:, 0])
+    assert perf.geom_moves(1) and not perf.geom_moves(0)
+    assert perf.moving_index.tolist() == [1]
+    # frame_poses hands out new arrays: writing into one does not change the performance
+    pos[0] = 99.0
+    assert perf.frame_poses(4)[0][0, 0] != 99.0
+
+
+def test_compact_performance_npz_round_trip_is_exact(tmp_path):
+    perf = _compact_performance()
+    perf.save(tmp_path / "p.npz")
+    back = Performance.load(tmp_path / "p.npz")
+    assert back.moving_geoms == (1,)
+    for name in ("geom_pos", "geom_mat", "rest_pos", "rest_mat"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(perf, name))
+    with np.load(tmp_path / "p.npz") as z:
+        assert json.loads(str(z["meta"]))["schema"] == "percscore.performance/2"
+
+
+def test_a_version_1_performance_file_still_loads(tmp_path):
+    """Files written before static geoms were stored once (schema /1: every geom per frame,
+    no moving_geoms, no rest poses) load as a Performance with moving_geoms None."""
+    F, G = 4, 2
+    full = Performance(
+        timeline=small_timeline(), control="id", t=np.arange(F) / 250.0,
+        geoms=(GeomInfo("a", "sphere", (0.1, 0, 0), (1, 0, 0, 1), "body"),
+               GeomInfo("b", "box", (0.1, 0.1, 0.1), (0, 1, 0, 1), "floor")),
+        geom_pos=np.arange(F * G * 3, dtype=np.float32).reshape(F, G, 3),
+        geom_mat=np.tile(np.eye(3, dtype=np.float32), (F, G, 1, 1)), hands=("R",),
+        tip=np.zeros((1, F, 3)), tip_target=np.zeros((1, F, 3)), wrist=np.zeros((1, F, 3)),
+        elbow=np.zeros((1, F, 3)), impacts=(),
+    )
+    full.save(tmp_path / "new.npz")
+    with np.load(tmp_path / "new.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    meta = json.loads(str(arrays.pop("meta")))
+    meta["schema"] = "percscore.performance/1"
+    del meta["moving_geoms"]
+    np.savez(tmp_path / "v1.npz", meta=np.array(json.dumps(meta)), **arrays)
+    back = Performance.load(tmp_path / "v1.npz")
+    assert back.moving_geoms is None and back.rest_pos is None
+    np.testing.assert_array_equal(back.frame_poses(2)[0], full.geom_pos[2])
+    np.testing.assert_array_equal(back.geom_track(1)[0], full.geom_pos[:, 1])
+    meta["schema"] = "percscore.performance/9"
+    np.savez(tmp_path / "v9.npz", meta=np.array(json.dumps(meta)), **arrays)
+    with pytest.raises(ValueError, match="not a percscore performance file"):
+        Performance.load(tmp_path / "v9.npz")
+
+
+def test_performance_layout_checks():
+    import dataclasses
+
+    perf = _compact_performance()
+    with pytest.raises(ValueError, match="strictly increasing"):
+        dataclasses.replace(perf, moving_geoms=(3,))
+    with pytest.raises(ValueError, match="strictly increasing"):
+        dataclasses.replace(perf, moving_geoms=(1, 1), geom_pos=np.zeros((6, 2, 3)), geom_mat=np.zeros((6, 2, 3, 3)))
+    with pytest.raises(ValueError, match="needs rest_pos"):
+        dataclasses.replace(perf, rest_pos=None)
+    with pytest.raises(ValueError, match="rest_mat has shape"):
+        dataclasses.replace(perf, rest_mat=np.zeros((2, 3, 3)))
+    with pytest.raises(ValueError, match="geom_pos has shape"):  # every geom per frame, but moving_geoms set
+        dataclasses.replace(perf, geom_pos=np.zeros((6, 3, 3)))
+    with pytest.raises(ValueError, match="only for a Performance with moving_geoms"):
+        dataclasses.replace(perf, moving_geoms=None, geom_pos=np.zeros((6, 3, 3)), geom_mat=np.zeros((6, 3, 3, 3)))

@@ -82,22 +82,26 @@ def test_performance_frames_and_geoms(french):
     F, G = len(perf.t), len(perf.geoms)
     assert F == len(traj.t) and perf.frame_rate_hz == 250.0
     assert np.allclose(np.diff(perf.t), 1 / 250.0)
-    assert perf.geom_pos.shape == (F, G, 3) and perf.geom_mat.shape == (F, G, 3, 3)
+    # per frame only the geoms that can move (arms, trunk, mallets); the rest stored once
+    M = len(perf.moving_geoms)
+    assert perf.geom_pos.shape == (F, M, 3) and perf.geom_mat.shape == (F, M, 3, 3)
+    assert perf.rest_pos.shape == (G, 3) and perf.rest_mat.shape == (G, 3, 3)
+    assert {perf.geoms[k].group for k in perf.moving_geoms} <= {"body", "mallet"} and M < G // 4
     groups = {g.group for g in perf.geoms}
     assert {"body", "mallet", "drum", "hoop", "bowl", "floor"} <= groups
     # rotation matrices are orthonormal; the drums do not move
     R = perf.geom_mat[::50].reshape(-1, 3, 3)
     assert np.allclose(R @ R.transpose(0, 2, 1), np.eye(3), atol=1e-6)
     drum = [k for k, g in enumerate(perf.geoms) if g.group == "drum"]
-    assert np.ptp(perf.geom_pos[:, drum], axis=0).max() == 0.0
+    assert not any(perf.geom_moves(k) for k in drum)
     # the membranes are at the placed drums' centres
     for p in instrument.place_drums(tl.drums, tl.setup):
         k = [i for i, g in enumerate(perf.geoms) if g.name == f"drum_{p.drum.id}_membrane"][0]
-        assert np.allclose(perf.geom_pos[0, k, :2], p.center[:2])
+        assert np.allclose(perf.frame_poses(0)[0][k, :2], p.center[:2])
     # the mallet head geom sits where the recorded tip is (tip = lowest point of the felt)
     head = [k for k, g in enumerate(perf.geoms) if g.name == "R_head"][0]
     h = perf.hands.index("R")
-    assert np.allclose(perf.geom_pos[:, head, 2] - perf.geoms[head].size[0], perf.tip[h, :, 2])
+    assert np.allclose(perf.geom_track(head)[0][:, 2] - perf.geoms[head].size[0], perf.tip[h, :, 2])
     # a standing player: elbows above wrists, and at each impact the wrist above the felt
     assert perf.elbow[:, :, 2].mean() > perf.wrist[:, :, 2].mean()
     for im in perf.impacts:
@@ -115,7 +119,7 @@ def test_grips_give_different_forearm_postures(french, german):
     """Palm vertical (French) vs palm down (German): the hand's palm normal (its local x)."""
     def palm_up_component(perf):
         k = [i for i, g in enumerate(perf.geoms) if g.name == "R_hand_g"][0]
-        return float(np.abs(perf.geom_mat[:, k, 2, 0]).mean())
+        return float(np.abs(perf.geom_track(k)[1][:, 2, 0]).mean())
     assert palm_up_component(german[3]) > palm_up_component(french[3]) + 0.3
 
 

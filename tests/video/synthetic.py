@@ -32,7 +32,10 @@ def _axis_frame(d: np.ndarray) -> np.ndarray:
 
 def make_performance(*, duration: float = 2.0, period: float = 0.5, lift: float = 0.3,
                      locations: tuple[str, str] = ("one-third", "rim"), title: str = "Synthetic study",
-                     still_hands: bool = False) -> Performance:
+                     still_hands: bool = False, every_geom_per_frame: bool = False) -> Performance:
+    """The stick percussionist; like the simulator, only the geoms that move (arms, shafts,
+    mallet heads) are stored per frame and the rest once (``every_geom_per_frame``: the
+    older layout with all of them per frame, ``moving_geoms`` None)."""
     drums = (Drum("low", 29, "A2", 110.0), Drum("high", 26, "D3", 146.83))
     places = place_drums(drums)
     hands = ("R", "L")
@@ -85,6 +88,12 @@ def make_performance(*, duration: float = 2.0, period: float = 0.5, lift: float 
         mat.append(np.tile(np.eye(3), (F, 1, 1)))
     geom_pos = np.stack(pos, axis=1)
     geom_mat = np.stack(mat, axis=1)
+    layout: dict = {}
+    if not every_geom_per_frame:
+        n_static = 6  # floor, drum proxy, torso, head, legs: constant above
+        layout = dict(moving_geoms=tuple(range(n_static, len(geoms))), rest_pos=geom_pos[0].copy(),
+                      rest_mat=geom_mat[0].copy())
+        geom_pos, geom_mat = geom_pos[:, n_static:].copy(), geom_mat[:, n_static:].copy()
 
     events = []
     for h, hand in enumerate(hands):
@@ -113,7 +122,19 @@ def make_performance(*, duration: float = 2.0, period: float = 0.5, lift: float 
                         bars=tuple(Bar(b + 1, b * 4 * period / 2, 4.0, (4, 4)) for b in range(8)))
     return Performance(timeline=timeline, control="hybrid", t=t, geoms=tuple(geoms), geom_pos=geom_pos,
                        geom_mat=geom_mat, hands=hands, tip=tip, tip_target=tip.copy(), wrist=wrist, elbow=elbow,
-                       impacts=tuple(impacts), frame_rate_hz=RATE)
+                       impacts=tuple(impacts), frame_rate_hz=RATE, **layout)
+
+
+def every_geom_per_frame(perf: Performance) -> Performance:
+    """The same performance with every geom's pose stored per frame (moving_geoms None),
+    built from :meth:`Performance.frame_poses`: what a percscore.performance/1 file holds."""
+    import dataclasses
+
+    poses = [perf.frame_poses(i) for i in range(len(perf.t))]
+    G = len(perf.geoms)
+    pos = np.stack([p for p, _ in poses]) if poses else np.zeros((0, G, 3), np.float32)
+    mat = np.stack([m for _, m in poses]) if poses else np.zeros((0, G, 3, 3), np.float32)
+    return dataclasses.replace(perf, geom_pos=pos, geom_mat=mat, moving_geoms=None, rest_pos=None, rest_mat=None)
 
 
 def make_audio(perf: Performance, sample_rate: int = 48000, duration: float | None = None) -> Audio:

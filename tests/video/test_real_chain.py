@@ -101,5 +101,20 @@ def test_real_performance_round_trip_renders_the_same(real, tmp_path):
         a = r.frame(1.0).copy()
     with video.Renderer(video.Scene(back), 160, 90, "side") as r:
         b = r.frame(1.0).copy()
-    # geom_pos/mat are stored as float32: at most a pixel's edge differs.
-    assert (np.abs(a.astype(int) - b.astype(int)).max(axis=2) > 60).sum() <= 0.002 * a.shape[0] * a.shape[1]
+    # the simulator's poses are already float32, so the file keeps them exactly
+    assert back.moving_geoms == perf.moving_geoms
+    assert a.tobytes() == b.tobytes()
+
+
+def test_real_video_is_byte_identical_with_every_geom_per_frame(real, tmp_path):
+    """The simulator stores the ~110 static geoms (hoops, bowls, drums, floor, pelvis) once:
+    the MP4 drawn from that layout and from the full per-frame layout (what
+    percscore.performance/1 files hold) is the same file, byte for byte."""
+    from .synthetic import every_geom_per_frame
+
+    perf, audio, out, _, _ = real
+    assert perf.moving_geoms is not None and len(perf.moving_geoms) < len(perf.geoms) // 4
+    full = every_geom_per_frame(perf)
+    again = tmp_path / "full.mp4"
+    video.render_video(full, again, audio=audio, width=320, height=180, fps=30, camera="front")
+    assert again.read_bytes() == out.read_bytes()

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from .synthetic import make_performance
+from .synthetic import every_geom_per_frame, make_performance
 
 from percscore.types import GeomInfo, Performance
 from percscore.video import Scene
@@ -31,14 +31,15 @@ def test_capsule_caps_sit_at_the_ends_of_its_axis(perf):
     inst = s.instances(t)
     gi = [g.name for g in perf.geoms].index("forearm_R")
     radius, half = perf.geoms[gi].size[0], perf.geoms[gi].size[1]
-    axis = perf.geom_mat[i, gi][:, 2]
-    ends = {tuple(np.round(perf.geom_pos[i, gi] + sgn * half * axis, 5)) for sgn in (-1, 1)}
+    pos_i, mat_i = perf.frame_poses(i)
+    axis = mat_i[gi][:, 2]
+    ends = {tuple(np.round(pos_i[gi] + sgn * half * axis, 5)) for sgn in (-1, 1)}
     spheres = inst["sphere"]
     found = {tuple(np.round(r[0:3].astype(np.float64), 5)) for r in spheres if abs(r[12] - radius) < 1e-6}
     assert all(any(np.allclose(e, f, atol=1e-5) for f in found) for e in ends)
     # Rotation columns are the geom's axes; scale is (r, r, half-length) for the shaft.
     cyl = inst["cylinder"]
-    row = [r for r in cyl if np.allclose(r[0:3], perf.geom_pos[i, gi], atol=1e-6)][0]
+    row = [r for r in cyl if np.allclose(r[0:3], pos_i[gi], atol=1e-6)][0]
     assert np.allclose(row[9:12], axis, atol=1e-6)
     assert np.allclose(row[12:15], (radius, radius, half), atol=1e-6)
 
@@ -126,3 +127,44 @@ def test_hoop_and_stray_impacts_get_their_own_marker_place_and_colour():
     assert m.pos[0, 2] == pytest.approx(pl.center[2] + HOOP_HEIGHT_ABOVE_HEAD_M + C.MARKER_LIFT_M)
     assert tuple(m.rgb[0]) == C.LOCATION_COLORS[imp.location]
     assert tuple(m.rgb[1]) == C.STRAY_COLOR and s.has_stray
+
+
+def test_static_geoms_stored_once_draw_the_same_instances_as_every_geom_per_frame(perf):
+    """The compact layout (moving geoms per frame + rest poses) and the full one give the
+    same instance arrays bit for bit."""
+    assert perf.moving_geoms is not None and len(perf.moving_geoms) < len(perf.geoms)
+    full = every_geom_per_frame(perf)
+    assert full.geom_pos.shape[1] == len(perf.geoms)
+    a, b = Scene(perf), Scene(full)
+    assert a._hip == b._hip
+    for t in (0.0, 0.37, 1.26, 2.0):
+        ia, ib = a.instances(t), b.instances(t)
+        assert ia.keys() == ib.keys()
+        for k in ia:
+            assert ia[k].tobytes() == ib[k].tobytes()
+    # moving a static geom's rest pose moves what is drawn: the rest pose is really used
+    import dataclasses
+
+    torso = [g.name for g in perf.geoms].index("torso")
+    rest = perf.rest_pos.copy()
+    rest[torso, 2] += 0.1
+    moved = Scene(dataclasses.replace(perf, rest_pos=rest)).instances(0.37)["box"]
+    assert moved[0, 2] == pytest.approx(a.instances(0.37)["box"][0, 2] + 0.1)
+
+
+def test_stand_in_legs_hang_from_a_static_pelvis():
+    """A body that stops above the floor gets legs from its lowest static body solid — also
+    when that solid is stored once (not per frame), as the simulator's fixed pelvis is."""
+    import dataclasses
+
+    p = make_performance()
+    names = [g.name for g in p.geoms]
+    # lift the whole scene's static body (torso, head, legs) by 0.6 m: the legs end in the air
+    rest = p.rest_pos.copy()
+    for n in ("torso", "head", "leg_r", "leg_l"):
+        rest[names.index(n), 2] += 0.6
+    lifted = dataclasses.replace(p, rest_pos=rest)
+    s, full = Scene(lifted), Scene(every_geom_per_frame(lifted))
+    assert s._hip is not None and s._hip == full._hip
+    assert p.geoms[s._hip].group == "body" and not lifted.geom_moves(s._hip)
+    assert s.instances(0.5)["cylinder"].tobytes() == full.instances(0.5)["cylinder"].tobytes()

@@ -21,14 +21,21 @@ from percscore.types import Audio
 from percscore.video import video_constants as C
 
 
-def audio_for_video(audio: Audio, n_frames: int, fps: Fraction) -> np.ndarray:
-    """Audio samples (2, M) float32 planar, cut or padded with silence to exactly the video's
-    length M = round(n_frames / fps * sample_rate), so both streams end together."""
-    m = int(round(n_frames / fps * audio.sample_rate))
-    x = np.asarray(audio.samples, dtype=np.float32)[:m]
-    if len(x) < m:
-        x = np.concatenate([x, np.zeros((m - len(x), 2), dtype=np.float32)])
-    return np.ascontiguousarray(np.clip(x, -1.0, 1.0).T)
+def audio_length_for_video(audio: Audio, n_frames: int, fps: Fraction) -> int:
+    """Samples of the AAC track: M = round(n_frames / fps * sample_rate), so both streams
+    end together (the audio is cut or padded with silence to M)."""
+    return int(round(n_frames / fps * audio.sample_rate))
+
+
+def audio_chunk(samples: np.ndarray, start: int, n: int) -> np.ndarray:
+    """Samples [start, start + n) of (N, 2) ``samples`` as (2, n) float32 planar in [-1, 1],
+    silence past the end.  Converted one AAC frame at a time: a whole-track float32 planar
+    copy (plus its clipped and transposed temporaries) was ~1.1 MiB per second of music."""
+    out = np.zeros((2, n), dtype=np.float32)
+    x = samples[start:start + n]
+    if len(x):
+        out[:, :len(x)] = np.clip(x.astype(np.float32), -1.0, 1.0).T
+    return out
 
 
 class Mp4Writer:
@@ -64,7 +71,8 @@ class Mp4Writer:
         self._k = 0
         self.audio_stream = None
         if audio is not None:
-            self._samples = audio_for_video(audio, n_frames, self.fps)
+            self._samples = np.asarray(audio.samples)  # (N, 2), read chunk by chunk
+            self._m = audio_length_for_video(audio, n_frames, self.fps)
             self._sr = int(audio.sample_rate)
             ast = self.container.add_stream("aac", rate=self._sr, layout="stereo")
             ast.bit_rate = C.AAC_BITRATE
@@ -80,11 +88,11 @@ class Mp4Writer:
         ast = self.audio_stream
         if ast is None:
             return
-        until = min(until_sample, self._samples.shape[1])
+        until = min(until_sample, self._m)
         while self._a_pos < until:
-            n = min(C.AAC_FRAME, self._samples.shape[1] - self._a_pos)
-            chunk = self._samples[:, self._a_pos:self._a_pos + n]
-            fr = av.AudioFrame.from_ndarray(np.ascontiguousarray(chunk), format="fltp", layout="stereo")
+            n = min(C.AAC_FRAME, self._m - self._a_pos)
+            chunk = audio_chunk(self._samples, self._a_pos, n)
+            fr = av.AudioFrame.from_ndarray(chunk, format="fltp", layout="stereo")
             fr.sample_rate = self._sr
             fr.pts = self._a_pos
             fr.time_base = Fraction(1, self._sr)
@@ -150,7 +158,7 @@ class Mp4Writer:
         for pkt in self.video.encode(None):
             self.container.mux(pkt)
         if self.audio_stream is not None:
-            self._feed_audio(self._samples.shape[1])
+            self._feed_audio(self._m)
             for pkt in self.audio_stream.encode(None):
                 self.container.mux(pkt)
         self.container.close()

@@ -162,3 +162,15 @@ def test_sound_and_picture_are_in_sync(tmp_path):
         x = np.concatenate([f.to_ndarray() for f in c.decode(audio=0)], axis=1)
     onset = int(np.argmax(np.abs(x).max(axis=0) > 0.05)) / 48000
     assert onset == pytest.approx(p.impacts[0].time_s, abs=0.002)
+
+
+def test_audio_is_converted_one_aac_frame_at_a_time_with_silence_past_the_end():
+    from percscore.video.encode import audio_chunk
+
+    x = np.linspace(-1.5, 1.5, 2 * 2500).reshape(2500, 2)  # float64, partly out of range
+    whole = np.clip(x.astype(np.float32), -1.0, 1.0).T       # the track as one planar array
+    chunks = [audio_chunk(x, a, 1024) for a in range(0, 3072, 1024)]
+    assert all(c.shape == (2, 1024) and c.dtype == np.float32 for c in chunks)
+    joined = np.concatenate(chunks, axis=1)
+    assert joined[:, :2500].tobytes() == np.ascontiguousarray(whole).tobytes()
+    assert not joined[:, 2500:].any() and joined.max() == 1.0 and joined.min() == -1.0

@@ -524,13 +524,20 @@ class Performance:
 
 @dataclass(frozen=True)
 class Audio:
-    """Rendered sound. samples : (N, 2) float64 in [-1, 1], stereo; sample_rate in Hz."""
+    """Rendered sound. samples : (N, 2) float32 in [-1, 1], stereo, C order; sample_rate in Hz.
+
+    float32 carries 24 bits of mantissa — the resolution of the 24-bit files written from
+    it — at half the memory of float64 (0.38 MB per second of stereo at 48 kHz).  Samples
+    of any other dtype or layout are converted on construction.
+    """
 
     samples: np.ndarray
     sample_rate: int
 
     def __post_init__(self) -> None:
         _check_shape("samples", self.samples, (None, 2))
+        if self.samples.dtype != np.float32 or not self.samples.flags.c_contiguous:
+            object.__setattr__(self, "samples", np.ascontiguousarray(self.samples, dtype=np.float32))
 
     @property
     def duration_s(self) -> float:

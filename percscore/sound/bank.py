@@ -50,15 +50,25 @@ def poles(freq_hz: np.ndarray, t60_s: np.ndarray, sample_rate: float) -> np.ndar
 
 @dataclass(frozen=True)
 class _Tables:
-    """Per-bank constants: E (K, B+1) = p^0 … p^B, its real and imaginary parts, p^B, the decay groups
-    (index arrays) and, per group, the float32 table At (2Kg, B) = [Re p^(b+1); −Im p^(b+1)]."""
+    """Per-bank constants, modes in ``order`` (sorted by T60, so each decay group is a
+    contiguous range of them):
+
+    * E (K, B+1): p^0 … p^B (bank order), and its real and imaginary parts Er, Ei, for the forced parts;
+    * pB (K,): p^B, the step from one block start to the next (bank order);
+    * order (K,): bank index of each sorted mode; bounds (G+1,): group g is sorted modes
+      bounds[g] … bounds[g+1] − 1;
+    * At (2K, B) float32: rows 2k, 2k+1 = Re p^(b+1), −Im p^(b+1) of sorted mode k — the
+      layout of a complex array seen as floats, so that a block's states (complex, sorted)
+      viewed as float32 times At give Re Σ c p^(b+1) z, and a run of groups is a slice.
+    """
 
     E: np.ndarray
     Er: np.ndarray
     Ei: np.ndarray
     pB: np.ndarray
-    groups: tuple[np.ndarray, ...]
-    At: tuple[np.ndarray, ...]
+    order: np.ndarray
+    bounds: np.ndarray
+    At: np.ndarray
 
 
 @functools.lru_cache(maxsize=64)
@@ -68,34 +78,61 @@ def _tables(freq_bytes: bytes, t60_bytes: bytes, sample_rate: float) -> _Tables:
     B = BLOCK
     alpha = (-math.log(1000.0) / t60_s + 2j * np.pi * freq_hz) / sample_rate
     E = np.exp(alpha[:, None] * np.arange(B + 1)[None, :])
-    E1 = E[:, 1:]
     order = np.argsort(t60_s, kind="stable")
-    groups = tuple(np.array_split(order, min(N_DECAY_GROUPS, len(order))))
-    At = tuple(np.concatenate([E1[g].real, -E1[g].imag]).astype(np.float32) for g in groups)
+    sizes = [len(g) for g in np.array_split(order, min(N_DECAY_GROUPS, len(order)))]
+    bounds = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    E1 = E[order, 1:]
+    At = np.empty((2 * len(order), B), dtype=np.float32)
+    At[0::2] = E1.real
+    At[1::2] = -E1.imag
     return _Tables(E=E, Er=np.ascontiguousarray(E.real), Ei=np.ascontiguousarray(E.imag), pB=E[:, B].copy(),
-                   groups=groups, At=At)
+                   order=order, bounds=bounds, At=At)
+
+
+def padded_length(n_samples: int) -> int:
+    """Rows an output of ``add_bank`` for n_samples needs: whole blocks."""
+    return max(1, -(-n_samples // BLOCK)) * BLOCK
 
 
 def render_bank(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray, excitations: list[Excitation],
                 n_samples: int, sample_rate: float) -> np.ndarray:
-    """Mono output (n_samples,) of the bank (K modes) driven by ``excitations``.
+    """Mono output (n_samples,) float64 of the bank (K modes) driven by ``excitations``.
 
     ``out_gain`` (K,) real: the pickup c_k of each mode (its radiation weight).
+    """
+    out = np.zeros((padded_length(n_samples), 1))
+    add_bank(out, (1.0,), freq_hz, t60_s, out_gain, excitations, n_samples, sample_rate)
+    return out[:n_samples, 0]
+
+
+def add_bank(out: np.ndarray, channel_gains: tuple[float, ...], freq_hz: np.ndarray, t60_s: np.ndarray,
+             out_gain: np.ndarray, excitations: list[Excitation], n_samples: int, sample_rate: float) -> None:
+    """Add the bank's output (see ``render_bank``) times ``channel_gains[ch]`` to
+    ``out[:, ch]``, in place.
+
+    ``out`` (M, C) float32 or float64 with M ≥ ``padded_length(n_samples)``: the caller's
+    mix bus, so that no per-bank signal of the whole length is allocated.  The bank is
+    rendered over whole blocks (the rows past n_samples receive its ringing too).
     """
     K = len(freq_hz)
     B = BLOCK
     nb = max(1, -(-n_samples // B))
-    y = np.zeros(nb * B)
+    if out.shape[0] < nb * B or out.ndim != 2 or out.shape[1] != len(channel_gains):
+        raise ValueError(f"output bus of shape {out.shape} for {n_samples} samples and {len(channel_gains)} channels")
     if K == 0 or not excitations:
-        return y[:n_samples]
+        return
+    gains = [float(g) for g in channel_gains]
     tab = _tables(freq_hz.tobytes(), t60_s.tobytes(), float(sample_rate))
-    E, Er, Ei, pB = tab.E, tab.Er, tab.Ei, tab.pB
-    c = out_gain.astype(np.complex128)
-    drive = np.zeros((K, nb), dtype=np.complex128)  # state gained within block j, at its end
+    E, Er, Ei = tab.E, tab.Er, tab.Ei
+    drive: dict[int, np.ndarray] = {}  # block j → state gained within block j, at its end (K,)
+    # Ringing after a pulse segment inside its own block, evaluated together below:
+    # (first sample index, state after the segment's last sample, times c).
+    tail_at: list[int] = []
+    tail_w: list[np.ndarray] = []
 
     for ex in excitations:
         pulse = np.asarray(ex.pulse, dtype=np.float64)
-        if ex.start >= nb * B or not np.any(ex.gains):
+        if ex.start >= nb * B or not np.count_nonzero(ex.gains):
             continue
         cg = out_gain * ex.gains
         pos = ex.start
@@ -104,51 +141,106 @@ def render_bank(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray, ex
             j, o = divmod(pos, B)
             seg = pulse[off: off + (B - o)]
             L = len(seg)
-            # Forced output inside the block: seg convolved with the impulse response
-            # h[d] = Re Σ_k c_k g_k p_k^d for d < B − o.
-            h = cg.real @ Er[:, : B - o] - cg.imag @ Ei[:, : B - o]  # Re Σ c g p^d (c real, g complex)
-            # The sum over the current sample counts it in full; the trapezoid rule counts
-            # it half (−½ h[0] u[n]), which makes the response during the contact
-            # independent of the sample rate (the state after the pulse is unaffected:
-            # the pulse vanishes at both ends, where the two rules agree).
-            forced = np.convolve(seg, h)[: B - o]
-            forced[:L] -= 0.5 * h[0] * seg
-            y[j * B + o: (j + 1) * B] += forced
-            # State at the block's end: Σ_s g_k p_k^(B−1−o−s) seg[s].
-            drive[:, j] += ex.gains * (E[:, B - o - L: B - o] @ seg[::-1])
+            # During the segment: seg convolved with the impulse response
+            # h[d] = Re Σ_k c_k g_k p_k^d, d < L.  The sum over the current sample counts
+            # it in full; the trapezoid rule counts it half (−½ h[0] u[n]), which makes the
+            # response during the contact independent of the sample rate (the state after
+            # the pulse is unaffected: the pulse vanishes at both ends, where the two rules agree).
+            h = cg.real @ Er[:, :L] - cg.imag @ Ei[:, :L]
+            forced = np.convolve(seg, h)[:L]
+            forced -= 0.5 * h[0] * seg
+            for ch, g in enumerate(gains):
+                out[pos: pos + L, ch] += g * forced
+            # State after the segment's last sample: ζ_k = g_k Σ_s p_k^(L−1−s) seg[s]
+            # (real products with the reversed segment, contiguous: a negative stride would
+            # keep numpy's matmul off BLAS).
+            rev = seg[::-1].copy()
+            zeta = ex.gains * (Er[:, :L] @ rev + 1j * (Ei[:, :L] @ rev))
+            if o + L < B:  # the rest of the block rings freely from ζ: Re Σ c p^(b+1) ζ
+                tail_at.append(pos + L)
+                tail_w.append(out_gain * zeta)
+            # ... and at the block's end (its last sample is B − o − L samples later).
+            d = zeta * E[:, B - o - L]
+            drive[j] = drive[j] + d if j in drive else d
             pos += L
             off += L
 
-    # Block-start states S[:, j] = z[jB − 1], propagated block to block.
-    S = np.empty((K, nb), dtype=np.complex128)
-    z = np.zeros(K, dtype=np.complex128)
-    for j in range(nb):
-        S[:, j] = z
-        z = pB * z + drive[:, j]
+    if tail_w:
+        # All in-block tails as one product with the float32 p^(b+1) table, as the blocks below.
+        T = np.ascontiguousarray(np.array(tail_w)[:, tab.order]).view(np.float64).astype(np.float32) @ tab.At
+        for row, at in zip(T, tail_at):
+            n_left = B - at % B
+            for ch, g in enumerate(gains):
+                out[at: at + n_left, ch] += g * row[:n_left]
 
-    amp = np.abs(S) * np.abs(c)[:, None]  # (K, nb)
+    S = _block_states(drive, tab.pB, nb)  # (nb, K): the state at each block's start
+    amp = np.abs(S) * np.abs(out_gain)  # (nb, K)
     ceiling = float(amp.max()) if amp.size else 0.0
     if ceiling <= 0:
-        return y[:n_samples]
-    Yt = np.zeros((nb, B))  # row j = block j, so the signal is Yt.ravel()
-    for group, At in zip(tab.groups, tab.At):
-        alive = amp[group].max(axis=0) > SILENCE_REL * ceiling
-        if not alive.any():
-            continue
-        # Re(Σ c p^(b+1) z) as one real product [Re W, Im W] @ [Re T; −Im T], in float32:
-        # its rounding (~1e-7 relative) lies below the 24-bit floor
-        W = c[group, None] * S[group]
-        Wt = np.ascontiguousarray(np.concatenate([W.real, W.imag]).T, dtype=np.float32)  # (nb, 2Kg)
-        for a, b in _runs(alive):
-            Yt[a:b] += Wt[a:b] @ At
-    y += Yt.reshape(-1)
-    return y[:n_samples]
+        return
+    # Decay groups: a group is evaluated only in the blocks where one of its modes is
+    # within SILENCE_REL of the loudest state.  Blocks with the same run of live groups
+    # (usually: all groups from the fastest-decaying live one on) share one product.
+    order, bounds = tab.order, tab.bounds
+    G = len(bounds) - 1
+    amp_sorted = amp[:, order]
+    alive = np.stack([amp_sorted[:, bounds[g]: bounds[g + 1]].max(axis=1) > SILENCE_REL * ceiling
+                      for g in range(G)], axis=1)  # (nb, G)
+    if not alive.any():
+        return
+    # Re(Σ c p^(b+1) z) as one real product of [Re W, Im W] interleaved (a complex array
+    # seen as floats) with the table's [Re p^(b+1); −Im p^(b+1)] rows, in float32: its
+    # rounding (~1e-7 relative) lies below the 24-bit floor.
+    W = np.ascontiguousarray(S[:, order] * out_gain[order]).view(np.float64).astype(np.float32)  # (nb, 2K)
+    Y = out[: nb * B].reshape(nb, B, len(gains))
+    for (g0, g1), blocks in _group_runs(alive).items():
+        a, b = 2 * int(bounds[g0]), 2 * int(bounds[g1])
+        r0, r1 = blocks[0], blocks[-1] + 1
+        rows: slice | np.ndarray = slice(r0, r1) if len(blocks) == r1 - r0 else np.asarray(blocks)
+        R = W[rows, a:b] @ tab.At[a:b]  # (blocks, B)
+        for ch, g in enumerate(gains):
+            if g == 1.0:
+                Y[rows, :, ch] += R
+            else:
+                R_ch = R * np.float32(g)
+                Y[rows, :, ch] += R_ch
 
 
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """[start, stop) of each run of True in a 1-D boolean mask."""
-    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-    return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()))
+def _block_states(drive: dict[int, np.ndarray], pB: np.ndarray, nb: int) -> np.ndarray:
+    """Block-start states (nb, K): S[0] = 0, S[j+1] = p^B S[j] + drive[j] (0 where absent).
+
+    Only the few blocks a pulse touches have a drive; between them the state just decays,
+    S[a + m] = S[a] · (p^B)^m, so each quiet run is one product with a power table.
+    """
+    K = len(pB)
+    S = np.empty((nb, K), dtype=np.complex128)
+    powers = np.empty((nb, K), dtype=np.complex128)  # (p^B)^m, m = 0 … nb − 1
+    powers[0] = 1.0
+    if nb > 1:
+        powers[1:] = pB
+        np.cumprod(powers[1:], axis=0, out=powers[1:])
+    z = np.zeros(K, dtype=np.complex128)
+    a = 0
+    for j in sorted(drive):
+        np.multiply(powers[: j + 1 - a], z, out=S[a: j + 1])
+        z = pB * S[j] + drive[j]
+        a = j + 1
+    if a < nb:
+        np.multiply(powers[: nb - a], z, out=S[a:])
+    return S
+
+
+def _group_runs(alive: np.ndarray) -> dict[tuple[int, int], list[int]]:
+    """Blocks by each run [g0, g1) of consecutive live groups in them: alive (nb, G) bool
+    → {(g0, g1): [block, …]}, blocks ascending."""
+    nb, G = alive.shape
+    d = np.diff(np.concatenate([np.zeros((nb, 1), np.int8), alive.astype(np.int8), np.zeros((nb, 1), np.int8)], axis=1), axis=1)
+    starts_b, starts_g = np.nonzero(d == 1)
+    _, ends_g = np.nonzero(d == -1)  # row-major: the k-th start and the k-th end are one run
+    out: dict[tuple[int, int], list[int]] = {}
+    for blk, g0, g1 in zip(starts_b.tolist(), starts_g.tolist(), ends_g.tolist()):
+        out.setdefault((g0, g1), []).append(blk)
+    return out
 
 
 def render_bank_lfilter(freq_hz: np.ndarray, t60_s: np.ndarray, out_gain: np.ndarray,

@@ -4,7 +4,7 @@ Each IR is a unit direct path, a handful of discrete early reflections (seeded d
 and gains, alternating sides), and a late tail of exponentially decaying noise,
 decorrelated between the two channels and darkened over time (a one-pole low-pass per
 channel, the high frequencies of a real room die sooner: air and wall absorption).
-Seeded, so the same seed gives the same IR.  Convolved with ``scipy.signal.fftconvolve``.
+Seeded, so the same seed gives the same IR.  Convolved with ``scipy.signal.oaconvolve``.
 
 The RT60 values are typical of the room types (a treated studio ≈ 0.4 s; a concert hall
 ≈ 2 s at mid frequencies: Beranek, *Concert Halls and Opera Houses*, 2004).
@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import fftconvolve, lfilter
+from scipy.signal import lfilter, oaconvolve
 
 from percscore.errors import PercscoreError
 
@@ -94,5 +94,9 @@ def apply_room(samples: np.ndarray, room: str, sample_rate: int, seed: int = 0) 
     ir = room_ir(room, sample_rate, seed)
     if ir is None:
         return samples
-    out = np.stack([fftconvolve(samples[:, ch], ir[:, ch]) for ch in range(2)], axis=1)
+    # Overlap-add, one channel at a time, into an output of the samples' dtype: no
+    # whole-length FFT buffers (fftconvolve transforms the whole signal at once).
+    out = np.empty((len(samples) + len(ir) - 1, 2), dtype=samples.dtype)
+    for ch in range(2):
+        out[:, ch] = oaconvolve(samples[:, ch], ir[:, ch])
     return out

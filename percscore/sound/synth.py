@@ -28,7 +28,7 @@ import functools
 import math
 
 import numpy as np
-from scipy.signal import firwin, resample_poly
+from scipy.signal import firwin
 from threadpoolctl import threadpool_limits
 
 from percscore.errors import PercscoreError
@@ -79,24 +79,30 @@ def decimation(sample_rate: int) -> int:
     return max(1, int(sample_rate // (2.5 * LOW_BAND_HZ)))
 
 
-def _render_drum_bands(drum: Drum, impacts: list[Impact], theta0: float, n_samples: int,
-                       sample_rate: int) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """(low band at sample_rate / D, length ceil(n/D) + 1, or None; full-rate band, or None)."""
+def _low_length(n_samples: int, D: int) -> int:
+    """Samples of the low band at sample_rate / D for n_samples at the full rate: enough
+    for the interpolator's last outputs, ceil(n / D) + 1."""
+    return -(-n_samples // D) + 1
+
+
+def _add_drum(out: np.ndarray, bus_low: np.ndarray | None, drum: Drum, impacts: list[Impact], theta0: float,
+              n_samples: int, sample_rate: int, channel_gains: tuple[float, ...]) -> None:
+    """Add one drum, times ``channel_gains`` per channel: its low band to ``bus_low``
+    (rows at sample_rate / D; None when D = 1) and its full-rate band to ``out``."""
     ms = modes.drum_modes(drum.frequency_hz, head_radius_m(drum.size_in), sample_rate)
     c = pickup_gains(ms, drum.frequency_hz)
     D = decimation(sample_rate)
     low = ms.freq_hz < LOW_BAND_HZ if D > 1 else np.zeros(len(ms), dtype=bool)
     high = ~low
     gains = [_impact_gains(ms, i, theta0) for i in impacts]
-    y_low = y_high = None
-    if low.any():
+    if low.any() and bus_low is not None:
         rate_low = sample_rate / D
         ex = [_excitation(i, g[low], rate_low) for i, g in zip(impacts, gains)]
-        y_low = bank.render_bank(ms.freq_hz[low], ms.t60_s[low], c[low], ex, -(-n_samples // D) + 1, rate_low)
+        bank.add_bank(bus_low, channel_gains, ms.freq_hz[low], ms.t60_s[low], c[low], ex,
+                      _low_length(n_samples, D), rate_low)
     ex = [_excitation(i, g[high], sample_rate) for i, g in zip(impacts, gains) if g[high].any()] if high.any() else []
     if ex:  # only hoop contacts reach the upper band: most renders skip it entirely
-        y_high = bank.render_bank(ms.freq_hz[high], ms.t60_s[high], c[high], ex, n_samples, sample_rate)
-    return y_low, y_high
+        bank.add_bank(out, channel_gains, ms.freq_hz[high], ms.t60_s[high], c[high], ex, n_samples, sample_rate)
 
 
 # The interpolator: a Kaiser-window low-pass (β = 6, 12 taps per phase, cut-off at the
@@ -104,6 +110,7 @@ def _render_drum_bands(drum: Drum, impacts: list[Impact], theta0: float, n_sampl
 # transition band (≈ ±0.17) passes the band flat and leaves the images ≥ 60 dB down.
 UPSAMPLE_TAPS_PER_PHASE = 12
 UPSAMPLE_KAISER_BETA = 6.0
+UPSAMPLE_CHUNK = 8192  # low-rate samples per product (a few hundred kB of operands: in cache)
 
 
 @functools.lru_cache(maxsize=8)
@@ -111,20 +118,56 @@ def _upsample_filter(D: int) -> np.ndarray:
     return firwin(UPSAMPLE_TAPS_PER_PHASE * D + 1, 1.0 / D, window=("kaiser", UPSAMPLE_KAISER_BETA))
 
 
-def _upsample(y_low: np.ndarray, D: int, n_samples: int) -> np.ndarray:
-    """Polyphase interpolation by D along the last axis, cut to n_samples."""
-    return resample_poly(y_low, D, 1, axis=-1, window=_upsample_filter(D))[..., :n_samples]
+@functools.lru_cache(maxsize=8)
+def _polyphase(D: int) -> np.ndarray:
+    """The interpolator as a (T, D) float32 matrix, T = taps per phase + 1: with
+    X[n, k] = x[n − T/2 + 1 + k] (zeros outside), output sample nD + r = (X @ H)[n, r] —
+    the linear-phase (centred) interpolation of ``scipy.signal.resample_poly(x, D, 1)``
+    with the same window."""
+    h = D * _upsample_filter(D)  # gain D: the zeros stuffed between samples
+    half = UPSAMPLE_TAPS_PER_PHASE // 2
+    T = 2 * half + 1
+    hp = np.zeros(T * D)
+    hp[: len(h)] = h
+    return np.ascontiguousarray(hp.reshape(T, D)[::-1], dtype=np.float32)  # row k: taps (T−1−k)·D + r
+
+
+def _upsample_add(out: np.ndarray, low: np.ndarray, D: int) -> None:
+    """Interpolate ``low`` (n_low, C) by D and add it to ``out`` (≥ n_low·D rows, C), in place.
+
+    Polyphase, as one matrix product per chunk and channel (BLAS, float32: the rounding
+    lies below the 24-bit floor) writing straight into the output, so no full-length
+    temporary is made.
+    """
+    H = _polyphase(D)
+    T = H.shape[0]
+    half = T // 2
+    n_low, C = low.shape
+    out3 = out[: n_low * D].reshape(n_low, D, C)
+    for ch in range(C):
+        x = np.zeros(n_low + 2 * half, dtype=np.float32)
+        x[half: half + n_low] = low[:, ch]
+        X = np.lib.stride_tricks.sliding_window_view(x, T)  # X[n, k] = x[n − half + k]
+        for a in range(0, n_low, UPSAMPLE_CHUNK):
+            b = min(n_low, a + UPSAMPLE_CHUNK)
+            out3[a:b, :, ch] += np.ascontiguousarray(X[a:b]) @ H
+
+
+def _bus_rows(n_samples: int, sample_rate: int) -> int:
+    """Rows of the full-rate bus: whole bank blocks and whole interpolated low-band samples."""
+    D = decimation(sample_rate)
+    return max(bank.padded_length(n_samples), _low_length(n_samples, D) * D if D > 1 else 0)
 
 
 def _render_drum(drum: Drum, impacts: list[Impact], theta0: float, n_samples: int, sample_rate: int) -> np.ndarray:
-    """One drum's mono signal at the full rate (n_samples,)."""
-    y_low, y_high = _render_drum_bands(drum, impacts, theta0, n_samples, sample_rate)
-    y = np.zeros(n_samples)
-    if y_low is not None:
-        y += _upsample(y_low, decimation(sample_rate), n_samples)
-    if y_high is not None:
-        y += y_high
-    return y
+    """One drum's mono signal at the full rate (n_samples,) float32, rendered as in ``_mix``."""
+    out = np.zeros((_bus_rows(n_samples, sample_rate), 1), dtype=np.float32)
+    D = decimation(sample_rate)
+    bus_low = np.zeros((bank.padded_length(_low_length(n_samples, D)), 1)) if D > 1 else None
+    _add_drum(out, bus_low, drum, impacts, theta0, n_samples, sample_rate, (1.0,))
+    if bus_low is not None:
+        _upsample_add(out, bus_low[: _low_length(n_samples, D)], D)
+    return out[:n_samples, 0]
 
 
 def pickup_gains(ms: modes.ModeSet, f11_hz: float) -> np.ndarray:
@@ -167,23 +210,22 @@ def pan_gains(pan: float) -> tuple[float, float]:
 
 
 def _mix(drums, by_drum: dict[str, list[Impact]], places, n: int, sample_rate: int, report: ProgressFn) -> np.ndarray:
-    """All drums rendered, calibrated and panned: (2, n), channels as rows."""
+    """All drums rendered, calibrated and panned: (rows ≥ n, 2) float32, the rows past n
+    to be dropped.  The low bands of all drums share one bus at the reduced rate
+    (float64, a quarter of the length) and one interpolation into the output."""
     D = decimation(sample_rate)
-    out = np.zeros((2, n))  # channels as rows while mixing (contiguous)
-    bus_low = np.zeros((2, -(-n // D) + 1)) if D > 1 else None  # all drums' low bands, panned
+    out = np.zeros((_bus_rows(n, sample_rate), 2), dtype=np.float32)
+    n_low = _low_length(n, D)
+    bus_low = np.zeros((bank.padded_length(n_low), 2)) if D > 1 else None  # all drums' low bands, panned
     played = [d for d in drums if by_drum[d.id]]
     for k, d in enumerate(played):
         place = places[d.id]
-        y_low, y_high = _render_drum_bands(d, by_drum[d.id], _theta0(place.center), n, sample_rate)
         g = calibration_gain(d, sample_rate)
         gl, gr = pan_gains(place.pan)
-        for bus, y in ((bus_low, y_low), (out, y_high)):
-            if y is not None:
-                bus[0] += (g * gl) * y
-                bus[1] += (g * gr) * y
+        _add_drum(out, bus_low, d, by_drum[d.id], _theta0(place.center), n, sample_rate, (g * gl, g * gr))
         report((k + 1) / (len(played) + 1))
     if bus_low is not None and played:
-        out += _upsample(bus_low, D, n)
+        _upsample_add(out, bus_low[:n_low], D)
     return out
 
 
@@ -191,7 +233,7 @@ def synthesize(performance: Performance, *, sample_rate: int = 48000, room: str 
                progress: ProgressFn | None = None) -> Audio:
     """Render a Performance's impacts as stereo audio.
 
-    Returns :class:`~percscore.types.Audio` with samples (N, 2) float64, every |sample| ≤
+    Returns :class:`~percscore.types.Audio` with samples (N, 2) float32, every |sample| ≤
     10^(CEILING_DBFS/20) < 1; N covers the timeline, the last impact's ring-out (−80 dB)
     and the room's tail.  Sample n is at time n / sample_rate, the same clock as
     ``Impact.time_s``.  Deterministic: the same performance, rate and room (and the
@@ -222,17 +264,18 @@ def synthesize(performance: Performance, *, sample_rate: int = 48000, room: str 
     # One BLAS thread: the products are small enough that threads gain little, and on a
     # busy machine (parallel renders) spinning BLAS threads cost several times more.
     with threadpool_limits(limits=1, user_api="blas"):
-        out = _mix(drums, by_drum, places, n, sample_rate, report)
+        out = _mix(drums, by_drum, places, n, sample_rate, report)[:n]  # (N, 2) float32, C order
     if room != "dry":
-        out = np.ascontiguousarray(rooms.apply_room(out.T, room, sample_rate, seed=tl.seed).T)
+        out = rooms.apply_room(out, room, sample_rate, seed=tl.seed)
     # End: half-cosine fade over the last FADE_S (the ring is already 80 dB down there).
-    m = min(out.shape[1], int(FADE_S * sample_rate))
+    m = min(len(out), int(FADE_S * sample_rate))
     if m > 1:
-        out[:, -m:] *= 0.5 + 0.5 * np.cos(np.linspace(0.0, math.pi, m))
+        out[-m:] *= (0.5 + 0.5 * np.cos(np.linspace(0.0, math.pi, m)))[:, None]
     ceiling = 10 ** (CEILING_DBFS / 20.0)
     peak = max(float(out.max()), -float(out.min())) if out.size else 0.0
     if peak > ceiling:
-        out *= ceiling / peak
-    out = np.ascontiguousarray(out.T)  # (N, 2), C order (what writers and muxers expect)
+        out *= np.float32(ceiling / peak)
+        # float32 rounding may leave a sample a hair above the ceiling: pull it back
+        np.clip(out, -np.float32(ceiling), np.float32(ceiling), out=out)
     report(1.0)
     return Audio(samples=out, sample_rate=sample_rate)

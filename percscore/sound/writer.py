@@ -13,6 +13,7 @@ from percscore.types import Audio
 
 FORMATS: dict[str, str] = {".wav": "WAV", ".flac": "FLAC"}
 SUBTYPE = "PCM_24"
+WRITE_CHUNK = 1 << 16  # frames per write (1 MB of float64 stereo)
 
 
 def audio_format(path: str | Path) -> str:
@@ -30,9 +31,14 @@ def write_audio(path: str | Path, audio: Audio) -> None:
     renamed into place.  Same samples → same bytes (libsndfile writes no timestamps).
 
     Samples are clipped to [−1, 1] before quantisation only as a guard: ``synthesize``
-    already keeps them below −1 dBFS.
+    already keeps them below −1 dBFS.  They are handed to libsndfile as float64 (its
+    double → 24-bit conversion) WRITE_CHUNK frames at a time, so no float64 copy of the
+    whole signal is made; the bytes are those of a single write.
     """
     fmt = audio_format(path)
-    data = np.ascontiguousarray(np.clip(np.asarray(audio.samples, dtype=np.float64), -1.0, 1.0))
+    x = np.asarray(audio.samples)
     with atomic_path(path) as tmp:
-        sf.write(str(tmp), data, int(audio.sample_rate), subtype=SUBTYPE, format=fmt)
+        with sf.SoundFile(str(tmp), "w", samplerate=int(audio.sample_rate), channels=x.shape[1],
+                          subtype=SUBTYPE, format=fmt) as f:
+            for a in range(0, len(x), WRITE_CHUNK):
+                f.write(np.clip(np.asarray(x[a: a + WRITE_CHUNK], dtype=np.float64), -1.0, 1.0))

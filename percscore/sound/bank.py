@@ -124,54 +124,69 @@ def add_bank(out: np.ndarray, channel_gains: tuple[float, ...], freq_hz: np.ndar
     gains = [float(g) for g in channel_gains]
     tab = _tables(freq_hz.tobytes(), t60_s.tobytes(), float(sample_rate))
     E, Er, Ei = tab.E, tab.Er, tab.Ei
-    drive: dict[int, np.ndarray] = {}  # block j → state gained within block j, at its end (K,)
-    # Ringing after a pulse segment inside its own block, evaluated together below:
-    # (first sample index, state after the segment's last sample, times c).
-    tail_at: list[int] = []
-    tail_w: list[np.ndarray] = []
-
+    # Cut every pulse at block boundaries into segments (pos, block, offset, length,
+    # excitation, offset in its pulse); a contact is ~50 samples, a block 1024, so most
+    # pulses are one segment.
+    segs: list[tuple[int, int, int, int, int, int]] = []
+    used: list[Excitation] = []
     for ex in excitations:
-        pulse = np.asarray(ex.pulse, dtype=np.float64)
         if ex.start >= nb * B or not np.count_nonzero(ex.gains):
             continue
-        cg = out_gain * ex.gains
-        pos = ex.start
-        off = 0
-        while off < len(pulse) and pos < nb * B:
+        pos, off, n_pulse = ex.start, 0, len(ex.pulse)
+        while off < n_pulse and pos < nb * B:
             j, o = divmod(pos, B)
-            seg = pulse[off: off + (B - o)]
-            L = len(seg)
-            # During the segment: seg convolved with the impulse response
-            # h[d] = Re Σ_k c_k g_k p_k^d, d < L.  The sum over the current sample counts
-            # it in full; the trapezoid rule counts it half (−½ h[0] u[n]), which makes the
-            # response during the contact independent of the sample rate (the state after
-            # the pulse is unaffected: the pulse vanishes at both ends, where the two rules agree).
-            h = cg.real @ Er[:, :L] - cg.imag @ Ei[:, :L]
-            forced = np.convolve(seg, h)[:L]
-            forced -= 0.5 * h[0] * seg
-            for ch, g in enumerate(gains):
-                out[pos: pos + L, ch] += g * forced
-            # State after the segment's last sample: ζ_k = g_k Σ_s p_k^(L−1−s) seg[s]
-            # (real products with the reversed segment, contiguous: a negative stride would
-            # keep numpy's matmul off BLAS).
-            rev = seg[::-1].copy()
-            zeta = ex.gains * (Er[:, :L] @ rev + 1j * (Ei[:, :L] @ rev))
-            if o + L < B:  # the rest of the block rings freely from ζ: Re Σ c p^(b+1) ζ
-                tail_at.append(pos + L)
-                tail_w.append(out_gain * zeta)
-            # ... and at the block's end (its last sample is B − o − L samples later).
-            d = zeta * E[:, B - o - L]
-            drive[j] = drive[j] + d if j in drive else d
+            L = min(n_pulse - off, B - o)
+            segs.append((pos, j, o, L, len(used), off))
             pos += L
             off += L
-
-    if tail_w:
-        # All in-block tails as one product with the float32 p^(b+1) table, as the blocks below.
-        T = np.ascontiguousarray(np.array(tail_w)[:, tab.order]).view(np.float64).astype(np.float32) @ tab.At
-        for row, at in zip(T, tail_at):
-            n_left = B - at % B
-            for ch, g in enumerate(gains):
-                out[at: at + n_left, ch] += g * row[:n_left]
+        used.append(ex)
+    if not segs:
+        return
+    _, blk_s, o_s, L_s, ex_s, _ = (np.array(v, dtype=np.int64) for v in zip(*segs))
+    Lmax = int(L_s.max())
+    seg_m = np.zeros((len(segs), Lmax))  # segment samples, zero-padded
+    rev_m = np.zeros((len(segs), Lmax))  # the same, reversed
+    for r, (_, _, _, L, e, off) in enumerate(segs):
+        seg = np.asarray(used[e].pulse[off: off + L], dtype=np.float64)
+        seg_m[r, :L] = seg
+        rev_m[r, :L] = seg[::-1]
+    G = np.array([ex.gains for ex in used])[ex_s]  # (segments, K) complex
+    CG = out_gain * G
+    # During a segment: the segment convolved with the impulse response
+    # h[d] = Re Σ_k c_k g_k p_k^d, d < L.  The sum over the current sample counts it in
+    # full; the trapezoid rule counts it half (−½ h[0] u[n]), which makes the response
+    # during the contact independent of the sample rate (the state after the pulse is
+    # unaffected: the pulse vanishes at both ends, where the two rules agree).
+    H = CG.real @ Er[:, :Lmax] - CG.imag @ Ei[:, :Lmax]  # (segments, Lmax)
+    forced = np.empty((len(segs), Lmax))
+    for r, L in enumerate(L_s.tolist()):
+        forced[r, :L] = np.convolve(seg_m[r, :L], H[r, :L])[:L]
+    forced -= 0.5 * H[:, :1] * seg_m
+    # State after a segment's last sample: ζ_k = g_k Σ_s p_k^(L−1−s) seg[s].
+    zeta = G * (rev_m @ Er[:, :Lmax].T + 1j * (rev_m @ Ei[:, :Lmax].T))  # (segments, K)
+    # The rest of the segment's block rings freely from ζ: Re Σ c p^(t−L+1) ζ at offset t
+    # from the segment's start — for all segments at once, as one product with the float32
+    # table (as the blocks below) of the states moved back to the segment's start,
+    # ζ p^−L (|p^−L| ≤ 10^(3·L/(T60·fs)): a few units at most for a contact).
+    back = np.exp(-np.log(E[:, 1])[None, :] * L_s[:, None])  # p^−L (segments, K)
+    W = np.ascontiguousarray((out_gain * zeta * back)[:, tab.order]).view(np.float64).astype(np.float32)
+    contrib = W @ tab.At  # (segments, B): offset t → Re Σ c p^(t+1−L) ζ
+    inside = np.arange(Lmax)[None, :] < L_s[:, None]
+    contrib[:, :Lmax] = np.where(inside, forced, contrib[:, :Lmax])
+    # Each segment's contribution runs from its start to its block's end: summed per
+    # touched block (bincount: segments of one block overlap), then added to the bus.
+    blocks, slot = np.unique(blk_s, return_inverse=True)
+    valid = np.arange(B)[None, :] < (B - o_s)[:, None]
+    idx = (slot[:, None] * B + o_s[:, None] + np.arange(B)[None, :])[valid]
+    buf = np.bincount(idx, weights=contrib[valid], minlength=len(blocks) * B).reshape(len(blocks), B)
+    Y = out[: nb * B].reshape(nb, B, len(gains))
+    for ch, g in enumerate(gains):
+        Y[blocks, :, ch] += buf if g == 1.0 else g * buf
+    # ... and the state at the block's end, B − o − L samples after the segment's last one.
+    d = zeta * E[:, B - o_s - L_s].T
+    drive: dict[int, np.ndarray] = {}  # block j → state gained within block j, at its end (K,)
+    for r, j in enumerate(blk_s.tolist()):
+        drive[j] = drive[j] + d[r] if j in drive else d[r]
 
     S = _block_states(drive, tab.pB, nb)  # (nb, K): the state at each block's start
     amp = np.abs(S) * np.abs(out_gain)  # (nb, K)
@@ -192,7 +207,6 @@ def add_bank(out: np.ndarray, channel_gains: tuple[float, ...], freq_hz: np.ndar
     # seen as floats) with the table's [Re p^(b+1); −Im p^(b+1)] rows, in float32: its
     # rounding (~1e-7 relative) lies below the 24-bit floor.
     W = np.ascontiguousarray(S[:, order] * out_gain[order]).view(np.float64).astype(np.float32)  # (nb, 2K)
-    Y = out[: nb * B].reshape(nb, B, len(gains))
     for (g0, g1), blocks in _group_runs(alive).items():
         a, b = 2 * int(bounds[g0]), 2 * int(bounds[g1])
         r0, r1 = blocks[0], blocks[-1] + 1

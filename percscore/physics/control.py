@@ -266,7 +266,14 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
 
 
 class Controller(abc.ABC):
-    """Shared parts: the kinematic layer, the servo gains, writing ``ctrl``."""
+    """Shared parts: the kinematic layer, the servo gains, writing ``ctrl``.
+
+    The kinematic layer is driven by the target alone (it never reads the simulated
+    state), so :meth:`initial_posture` computes it for every task tick before the loop:
+    the trunk plan, q_t, J#_t and q̇_t (and, for the hybrid controller, τ_ff).  Per tick
+    the loop then only writes ``ctrl`` (:meth:`apply`) and, when it changes, the fulcrum
+    stiffness (:meth:`grip`).
+    """
 
     def __init__(self, scene: Scene, targets: Targets) -> None:
         self.scene = scene
@@ -280,123 +287,159 @@ class Controller(abc.ABC):
         self.q = self.layer.seed()
         self.fulcrum_jnt = [int(m.dof_jntid[scene.hands[h].fulcrum_dof]) for h in ("R", "L")]
         self.k_grip = m.jnt_stiffness[self.fulcrum_jnt].copy()
+        # fulcrum stiffness per tick, and the ticks where it changes (written only there)
+        self.grip_k = np.where(targets.relax, GRIP_RELAX_STIFFNESS, 1.0) * self.k_grip   # (T, 2)
+        self.grip_change = np.r_[True, np.any(self.grip_k[1:] != self.grip_k[:-1], axis=1)]
 
-    def grip(self, k: int) -> None:
-        """Set the finger-fulcrum stiffness of both hands for task tick ``k``."""
-        r = self.targets.relax[k]
-        self.scene.model.jnt_stiffness[self.fulcrum_jnt] = np.where(r, GRIP_RELAX_STIFFNESS, 1.0) * self.k_grip
+    def grip(self, k: int, force: bool = False) -> None:
+        """Set the finger-fulcrum stiffness of both hands for task tick ``k`` (where it
+        changes, or always with ``force``)."""
+        if force or self.grip_change[k]:
+            self.scene.model.jnt_stiffness[self.fulcrum_jnt] = self.grip_k[k]
 
     def initial_posture(self) -> np.ndarray:
-        r = self.layer.settle(self.layer.seed(), self.targets.x[0])
-        self.trunk_ref, self.trunk_vel = self._plan_trunk(r.q)
-        self.q = r.q.copy()
-        self.q[:3] = self.trunk_ref[0]
-        self.q = self.layer.settle(self.q, self.targets.x[0], trunk=self.trunk_ref[0]).q
-        return self.q.copy()
+        """The pose at tick 0 (17,); also computes the kinematic layer for every tick."""
+        tg = self.targets
+        r = self.layer.settle(self.layer.seed(), tg.x[0])
+        self.trunk_plan = self._plan_trunk(r.q)
+        self.trunk_ref, self.trunk_vel, poses, pose_ticks = self.trunk_plan
+        q = r.q.copy()
+        q[:3] = self.trunk_ref[0]
+        q0 = self.layer.settle(q, tg.x[0], trunk=self.trunk_ref[0]).q
+        # q_k = solve(q_{k-1}, x_k) with the trunk on its plan, warm-started tick after tick
+        track = self.layer.track(q0, tg.x, self.trunk_ref, poses, pose_ticks)
+        self.q_t = track.q                                        # (T, 17)
+        self.pinv_t = track.pinv                                  # (T, 17, 6)
+        self.q0 = q0
+        qd = np.einsum("tij,tj->ti", self.pinv_t, tg.v.reshape(len(tg.v), 6))
+        qd[:, :3] = self.trunk_vel
+        self.qd_t = qd
+        self.q = q0.copy()
+        return q0.copy()
 
-    def _plan_trunk(self, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _plan_trunk(self, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Trunk angles (T, 3) rad and their rates (T, 3) rad/s: the full IK's trunk at
-        the impacts, interpolated and smoothed (see TRUNK_SMOOTH_S)."""
+        the impacts, interpolated and smoothed (see TRUNK_SMOOTH_S); and those full poses
+        (S, 17) with their ticks (S,)."""
         from scipy.interpolate import PchipInterpolator
 
         tg = self.targets
         T = len(tg.x)
         ks = np.unique(np.r_[0, tg.impact_ticks, T - 1])
         q = q0.copy()
-        samples = np.zeros((len(ks), 3))
+        samples = np.zeros((len(ks), 17))
         for j, k in enumerate(ks):
             q = self.layer.settle(q, tg.x[k], iterations=8).q
-            samples[j] = q[:3]
+            samples[j] = q
         t = np.arange(T)
-        raw = PchipInterpolator(ks, samples, axis=0)(t) if len(ks) > 1 else np.repeat(samples, T, axis=0)
+        trunk = samples[:, :3]
+        raw = PchipInterpolator(ks, trunk, axis=0)(t) if len(ks) > 1 else np.repeat(trunk, T, axis=0)
         w = max(1, int(round(TRUNK_SMOOTH_S / tg.dt)) | 1)
         pad = np.pad(raw, ((w // 2, w // 2), (0, 0)), mode="edge")
         ker = np.ones(w) / w
         ref = np.stack([np.convolve(pad[:, c], ker, mode="valid") for c in range(3)], axis=1)
-        return ref, np.gradient(ref, tg.dt, axis=0)
+        return ref, np.gradient(ref, tg.dt, axis=0), samples, ks
 
-    def _write(self, d: mujoco.MjData, q: np.ndarray, qd: np.ndarray, tau: np.ndarray | None) -> None:
-        u = q + self.kd * qd / self.kp
+    def _ctrl_offset(self, qd: np.ndarray, tau: np.ndarray | None) -> np.ndarray:
+        """(k_d q̇_t + τ_ff) / k_s per tick: ctrl = q_cmd + this (see the module docstring)."""
+        u = self.kd * qd / self.kp
         if tau is not None:
             u = u + tau / self.kp
-        d.ctrl[self.act] = u
+        return u
 
     @abc.abstractmethod
-    def apply(self, d: mujoco.MjData, k: int) -> None:
-        """Write the servo commands for task tick ``k`` into ``d.ctrl``."""
+    def apply(self, d: mujoco.MjData, k: int, x_sim: np.ndarray) -> None:
+        """Write the servo commands for task tick ``k`` into ``d.ctrl``; ``x_sim`` (6,) m:
+        the simulated felt centres (R, L) at the tick."""
+
+    @abc.abstractmethod
+    def commands(self) -> dict[str, np.ndarray]:
+        """Everything ``apply`` and ``grip`` use, per tick (first axis): two passes whose
+        commands agree on a tick command the same there."""
 
 
 class HybridController(Controller):
-    """Online IK at the task rate + inverse-dynamics feed-forward + PD."""
+    """The kinematic layer (q_t, J#_t, q̇_t) + inverse-dynamics feed-forward + PD, with
+    the Cartesian feedback J#_t (X_t − X_sim), the one term that reads the simulation."""
 
     def __init__(self, scene: Scene, targets: Targets) -> None:
         super().__init__(scene, targets)
-        self.di = mujoco.MjData(scene.model)
-        self.qd_prev = np.zeros(17)
-        self.qdd_prev = np.zeros(17)
         self.heads = [scene.hands["R"].head_geom, scene.hands["L"].head_geom]
         self.contact_flag = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
 
     def initial_posture(self) -> np.ndarray:
         q0 = super().initial_posture()
-        self.di.qpos[self.layer.qadr] = q0
-        return q0
-
-    def apply(self, d: mujoco.MjData, k: int) -> None:
         tg = self.targets
-        r = self.layer.solve(self.q, tg.x[k], trunk=self.trunk_ref[k])
-        qd = r.pinv @ tg.v[k].reshape(6)
-        qd[:3] = self.trunk_vel[k]
+        T = len(tg.x)
+        qd = self.qd_t
         # q̈_t by finite difference, low-passed: the target's velocity reversal at an impact
         # is the membrane's job, not a torque spike the arm should fight it with.
-        qdd_raw = (qd - self.qd_prev) / tg.dt if k > 0 else np.zeros(17)
-        qdd = self.qdd_prev + FF_SMOOTHING * (qdd_raw - self.qdd_prev)
-        self.q, self.qd_prev, self.qdd_prev = r.q, qd, qdd
+        raw = np.zeros_like(qd)
+        raw[1:] = (qd[1:] - qd[:-1]) / tg.dt
+        qdd = np.empty_like(qd)
+        prev = np.zeros(17)
+        for k in range(T):
+            prev = prev + FF_SMOOTHING * (raw[k] - prev)
+            qdd[k] = prev
+        # τ_ff = M(q_t) q̈_t + c(q_t, q̇_t): mj_inverse on the kinematic layer, contacts off
+        m = self.scene.model
+        di = mujoco.MjData(m)
+        dadr, qadr = self.layer.dadr, self.layer.qadr
+        tau = np.empty((T, 17))
+        saved = m.opt.disableflags
+        m.opt.disableflags = saved | self.contact_flag
+        try:
+            for k in range(T):
+                di.qpos[qadr] = self.q_t[k]
+                di.qvel[dadr] = qd[k]
+                di.qacc[dadr] = qdd[k]
+                mujoco.mj_inverse(m, di)
+                tau[k] = di.qfrc_inverse[dadr]
+        finally:
+            m.opt.disableflags = saved
+        self.offset = self._ctrl_offset(qd, tau)
+        # Cartesian feedback, precomputed parts: gain x J#_t, the target where the tip
+        # should be now (felt centre: + radius), and the weight per axis (0 around impacts)
+        self.gain_pinv = CARTESIAN_GAIN * self.pinv_t
+        x_now = tg.x_now.copy()
+        x_now[:, :, 2] += C.MALLET_HEAD_RADIUS_M
+        self.x_now = x_now.reshape(T, 6)
+        w = np.repeat(tg.feedback[:, :, None], 3, axis=2)
+        if FEEDBACK_KEEP_XY[self.scene.grip]:
+            w[:, :, :2] = 1.0
+        self.fb_w = w.reshape(T, 6)
+        self.lower, self.upper = self.layer.lower, self.layer.upper
+        return q0
+
+    def commands(self) -> dict[str, np.ndarray]:
+        return dict(q=self.q_t, gain_pinv=self.gain_pinv, offset=self.offset, x_now=self.x_now,
+                    fb_w=self.fb_w, grip=self.grip_k)
+
+    def apply(self, d: mujoco.MjData, k: int, x_sim: np.ndarray) -> None:
         # Cartesian feedback (thesis EQU 5.2: q_t = q + J^-1 (X_t - X)): the simulated tip's
         # error with respect to the target (trunk sway, the other arm's reactions, contact
         # rebounds) is mapped into joint space and added to the target posture.
-        x_sim = d.geom_xpos[self.heads].copy()
-        x_sim[:, 2] -= C.MALLET_HEAD_RADIUS_M
-        w = np.repeat(tg.feedback[k][:, None], 3, axis=1)
-        if FEEDBACK_KEEP_XY[self.scene.grip]:
-            w[:, :2] = 1.0
-        e = ((tg.x_now[k] - x_sim) * w).reshape(6)
-        q_cmd = np.clip(r.q + CARTESIAN_GAIN * (r.pinv @ e), self.layer.lower, self.layer.upper)
-        m, di = self.scene.model, self.di
-        di.qpos[self.layer.qadr] = r.q
-        di.qvel[:] = 0.0
-        di.qvel[self.layer.dadr] = qd
-        di.qacc[:] = 0.0
-        di.qacc[self.layer.dadr] = qdd
-        saved = m.opt.disableflags
-        m.opt.disableflags = saved | self.contact_flag
-        mujoco.mj_inverse(m, di)
-        m.opt.disableflags = saved
-        self._write(d, q_cmd, qd, di.qfrc_inverse[self.layer.dadr])
+        e = (self.x_now[k] - x_sim) * self.fb_w[k]
+        q_cmd = np.minimum(np.maximum(self.q_t[k] + self.gain_pinv[k] @ e, self.lower), self.upper)
+        d.ctrl[self.act] = q_cmd + self.offset[k]
 
 
 class JointPDController(Controller):
     """Offline IK of the whole target, then joint PD tracking (no feed-forward torque)."""
 
-    def __init__(self, scene: Scene, targets: Targets) -> None:
-        super().__init__(scene, targets)
-        self.q_ref = np.zeros((len(targets.x), 17))
-        self.qd_ref = np.zeros((len(targets.x), 17))
-
     def initial_posture(self) -> np.ndarray:
         q0 = super().initial_posture()
-        q = q0
-        for k in range(len(self.targets.x)):
-            r = self.layer.solve(q, self.targets.x[k], trunk=self.trunk_ref[k])
-            q = r.q
-            self.q_ref[k] = q
-            self.qd_ref[k] = r.pinv @ self.targets.v[k].reshape(6)
-            self.qd_ref[k, :3] = self.trunk_vel[k]
+        self.q_ref, self.qd_ref = self.q_t, self.qd_t
+        self.u = self.q_t + self._ctrl_offset(self.qd_t, None)
         return q0
 
-    def apply(self, d: mujoco.MjData, k: int) -> None:
-        self._write(d, self.q_ref[k], self.qd_ref[k], None)
+    def commands(self) -> dict[str, np.ndarray]:
+        return dict(u=self.u, grip=self.grip_k)
+
+    def apply(self, d: mujoco.MjData, k: int, x_sim: np.ndarray) -> None:
+        d.ctrl[self.act] = self.u[k]
 
 
 def make_controller(control: str, scene: Scene, targets: Targets) -> Controller:
-    return HybridController(scene, targets) if control == "hybrid" else JointPDController(scene, targets)
+    cls = HybridController if control == "hybrid" else JointPDController
+    return cls(scene, targets)

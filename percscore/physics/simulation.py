@@ -23,6 +23,7 @@ stable at both steps, so the head behaves the same whichever step is in force.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -123,6 +124,7 @@ class SimStats:
     rewound_ticks: int
     preroll_ticks: int
     passes: int = 1
+    resimulated_ticks: int = 0   # ticks simulated, all passes together (a full pass: ticks + 1)
 
 
 def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
@@ -140,6 +142,11 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
 CORRECT_IF_ABOVE_S = 0.0015
 CORRECTION_GAIN = 1.0
 MISSED_EXTRA_DIP_M = 0.006
+# Which strokes a correction pass corrects: every stroke more than CORRECT_STROKE_ABOVE_S
+# off (0: all of them, as tuned; a stroke's correction moves its hand's command between
+# its neighbouring impacts, so a correction pass re-simulates from the first corrected
+# stroke's previous impact to past the last one's next; see _Sim.rerun).
+CORRECT_STROKE_ABOVE_S = 0.0
 MAX_PASSES = 3   # the best pass (fewest missed strokes, then smallest worst error) is kept
 # A center stroke must land on the axis (5 cm off it the (1,1) mode is only 14 dB down,
 # instrument.py): one farther than CENTER_TOLERANCE_M from its strike point also asks
@@ -154,9 +161,15 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
                    progress: ProgressFn | None = None,
                    settings: SimSettings | None = None) -> tuple[Performance, SimStats]:
     """Play ``trajectory`` (see :func:`_run_once`), with the timing correction: while a
-    pass lands a stroke more than CORRECT_IF_ABOVE_S off (or misses one), another pass
-    with the accumulated per-stroke corrections is run, up to MAX_PASSES; the best pass
-    is returned."""
+    pass lands a stroke more than CORRECT_IF_ABOVE_S off (or misses one, or puts a center
+    stroke off the axis), another pass corrects those strokes, up to MAX_PASSES; the best
+    pass is returned.
+
+    A correction pass changes the commands only around the strokes it corrects (between
+    the hand's neighbouring impacts), so it is not simulated from the start: it restarts
+    from the previous pass's saved state just before the first changed tick and joins that
+    pass again once the commands agree and the state has re-converged (``_Sim.rerun``).
+    """
     from dataclasses import replace
 
     settings = settings or SimSettings()
@@ -165,29 +178,40 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     best = None
     passes = 0
     centers = {s.index for s in timeline.strokes if s.location == "center"}
+    scene = build_scene(timeline)
+    sim = rec = None
+    resimulated = 0
     for p in range(MAX_PASSES):
         passes += 1
         part = None if progress is None else (lambda f, p=p: progress((p + f) / MAX_PASSES))
-        perf, stats = _run_once(timeline, trajectory, control=control, progress=part, settings=settings)
+        if sim is None:
+            sim = _Sim(timeline, trajectory, control, settings, scene=scene)
+            rec = sim.run(part)
+        else:
+            sim = _Sim(timeline, trajectory, control, settings, scene=scene)
+            rec = sim.rerun(rec, part)
+        resimulated += rec.resimulated_ticks
+        perf, stats = sim.performance(rec)
         errs = {im.stroke: im.time_s - im.score_time_s for im in perf.impacts if im.stroke is not None}
         worst = max((abs(e) for e in errs.values()), default=0.0)
         offs = _landing_errors(perf, trajectory)
-        off_center = max((math.hypot(*offs[s.index]) for s in timeline.strokes
-                          if s.location == "center" and s.index in offs), default=0.0)
-        score = (len(perf.missing), max(worst, 0.75 * off_center))
+        off_center = {k: math.hypot(*offs[k]) for k in centers if k in offs}
+        score = (len(perf.missing), max(worst, 0.75 * max(off_center.values(), default=0.0)))
         if best is None or score < best[0]:
             best = (score, perf, stats)
-        if not perf.missing and worst <= CORRECT_IF_ABOVE_S and off_center <= CENTER_TOLERANCE_M:
+        late = {k for k, e in errs.items() if abs(e) > CORRECT_STROKE_ABOVE_S}
+        if not perf.missing and worst <= CORRECT_IF_ABOVE_S and max(off_center.values(), default=0.0) <= CENTER_TOLERANCE_M:
+            break
+        if p == MAX_PASSES - 1:
             break
         sh = {k: (dx, dy) for k, dx, dy in settings.shifts}
-        for k, (dx, dy) in offs.items():
-            if k not in centers:
-                continue
+        for k in off_center:
+            dx, dy = offs[k]
             ox, oy = sh.get(k, (0.0, 0.0))
             sh[k] = (ox + dx, oy + dy)
         corr = dict(settings.corrections)
-        for k, e in errs.items():
-            corr[k] = corr.get(k, 0.0) + CORRECTION_GAIN * e
+        for k in late:
+            corr[k] = corr.get(k, 0.0) + CORRECTION_GAIN * errs[k]
         dips = dict(settings.extra_dip)
         for k in perf.missing:
             dips[k] = dips.get(k, 0.0) + MISSED_EXTRA_DIP_M
@@ -195,7 +219,7 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
                            shifts=tuple(sorted((k, dx, dy) for k, (dx, dy) in sh.items())))
     if progress is not None:
         progress(1.0)
-    return best[1], replace(best[2], passes=passes)
+    return best[1], replace(best[2], passes=passes, resimulated_ticks=resimulated)
 
 
 def _landing_errors(perf: Performance, trajectory: TipTrajectory) -> dict[int, tuple[float, float]]:
@@ -215,121 +239,299 @@ def _landing_errors(perf: Performance, trajectory: TipTrajectory) -> dict[int, t
     return out
 
 
+@dataclass
+class _Pass:
+    """One pass's per-tick record (tick kk = 0 .. K-1 includes the pre-roll), enough to
+    restart the simulation at any tick and to splice another pass into it.
+
+    states (K, S) : MuJoCo's integration state (mjSTATE_INTEGRATION: time, qpos, qvel,
+        act, warm start) at the start of each tick, before its ``ctrl`` is written;
+    heads (K, 6) : the felt centres then (what the hybrid controller's feedback reads);
+    near (K,) : a mallet was near a drum then (the tick ran fine); open_ (K,) : a contact
+        episode was open then; rewound (K,) : a coarse tick that had to be redone fine;
+    episodes : the contact episodes (sim time, pre-roll included), sorted;
+    frames : the FrameRecorder; max_depth : the deepest contact (m).
+    """
+
+    states: np.ndarray
+    heads: np.ndarray
+    near: np.ndarray
+    open_: np.ndarray
+    rewound: np.ndarray
+    episodes: list
+    frames: FrameRecorder
+    commands: dict
+    q0: np.ndarray
+    resimulated_ticks: int = 0
+    windows: tuple = ()   # (first, end) ticks re-simulated by rerun
+
+
+class _Sim:
+    """The scene, controller and loop of one simulation of ``trajectory``; :meth:`run`
+    plays it all, :meth:`rerun` only where another pass's commands differ."""
+
+    def __init__(self, timeline: Timeline, trajectory: TipTrajectory, control: str, settings: SimSettings,
+                 scene: Scene | None = None) -> None:
+        if control not in CONTROLS:
+            raise ValueError(f"control must be one of {CONTROLS}, not {control!r}")
+        self.timeline, self.trajectory, self.control, self.settings = timeline, trajectory, control, settings
+        self.scene = scene = scene or build_scene(timeline)
+        m = self.m = scene.model
+        rate = float(trajectory.rate_hz)
+        self.T = T = len(trajectory.t)
+        if not (np.isfinite(trajectory.tip).all() and np.isfinite(trajectory.vel).all()):
+            bad = int(np.argwhere(~np.isfinite(trajectory.tip).all(axis=(0, 2)) | ~np.isfinite(trajectory.vel).all(axis=(0, 2)))[0, 0])
+            raise _instability(timeline, float(trajectory.t[bad]), "the mallet-tip target is not a finite number")
+        traj_run, self.n_pre = _with_preroll(trajectory)
+        self.pre_s = self.n_pre / rate
+        self.K = T + self.n_pre
+        targets = prepare_targets(scene, timeline, traj_run, control, settings)
+        self.ctl: Controller = make_controller(control, scene, targets)
+        self.q0 = self.ctl.initial_posture()
+        self.n_coarse = max(1, int(round(1.0 / (rate * settings.coarse_timestep_s))))
+        self.n_fine = max(1, int(round(1.0 / (rate * settings.fine_timestep_s))))
+        self.dt_c, self.dt_f = 1.0 / (rate * self.n_coarse), 1.0 / (rate * self.n_fine)
+        self.mallet_hand = {g: h for h, hi in scene.hands.items() for g in hi.mallet_geoms}
+        self.heads_idx = [scene.hands[h].head_geom for h in ("R", "L")]
+        drum_geoms = np.zeros(m.ngeom, dtype=bool)
+        drum_geoms[list(scene.geom_drum)] = True
+        self.drum_geoms = drum_geoms
+        self.spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        self.nstate = mujoco.mj_stateSize(m, self.spec)
+        self.joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, int(m.dof_jntid[k])) for k in range(m.nv)]
+
+    def _restore_grip(self) -> None:
+        """The model's fulcrum stiffness as built (the loop relaxes it around impacts), so
+        the scene can serve another pass."""
+        self.m.jnt_stiffness[self.ctl.fulcrum_jnt] = self.ctl.k_grip
+
+    def _recorder(self) -> ContactRecorder:
+        sc = self.scene
+        return ContactRecorder(self.m, sc.geom_drum, self.mallet_hand, {h: hi.head_geom for h, hi in sc.hands.items()})
+
+    def run(self, progress: ProgressFn | None = None) -> _Pass:
+        """The whole performance, tick after tick."""
+        m = self.m
+        d = mujoco.MjData(m)
+        d.qpos[self.ctl.layer.qadr] = self.q0
+        mujoco.mj_forward(m, d)
+        K = self.K
+        rec = _Pass(states=np.zeros((K, self.nstate)), heads=np.zeros((K, 6)), near=np.zeros(K, dtype=bool),
+                    open_=np.zeros(K, dtype=bool), rewound=np.zeros(K, dtype=bool), episodes=[],
+                    frames=FrameRecorder(self.scene, self.T), commands=self.ctl.commands(), q0=self.q0)
+        recorder = self._recorder()
+        try:
+            self._loop(d, rec, recorder, 0, None, progress)
+        finally:
+            self._restore_grip()
+        rec.episodes = recorder.finish()
+        rec.resimulated_ticks = K
+        return rec
+
+    def rerun(self, old: _Pass, progress: ProgressFn | None = None) -> _Pass:
+        """This simulation, given that ``old`` (a pass of the same score whose commands
+        differ from ours only on some ticks) is what it would do elsewhere.
+
+        Each run of ticks whose commands differ is re-simulated from ``old``'s state at its
+        start (moved back while a contact was open there); the re-simulation goes on after
+        the commands agree again until the state has re-converged to ``old``'s (see
+        SPLICE_QPOS_TOL) with no contact open in either, and ``old`` is taken from there on.
+        """
+        new_cmd = self.ctl.commands()
+        changed = np.zeros(self.K, dtype=bool)
+        for key, a in new_cmd.items():
+            b = old.commands[key]
+            diff = np.abs(a - b).reshape(self.K, -1).max(axis=1) > COMMAND_TOL
+            changed |= diff
+        rec = _Pass(states=old.states.copy(), heads=old.heads.copy(), near=old.near.copy(), open_=old.open_.copy(),
+                    rewound=old.rewound.copy(), episodes=[], frames=copy.deepcopy(old.frames), commands=new_cmd,
+                    q0=self.q0)
+        # a different initial pose (the first target moved): the first window starts fresh
+        fresh = not np.array_equal(self.q0, old.q0)
+        m = self.m
+        d = mujoco.MjData(m)
+        episodes = list(old.episodes)
+        windows = []
+        kk = 0
+        total = 0
+        K = self.K
+        while True:
+            nxt = np.flatnonzero(changed[kk:K - 1])
+            if not len(nxt):
+                break
+            a = kk + int(nxt[0])
+            while a > 0 and old.open_[a]:
+                a -= 1
+            if fresh:
+                a = 0
+                d.qpos[self.ctl.layer.qadr] = self.q0
+                mujoco.mj_forward(m, d)
+            else:
+                mujoco.mj_setState(m, d, old.states[a], self.spec)
+            recorder = self._recorder()
+            try:
+                end = self._loop(d, rec, recorder, a, (old, changed), progress, fresh)
+                fresh = False
+            finally:
+                self._restore_grip()
+            t_a, t_end = float(old.states[a, 0]), (float(old.states[end, 0]) if end < K else math.inf)
+            eps = recorder.finish()
+            episodes = [e for e in episodes if e.t0 < t_a or e.t0 >= t_end] + eps
+            total += end - a
+            windows.append((a, end))
+            if end >= K - 1:
+                break
+            kk = end
+        rec.episodes = sorted(episodes, key=lambda e: (e.t0, e.hand, e.drum))
+        rec.resimulated_ticks = total
+        rec.windows = tuple(windows)
+        return rec
+
+    def _loop(self, d: mujoco.MjData, rec: _Pass, recorder: ContactRecorder, k_start: int,
+              splice: tuple | None, progress: ProgressFn | None, fresh: bool = False) -> int:
+        """Simulate from tick ``k_start`` (``d`` holds the state at its start) into
+        ``rec``; with ``splice`` = (old pass, changed ticks), stop at the first tick where
+        the state is back on the old pass's (returned); else run to the end (K)."""
+        m, ctl, settings = self.m, self.ctl, self.settings
+        K, n_pre, n_coarse, n_fine, dt_c, dt_f = self.K, self.n_pre, self.n_coarse, self.n_fine, self.dt_c, self.dt_f
+        frames, states, heads, near_f, open_f, rewound = rec.frames, rec.states, rec.heads, rec.near, rec.open_, rec.rewound
+        heads_idx, drum_geoms, spec = self.heads_idx, self.drum_geoms, self.spec
+        arm_dofs = ctl.layer.dadr
+        max_speed = settings.max_joint_speed
+        warn = d.warning
+        bad = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
+               int(mujoco.mjtWarning.mjWARN_BADQVEL)]
+        nqv = m.nq + m.nv   # state layout after time: qpos, qvel, ...
+        old = changed = None
+        if splice is not None:
+            old, changed = splice
+        active = recorder.active
+        restart = True
+        for kk in range(k_start, K):
+            if old is not None and not restart and not changed[kk]:
+                # back on the old pass's commands: splice once the state has re-converged
+                if not active and not old.open_[kk]:
+                    mujoco.mj_getState(m, d, states[kk], spec)
+                    dif = np.abs(states[kk, 1:1 + nqv] - old.states[kk, 1:1 + nqv])
+                    if dif[:m.nq].max() <= SPLICE_QPOS_TOL and dif[m.nq:].max() <= SPLICE_QVEL_TOL:
+                        states[kk] = old.states[kk]
+                        return kk
+            k = kk - n_pre
+            if restart and splice is not None and not fresh:
+                # the restart tick: its frame, head positions and near flag are the old
+                # pass's (the derived quantities of d are not part of the saved state)
+                x_sim = heads[kk]
+                near = bool(near_f[kk])
+            else:
+                if k >= 0:
+                    frames.record(k, d)   # frame k: the state at t_k
+                if kk == K - 1:
+                    break
+                mujoco.mj_getState(m, d, states[kk], spec)
+                x_sim = heads[kk]
+                x_sim[:] = d.geom_xpos[heads_idx].ravel()
+                ncon = d.ncon
+                near = bool(ncon) and bool(drum_geoms[d.contact.geom[:ncon]].any())
+                near_f[kk] = near
+            open_f[kk] = bool(active)
+            ctl.apply(d, kk, x_sim)
+            ctl.grip(kk, force=restart)
+            restart = False
+            rewound[kk] = False
+            if not near:
+                m.opt.timestep = dt_c
+                mujoco.mj_step(m, d, n_coarse)
+                ncon = d.ncon
+                if ncon:
+                    # a contact that began during the coarse tick: rewind, redo it fine
+                    on = drum_geoms[d.contact.geom[:ncon]].any(axis=1) & (d.contact.dist[:ncon] < 0)
+                    if on.any():
+                        rewound[kk] = True
+                        mujoco.mj_setState(m, d, states[kk], spec)
+                        near = True
+            if near:
+                m.opt.timestep = dt_f
+                for _ in range(n_fine):
+                    mujoco.mj_step(m, d)
+                    # contact rows in the constraint list (beyond limits/equalities/friction)
+                    if active or d.nefc > d.nl + d.ne + d.nf:
+                        recorder.step(d, dt_f)
+            # guards
+            if warn[bad[0]].number or warn[bad[1]].number or warn[bad[2]].number:
+                raise _instability(self.timeline, float(d.time) - self.pre_s,
+                                   "the equations of motion produced NaN accelerations")
+            qv = np.abs(d.qvel[arm_dofs])
+            vmax = qv.max()
+            if not vmax <= max_speed:
+                t_now = float(d.time) - self.pre_s
+                if not np.isfinite(qv).all() or not np.isfinite(d.qpos).all():
+                    raise _instability(self.timeline, t_now, "the equations of motion produced NaN accelerations")
+                j = int(np.argmax(qv))
+                raise _instability(self.timeline, t_now,
+                                   f"runaway joint speed {qv[j]:.0f} rad/s at {self.joint_names[arm_dofs[j]]}")
+            if recorder.max_depth > C.MAX_PENETRATION_M:
+                drum, surface = recorder.max_depth_where
+                raise _instability(self.timeline, float(d.time) - self.pre_s,
+                                   f"a mallet sank {recorder.max_depth * 1000:.0f} mm into drum {drum}'s {surface}")
+            if progress is not None and kk % 25 == 0:
+                progress(kk / K)
+        m.opt.timestep = dt_c
+        return K
+
+    def performance(self, rec: _Pass) -> tuple[Performance, SimStats]:
+        """The Performance and SimStats of a pass record."""
+        trajectory, timeline = self.trajectory, self.timeline
+        placements = {p.drum.id: p for p in self.scene.placements}
+        episodes = [copy.copy(ep) for ep in rec.episodes]
+        for ep in episodes:
+            ep.t0 = max(0.0, ep.t0 - self.pre_s)
+        impacts, missing = match_impacts(episodes_to_impacts(episodes, placements, self.dt_f), timeline)
+        hand_rows = [0 if h == "R" else 1 for h in trajectory.hands]
+        ticks = self.K - 1
+        stats = SimStats(ticks=ticks, fine_ticks=int((rec.near[:ticks] | rec.rewound[:ticks]).sum()),
+                         rewound_ticks=int(rec.rewound[:ticks].sum()), preroll_ticks=self.n_pre,
+                         resimulated_ticks=rec.resimulated_ticks)
+        return Performance(
+            timeline=timeline, control=self.control, t=np.asarray(trajectory.t, dtype=np.float64).copy(),
+            geoms=self.scene.geoms, hands=tuple(trajectory.hands),
+            tip_target=np.asarray(trajectory.tip, dtype=np.float64).copy(),
+            impacts=tuple(impacts), missing=missing, **rec.frames.arrays(hand_rows),
+            frame_rate_hz=float(trajectory.rate_hz), sim_timestep_s=self.dt_f,
+        ), stats
+
+
+# Splicing a correction pass back into the pass it corrects (``_Sim.rerun``).  Commands
+# that differ by less than COMMAND_TOL (rad, or the ctrl units) are the same command: the
+# kinematic layer's warm-started recursion forgets a change at ~0.92 per tick, so after a
+# changed stroke its q_t approaches the old ones geometrically and this bounds how long
+# the re-simulation must run after the targets agree again.  The state must then be back
+# on the old pass's within SPLICE_QPOS_TOL (rad, m) and SPLICE_QVEL_TOL (rad/s), with no
+# contact open, before the old pass is taken over.  Why that is safe: the rest of the
+# old pass is then what this pass would simulate from a state that differs by at most
+# 1e-9 rad (a micrometre at the tip, ~1e-6 of a stroke's tip travel and a fraction of a
+# microsecond at 2 m/s), far below anything recorded (frames are float32, ~0.1 mm;
+# onsets are resolved to the 0.1 ms step); and it is deterministic: the same inputs
+# give the same splice points and the same bytes.
+COMMAND_TOL = 1e-12
+SPLICE_QPOS_TOL = 1e-9
+SPLICE_QVEL_TOL = 1e-7
+
+
 def _run_once(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
               progress: ProgressFn | None = None,
               settings: SimSettings | None = None) -> tuple[Performance, SimStats]:
-    """Play ``trajectory`` with the MuJoCo percussionist of ``timeline``'s setup.
+    """Play ``trajectory`` with the MuJoCo percussionist of ``timeline``'s setup, once.
 
-    control : "hybrid" (online IK + inverse-dynamics feed-forward + PD, the default) or
-        "id" (joint PD tracking of an offline IK of the whole target, the thesis baseline).
+    control : "hybrid" (kinematic layer + inverse-dynamics feed-forward + PD with
+        Cartesian feedback, the default) or "id" (joint PD tracking of the same kinematic
+        layer, the thesis baseline).
     Returns a :class:`~percscore.types.Performance` with frames at the trajectory's rate.
     Raises PercscoreError if the simulation becomes unstable (NaN, runaway joint speed,
     a mallet sinking into a drum), naming the time, bar and beat.
     """
-    if control not in CONTROLS:
-        raise ValueError(f"control must be one of {CONTROLS}, not {control!r}")
-    settings = settings or SimSettings()
-    scene = build_scene(timeline)
-    m = scene.model
-    d = mujoco.MjData(m)
-    rate = float(trajectory.rate_hz)
-    T = len(trajectory.t)
-    if not (np.isfinite(trajectory.tip).all() and np.isfinite(trajectory.vel).all()):
-        bad = int(np.argwhere(~np.isfinite(trajectory.tip).all(axis=(0, 2)) | ~np.isfinite(trajectory.vel).all(axis=(0, 2)))[0, 0])
-        raise _instability(timeline, float(trajectory.t[bad]), "the mallet-tip target is not a finite number")
-
-    traj_run, n_pre = _with_preroll(trajectory)
-    pre_s = n_pre / rate
-    targets = prepare_targets(scene, timeline, traj_run, control, settings)
-    ctl: Controller = make_controller(control, scene, targets)
-    q0 = ctl.initial_posture()
-    d.qpos[ctl.layer.qadr] = q0
-    mujoco.mj_forward(m, d)
-
-    n_coarse = max(1, int(round(1.0 / (rate * settings.coarse_timestep_s))))
-    n_fine = max(1, int(round(1.0 / (rate * settings.fine_timestep_s))))
-    dt_c, dt_f = 1.0 / (rate * n_coarse), 1.0 / (rate * n_fine)
-
-    mallet_hand = {g: h for h, hi in scene.hands.items() for g in hi.mallet_geoms}
-    recorder = ContactRecorder(m, scene.geom_drum, mallet_hand, {h: hi.head_geom for h, hi in scene.hands.items()})
-    drum_geoms = np.zeros(m.ngeom, dtype=bool)
-    drum_geoms[list(scene.geom_drum)] = True
-    state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
-    state = np.zeros(mujoco.mj_stateSize(m, state_spec))
-    badqacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
-    arm_dofs = ctl.layer.dadr
-
-    frames = FrameRecorder(scene, T)
-    joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, int(m.dof_jntid[k])) for k in range(m.nv)]
-
-    def near() -> bool:
-        if d.ncon == 0:
-            return False
-        g = d.contact.geom[: d.ncon]
-        return bool(drum_geoms[g].any())
-
-    def active_contact() -> bool:
-        if d.ncon == 0:
-            return False
-        g = d.contact.geom[: d.ncon]
-        on = drum_geoms[g].any(axis=1) & (d.contact.dist[: d.ncon] < 0)
-        return bool(on.any())
-
-    n_fine_ticks = n_rewound = 0
-
-    def fine_tick() -> None:
-        nonlocal n_fine_ticks
-        n_fine_ticks += 1
-        m.opt.timestep = dt_f
-        for _ in range(n_fine):
-            mujoco.mj_step(m, d)
-            recorder.step(d, dt_f)
-
-    for kk in range(T + n_pre):
-        k = kk - n_pre
-        if k >= 0:
-            frames.record(k, d)   # frame k: the state at t_k
-        if k == T - 1:
-            break
-        ctl.apply(d, kk)
-        ctl.grip(kk)
-        if near():
-            fine_tick()
-        else:
-            mujoco.mj_getState(m, d, state, state_spec)
-            m.opt.timestep = dt_c
-            mujoco.mj_step(m, d, n_coarse)
-            if active_contact():
-                n_rewound += 1
-                mujoco.mj_setState(m, d, state, state_spec)
-                fine_tick()
-        # guards
-        t_now = float(d.time) - pre_s
-        if d.warning[badqacc].number > 0 or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
-            raise _instability(timeline, t_now, "the equations of motion produced NaN accelerations")
-        qv = np.abs(d.qvel[arm_dofs])
-        j = int(np.argmax(qv))
-        if qv[j] > settings.max_joint_speed:
-            raise _instability(timeline, t_now, f"runaway joint speed {qv[j]:.0f} rad/s at {joint_names[arm_dofs[j]]}")
-        if recorder.max_depth > C.MAX_PENETRATION_M:
-            drum, surface = recorder.max_depth_where
-            raise _instability(timeline, t_now, f"a mallet sank {recorder.max_depth * 1000:.0f} mm into drum {drum}'s {surface}")
-        if progress is not None and kk % 25 == 0:
-            progress(kk / (T + n_pre))
-    m.opt.timestep = dt_c
-    placements = {p.drum.id: p for p in scene.placements}
-    episodes = recorder.finish()
-    for ep in episodes:
-        ep.t0 = max(0.0, ep.t0 - pre_s)
-    impacts, missing = match_impacts(episodes_to_impacts(episodes, placements, dt_f), timeline)
+    sim = _Sim(timeline, trajectory, control, settings or SimSettings())
+    rec = sim.run(progress)
+    out = sim.performance(rec)
     if progress is not None:
         progress(1.0)
-    hand_rows = [0 if h == "R" else 1 for h in trajectory.hands]
-    stats = SimStats(ticks=T + n_pre - 1, fine_ticks=n_fine_ticks, rewound_ticks=n_rewound, preroll_ticks=n_pre)
-    return Performance(
-        timeline=timeline, control=control, t=np.asarray(trajectory.t, dtype=np.float64).copy(),
-        geoms=scene.geoms, hands=tuple(trajectory.hands),
-        tip_target=np.asarray(trajectory.tip, dtype=np.float64).copy(),
-        impacts=tuple(impacts), missing=missing, **frames.arrays(hand_rows),
-        frame_rate_hz=rate, sim_timestep_s=dt_f,
-    ), stats
+    return out

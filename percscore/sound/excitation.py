@@ -108,54 +108,67 @@ def series_is_resolved(impact: Impact) -> bool:
     return impact.force_rate_hz > 0 and int(np.count_nonzero(f > 0)) >= MIN_SERIES_SAMPLES
 
 
-def _sign(v: float) -> int:
-    return (v > 0.0) - (v < 0.0)
-
-
-def _pchip_edge(h0: float, h1: float, m0: float, m1: float) -> float:
-    """End-point derivative: the one-sided three-point estimate, kept shape-preserving
+def _pchip_edges(h0: np.ndarray, h1: np.ndarray, m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
+    """End-point derivatives: the one-sided three-point estimate, kept shape-preserving
     (Moler, *Numerical Computing with MATLAB*, §3.6, pchiptx.m)."""
-    d = ((2.0 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
-    if _sign(d) != _sign(m0):
-        return 0.0
-    if _sign(m0) != _sign(m1) and abs(d) > 3.0 * abs(m0):
-        return 3.0 * m0
-    return d
+    d = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+    overshoot = (np.sign(m0) != np.sign(m1)) & (np.abs(d) > 3.0 * np.abs(m0))
+    return np.where(np.sign(d) != np.sign(m0), 0.0, np.where(overshoot, 3.0 * m0, d))
 
 
 def pchip(x: np.ndarray, y: np.ndarray, xi: np.ndarray) -> np.ndarray:
     """Monotone piecewise-cubic Hermite interpolation (PCHIP, Fritsch–Carlson derivatives:
     weighted harmonic mean of the neighbouring slopes, zero at a local extremum) of the
-    knots (x (K,) increasing, y (K,)) at xi (M,) inside [x[0], x[-1]] → (M,).
+    knots (x (K,) increasing, K ≥ 2, y (K,)) at xi (M,) inside [x[0], x[-1]] → (M,).
 
     The same operations, in the same order, as ``scipy.interpolate.PchipInterpolator``
     evaluated through its piecewise polynomial (tests compare the two bit for bit); written
     out because building scipy's object costs ~1 ms per call — more than rendering a
     stroke — and a render interpolates one series per impact and band.
     """
-    h = x[1:] - x[:-1]
-    m = (y[1:] - y[:-1]) / h
-    if len(x) == 2:
-        d = np.full_like(y, m[0])
-    else:
+    return _pchip_many([x], [y], [xi])[0]
+
+
+def _pchip_many(xs: list[np.ndarray], ys: list[np.ndarray], xis: list[np.ndarray]) -> list[np.ndarray]:
+    """``pchip`` of several series at once: the slopes, derivatives and cubics of all of
+    them in one pass over their concatenation (element by element the same operations as
+    one series alone), the end points of each series by the edge rule."""
+    x = np.concatenate(xs)
+    y = np.concatenate(ys)
+    sizes = np.array([len(v) for v in xs])
+    first = np.concatenate([[0], np.cumsum(sizes)[:-1]])  # index of each series' first knot
+    last = first + sizes - 1
+    h = x[1:] - x[:-1]  # across two series these are meaningless, and never used
+    with np.errstate(divide="ignore", invalid="ignore"):
+        m = (y[1:] - y[:-1]) / h
         sm = np.sign(m)
         flat = (sm[1:] != sm[:-1]) | (m[1:] == 0) | (m[:-1] == 0)  # extremum or flat: d = 0
         w1 = 2 * h[1:] + h[:-1]
         w2 = h[1:] + 2 * h[:-1]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            inner = 1.0 / ((w1 / m[:-1] + w2 / m[1:]) / (w1 + w2))  # the weighted harmonic mean
-        d = np.empty_like(y)
-        d[1:-1] = np.where(flat, 0.0, inner)
-        d[0] = _pchip_edge(float(h[0]), float(h[1]), float(m[0]), float(m[1]))
-        d[-1] = _pchip_edge(float(h[-1]), float(h[-2]), float(m[-1]), float(m[-2]))
+        inner = 1.0 / ((w1 / m[:-1] + w2 / m[1:]) / (w1 + w2))  # the weighted harmonic mean
+    d = np.empty_like(y)
+    d[1:-1] = np.where(flat, 0.0, inner)
+    two = sizes == 2  # a two-knot series is a straight line
+    if two.any():
+        d[first[two]] = m[first[two]]
+        d[last[two]] = m[first[two]]
+    many = ~two
+    if many.any():
+        f, l = first[many], last[many]
+        d[f] = _pchip_edges(h[f], h[f + 1], m[f], m[f + 1])
+        d[l] = _pchip_edges(h[l - 1], h[l - 2], m[l - 1], m[l - 2])
     # Coefficients of each interval's cubic in s = xi − x[k], highest power first.
-    t = (d[:-1] + d[1:] - 2 * m) / h
-    c0 = t / h
-    c1 = (m - d[:-1]) / h - t
-    k = np.minimum(np.maximum(np.searchsorted(x, xi, side="right") - 1, 0), len(x) - 2)  # x[k] ≤ xi < x[k+1]
-    s = xi - x[k]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (d[:-1] + d[1:] - 2 * m) / h
+        c0 = t / h
+        c1 = (m - d[:-1]) / h - t
+    # Interval of each point within its own series (x[k] ≤ xi < x[k+1], the last closed).
+    k = np.concatenate([f0 + np.minimum(np.maximum(np.searchsorted(xv, xiv, side="right") - 1, 0), len(xv) - 2)
+                        for f0, xv, xiv in zip(first.tolist(), xs, xis)])
+    s = np.concatenate(xis) - x[k]
     ss = s * s
-    return ((y[k] + d[k] * s) + c1[k] * ss) + c0[k] * (ss * s)
+    v = ((y[k] + d[k] * s) + c1[k] * ss) + c0[k] * (ss * s)
+    return np.split(v, np.cumsum([len(xiv) for xiv in xis])[:-1])
 
 
 @functools.lru_cache(maxsize=16)
@@ -177,31 +190,52 @@ def pulse_samples(impact: Impact, sample_rate: float) -> tuple[int, np.ndarray]:
     sample n holds F(n / rate − t0), so the pulse keeps its sub-sample onset t0 =
     ``impact.time_s``, and the samples sum to impulse · rate.
     """
-    t0 = impact.time_s * sample_rate
-    first = int(math.ceil(t0))
-    if series_is_resolved(impact):
-        f = np.maximum(np.asarray(impact.force_n, dtype=np.float64), 0.0)
-        step = sample_rate / impact.force_rate_hz  # audio samples per series sample
-        knots_t = np.concatenate([[0.0], (np.arange(len(f)) + 0.5) * step, [(len(f) + 0.5) * step]])
-        knots_f = np.concatenate([[0.0], f, [0.0]])
-        n = np.arange(first, int(math.floor(t0 + knots_t[-1])) + 1, dtype=np.float64)
-        # (np.maximum / np.minimum rather than np.clip: the same values, without np.clip's
-        # per-call overhead, which showed in profiles at two calls per impact and band)
-        shape = np.maximum(pchip(knots_t, knots_f, np.minimum(np.maximum(n - t0, 0.0), knots_t[-1])), 0.0)
-        # The simulated contact switches on within one physics step (its first sample
-        # already carries a good part of the peak), faster than felt can compress: smooth
-        # with a causal Hann kernel of FELT_SMOOTHING_S, which bounds the onset's rise time.
-        shape = np.convolve(shape, _felt_kernel(float(sample_rate)))
-        impulse = impact.impulse_ns if impact.impulse_ns and math.isfinite(impact.impulse_ns) and impact.impulse_ns > 0 \
-            else float(f.sum() / impact.force_rate_hz)
-    else:
-        tau, impulse, beta = contact_parameters(impact)
-        n = np.arange(first, int(math.floor(t0 + tau * sample_rate)) + 1, dtype=np.float64)
-        u = np.clip((n - t0) / (tau * sample_rate), 0.0, 1.0)
-        shape = np.sin(np.pi * u) ** beta
+    return pulse_samples_many([impact], sample_rate)[0]
+
+
+def pulse_samples_many(impacts: list[Impact], sample_rate: float) -> list[tuple[int, np.ndarray]]:
+    """``pulse_samples`` of every impact, the same values; the interpolation of all the
+    resolved series runs as one pass (a render has a few hundred impacts, and the numpy
+    calls of one small series cost more than their arithmetic)."""
+    out: list[tuple[int, np.ndarray] | None] = [None] * len(impacts)
+    pending = []  # resolved series: (index, first, t0, force, knots_t, knots_f, xi)
+    for idx, impact in enumerate(impacts):
+        t0 = impact.time_s * sample_rate
+        first = int(math.ceil(t0))
+        if series_is_resolved(impact):
+            f = np.maximum(np.asarray(impact.force_n, dtype=np.float64), 0.0)
+            step = sample_rate / impact.force_rate_hz  # audio samples per series sample
+            knots_t = np.concatenate([[0.0], (np.arange(len(f)) + 0.5) * step, [(len(f) + 0.5) * step]])
+            knots_f = np.concatenate([[0.0], f, [0.0]])
+            n = np.arange(first, int(math.floor(t0 + knots_t[-1])) + 1, dtype=np.float64)
+            # (np.maximum / np.minimum rather than np.clip: the same values, without np.clip's
+            # per-call overhead)
+            pending.append((idx, first, f, knots_t, knots_f, np.minimum(np.maximum(n - t0, 0.0), knots_t[-1])))
+        else:
+            tau, impulse, beta = contact_parameters(impact)
+            n = np.arange(first, int(math.floor(t0 + tau * sample_rate)) + 1, dtype=np.float64)
+            u = np.clip((n - t0) / (tau * sample_rate), 0.0, 1.0)
+            out[idx] = _scaled(first, np.sin(np.pi * u) ** beta, impulse, sample_rate)
+    if pending:
+        shapes = _pchip_many([p[3] for p in pending], [p[4] for p in pending], [p[5] for p in pending])
+        w = _felt_kernel(float(sample_rate))
+        for (idx, first, f, _, _, _), shape in zip(pending, shapes):
+            impact = impacts[idx]
+            # The simulated contact switches on within one physics step (its first sample
+            # already carries a good part of the peak), faster than felt can compress: smooth
+            # with a causal Hann kernel of FELT_SMOOTHING_S, which bounds the onset's rise time.
+            shape = np.convolve(np.maximum(shape, 0.0), w)
+            impulse = impact.impulse_ns if impact.impulse_ns and math.isfinite(impact.impulse_ns) and impact.impulse_ns > 0 \
+                else float(f.sum() / impact.force_rate_hz)
+            out[idx] = _scaled(first, shape, impulse, sample_rate)
+    return out  # type: ignore[return-value]
+
+
+def _scaled(first: int, shape: np.ndarray, impulse: float, sample_rate: float) -> tuple[int, np.ndarray]:
+    """(first, shape scaled so that its samples sum to impulse · rate); zeros for none."""
     s = shape.sum()
     if impulse <= 0 or s <= 0:
-        return first, np.zeros(max(1, len(n)))
+        return first, np.zeros(max(1, len(shape)))
     return first, shape * (impulse * sample_rate / s)
 
 

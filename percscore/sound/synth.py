@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 from scipy.signal import firwin
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from percscore.errors import PercscoreError
 from percscore.instrument import head_radius_m, place_drums
@@ -68,10 +68,18 @@ def _impact_gains(ms: modes.ModeSet, impact: Impact, theta0: float) -> np.ndarra
 
 
 def _excitation(impact: Impact, gains: np.ndarray, rate: float) -> bank.Excitation:
-    start, pulse = excitation.pulse_samples(impact, rate)
-    if start < 0:  # a contact back-dated to before t = 0 (by a fraction of a physics step):
-        start = 0  # play the whole pulse from the first sample, not a cut (a click)
-    return bank.Excitation(start=start, pulse=pulse / rate, gains=gains)
+    return _excitations([impact], [gains], rate)[0]
+
+
+def _excitations(impacts: list[Impact], gains: list[np.ndarray], rate: float) -> list[bank.Excitation]:
+    """The bank's drive of each impact at ``rate``: its force pulse as impulse per sample
+    (F · dt) from its first sample, with its mode gains."""
+    out = []
+    for (start, pulse), g in zip(excitation.pulse_samples_many(impacts, rate), gains):
+        if start < 0:  # a contact back-dated to before t = 0 (by a fraction of a physics step):
+            start = 0  # play the whole pulse from the first sample, not a cut (a click)
+        out.append(bank.Excitation(start=start, pulse=pulse / rate, gains=g))
+    return out
 
 
 def decimation(sample_rate: int) -> int:
@@ -97,11 +105,12 @@ def _add_drum(out: np.ndarray, bus_low: np.ndarray | None, drum: Drum, impacts: 
     gains = [_impact_gains(ms, i, theta0) for i in impacts]
     if low.any() and bus_low is not None:
         rate_low = sample_rate / D
-        ex = [_excitation(i, g[low], rate_low) for i, g in zip(impacts, gains)]
+        ex = _excitations(impacts, [g[low] for g in gains], rate_low)
         bank.add_bank(bus_low, channel_gains, ms.freq_hz[low], ms.t60_s[low], c[low], ex,
                       _low_length(n_samples, D), rate_low)
-    ex = [_excitation(i, g[high], sample_rate) for i, g in zip(impacts, gains) if g[high].any()] if high.any() else []
-    if ex:  # only hoop contacts reach the upper band: most renders skip it entirely
+    hit = [(i, g[high]) for i, g in zip(impacts, gains) if g[high].any()] if high.any() else []
+    if hit:  # only hoop contacts reach the upper band: most renders skip it entirely
+        ex = _excitations([i for i, _ in hit], [g for _, g in hit], sample_rate)
         bank.add_bank(out, channel_gains, ms.freq_hz[high], ms.t60_s[high], c[high], ex, n_samples, sample_rate)
 
 
@@ -144,13 +153,15 @@ def _upsample_add(out: np.ndarray, low: np.ndarray, D: int) -> None:
     half = T // 2
     n_low, C = low.shape
     out3 = out[: n_low * D].reshape(n_low, D, C)
+    XT = np.empty((T, UPSAMPLE_CHUNK), dtype=np.float32)  # XT[k, n − a] = x[n − half + k]
     for ch in range(C):
         x = np.zeros(n_low + 2 * half, dtype=np.float32)
         x[half: half + n_low] = low[:, ch]
-        X = np.lib.stride_tricks.sliding_window_view(x, T)  # X[n, k] = x[n − half + k]
         for a in range(0, n_low, UPSAMPLE_CHUNK):
-            b = min(n_low, a + UPSAMPLE_CHUNK)
-            out3[a:b, :, ch] += np.ascontiguousarray(X[a:b]) @ H
+            m = min(n_low, a + UPSAMPLE_CHUNK) - a
+            for k in range(T):  # shifted copies, row by row (contiguous: far cheaper than
+                XT[k, :m] = x[a + k: a + k + m]  # copying a sliding-window view)
+            out3[a: a + m, :, ch] += XT[:, :m].T @ H
 
 
 def _bus_rows(n_samples: int, sample_rate: int) -> int:
@@ -201,6 +212,13 @@ def _calibration_gain(f11: float, size_in: int, sample_rate: int) -> float:
 @functools.lru_cache(maxsize=1)
 def _reference_impact() -> Impact:
     return excitation.hertz_impact(drum="ref", time_s=0.01, speed_mps=REFERENCE_SPEED_MPS, theta_rad=-math.pi / 2)
+
+
+@functools.lru_cache(maxsize=1)
+def _blas_controller() -> ThreadpoolController:
+    """The process's thread pools, inspected once (``threadpool_limits`` inspects them on
+    every call: ~1.5 ms, 2 % of a 20 s render)."""
+    return ThreadpoolController()
 
 
 def pan_gains(pan: float) -> tuple[float, float]:
@@ -263,7 +281,7 @@ def synthesize(performance: Performance, *, sample_rate: int = 48000, room: str 
     n = max(1, int(math.ceil(end_s * sample_rate)))
     # One BLAS thread: the products are small enough that threads gain little, and on a
     # busy machine (parallel renders) spinning BLAS threads cost several times more.
-    with threadpool_limits(limits=1, user_api="blas"):
+    with _blas_controller().limit(limits=1, user_api="blas"):
         out = _mix(drums, by_drum, places, n, sample_rate, report)[:n]  # (N, 2) float32, C order
     if room != "dry":
         out = rooms.apply_room(out, room, sample_rate, seed=tl.seed)
@@ -274,8 +292,11 @@ def synthesize(performance: Performance, *, sample_rate: int = 48000, room: str 
     ceiling = 10 ** (CEILING_DBFS / 20.0)
     peak = max(float(out.max()), -float(out.min())) if out.size else 0.0
     if peak > ceiling:
-        out *= np.float32(ceiling / peak)
-        # float32 rounding may leave a sample a hair above the ceiling: pull it back
-        np.clip(out, -np.float32(ceiling), np.float32(ceiling), out=out)
+        # Rounding is monotonic, so the scaled peak is the largest scaled sample: step the
+        # float32 factor down until it, too, lies within the ceiling.
+        scale = np.float32(ceiling / peak)
+        while np.float32(peak) * scale > ceiling:
+            scale = np.nextafter(scale, np.float32(0))
+        out *= scale
     report(1.0)
     return Audio(samples=out, sample_rate=sample_rate)

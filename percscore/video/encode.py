@@ -80,25 +80,83 @@ class Mp4Writer:
             self.audio_stream = ast
             self._a_pos = 0
         self._thread: threading.Thread | None = None
+        self._a_thread: threading.Thread | None = None
         self._error = None
         if threaded:
+            if self.audio_stream is not None:
+                self._start_audio_worker()
             self._start_worker()
 
+    def _encode_audio_chunk(self, start: int) -> list:
+        """The AAC packets out of the encoder after feeding samples [start, start + 1024)."""
+        n = min(C.AAC_FRAME, self._m - start)
+        fr = av.AudioFrame.from_ndarray(audio_chunk(self._samples, start, n), format="fltp", layout="stereo")
+        fr.sample_rate = self._sr
+        fr.pts = start
+        fr.time_base = Fraction(1, self._sr)
+        return self.audio_stream.encode(fr)
+
+    def _next_audio_packets(self, start: int) -> list:
+        if self._a_thread is None:
+            return self._encode_audio_chunk(start)
+        item = self._a_queue.get()
+        if isinstance(item, BaseException):
+            raise item
+        return item
+
     def _feed_audio(self, until_sample: int) -> None:
-        ast = self.audio_stream
-        if ast is None:
+        """Mux the audio packets of every AAC frame that starts before ``until_sample``."""
+        if self.audio_stream is None:
             return
         until = min(until_sample, self._m)
         while self._a_pos < until:
-            n = min(C.AAC_FRAME, self._m - self._a_pos)
-            chunk = audio_chunk(self._samples, self._a_pos, n)
-            fr = av.AudioFrame.from_ndarray(chunk, format="fltp", layout="stereo")
-            fr.sample_rate = self._sr
-            fr.pts = self._a_pos
-            fr.time_base = Fraction(1, self._sr)
-            for pkt in ast.encode(fr):
+            for pkt in self._next_audio_packets(self._a_pos):
                 self.container.mux(pkt)
-            self._a_pos += n
+            self._a_pos += C.AAC_FRAME
+
+    def _flush_audio(self) -> None:
+        packets = self.audio_stream.encode(None) if self._a_thread is None else self._next_audio_packets(self._m)
+        for pkt in packets:
+            self.container.mux(pkt)
+
+    # The AAC track is encoded in a thread of its own, ahead of the video (FFmpeg's AAC
+    # encoder costs ~2.5 CPU s per 30 s of stereo at 48 kHz, which used to run in the
+    # video encoder's thread between frames).  Its packets are muxed at exactly the
+    # points they were before (after each video frame, up to that frame's time), so the
+    # file is the same byte for byte.  The codec is opened here as the container's
+    # start_encoding would open it (with the container's options as defaults), so that
+    # the thread never races the muxer over opening it.
+    def _start_audio_worker(self) -> None:
+        ctx = self.audio_stream.codec_context
+        for k, v in self.container.options.items():
+            ctx.options.setdefault(k, v)
+        ctx.open()
+        self._a_queue: queue.Queue = queue.Queue(maxsize=C.AAC_FRAMES_AHEAD)
+        self._a_stop = threading.Event()
+
+        def work() -> None:
+            try:
+                for start in range(0, self._m, C.AAC_FRAME):
+                    if self._a_stop.is_set():
+                        return
+                    self._a_queue.put(self._encode_audio_chunk(start))
+                self._a_queue.put(self.audio_stream.encode(None))
+            except BaseException as e:  # noqa: BLE001 - re-raised in the muxing thread
+                self._a_queue.put(e)
+
+        self._a_thread = threading.Thread(target=work, name="percscore-aac", daemon=True)
+        self._a_thread.start()
+
+    def _stop_audio_worker(self) -> None:
+        if self._a_thread is not None:
+            self._a_stop.set()
+            while self._a_thread.is_alive():  # unblock a put() on a full queue
+                try:
+                    self._a_queue.get(timeout=0.05)
+                except queue.Empty:
+                    pass
+            self._a_thread.join()
+            self._a_thread = None
 
     def add(self, rgb: np.ndarray) -> None:
         """Queue one (H, W, 3) uint8 RGB frame (copied at once: the caller may reuse it)."""
@@ -159,13 +217,14 @@ class Mp4Writer:
             self.container.mux(pkt)
         if self.audio_stream is not None:
             self._feed_audio(self._m)
-            for pkt in self.audio_stream.encode(None):
-                self.container.mux(pkt)
+            self._flush_audio()
+            self._stop_audio_worker()
         self.container.close()
 
     def abort(self) -> None:
         """Close the container after a failure (the caller deletes the file)."""
         self._stop_worker()
+        self._stop_audio_worker()
         try:
             self.container.close()
         except Exception:  # noqa: BLE001 - the file is discarded anyway

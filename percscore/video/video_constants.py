@@ -134,6 +134,9 @@ X264_CRF = "20"
 GOP_S = 2.0
 AAC_BITRATE = 192_000
 AAC_FRAME = 1024  # samples per AAC frame
+# AAC frames the audio thread may encode ahead of the muxer (~11 s at 48 kHz, ~0.3 MB of
+# packets at AAC_BITRATE): enough that the muxer never waits for it.
+AAC_FRAMES_AHEAD = 512
 # A GIF is assembled in memory (one byte per pixel per frame after quantisation): refuse
 # more than this many pixels in all (~250 MB; e.g. 480x270 at 15 fps for two minutes).
 GIF_MAX_PIXELS = 250_000_000

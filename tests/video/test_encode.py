@@ -174,3 +174,39 @@ def test_audio_is_converted_one_aac_frame_at_a_time_with_silence_past_the_end():
     joined = np.concatenate(chunks, axis=1)
     assert joined[:, :2500].tobytes() == np.ascontiguousarray(whole).tobytes()
     assert not joined[:, 2500:].any() and joined.max() == 1.0 and joined.min() == -1.0
+
+
+def test_threaded_encoding_with_its_aac_thread_writes_the_same_file_as_inline(perf, audio, tmp_path):
+    """Colour conversion + H.264 in one worker thread and AAC in another (ahead of the
+    video) give the same bytes as encoding everything inline."""
+    from fractions import Fraction
+
+    from percscore.video.encode import Mp4Writer
+
+    frames = [np.full((90, 160, 3), (k * 7) % 256, dtype=np.uint8) for k in range(25)]
+    files = []
+    for threaded in (False, True):
+        out = tmp_path / f"t{int(threaded)}.mp4"
+        w = Mp4Writer(out, 160, 90, Fraction(10), audio=audio, n_frames=len(frames), threaded=threaded)
+        for f in frames:
+            w.add(f)
+        w.close()
+        files.append(out.read_bytes())
+    assert files[0] == files[1]
+    _, info = decode(tmp_path / "t1.mp4")
+    assert info["audio"]["codec"] == "aac" and abs(info["audio"]["duration_s"] - 2.5) <= 0.03
+
+
+def test_a_failed_render_with_sound_stops_its_threads(perf, audio, tmp_path):
+    import threading
+
+    out = tmp_path / "broken.mp4"
+
+    def progress(f: float) -> None:
+        if f > 0.3:
+            raise RuntimeError("stop")
+
+    with pytest.raises(RuntimeError):
+        video.render_video(perf, out, audio=audio, width=160, height=90, fps=10, progress=progress)
+    assert list(tmp_path.iterdir()) == []
+    assert not [t for t in threading.enumerate() if t.name in ("percscore-aac", "percscore-encode")]

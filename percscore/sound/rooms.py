@@ -4,7 +4,7 @@ Each IR is a unit direct path, a handful of discrete early reflections (seeded d
 and gains, alternating sides), and a late tail of exponentially decaying noise,
 decorrelated between the two channels and darkened over time (a one-pole low-pass per
 channel, the high frequencies of a real room die sooner: air and wall absorption).
-Seeded, so the same seed gives the same IR.  Convolved with ``scipy.signal.oaconvolve``.
+Seeded, so the same seed gives the same IR.  Convolved by overlap-add FFTs, block by block.
 
 The RT60 values are typical of the room types (a treated studio ≈ 0.4 s; a concert hall
 ≈ 2 s at mid frequencies: Beranek, *Concert Halls and Opera Houses*, 2004).
@@ -16,7 +16,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import lfilter, oaconvolve
+from scipy.fft import next_fast_len
+from scipy.signal import lfilter
 
 from percscore.errors import PercscoreError
 
@@ -35,6 +36,10 @@ class RoomSpec:
     predelay_s: float
     lowpass: float
 
+
+# Overlap-add block: FFTs of this many IR lengths (each block then carries 3 IR lengths
+# of input: a few FFTs per second of audio, each a few MB for the hall).
+OLA_FFT_FACTOR = 4
 
 ROOMS: dict[str, RoomSpec | None] = {
     "dry": None,
@@ -87,16 +92,30 @@ def room_ir(room: str, sample_rate: int, seed: int = 0) -> np.ndarray | None:
 
 
 def apply_room(samples: np.ndarray, room: str, sample_rate: int, seed: int = 0) -> np.ndarray:
-    """Convolve stereo ``samples`` (N, 2) with the room's IR; output (N + L − 1, 2).
+    """Convolve stereo ``samples`` (N, 2) with the room's IR; output (N + L − 1, 2), in the
+    samples' dtype.
 
     The dry signal of each channel goes through that channel's IR (the direct tap is 1,
     so the dry sound is unchanged in level)."""
     ir = room_ir(room, sample_rate, seed)
     if ir is None:
         return samples
-    # Overlap-add, one channel at a time, into an output of the samples' dtype: no
-    # whole-length FFT buffers (fftconvolve transforms the whole signal at once).
-    out = np.empty((len(samples) + len(ir) - 1, 2), dtype=samples.dtype)
-    for ch in range(2):
-        out[:, ch] = oaconvolve(samples[:, ch], ir[:, ch])
+    return _overlap_add(samples, ir)
+
+
+def _overlap_add(x: np.ndarray, ir: np.ndarray) -> np.ndarray:
+    """Per-channel linear convolution of x (N, C) with ir (L, C) by overlap-add FFTs of
+    OLA_FFT_FACTOR × L (next fast length): float64 transforms, one block at a time, added
+    into an output of x's dtype — no whole-signal transforms or float64 copies
+    (``fftconvolve`` / ``oaconvolve`` hold the whole signal's spectrum at once)."""
+    N, C = x.shape
+    L = len(ir)
+    nfft = next_fast_len(OLA_FFT_FACTOR * L, real=True)
+    step = nfft - L + 1  # input samples per block
+    H = np.fft.rfft(ir, nfft, axis=0)  # (nfft/2 + 1, C)
+    out = np.zeros((N + L - 1, C), dtype=x.dtype)
+    for a in range(0, N, step):
+        blk = np.fft.irfft(np.fft.rfft(x[a: a + step], nfft, axis=0) * H, nfft, axis=0)
+        m = min(nfft, len(out) - a)
+        out[a: a + m] += blk[:m]
     return out

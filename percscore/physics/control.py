@@ -111,6 +111,13 @@ FF_SMOOTHING = 0.5
 # of ms, the hands kept sinking after the impact and the felt struck again (double
 # bounces), and the strokes needing a lean (outer drums) landed 8-10 ms early.
 TRUNK_SMOOTH_S = 0.04
+# The full IK at the impacts: TRUNK_PLAN_ITERATIONS per impact, each warm-started from the
+# previous impact's pose, a recursion that forgets its start within a few impacts (8
+# iterations at 0.92 each), so it is solved in blocks of TRUNK_PLAN_BLOCK impacts side by
+# side, each but the first starting TRUNK_PLAN_WARMUP impacts early (ik.KinematicLayer.track).
+TRUNK_PLAN_ITERATIONS = 8
+TRUNK_PLAN_WARMUP = 48
+TRUNK_PLAN_BLOCK = 32
 
 
 @dataclass(frozen=True)
@@ -326,11 +333,10 @@ class Controller(abc.ABC):
         tg = self.targets
         T = len(tg.x)
         ks = np.unique(np.r_[0, tg.impact_ticks, T - 1])
-        q = q0.copy()
-        samples = np.zeros((len(ks), 17))
-        for j, k in enumerate(ks):
-            q = self.layer.settle(q, tg.x[k], iterations=8).q
-            samples[j] = q
+        # q_j = solve(q_{j-1}, x at impact j, 8 iterations, trunk free), in blocks side by side
+        samples = self.layer.track(q0, tg.x[ks], None, q0[None], np.zeros(1, dtype=int),
+                                   iterations=TRUNK_PLAN_ITERATIONS, warmup=TRUNK_PLAN_WARMUP,
+                                   block=TRUNK_PLAN_BLOCK).q
         t = np.arange(T)
         trunk = samples[:, :3]
         raw = PchipInterpolator(ks, trunk, axis=0)(t) if len(ks) > 1 else np.repeat(trunk, T, axis=0)

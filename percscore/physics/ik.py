@@ -1,8 +1,10 @@
 """Damped-least-squares inverse kinematics on the kinematic layer (thesis §5.2.2.2).
 
-The kinematic layer T^K is a second ``MjData`` on the same model: joint angles are set
-there and only ``mj_kinematics``/``mj_comPos`` run, so the IK never disturbs the
-simulated state T^D.  One IK problem covers the trunk (3 joints, shared) and both arms
+The kinematic layer T^K is the body's kinematic chain evaluated by our own forward
+kinematics (read from the compiled MjModel, checked against ``mj_kinematics``), apart
+from the simulated state T^D: it is driven by the target alone, so it is computed for
+every task tick before the simulation (:meth:`KinematicLayer.track`), vectorised over
+many poses at once.  One IK problem covers the trunk (3 joints, shared) and both arms
 (7 each): 17 joints for two 3-D tasks (the two mallet tips), so 11 redundant degrees of
 freedom remain.  The thesis used none of them and its elbows and shoulders moved too much
 (§5.2.3.1, §6.2.2); here they serve two things:
@@ -52,13 +54,15 @@ ELBOW_OFFSET = (0.30, 0.35, -0.89)
 
 
 # The kinematic layer is tracked tick by tick (each solve warm-started from the previous
-# tick's solution), a recursion whose null-space part forgets its start at ~0.92 per tick
-# (measured on the examples: a 0.02 rad perturbation is down to 1e-11 rad after 280
-# ticks).  So the whole target can be tracked in independent blocks run side by side
-# (vectorised over blocks): each block except the first starts TRACK_WARMUP ticks before
-# the ticks it keeps, from a nearby pose, and has forgotten that start (to < 1e-12 rad)
-# by the time it reaches them.  TRACK_BLOCK ticks are kept per block.
-TRACK_WARMUP = 256
+# tick's solution), a recursion whose null-space part forgets where it started: a
+# 0.02 rad perturbation is down to 1e-11 rad 280 ticks later on validation-legato, and
+# slowest near joint limits.  So the whole target is tracked in independent blocks run
+# side by side (vectorised over blocks): each block but the first starts TRACK_WARMUP
+# ticks before the TRACK_BLOCK ticks it keeps, from a nearby pose, and has forgotten that
+# start by then.  Measured against the tick-after-tick recursion on the bench's 60 s
+# exercise (15 191 ticks): largest difference 2e-5 rad with a 256-tick warm-up, 1.6e-8 rad
+# with 384 (a hundredth of a micrometre at the tip), 2e-11 with 512; 1.3 s instead of 21 s.
+TRACK_WARMUP = 384
 TRACK_BLOCK = 128
 
 
@@ -120,12 +124,12 @@ def _turn_cols(cols: list, i: int, s: np.ndarray, c: np.ndarray) -> list:
     return out
 
 
-def _offset(p: np.ndarray, cols: list, v: np.ndarray) -> np.ndarray:
-    """p + R v for R given by its columns (each (N, 2, 3)) and v (2, 3) per hand."""
+def _offset(p: np.ndarray, cols: list, v: np.ndarray, nonzero: tuple[int, ...]) -> np.ndarray:
+    """p + R v for R given by its columns (each (N, 2, 3)) and v (2, 3) per hand, whose
+    components ``nonzero`` are the only ones not 0."""
     out = p
-    for c in range(3):
-        if np.any(v[:, c]):
-            out = out + cols[c] * v[:, c, None]
+    for c in nonzero:
+        out = out + cols[c] * v[:, c, None]
     return out
 
 
@@ -271,6 +275,8 @@ class KinematicLayer:
         self._coord = (all(c is not None for c in t_c) and same and not self._t_jpos_any and not self._a_jpos_any
                        and not any(self._b_R_any) and np.array_equal(self._th_R, self._eye))
         if self._coord:
+            self._b_nz = [tuple(int(c) for c in range(3) if np.any(self._b_pos[:, bi, c])) for bi in range(4)]
+            self._head_nz = tuple(int(c) for c in range(3) if np.any(self._head_pos[:, c]))
             self._t_ax = [c[0] for c in t_c]
             self._t_sign = np.array([c[1] for c in t_c])
             self._a_ax = [a_c[0][j][0] for j in range(7)]
@@ -316,7 +322,7 @@ class KinematicLayer:
         origins = []
         j = 0
         for bi in range(4):
-            p = _offset(p, cols, self._b_pos[:, bi])
+            p = _offset(p, cols, self._b_pos[:, bi], self._b_nz[bi])
             for _ in range(self._body_joints[bi] if bi < 3 else 0):
                 i = self._a_ax[j]
                 a_anchor[:, :, j] = p
@@ -324,7 +330,7 @@ class KinematicLayer:
                 cols = _turn_cols(cols, i, sa[:, :, j], ca[:, :, j])
                 j += 1
             origins.append(p)
-        tip = _offset(p, cols, self._head_pos)
+        tip = _offset(p, cols, self._head_pos, self._head_nz)
         tip[..., 2] -= C.MALLET_HEAD_RADIUS_M
         return dict(tip=tip, shoulder=origins[0], elbow=origins[1], wrist=origins[2],
                     trunk_axis=t_axis, trunk_anchor=t_anchor, arm_axis=a_axis, arm_anchor=a_anchor)
@@ -518,18 +524,21 @@ class KinematicLayer:
     def seed(self) -> np.ndarray:
         return self.q_pref.copy()
 
-    def track(self, q_first: np.ndarray, targets: np.ndarray, trunk: np.ndarray,
-              seeds: np.ndarray, seed_ticks: np.ndarray) -> BatchIK:
+    def track(self, q_first: np.ndarray, targets: np.ndarray, trunk: np.ndarray | None,
+              seeds: np.ndarray, seed_ticks: np.ndarray, iterations: int = C.IK_ITERATIONS,
+              warmup: int = 0, block: int = 0) -> BatchIK:
         """The kinematic layer over a whole target: q_k = solve(q_{k-1}, x_k) for every tick.
 
         q_first (17,) : the pose before tick 0; targets (T, 2, 3) m; trunk (T, 3) rad (the
         planned lean); seeds (S, 17) poses near the path at ticks seed_ticks (S,) (sorted),
         where blocks after the first start their warm-up.  Returns q (T, 17), err_m (T, 2),
-        pinv (T, 17, 6) — the same, to < 1e-12 rad, as solving tick after tick (see
+        pinv (T, 17, 6) — the same, to ~1e-8 rad, as solving tick after tick (see
         TRACK_WARMUP), in about (TRACK_WARMUP + TRACK_BLOCK) vectorised steps.
+        ``trunk`` None: the trunk is solved too; ``iterations`` per step; ``warmup`` and
+        ``block`` (0: TRACK_WARMUP, TRACK_BLOCK) for recursions that forget faster.
         """
         T = len(targets)
-        W, B = TRACK_WARMUP, TRACK_BLOCK
+        W, B = warmup or TRACK_WARMUP, block or TRACK_BLOCK
         first_len = W + B
         if T <= first_len:
             starts, keep_from = np.array([0]), np.array([0])
@@ -552,7 +561,8 @@ class KinematicLayer:
             ks = starts + s
             live = ks < T
             kk = np.minimum(ks, T - 1)
-            r = self.solve_batch(q, targets[kk], trunk=trunk[kk])
+            r = self.solve_batch(q, targets[kk], iterations=iterations,
+                                 trunk=None if trunk is None else trunk[kk])
             q = r.q
             keep = live & (ks >= keep_from)
             Q[ks[keep]] = r.q[keep]

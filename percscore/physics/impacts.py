@@ -57,36 +57,49 @@ class ContactRecorder:
         self.max_depth_where: tuple[str, str] | None = None
 
     def step(self, d: mujoco.MjData, dt: float) -> None:
-        """Record the contacts of the step just taken (their state is at d.time - dt)."""
+        """Record the contacts of the step just taken (their state is at d.time - dt).
+
+        Called at every fine step while a contact is active or an episode is open (it runs
+        at 10 kHz there), so it reads MuJoCo's contact arrays once and loops in Python only
+        over the contacts with constraint rows."""
         t = d.time - dt
         seen: dict[tuple[str, str, str], list] = {}
-        con = d.contact
         n = d.ncon
-        # Most reported contacts are "near" ones (inside the detection gap, no constraint
-        # row): skip them without a Python loop.
-        active = np.flatnonzero(con.efc_address[:n] >= 0) if n else ()
-        for i in active:
-            g1, g2 = int(con.geom1[i]), int(con.geom2[i])
-            if g1 in self.geom_drum and g2 in self.mallet_hand:
-                drum_g, mal_g, sign = g1, g2, 1.0
-            elif g2 in self.geom_drum and g1 in self.mallet_hand:
-                drum_g, mal_g, sign = g2, g1, -1.0
-            else:
-                continue
-            mujoco.mj_contactForce(self.m, d, i, self._f6)
-            fn = float(self._f6[0])
-            if fn <= 1e-9:
-                continue
-            drum, surface = self.geom_drum[drum_g]
-            hand = self.mallet_hand[mal_g]
-            key = (hand, drum, surface)
-            n_out = sign * np.array(con.frame[i][:3])   # frame normal points geom1 -> geom2
-            dist = float(con.dist[i])
-            if -dist > self.max_depth:
-                self.max_depth, self.max_depth_where = -dist, (drum, surface)
-            s = seen.setdefault(key, [0.0, np.zeros(3), n_out, dist])
-            s[0] += fn
-            s[1] = s[1] + fn * np.array(con.pos[i])
+        if n:
+            con = d.contact
+            # Most reported contacts are "near" ones (inside the detection gap, no
+            # constraint row): skip them without a Python loop.
+            act = np.flatnonzero(con.efc_address[:n] >= 0)
+            if len(act):
+                geoms = con.geom[act].tolist()
+                dists = con.dist[act].tolist()
+                frames = con.frame[act, :3]
+                poss = con.pos[act]
+                geom_drum, mallet_hand, f6 = self.geom_drum, self.mallet_hand, self._f6
+                for j, i in enumerate(act.tolist()):
+                    g1, g2 = geoms[j]
+                    if g1 in geom_drum and g2 in mallet_hand:
+                        drum_g, mal_g, sign = g1, g2, 1.0
+                    elif g2 in geom_drum and g1 in mallet_hand:
+                        drum_g, mal_g, sign = g2, g1, -1.0
+                    else:
+                        continue
+                    mujoco.mj_contactForce(self.m, d, i, f6)
+                    fn = float(f6[0])
+                    if fn <= 1e-9:
+                        continue
+                    drum, surface = geom_drum[drum_g]
+                    key = (mallet_hand[mal_g], drum, surface)
+                    dist = dists[j]
+                    if -dist > self.max_depth:
+                        self.max_depth, self.max_depth_where = -dist, (drum, surface)
+                    s = seen.get(key)
+                    if s is None:
+                        # frame normal points geom1 -> geom2
+                        seen[key] = [fn, fn * poss[j], sign * frames[j], dist]
+                    else:
+                        s[0] += fn
+                        s[1] = s[1] + fn * poss[j]
         for key, (fn, wp, n_out, dist) in seen.items():
             ep = self.active.get(key)
             if ep is None:

@@ -282,7 +282,7 @@ class Controller(abc.ABC):
     stiffness (:meth:`grip`).
     """
 
-    def __init__(self, scene: Scene, targets: Targets) -> None:
+    def __init__(self, scene: Scene, targets: Targets, previous: "Controller | None" = None) -> None:
         self.scene = scene
         self.targets = targets
         self.layer = KinematicLayer(scene)
@@ -297,6 +297,10 @@ class Controller(abc.ABC):
         # fulcrum stiffness per tick, and the ticks where it changes (written only there)
         self.grip_k = np.where(targets.relax, GRIP_RELAX_STIFFNESS, 1.0) * self.k_grip   # (T, 2)
         self.grip_change = np.r_[True, np.any(self.grip_k[1:] != self.grip_k[:-1], axis=1)]
+        # A correction pass (previous: the controller of the pass it corrects) keeps that
+        # pass's initial pose and trunk plan: the slow lean does not depend on a few ms of
+        # timing correction, and so the commands differ only around corrected strokes.
+        self.previous = previous
 
     def grip(self, k: int, force: bool = False) -> None:
         """Set the finger-fulcrum stiffness of both hands for task tick ``k`` (where it
@@ -307,12 +311,17 @@ class Controller(abc.ABC):
     def initial_posture(self) -> np.ndarray:
         """The pose at tick 0 (17,); also computes the kinematic layer for every tick."""
         tg = self.targets
-        r = self.layer.settle(self.layer.seed(), tg.x[0])
-        self.trunk_plan = self._plan_trunk(r.q)
-        self.trunk_ref, self.trunk_vel, poses, pose_ticks = self.trunk_plan
-        q = r.q.copy()
-        q[:3] = self.trunk_ref[0]
-        q0 = self.layer.settle(q, tg.x[0], trunk=self.trunk_ref[0]).q
+        if self.previous is None:
+            r = self.layer.settle(self.layer.seed(), tg.x[0])
+            self.trunk_plan = self._plan_trunk(r.q)
+            self.trunk_ref, self.trunk_vel, poses, pose_ticks = self.trunk_plan
+            q = r.q.copy()
+            q[:3] = self.trunk_ref[0]
+            q0 = self.layer.settle(q, tg.x[0], trunk=self.trunk_ref[0]).q
+        else:
+            self.trunk_plan = self.previous.trunk_plan
+            self.trunk_ref, self.trunk_vel, poses, pose_ticks = self.trunk_plan
+            q0 = self.previous.q0.copy()
         # q_k = solve(q_{k-1}, x_k) with the trunk on its plan, warm-started tick after tick
         track = self.layer.track(q0, tg.x, self.trunk_ref, poses, pose_ticks)
         self.q_t = track.q                                        # (T, 17)
@@ -368,8 +377,8 @@ class HybridController(Controller):
     """The kinematic layer (q_t, J#_t, q̇_t) + inverse-dynamics feed-forward + PD, with
     the Cartesian feedback J#_t (X_t − X_sim), the one term that reads the simulation."""
 
-    def __init__(self, scene: Scene, targets: Targets) -> None:
-        super().__init__(scene, targets)
+    def __init__(self, scene: Scene, targets: Targets, previous: Controller | None = None) -> None:
+        super().__init__(scene, targets, previous)
         self.heads = [scene.hands["R"].head_geom, scene.hands["L"].head_geom]
         self.contact_flag = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
 
@@ -446,6 +455,7 @@ class JointPDController(Controller):
         d.ctrl[self.act] = self.u[k]
 
 
-def make_controller(control: str, scene: Scene, targets: Targets) -> Controller:
+def make_controller(control: str, scene: Scene, targets: Targets, previous: Controller | None = None) -> Controller:
+    """The controller of ``control``; ``previous``: that of the pass this one corrects."""
     cls = HybridController if control == "hybrid" else JointPDController
-    return cls(scene, targets)
+    return cls(scene, targets, previous)

@@ -188,7 +188,7 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
             sim = _Sim(timeline, trajectory, control, settings, scene=scene)
             rec = sim.run(part)
         else:
-            sim = _Sim(timeline, trajectory, control, settings, scene=scene)
+            sim = _Sim(timeline, trajectory, control, settings, scene=scene, previous=sim.ctl)
             rec = sim.rerun(rec, part)
         resimulated += rec.resimulated_ticks
         perf, stats = sim.performance(rec)
@@ -271,7 +271,7 @@ class _Sim:
     plays it all, :meth:`rerun` only where another pass's commands differ."""
 
     def __init__(self, timeline: Timeline, trajectory: TipTrajectory, control: str, settings: SimSettings,
-                 scene: Scene | None = None) -> None:
+                 scene: Scene | None = None, previous: Controller | None = None) -> None:
         if control not in CONTROLS:
             raise ValueError(f"control must be one of {CONTROLS}, not {control!r}")
         self.timeline, self.trajectory, self.control, self.settings = timeline, trajectory, control, settings
@@ -286,7 +286,7 @@ class _Sim:
         self.pre_s = self.n_pre / rate
         self.K = T + self.n_pre
         targets = prepare_targets(scene, timeline, traj_run, control, settings)
-        self.ctl: Controller = make_controller(control, scene, targets)
+        self.ctl: Controller = make_controller(control, scene, targets, previous)
         self.q0 = self.ctl.initial_posture()
         self.n_coarse = max(1, int(round(1.0 / (rate * settings.coarse_timestep_s))))
         self.n_fine = max(1, int(round(1.0 / (rate * settings.fine_timestep_s))))
@@ -512,7 +512,7 @@ class _Sim:
 # microsecond at 2 m/s), far below anything recorded (frames are float32, ~0.1 mm;
 # onsets are resolved to the 0.1 ms step); and it is deterministic: the same inputs
 # give the same splice points and the same bytes.
-COMMAND_TOL = 1e-12
+COMMAND_TOL = 1e-9
 SPLICE_QPOS_TOL = 1e-9
 SPLICE_QVEL_TOL = 1e-7
 

@@ -1,0 +1,110 @@
+"""The precomputed kinematic layer and the spliced correction passes, on the real model."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import mujoco
+import numpy as np
+import pytest
+
+from percscore import pipeline
+from percscore.physics import model_constants as C
+from percscore.physics.control import make_controller, prepare_targets
+from percscore.physics.ik import KinematicLayer
+from percscore.physics.model import build_scene
+from percscore.physics.simulation import SimSettings, _Sim, _with_preroll
+
+from .conftest import DATA
+
+
+@pytest.mark.parametrize("score", ["short.pscore", "short-german.pscore"])
+def test_forward_kinematics_and_jacobian_match_mujoco(score):
+    """Our batched FK (tips, shoulder/elbow/wrist) and tip Jacobian against
+    mj_kinematics / mj_jac on random poses inside the joint limits, both grips."""
+    tl = pipeline.compile_file(DATA / score)
+    scene = build_scene(tl)
+    m = scene.model
+    d = mujoco.MjData(m)
+    layer = KinematicLayer(scene)
+    rng = np.random.default_rng(7)
+    Q = layer.lower + (layer.upper - layer.lower) * rng.random((25, 17))
+    k = layer.kinematics(Q)
+    J = layer.tip_jacobian(k)
+    jp = np.zeros((3, m.nv))
+    for i in range(len(Q)):
+        d.qpos[:] = 0.0
+        d.qpos[layer.qadr] = Q[i]
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        for h, hand in enumerate("RL"):
+            hi = scene.hands[hand]
+            tip = d.geom_xpos[hi.head_geom].copy()
+            tip[2] -= C.MALLET_HEAD_RADIUS_M
+            assert np.abs(k["tip"][i, h] - tip).max() < 1e-9
+            assert np.abs(k["shoulder"][i, h] - d.xpos[hi.shoulder_body]).max() < 1e-9
+            assert np.abs(k["elbow"][i, h] - d.xpos[hi.elbow_body]).max() < 1e-9
+            assert np.abs(k["wrist"][i, h] - d.xpos[hi.wrist_body]).max() < 1e-9
+            mujoco.mj_jac(m, d, jp, None, tip, hi.mallet_body)
+            assert np.abs(J[i, 3 * h:3 * h + 3] - jp[:, layer.dadr]).max() < 1e-9
+
+
+def test_blocked_tracking_is_the_tick_after_tick_recursion():
+    """track() (blocks side by side) gives the same q_t and J#_t as solving every tick
+    warm-started from the one before, reaches the targets and never flips branch."""
+    tl = pipeline.compile_file(DATA / "short.pscore")
+    _, traj = pipeline.plan(tl)
+    scene = build_scene(tl)
+    run, _ = _with_preroll(traj)
+    tg = prepare_targets(scene, tl, run, "hybrid", SimSettings())
+    ctl = make_controller("hybrid", scene, tg)
+    ctl.initial_posture()
+    T = len(tg.x)
+    assert T > 2 * 512   # several blocks
+    layer, ref = ctl.layer, ctl.trunk_ref
+    q = ctl.q0.copy()
+    seq_q = np.zeros((T, 17))
+    seq_p = np.zeros((T, 17, 6))
+    for k in range(T):
+        r = layer.solve(q, tg.x[k], trunk=ref[k])
+        q = seq_q[k] = r.q
+        seq_p[k] = r.pinv
+    assert np.abs(ctl.q_t - seq_q).max() < 1e-7
+    assert np.abs(ctl.pinv_t - seq_p).max() < 1e-5
+    tips = layer.kinematics(ctl.q_t)["tip"]
+    assert np.linalg.norm(tips - tg.x, axis=2).max() < 1e-3   # < 0.4 mm measured
+    # smooth: no tick-to-tick jump beyond what the fastest target motion needs
+    assert np.abs(np.diff(ctl.q_t, axis=0)).max() < 0.15
+
+
+def test_correction_pass_spliced_into_the_first_equals_a_full_pass():
+    """A correction of one stroke re-simulates only around it (from the first pass's saved
+    state, joined back once the state re-converged) and gives the impacts, frames and
+    timings a full simulation with the same correction gives."""
+    tl = pipeline.compile_file(DATA / "short.pscore")
+    _, traj = pipeline.plan(tl)
+    scene = build_scene(tl)
+    first = _Sim(tl, traj, "hybrid", SimSettings(), scene=scene)
+    rec1 = first.run()
+    s = tl.strokes[4]
+    st = replace(SimSettings(), corrections=((s.index, 0.002),))
+    spliced = _Sim(tl, traj, "hybrid", st, scene=scene, previous=first.ctl)
+    rec2 = spliced.rerun(rec1)
+    full = _Sim(tl, traj, "hybrid", st, scene=scene, previous=first.ctl)
+    rec3 = full.run()
+    (a0, a1), = rec2.windows
+    assert 0 < a0 and a1 < spliced.K - 1          # one window, not the whole performance
+    assert rec2.resimulated_ticks < 0.8 * spliced.K
+    p1, _ = first.performance(rec1)
+    p2, _ = spliced.performance(rec2)
+    p3, _ = full.performance(rec3)
+    assert [i.stroke for i in p2.impacts] == [i.stroke for i in p3.impacts] == [i.stroke for i in p1.impacts]
+    for x, y in zip(p2.impacts, p3.impacts):
+        assert abs(x.time_s - y.time_s) < 1e-6
+        assert abs(x.peak_force_n - y.peak_force_n) < 1e-3 * y.peak_force_n
+    assert np.abs(p2.tip - p3.tip).max() < 1e-6
+    # the corrected stroke moved by about its 2 ms (it is commanded earlier), the others did not
+    t1 = {i.stroke: i.time_s for i in p1.impacts}
+    t2 = {i.stroke: i.time_s for i in p2.impacts}
+    assert -3.0e-3 < t2[s.index] - t1[s.index] < -0.5e-3
+    assert max(abs(t2[k] - t1[k]) for k in t1 if k != s.index) < 0.2e-3

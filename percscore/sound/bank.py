@@ -168,7 +168,7 @@ def add_bank(out: np.ndarray, channel_gains: tuple[float, ...], freq_hz: np.ndar
     # from the segment's start — for all segments at once, as one product with the float32
     # table (as the blocks below) of the states moved back to the segment's start,
     # ζ p^−L (|p^−L| ≤ 10^(3·L/(T60·fs)): a few units at most for a contact).
-    back = np.exp(-np.log(E[:, 1])[None, :] * L_s[:, None])  # p^−L (segments, K)
+    back = 1.0 / E[:, L_s].T  # p^−L (segments, K); L ≤ B − o ≤ B, inside the table
     W = np.ascontiguousarray((out_gain * zeta * back)[:, tab.order]).view(np.float64).astype(np.float32)
     contrib = W @ tab.At  # (segments, B): offset t → Re Σ c p^(t+1−L) ζ
     inside = np.arange(Lmax)[None, :] < L_s[:, None]

@@ -1,14 +1,20 @@
 """Synthesis speed: audio seconds per wall second for a four-drum set.
 
     .venv/bin/python benchmarks/sound_bench.py [--seconds 20] [--repeat 3]
+    .venv/bin/python benchmarks/sound_bench.py --perf take.npz [--slice 16] [--no-scipy]
 
 Renders a phrase of one-third strokes (4 per second, round-robin over 32/29/26/23" drums,
-speeds 2–6 m/s, one flam per bar) with ``percscore.sound.synthesize`` and reports
+speeds 2–6 m/s, one flam per bar, Hertz-contact pulses sampled at 2 kHz) — or, with
+``--perf``, a simulated performance saved by ``percscore render --perf`` (10 kHz force
+series, stray hoop contacts: what ``percscore bench`` synthesizes), optionally its first
+``--slice`` seconds — with ``percscore.sound.synthesize`` and reports
 
 * real-time factor of the whole stage (audio s / wall s; the aim is ≥ 200×);
 * the block-GEMM modal bank alone, and the bare cost of the *same* filter bank in scipy
   (one ``scipy.signal.lfilter`` biquad per mode over the whole signal, same modes, same
   excitations), as the ratio scipy time / our time.
+
+and the peak of Python allocations (``tracemalloc``) during one ``synthesize``.
 
 Timings are the best of ``--repeat`` runs (the machine is shared; the best run is the
 least disturbed one).  Speed is reported here, never asserted in tests.
@@ -19,6 +25,7 @@ from __future__ import annotations
 import argparse
 import math
 import time
+import tracemalloc
 
 import numpy as np
 from scipy.signal import resample_poly
@@ -69,14 +76,28 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--rate", type=int, default=48000)
+    ap.add_argument("--perf", help="a saved Performance (.npz) instead of the generated phrase")
+    ap.add_argument("--slice", type=float, default=None, help="with --perf: its first SLICE seconds")
+    ap.add_argument("--no-scipy", action="store_true", help="skip the (slow) scipy lfilter baselines")
     args = ap.parse_args()
-    perf = phrase(args.seconds)
+    if args.perf:
+        from percscore.bench.stages import slice_performance
+
+        perf = Performance.load(args.perf)
+        if args.slice:
+            perf = slice_performance(perf, args.slice)
+    else:
+        perf = phrase(args.seconds)
     rate = args.rate
     audio = synth.synthesize(perf, sample_rate=rate)  # warm caches (mode tables, calibration)
     dur = audio.duration_s
     t_stage = best(lambda: synth.synthesize(perf, sample_rate=rate), args.repeat)
+    tracemalloc.start()
+    synth.synthesize(perf, sample_rate=rate)
+    peak_mb = tracemalloc.get_traced_memory()[1] / 1e6
+    tracemalloc.stop()
 
-    places = {p.drum.id: p for p in place_drums(perf.timeline.drums)}
+    places = {p.drum.id: p for p in place_drums(perf.timeline.drums, perf.timeline.setup)}
     n = len(audio.samples)
     D = synth.decimation(rate)
     jobs = []
@@ -110,15 +131,21 @@ def main() -> None:
             ours()
 
     t_bank = best(ours_one_thread, args.repeat)
-    t_scipy = best(scipy_bank, 1)  # slow: one run is enough
-    t_scipy_mr = best(scipy_multirate, 1)
-    print(f"four-drum phrase: {len(perf.impacts)} impacts, {dur:.1f} s of audio at {rate} Hz, {n_modes} modes")
+    rows = [("synthesize (whole stage)", t_stage), ("modal banks (multirate GEMM)", t_bank)]
+    if not args.no_scipy:
+        t_scipy = best(scipy_bank, 1)  # slow: one run is enough
+        t_scipy_mr = best(scipy_multirate, 1)
+        rows += [("scipy lfilter, full rate", t_scipy), ("scipy lfilter, same split", t_scipy_mr)]
+    what = f"{args.perf}" + (f" (first {args.slice:g} s)" if args.slice else "") if args.perf else "four-drum phrase"
+    print(f"{what}: {len(perf.impacts)} impacts, {dur:.1f} s of audio at {rate} Hz, {n_modes} modes")
     print("                               wall ms   x real time |  CPU ms   x real time")
-    for name, (w, c) in (("synthesize (whole stage)", t_stage), ("modal banks (multirate GEMM)", t_bank),
-                         ("scipy lfilter, full rate", t_scipy), ("scipy lfilter, same split", t_scipy_mr)):
+    for name, (w, c) in rows:
         print(f"{name:<29}{w * 1000:9.1f} {dur / w:10.1f}x  |{c * 1000:8.1f} {dur / c:10.1f}x")
-    print(f"ratio scipy full rate / ours (wall): {t_scipy[0] / t_bank[0]:8.1f}x")
-    print(f"ratio scipy same split / ours (wall): {t_scipy_mr[0] / t_bank[0]:7.1f}x")
+    print(f"peak Python allocations during synthesize (tracemalloc): {peak_mb:.1f} MB "
+          f"(the audio itself: {audio.samples.nbytes / 1e6:.1f} MB)")
+    if not args.no_scipy:
+        print(f"ratio scipy full rate / ours (wall): {t_scipy[0] / t_bank[0]:8.1f}x")
+        print(f"ratio scipy same split / ours (wall): {t_scipy_mr[0] / t_bank[0]:7.1f}x")
 
 
 if __name__ == "__main__":

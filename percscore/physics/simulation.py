@@ -142,10 +142,13 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
 CORRECT_IF_ABOVE_S = 0.0015
 CORRECTION_GAIN = 1.0
 MISSED_EXTRA_DIP_M = 0.006
-# Which strokes a correction pass corrects: every stroke more than CORRECT_STROKE_ABOVE_S
-# off (0: all of them, as tuned; a stroke's correction moves its hand's command between
-# its neighbouring impacts, so a correction pass re-simulates from the first corrected
-# stroke's previous impact to past the last one's next; see _Sim.rerun).
+# Which strokes a correction pass corrects.  The first: every stroke more than
+# CORRECT_STROKE_ABOVE_S off (0: all of them, as tuned) and every center stroke; a later
+# one only the strokes that still fail (more than CORRECT_IF_ABOVE_S off, missing, or a
+# center stroke more than CENTER_TOLERANCE_M off the axis), the others keeping the
+# commands they landed with.  A stroke's correction moves its hand's command between its
+# neighbouring impacts, so a pass re-simulates from the first corrected stroke's previous
+# impact to where the state has re-joined the previous pass (see _Sim.rerun).
 CORRECT_STROKE_ABOVE_S = 0.0
 MAX_PASSES = 3   # the best pass (fewest missed strokes, then smallest worst error) is kept
 # A center stroke must land on the axis (5 cm off it the (1,1) mode is only 14 dB down,
@@ -199,13 +202,16 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         score = (len(perf.missing), max(worst, 0.75 * max(off_center.values(), default=0.0)))
         if best is None or score < best[0]:
             best = (score, perf, stats)
-        late = {k for k, e in errs.items() if abs(e) > CORRECT_STROKE_ABOVE_S}
+        # the first correction moves every stroke by its error (as tuned); later ones only
+        # the strokes that still fail (so they re-simulate only around those)
+        late = {k for k, e in errs.items() if abs(e) > (CORRECT_STROKE_ABOVE_S if p == 0 else CORRECT_IF_ABOVE_S)}
+        recenter = {k for k, o in off_center.items() if p == 0 or o > CENTER_TOLERANCE_M}
         if not perf.missing and worst <= CORRECT_IF_ABOVE_S and max(off_center.values(), default=0.0) <= CENTER_TOLERANCE_M:
             break
         if p == MAX_PASSES - 1:
             break
         sh = {k: (dx, dy) for k, dx, dy in settings.shifts}
-        for k in off_center:
+        for k in recenter:
             dx, dy = offs[k]
             ox, oy = sh.get(k, (0.0, 0.0))
             sh[k] = (ox + dx, oy + dy)

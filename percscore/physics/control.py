@@ -323,7 +323,10 @@ class Controller(abc.ABC):
             self.trunk_ref, self.trunk_vel, poses, pose_ticks = self.trunk_plan
             q0 = self.previous.q0.copy()
         # q_k = solve(q_{k-1}, x_k) with the trunk on its plan, warm-started tick after tick
-        track = self.layer.track(q0, tg.x, self.trunk_ref, poses, pose_ticks)
+        prev = self.previous
+        track = self.layer.track(q0, tg.x, self.trunk_ref, poses, pose_ticks,
+                                 reuse=None if prev is None else (prev.targets.x, prev.track))
+        self.track = track
         self.q_t = track.q                                        # (T, 17)
         self.pinv_t = track.pinv                                  # (T, 17, 6)
         self.q0 = q0
@@ -400,11 +403,19 @@ class HybridController(Controller):
         m = self.scene.model
         di = mujoco.MjData(m)
         dadr, qadr = self.layer.dadr, self.layer.qadr
+        self.qdd_t = qdd
         tau = np.empty((T, 17))
+        ticks = range(T)
+        prev = self.previous
+        if prev is not None:
+            # where q_t, q̇_t and q̈_t are those of the corrected pass, so is τ_ff
+            tau[:] = prev.tau_t
+            ticks = np.flatnonzero(np.any(self.q_t != prev.q_t, axis=1) | np.any(qd != prev.qd_t, axis=1)
+                                   | np.any(qdd != prev.qdd_t, axis=1))
         saved = m.opt.disableflags
         m.opt.disableflags = saved | self.contact_flag
         try:
-            for k in range(T):
+            for k in ticks:
                 di.qpos[qadr] = self.q_t[k]
                 di.qvel[dadr] = qd[k]
                 di.qacc[dadr] = qdd[k]
@@ -412,6 +423,7 @@ class HybridController(Controller):
                 tau[k] = di.qfrc_inverse[dadr]
         finally:
             m.opt.disableflags = saved
+        self.tau_t = tau
         self.offset = self._ctrl_offset(qd, tau)
         # Cartesian feedback, precomputed parts: gain x J#_t, the target where the tip
         # should be now (felt centre: + radius), and the weight per axis (0 around impacts)
@@ -424,6 +436,7 @@ class HybridController(Controller):
             w[:, :, :2] = 1.0
         self.fb_w = w.reshape(T, 6)
         self.lower, self.upper = self.layer.lower, self.layer.upper
+        self.previous = None   # no chain of passes kept alive
         return q0
 
     def commands(self) -> dict[str, np.ndarray]:
@@ -446,6 +459,7 @@ class JointPDController(Controller):
         q0 = super().initial_posture()
         self.q_ref, self.qd_ref = self.q_t, self.qd_t
         self.u = self.q_t + self._ctrl_offset(self.qd_t, None)
+        self.previous = None   # no chain of passes kept alive
         return q0
 
     def commands(self) -> dict[str, np.ndarray]:

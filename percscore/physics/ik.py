@@ -526,7 +526,7 @@ class KinematicLayer:
 
     def track(self, q_first: np.ndarray, targets: np.ndarray, trunk: np.ndarray | None,
               seeds: np.ndarray, seed_ticks: np.ndarray, iterations: int = C.IK_ITERATIONS,
-              warmup: int = 0, block: int = 0) -> BatchIK:
+              warmup: int = 0, block: int = 0, reuse: tuple | None = None) -> BatchIK:
         """The kinematic layer over a whole target: q_k = solve(q_{k-1}, x_k) for every tick.
 
         q_first (17,) : the pose before tick 0; targets (T, 2, 3) m; trunk (T, 3) rad (the
@@ -536,6 +536,9 @@ class KinematicLayer:
         TRACK_WARMUP), in about (TRACK_WARMUP + TRACK_BLOCK) vectorised steps.
         ``trunk`` None: the trunk is solved too; ``iterations`` per step; ``warmup`` and
         ``block`` (0: TRACK_WARMUP, TRACK_BLOCK) for recursions that forget faster.
+        ``reuse`` = (targets, BatchIK) of an earlier track with the same q_first, trunk and
+        seeds: a block whose targets are all the same as there is that track's, bit for bit
+        (the same operations on the same numbers), so it is copied, not solved again.
         """
         T = len(targets)
         W, B = warmup or TRACK_WARMUP, block or TRACK_BLOCK
@@ -557,15 +560,28 @@ class KinematicLayer:
         Q = np.empty((T, 17))
         E = np.empty((T, 2))
         P = np.empty((T, 17, 6))
-        for s in range(steps):
-            ks = starts + s
-            live = ks < T
-            kk = np.minimum(ks, T - 1)
-            r = self.solve_batch(q, targets[kk], iterations=iterations,
-                                 trunk=None if trunk is None else trunk[kk])
-            q = r.q
-            keep = live & (ks >= keep_from)
-            Q[ks[keep]] = r.q[keep]
-            E[ks[keep]] = r.err_m[keep]
-            P[ks[keep]] = r.pinv[keep]
+        todo = np.ones(nb, dtype=bool)
+        if reuse is not None:
+            old_x, old = reuse
+            same = np.all(targets == old_x, axis=tuple(range(1, targets.ndim)))
+            for b in range(nb):
+                lo, hi = starts[b], min(T, starts[b] + steps)
+                if same[lo:hi].all():
+                    todo[b] = False
+                    keep = slice(keep_from[b], hi)
+                    Q[keep], E[keep], P[keep] = old.q[keep], old.err_m[keep], old.pinv[keep]
+        if todo.any():
+            run = np.flatnonzero(todo)
+            starts, keep_from, q = starts[run], keep_from[run], q[run]
+            for s in range(steps):
+                ks = starts + s
+                live = ks < T
+                kk = np.minimum(ks, T - 1)
+                r = self.solve_batch(q, targets[kk], iterations=iterations,
+                                     trunk=None if trunk is None else trunk[kk])
+                q = r.q
+                keep = live & (ks >= keep_from)
+                Q[ks[keep]] = r.q[keep]
+                E[ks[keep]] = r.err_m[keep]
+                P[ks[keep]] = r.pinv[keep]
         return BatchIK(q=Q, err_m=E, pinv=P)

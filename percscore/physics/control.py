@@ -14,11 +14,14 @@ feed-forward any PD-driven humanoid needs, otherwise the PD error would have to 
 arm up (a stiff arm sagging by k_s^-1 G) and the strokes would land low.  It is applied
 identically to both controllers.
 
-* ``hybrid``: the target X_t is read at the task rate; a damped-least-squares IK on the
-  kinematic layer, warm-started from the previous solution, gives q_t (with the
-  null-space posture objective of :mod:`percscore.physics.ik`); q̇_t = J# Ẋ_t; and an
-  inverse-dynamics feed-forward τ_ff = M(q_t) q̈_t + c(q_t, q̇_t) from ``mj_inverse`` on the
-  kinematic layer removes the inertial lag the PD alone would have.
+* ``hybrid``: a damped-least-squares IK on the kinematic layer, warm-started from the
+  previous tick's solution, gives q_t (with the null-space posture objective of
+  :mod:`percscore.physics.ik`); q̇_t = J# Ẋ_t; an inverse-dynamics feed-forward
+  τ_ff = M(q_t) q̈_t + c(q_t, q̇_t) from ``mj_inverse`` on the kinematic layer removes the
+  inertial lag the PD alone would have; and the Cartesian feedback J#_t (X_t − X_sim)
+  corrects what the dynamics did.  The kinematic layer follows the target alone (the
+  thesis's T^K), so all of it but the feedback is computed for every tick before the
+  simulation (:meth:`Controller.initial_posture`).
 * ``id``: the thesis's "ID only" baseline: the whole target is converted to joint
   trajectories by the same IK offline (the analogue of tracking captured joint angles),
   then tracked by the joint PD with the velocity term, without τ_ff.
@@ -33,7 +36,7 @@ Landing on time and rebounding (the thesis's weak spots, §6.3.1.2):
   the head instead of being pressed on by a hand still coming down (no double strokes);
 * no (vertical) Cartesian feedback around impacts — there the membrane reverses the mallet;
 * impact dips (German strokes, slow strokes) — the target dips a few mm below the head;
-* the trunk follows a slow planned lean and the online IK moves only the arms
+* the trunk follows a slow planned lean and the tracked IK moves only the arms
   (:meth:`Controller._plan_trunk`);
 * per-stroke corrections from a previous pass (``settings.corrections``, ``extra_dip``,
   ``shifts``; see ``simulation.run_simulation``).
@@ -104,7 +107,7 @@ FF_SMOOTHING = 0.5
 # The trunk follows a slow planned lean instead of taking part in each stroke: the full
 # IK is solved offline at every scheduled impact (where the reach is longest), the trunk
 # angles of those poses are joined by a shape-preserving cubic (held before the first and
-# after the last) and smoothed over TRUNK_SMOOTH_S, and the online IK then moves only
+# after the last) and smoothed over TRUNK_SMOOTH_S, and the tracked IK then moves only
 # the arms.  Solved jointly at every tick, the
 # IK put part of each stroke's reversal into the trunk, whose feed-forward asked for
 # thousands of N m at an impact; saturated at its 250 N m the trunk then bent on for tens

@@ -180,12 +180,12 @@ class KinematicLayer:
     chain pelvis -> thorax (3 trunk hinges) -> upper arm (3) -> forearm (2) -> hand (2) ->
     mallet (the fulcrum held at 0) -> felt centre, read from the compiled MjModel (body
     offsets, joint axes and anchors), so many IK problems are solved in one set of NumPy
-    operations.  tests/physics/test_ik.py checks it against ``mj_kinematics``/``mj_jac``.
+    operations.  tests/physics/test_kinematic_layer.py checks it against ``mj_kinematics``/``mj_jac``.
     """
 
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
-        self.m = m = scene.model
+        self.m = scene.model
         hr, hl = scene.hands["R"], scene.hands["L"]
         self.qadr = np.concatenate([scene.trunk_qpos, hr.qpos, hl.qpos])
         self.dadr = np.concatenate([scene.trunk_dof, hr.dof, hl.dof])

@@ -2,10 +2,12 @@
 
 Per task tick (250 Hz, thesis ALG 5.2's outer loop):
 
-1. read the mallet-tip targets X_t for both hands (advanced in time and dipped below the
-   head around each scheduled impact — see :mod:`percscore.physics.control`);
-2. the controller turns them into joint targets q_t, q̇_t and a feed-forward torque, which
-   become the ``ctrl`` of MuJoCo's per-joint servo actuators: MuJoCo applies
+1. save the state (for the timing correction's passes, see :meth:`_Sim.rerun`);
+2. the controller writes the ``ctrl`` of MuJoCo's per-joint servo actuators from joint
+   targets q_t, q̇_t and a feed-forward torque computed for every tick before the loop
+   (from the mallet-tip targets X_t, advanced in time and dipped below the head around each
+   scheduled impact — see :mod:`percscore.physics.control`) and, for the hybrid
+   controller, the Cartesian feedback on the simulated tips: MuJoCo applies
    τ = k_s (q_t − q) + k_d (q̇_t − q̇) + τ_ff at every simulation step in C, so no
    Python runs per step away from the drums;
 3. advance one tick: 8 coarse steps in one ``mj_step(m, d, 8)`` call while both mallets

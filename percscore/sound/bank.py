@@ -31,6 +31,9 @@ BLOCK = 1024
 # Groups of modes by decay, and how far below the loudest state a group is dropped.
 N_DECAY_GROUPS = 8
 SILENCE_REL = 1e-5  # −100 dB: 24-bit audio at ≈ −12 dBFS peaks puts this near −112 dBFS
+# Blocks whose states are held at once (256 × 1024 samples: 22 s at 12 kHz): bounds the
+# per-block arrays (states, amplitudes, products) of a long piece.
+CHUNK_BLOCKS = 256
 
 
 @dataclass(frozen=True)
@@ -57,6 +60,7 @@ class _Tables:
     * pB (K,): p^B, the step from one block start to the next (bank order);
     * order (K,): bank index of each sorted mode; bounds (G+1,): group g is sorted modes
       bounds[g] … bounds[g+1] − 1;
+    * powers (CHUNK_BLOCKS + 1, K): (p^B)^m, m = 0 … CHUNK_BLOCKS (sorted modes);
     * At (2K, B) float32: rows 2k, 2k+1 = Re p^(b+1), −Im p^(b+1) of sorted mode k — the
       layout of a complex array seen as floats, so that a block's states (complex, sorted)
       viewed as float32 times At give Re Σ c p^(b+1) z, and a run of groups is a slice.
@@ -69,6 +73,7 @@ class _Tables:
     order: np.ndarray
     bounds: np.ndarray
     At: np.ndarray
+    powers: np.ndarray
 
 
 @functools.lru_cache(maxsize=64)
@@ -85,8 +90,13 @@ def _tables(freq_bytes: bytes, t60_bytes: bytes, sample_rate: float) -> _Tables:
     At = np.empty((2 * len(order), B), dtype=np.float32)
     At[0::2] = E1.real
     At[1::2] = -E1.imag
-    return _Tables(E=E, Er=np.ascontiguousarray(E.real), Ei=np.ascontiguousarray(E.imag), pB=E[:, B].copy(),
-                   order=order, bounds=bounds, At=At)
+    pB = E[:, B].copy()
+    powers = np.empty((CHUNK_BLOCKS + 1, len(pB)), dtype=np.complex128)  # (p^B)^m, m = 0 … CHUNK_BLOCKS
+    powers[0] = 1.0
+    powers[1:] = pB[order]
+    np.cumprod(powers[1:], axis=0, out=powers[1:])
+    return _Tables(E=E, Er=np.ascontiguousarray(E.real), Ei=np.ascontiguousarray(E.imag), pB=pB,
+                   order=order, bounds=bounds, At=At, powers=powers)
 
 
 def padded_length(n_samples: int) -> int:
@@ -183,30 +193,56 @@ def add_bank(out: np.ndarray, channel_gains: tuple[float, ...], freq_hz: np.ndar
     for ch, g in enumerate(gains):
         Y[blocks, :, ch] += buf if g == 1.0 else g * buf
     # ... and the state at the block's end, B − o − L samples after the segment's last one.
-    d = zeta * E[:, B - o_s - L_s].T
+    d = (zeta * E[:, B - o_s - L_s].T)[:, tab.order]  # modes sorted by T60 from here on
     drive: dict[int, np.ndarray] = {}  # block j → state gained within block j, at its end (K,)
     for r, j in enumerate(blk_s.tolist()):
         drive[j] = drive[j] + d[r] if j in drive else d[r]
 
-    S = _block_states(drive, tab.pB, nb)  # (nb, K): the state at each block's start
-    amp = np.abs(S) * np.abs(out_gain)  # (nb, K)
-    ceiling = float(amp.max()) if amp.size else 0.0
+    # Block-start states, chunk by chunk (CHUNK_BLOCKS blocks: the per-block arrays of a
+    # long piece stay small).  Between pulses a state only decays, so every state is
+    # (p^B)^m times a reference state (the start, the block after each pulse, each chunk's
+    # start) and the loudest state is a reference state.
+    order = tab.order
+    c_sorted = out_gain[order]
+    refs = _reference_states(drive, tab.pB[order], tab.powers, nb)
+    ceiling = max((float((np.abs(z) * np.abs(c_sorted)).max()) for _, z in refs), default=0.0)
     if ceiling <= 0:
         return
-    # Decay groups: a group is evaluated only in the blocks where one of its modes is
-    # within SILENCE_REL of the loudest state.  Blocks with the same run of live groups
-    # (usually: all groups from the fastest-decaying live one on) share one product.
-    order, bounds = tab.order, tab.bounds
+    threshold = SILENCE_REL * ceiling
+    k = 0  # the latest reference state at or before the chunk's start
+    for c0 in range(0, nb, CHUNK_BLOCKS):
+        c1 = min(nb, c0 + CHUNK_BLOCKS)
+        S = np.empty((c1 - c0, len(order)), dtype=np.complex128)  # sorted modes
+        while k + 1 < len(refs) and refs[k + 1][0] <= c0:
+            k += 1
+        for i in range(k, len(refs)):
+            r, z = refs[i]
+            if r >= c1:
+                break
+            end = min(c1, refs[i + 1][0]) if i + 1 < len(refs) else c1
+            np.multiply(tab.powers[: end - r][max(0, c0 - r):], z, out=S[max(r, c0) - c0: end - c0])
+        _add_blocks(Y[c0:c1], S, c_sorted, threshold, tab, gains)
+
+
+def _add_blocks(Y: np.ndarray, S: np.ndarray, c_sorted: np.ndarray, threshold: float, tab: "_Tables",
+                gains: list[float]) -> None:
+    """Add the free response of blocks with start states S (blocks, K, modes sorted by
+    T60) to Y (blocks, B, channels), times gains[ch].
+
+    Decay groups: a group is evaluated only in the blocks where one of its modes is
+    within SILENCE_REL of the loudest state (``threshold``).  Blocks with the same run of
+    live groups (usually: all groups from the fastest-decaying live one on) share one product.
+    """
+    bounds = tab.bounds
     G = len(bounds) - 1
-    amp_sorted = amp[:, order]
-    alive = np.stack([amp_sorted[:, bounds[g]: bounds[g + 1]].max(axis=1) > SILENCE_REL * ceiling
-                      for g in range(G)], axis=1)  # (nb, G)
+    amp = np.abs(S) * np.abs(c_sorted)
+    alive = np.stack([amp[:, bounds[g]: bounds[g + 1]].max(axis=1) > threshold for g in range(G)], axis=1)
     if not alive.any():
         return
     # Re(Σ c p^(b+1) z) as one real product of [Re W, Im W] interleaved (a complex array
     # seen as floats) with the table's [Re p^(b+1); −Im p^(b+1)] rows, in float32: its
     # rounding (~1e-7 relative) lies below the 24-bit floor.
-    W = np.ascontiguousarray(S[:, order] * out_gain[order]).view(np.float64).astype(np.float32)  # (nb, 2K)
+    W = (S * c_sorted).view(np.float64).astype(np.float32)  # (blocks, 2K)
     for (g0, g1), blocks in _group_runs(alive).items():
         a, b = 2 * int(bounds[g0]), 2 * int(bounds[g1])
         r0, r1 = blocks[0], blocks[-1] + 1
@@ -220,28 +256,25 @@ def add_bank(out: np.ndarray, channel_gains: tuple[float, ...], freq_hz: np.ndar
                 Y[rows, :, ch] += R_ch
 
 
-def _block_states(drive: dict[int, np.ndarray], pB: np.ndarray, nb: int) -> np.ndarray:
-    """Block-start states (nb, K): S[0] = 0, S[j+1] = p^B S[j] + drive[j] (0 where absent).
-
-    Only the few blocks a pulse touches have a drive; between them the state just decays,
-    S[a + m] = S[a] · (p^B)^m, so each quiet run is one product with a power table.
-    """
+def _reference_states(drive: dict[int, np.ndarray], pB: np.ndarray, powers: np.ndarray,
+                      nb: int) -> list[tuple[int, np.ndarray]]:
+    """[(block r, state at its start)], r ascending: block 0 (state 0), the block after
+    each driven block, and every CHUNK_BLOCKS-th block; between two references the state
+    at block r + m is powers[m] · z_r (m ≤ CHUNK_BLOCKS), S[j+1] = p^B S[j] + drive[j]."""
     K = len(pB)
-    S = np.empty((nb, K), dtype=np.complex128)
-    powers = np.empty((nb, K), dtype=np.complex128)  # (p^B)^m, m = 0 … nb − 1
-    powers[0] = 1.0
-    if nb > 1:
-        powers[1:] = pB
-        np.cumprod(powers[1:], axis=0, out=powers[1:])
-    z = np.zeros(K, dtype=np.complex128)
-    a = 0
-    for j in sorted(drive):
-        np.multiply(powers[: j + 1 - a], z, out=S[a: j + 1])
-        z = pB * S[j] + drive[j]
-        a = j + 1
-    if a < nb:
-        np.multiply(powers[: nb - a], z, out=S[a:])
-    return S
+    marks = sorted(set(range(0, nb, CHUNK_BLOCKS)) | {j + 1 for j in drive if j + 1 < nb})
+    refs: list[tuple[int, np.ndarray]] = [(0, np.zeros(K, dtype=np.complex128))]
+    pending = sorted(drive)
+    i = 0
+    for r in marks[1:]:
+        r0, z0 = refs[-1]
+        if i < len(pending) and pending[i] == r - 1:  # r follows a driven block
+            z = pB * (powers[r - 1 - r0] * z0) + drive[pending[i]]
+            i += 1
+        else:  # a chunk's start
+            z = powers[r - r0] * z0
+        refs.append((r, z))
+    return refs
 
 
 def _group_runs(alive: np.ndarray) -> dict[tuple[int, int], list[int]]:

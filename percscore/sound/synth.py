@@ -174,7 +174,7 @@ def _render_drum(drum: Drum, impacts: list[Impact], theta0: float, n_samples: in
     """One drum's mono signal at the full rate (n_samples,) float32, rendered as in ``_mix``."""
     out = np.zeros((_bus_rows(n_samples, sample_rate), 1), dtype=np.float32)
     D = decimation(sample_rate)
-    bus_low = np.zeros((bank.padded_length(_low_length(n_samples, D)), 1)) if D > 1 else None
+    bus_low = np.zeros((bank.padded_length(_low_length(n_samples, D)), 1), dtype=np.float32) if D > 1 else None
     _add_drum(out, bus_low, drum, impacts, theta0, n_samples, sample_rate, (1.0,))
     if bus_low is not None:
         _upsample_add(out, bus_low[: _low_length(n_samples, D)], D)
@@ -230,11 +230,11 @@ def pan_gains(pan: float) -> tuple[float, float]:
 def _mix(drums, by_drum: dict[str, list[Impact]], places, n: int, sample_rate: int, report: ProgressFn) -> np.ndarray:
     """All drums rendered, calibrated and panned: (rows ≥ n, 2) float32, the rows past n
     to be dropped.  The low bands of all drums share one bus at the reduced rate
-    (float64, a quarter of the length) and one interpolation into the output."""
+    (float32, a quarter of the length) and one interpolation into the output."""
     D = decimation(sample_rate)
     out = np.zeros((_bus_rows(n, sample_rate), 2), dtype=np.float32)
     n_low = _low_length(n, D)
-    bus_low = np.zeros((bank.padded_length(n_low), 2)) if D > 1 else None  # all drums' low bands, panned
+    bus_low = np.zeros((bank.padded_length(n_low), 2), dtype=np.float32) if D > 1 else None  # all drums' low bands, panned
     played = [d for d in drums if by_drum[d.id]]
     for k, d in enumerate(played):
         place = places[d.id]

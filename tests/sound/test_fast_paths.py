@@ -142,3 +142,22 @@ def test_synthesized_audio_is_float32_and_audio_converts():
     b = Audio(samples=np.asfortranarray(np.full((10, 2), 0.5)), sample_rate=48000)
     assert b.samples.dtype == np.float32 and b.samples.flags.c_contiguous and b.samples[3, 1] == 0.5
     assert math.isclose(b.duration_s, 10 / 48000)
+
+
+def test_bank_states_carry_across_chunks():
+    """A piece of over two CHUNK_BLOCKS chunks: the states are rebuilt chunk by chunk; a
+    pulse just before the first boundary and a mode ringing across the second (with no
+    pulse near it) come out as one lfilter per mode gives them."""
+    rng = np.random.default_rng(12)
+    rate = 12000.0
+    edge = bank.CHUNK_BLOCKS * bank.BLOCK
+    freq = np.array([98.0, 147.0, 440.0])
+    t60 = np.array([40.0, 3.0, 0.3])  # the first rings through the whole piece
+    c = np.array([1.0, 0.7, 0.5])
+    exs = _resolved_excitations(rate, (500, edge - 30, edge + 5000), 3, rng)
+    n = 2 * edge + 20000
+    a = bank.render_bank(freq, t60, c, exs, n, rate)
+    b = bank.render_bank_lfilter(freq, t60, c, exs, n, rate)
+    assert np.abs(a - b).max() <= 2e-5 * np.abs(b).max()
+    assert np.abs(b[edge: edge + 2000]).max() > 0.1 * np.abs(b).max()  # loud at both boundaries
+    assert np.abs(b[2 * edge: 2 * edge + 2000]).max() > 0.01 * np.abs(b).max()  # still ringing there

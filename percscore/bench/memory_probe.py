@@ -1,11 +1,16 @@
 """Peak memory of one render, measured in a fresh process.
 
     python -m percscore.bench.memory_probe SECONDS WIDTH HEIGHT
+    python -m percscore.bench.memory_probe --estimate [SHORT LONG]
 
-renders the bench exercise of SECONDS (scenarios.exercise) to MP4 with sound at
-WIDTH x HEIGHT through ``percscore render``'s code path and prints one JSON line
+The first form renders the bench exercise of SECONDS (scenarios.exercise) to MP4 with
+sound at WIDTH x HEIGHT through ``percscore render``'s code path and prints one JSON line
 ``{"seconds": ..., "peak_rss_mb": ...}``.  A fresh process, so nothing else the bench did
 (other stages, caches) is in the figure.  :func:`probe` runs it.
+
+The second runs only the memory part of ``percscore bench``: two such probes (10 s and
+30 s unless given) and the 10-minute extrapolation, printed as one JSON line with the
+same keys as the bench's ``memory_*`` figures.
 """
 
 from __future__ import annotations
@@ -27,6 +32,12 @@ def probe(seconds: float, *, width: int = 320, height: int = 180, timeout_s: flo
 
 
 def _main(argv: list[str]) -> int:
+    if argv and argv[0] == "--estimate":
+        from percscore.bench import FULL, memory_10min_estimate
+
+        short, long = (float(argv[1]), float(argv[2])) if len(argv) >= 3 else (FULL.memory_short_s, FULL.memory_long_s)
+        print(json.dumps(memory_10min_estimate(short, long), sort_keys=True))
+        return 0
     from percscore.bench import scenarios
     from percscore.bench.measure import peak_rss_mb
     from percscore.cli.commands.render import Job, render_one

@@ -38,6 +38,7 @@ class _Episode:
     wsum: float = 0.0
     missing: int = 0
     depth: float = 0.0
+    t_seen: float = 0.0    # s: the step that first recorded it (t0 is back-dated from there)
 
 
 class ContactRecorder:
@@ -109,7 +110,7 @@ class ContactRecorder:
                 # The surface was crossed during the previous step: back-date the onset by
                 # the penetration over the approach speed (at most one step).
                 back = min(dt, max(0.0, -dist) / max(v_in, 1e-3))
-                ep = _Episode(hand=key[0], drum=key[1], surface=key[2], t0=t - back, v_in=v_in)
+                ep = _Episode(hand=key[0], drum=key[1], surface=key[2], t0=t - back, v_in=v_in, t_seen=t)
                 self.active[key] = ep
             ep.forces.extend([0.0] * ep.missing)
             ep.missing = 0

@@ -384,7 +384,9 @@ class _Sim:
                 self._restore_grip()
             t_a, t_end = float(old.states[a, 0]), (float(old.states[end, 0]) if end < K else math.inf)
             eps = recorder.finish()
-            episodes = [e for e in episodes if e.t0 < t_a or e.t0 >= t_end] + eps
+            # the window's episodes replace those the old pass first recorded in it (by the
+            # step that recorded them: an onset is back-dated into the step before)
+            episodes = [e for e in episodes if e.t_seen < t_a or e.t_seen >= t_end] + eps
             total += end - a
             windows.append((a, end))
             if end >= K - 1:

@@ -279,10 +279,8 @@ def excitation_gains(modes: ModeSet, *, surface: str, r_over_r: float, theta_rel
     θ0 is a fixed reference azimuth of the drum.  Hoop modes: e^{i k (θ − θ0)} times the
     hoop share; bowl modes: 1 for a bowl hit.
     """
+    mem, hoop, bowl, zero_n = _kind_index(modes)
     g = np.zeros(len(modes), dtype=np.complex128)
-    mem = modes.kind == KIND_MEMBRANE
-    hoop = modes.kind == KIND_HOOP
-    bowl = modes.kind == KIND_BOWL
     h = hoop_contact(surface, r_over_r)
     if surface == "membrane":
         share = 1.0 - 0.5 * h  # part of the felt's force that stays on the head
@@ -292,9 +290,18 @@ def excitation_gains(modes: ModeSet, *, surface: str, r_over_r: float, theta_rel
         # at its outermost ring.
         g[mem] = 0.25 * _radial_shape(modes, 0.97)[mem] * np.exp(1j * modes.m[mem] * theta_rel_rad) / modes.norm[mem]
     elif surface == "bowl":
-        zero_n = mem & (modes.m == 0)
         g[zero_n] = BOWL_TO_MEMBRANE_0N / modes.norm[zero_n] * 0.1
         g[bowl] = 1.0
     if h > 0:
         g[hoop] = h * np.exp(1j * modes.m[hoop] * theta_rel_rad)
     return g
+
+
+@functools.lru_cache(maxsize=64)
+def _kind_index(modes: ModeSet) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Indices of the membrane, hoop and bowl modes and of the (0,n) membrane modes
+    (index arrays select the same elements as the boolean masks, without re-comparing
+    the kinds for every impact)."""
+    mem = modes.kind == KIND_MEMBRANE
+    return (np.flatnonzero(mem), np.flatnonzero(modes.kind == KIND_HOOP), np.flatnonzero(modes.kind == KIND_BOWL),
+            np.flatnonzero(mem & (modes.m == 0)))

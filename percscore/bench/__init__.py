@@ -70,16 +70,42 @@ def memory_10min_estimate(short_s: float, long_s: float) -> dict:
 
     Renders the exercise at ``short_s`` and ``long_s`` seconds, each in a fresh process
     (score -> MP4 with sound, 320x180: the frame size does not grow with the piece), and
-    extends the straight line through the two peaks to 600 s.  What grows with length is
-    the recorded performance and the audio; the rest is a constant baseline.
+    measures the peak of each stage of the render separately (compile + plan, physics,
+    sound, video: see memory_probe).  Each stage's peak is extended along the straight
+    line through its two measurements to 600 s, and the estimate is the largest of them.
+
+    Per stage, because the stage that holds the peak can change with length: at 10-30 s
+    the video stage's fixed ~100 MiB (the software renderer, the encoder) puts the peak
+    there, while what grows fastest may be another stage's working set — one line through
+    the two overall peaks measured only the video stage's slope and missed a physics
+    stage that reached 1.4 GiB at 600 s.  Where the per-stage figures are unavailable
+    (no /proc/self/clear_refs) the overall peaks are extrapolated as before.
     """
     from percscore.bench.memory_probe import probe
 
     a, b = probe(short_s), probe(long_s)
-    slope = max(0.0, (b - a) / (long_s - short_s))
-    return {"memory_probe_short_s": short_s, "memory_probe_short_mb": a, "memory_probe_long_s": long_s,
-            "memory_probe_long_mb": b, "memory_mb_per_music_s": slope,
-            "memory_10min_estimate_mb": b + slope * (600.0 - long_s)}
+    span = long_s - short_s
+
+    def extend(pa: float, pb: float) -> tuple[float, float]:
+        slope = max(0.0, (pb - pa) / span)
+        return slope, pb + slope * (600.0 - long_s)
+
+    slope, estimate = extend(a["peak_rss_mb"], b["peak_rss_mb"])
+    out = {"memory_probe_short_s": short_s, "memory_probe_short_mb": a["peak_rss_mb"], "memory_probe_long_s": long_s,
+           "memory_probe_long_mb": b["peak_rss_mb"], "memory_mb_per_music_s": slope}
+    stages_a, stages_b = a.get("stage_peak_mb") or {}, b.get("stage_peak_mb") or {}
+    if stages_a and stages_a.keys() == stages_b.keys():
+        per = {k: extend(stages_a[k], stages_b[k]) for k in stages_a}
+        out["memory_stage_peak_short_mb"] = stages_a
+        out["memory_stage_peak_long_mb"] = stages_b
+        out["memory_stage_mb_per_music_s"] = {k: v[0] for k, v in per.items()}
+        out["memory_stage_10min_estimate_mb"] = {k: v[1] for k, v in per.items()}
+        top = max(per, key=lambda k: per[k][1])
+        out["memory_10min_peak_stage"] = top
+        out["memory_mb_per_music_s"], estimate = per[top]
+        estimate = max(estimate, b["peak_rss_mb"])
+    out["memory_10min_estimate_mb"] = estimate
+    return out
 
 
 def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = None) -> dict:

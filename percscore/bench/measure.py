@@ -68,6 +68,18 @@ def peak_rss_mb() -> float:
     return peak / (1024.0 * 1024.0) if sys.platform == "darwin" else peak / 1024.0
 
 
+def reset_peak_rss() -> bool:
+    """Reset this process's peak resident set (VmHWM) to what is resident now, so the next
+    :func:`peak_rss_mb` covers only what follows.  Linux only (writing "5" to
+    /proc/self/clear_refs); False where that is not possible."""
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+        return True
+    except OSError:
+        return False
+
+
 def current_rss_mb() -> float:
     """Resident set size now, in MiB (from /proc on Linux; the peak elsewhere)."""
     try:

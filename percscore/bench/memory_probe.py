@@ -5,7 +5,8 @@
 
 The first form renders the bench exercise of SECONDS (scenarios.exercise) to MP4 with
 sound at WIDTH x HEIGHT through ``percscore render``'s code path and prints one JSON line
-``{"seconds": ..., "peak_rss_mb": ...}``.  A fresh process, so nothing else the bench did
+``{"seconds": ..., "peak_rss_mb": ..., "stage_peak_mb": {"compile+plan": ..., "physics": ...,
+"sound": ..., "video": ...}}`` (each stage's own peak; null where the peak cannot be reset).  A fresh process, so nothing else the bench did
 (other stages, caches) is in the figure.  :func:`probe` runs it.
 
 The second runs only the memory part of ``percscore bench``: two such probes (10 s and
@@ -22,13 +23,41 @@ import tempfile
 from pathlib import Path
 
 
-def probe(seconds: float, *, width: int = 320, height: int = 180, timeout_s: float = 1800.0) -> float:
-    """Peak RSS (MiB) of a fresh process rendering a ``seconds``-long exercise to MP4.
+def probe(seconds: float, *, width: int = 320, height: int = 180, timeout_s: float = 1800.0) -> dict:
+    """Peak RSS (MiB) of a fresh process rendering a ``seconds``-long exercise to MP4:
+    ``{"seconds", "peak_rss_mb", "stage_peak_mb"}`` (see :func:`_main`).
 
     Raises subprocess.CalledProcessError (with the child's stderr) if the render fails."""
     r = subprocess.run([sys.executable, "-m", "percscore.bench.memory_probe", f"{seconds:g}", str(width),
                         str(height)], capture_output=True, text=True, timeout=timeout_s, check=True)
-    return float(json.loads(r.stdout.strip().splitlines()[-1])["peak_rss_mb"])
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+class _StagePeaks:
+    """The peak RSS of each stage of ``render_one``, read from the ``bar(label)`` calls
+    that open each stage's progress report ("physics", "sound", "video"): at each call the
+    peak so far belongs to the stage before it, and the peak is reset (Linux
+    clear_refs), so the next reading covers only the next stage.  The first stage is
+    "compile+plan" (before the physics bar opens)."""
+
+    def __init__(self) -> None:
+        from percscore.bench.measure import reset_peak_rss
+
+        self.peaks: dict[str, float] = {}
+        self.label = "compile+plan"
+        self.ok = reset_peak_rss()
+
+    def bar(self, label: str):
+        self.close()
+        self.label = label
+        return None  # no progress report
+
+    def close(self) -> None:
+        from percscore.bench.measure import peak_rss_mb, reset_peak_rss
+
+        if self.ok:
+            self.peaks[self.label] = max(self.peaks.get(self.label, 0.0), peak_rss_mb())
+            self.ok = reset_peak_rss()
 
 
 def _main(argv: list[str]) -> int:
@@ -49,12 +78,15 @@ def _main(argv: list[str]) -> int:
         score.write_text(scenarios.exercise(seconds), encoding="utf-8")
         job = Job(score=str(score), output=str(Path(tmp) / "probe.mp4"), audio=None, impacts=None, perf=None,
                   midi=None, control="hybrid", rate=48000, room="dry", size=(width, height), fps=30, camera="front")
+        stages = _StagePeaks()
         try:
-            render_one(job, lambda label: None)
+            render_one(job, stages.bar)
         except PercscoreError as e:
             print(e.format(), file=sys.stderr)
             return 1
-    print(json.dumps({"seconds": seconds, "peak_rss_mb": peak_rss_mb()}))
+        stages.close()
+    peak = max([peak_rss_mb(), *stages.peaks.values()])
+    print(json.dumps({"seconds": seconds, "peak_rss_mb": peak, "stage_peak_mb": stages.peaks if stages.ok else None}))
     return 0
 
 

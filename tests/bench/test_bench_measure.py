@@ -6,7 +6,7 @@ import os
 
 import numpy as np
 
-from percscore.bench.measure import current_rss_mb, machine_info, peak_rss_mb, timed
+from percscore.bench.measure import current_rss_mb, machine_info, peak_rss_mb, reset_peak_rss, timed
 
 
 def test_timed_runs_repeats_and_keeps_result():
@@ -52,3 +52,17 @@ def test_cpu_time_counts_work_not_waiting():
     idle = timed(lambda: time.sleep(0.2))
     assert busy.cpu_s > 0
     assert idle.best_s >= 0.2 and idle.cpu_s < 0.1
+
+
+def test_resetting_the_peak_forgets_a_freed_allocation():
+    if not reset_peak_rss():
+        import pytest
+
+        pytest.skip("no /proc/self/clear_refs here")
+    block = np.ones(96 * 1024 * 1024 // 8)  # 96 MiB, resident
+    high = peak_rss_mb()
+    assert block[-1] == 1.0
+    del block
+    assert peak_rss_mb() >= high - 0.5  # freed, but the peak remembers it
+    assert reset_peak_rss()
+    assert peak_rss_mb() < high - 60.0  # after the reset, only what is resident now

@@ -57,6 +57,13 @@ def test_figures_follow_from_the_raw_times(quick):
     assert doc["end_to_end_music_s"] >= QUICK.end_to_end_s and doc["end_to_end_mp4_bytes"] > 1000
     assert doc["memory_probe_long_mb"] > 0 and doc["memory_probe_short_mb"] > 0
     assert doc["memory_10min_estimate_mb"] >= doc["memory_probe_long_mb"]
+    # each stage's own peak, measured in both probes; the estimate is the largest extension
+    stages = doc["memory_stage_peak_long_mb"]
+    assert set(stages) == {"compile+plan", "physics", "sound", "video"}
+    assert max(stages.values()) == pytest.approx(doc["memory_probe_long_mb"], abs=1.0)
+    assert doc["memory_10min_estimate_mb"] == pytest.approx(
+        max(max(doc["memory_stage_10min_estimate_mb"].values()), doc["memory_probe_long_mb"]))
+    assert doc["memory_10min_peak_stage"] in stages
     assert doc["peak_memory_mb"] >= max(doc["rss_mb"].values()) - 1.0
     assert doc["physics_cpu_realtime_factor"] == pytest.approx(doc["physics_simulated_s"] / doc["physics_cpu_s"], rel=1e-4)
     for key in ("compile_cpu_s", "physics_cpu_s", "bare_mj_step_cpu_s", "sound_cpu_s", "video_cpu_s",

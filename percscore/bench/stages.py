@@ -92,15 +92,29 @@ def bench_sound(perf: Performance, *, sample_rate: int = 48000) -> dict:
     """Synthesize ``perf`` (dry room) and time the bare filter bank on the same excitations."""
     from percscore import pipeline
 
+    import tracemalloc
+
     # best of 2: the first run also fills the synthesizer's per-drum caches (calibration)
     tm = timed(lambda: pipeline.synthesize(perf, sample_rate=sample_rate), repeats=2)
     audio = tm.result
+    # Peak of Python allocations during one more (untimed: tracing slows it) synthesis,
+    # the audio itself included.
+    tracing = tracemalloc.is_tracing()
+    if not tracing:
+        tracemalloc.start()
+    tracemalloc.reset_peak()
+    base = tracemalloc.get_traced_memory()[0]
+    pipeline.synthesize(perf, sample_rate=sample_rate)
+    alloc_peak_mb = (tracemalloc.get_traced_memory()[1] - base) / 2 ** 20
+    if not tracing:
+        tracemalloc.stop()
     banks = _bare_bank_inputs(perf, len(audio.samples), sample_rate)
     bare = timed(lambda: _run_bare_banks(banks))
     out = {"sound_audio_s": audio.duration_s, "sound_wall_s": tm.best_s,
            "sound_realtime_factor": audio.duration_s / tm.best_s, "sound_first_run_s": tm.first_s, "sound_drums": len(perf.timeline.drums),
            "bare_filter_bank_wall_s": bare.best_s, "sound_cpu_s": tm.cpu_s, "bare_filter_bank_cpu_s": bare.cpu_s,
-           "bare_filter_bank_realtime_factor": audio.duration_s / bare.best_s}
+           "bare_filter_bank_realtime_factor": audio.duration_s / bare.best_s,
+           "sound_alloc_peak_mb": alloc_peak_mb, "sound_audio_mb": audio.samples.nbytes / 2 ** 20}
     out["sound_vs_bare_ratio"] = out["sound_realtime_factor"] / out["bare_filter_bank_realtime_factor"]
     return out
 

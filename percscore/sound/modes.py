@@ -48,7 +48,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 from scipy.special import jn_zeros, jv
 
 # --- measured air-loaded ratios of real timpani (Rossing 1982; Fletcher & Rossing 1991) -----
@@ -112,9 +111,21 @@ BOWL_WEIGHT = 0.35
 BOWL_TO_MEMBRANE_0N = 0.3
 
 
-@functools.lru_cache(maxsize=1)
+# (a, p) of the air-loading law, fitted by ``fit_air_loading`` to MEASURED_M1_RATIOS and
+# kept here (tests/sound/test_model.py re-fits and compares): the fit needs
+# scipy.optimize, ~0.8 s to import, which every render would otherwise pay.
+AIR_LOADING_FIT = (11.066214515870355, 1.853639945785699)
+
+
 def air_loading_fit() -> tuple[float, float]:
-    """(a, p) of the air-loading law fitted to MEASURED_M1_RATIOS (deterministic)."""
+    """(a, p) of the air-loading law fitted to MEASURED_M1_RATIOS (``AIR_LOADING_FIT``)."""
+    return AIR_LOADING_FIT
+
+
+def fit_air_loading() -> tuple[float, float]:
+    """Least-squares fit of (a, p) to MEASURED_M1_RATIOS (deterministic)."""
+    from scipy.optimize import least_squares
+
     j11 = jn_zeros(1, 1)[0]
 
     def residual(x: np.ndarray) -> list[float]:

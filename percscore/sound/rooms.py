@@ -16,8 +16,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.fft import next_fast_len
-from scipy.signal import lfilter
 
 from percscore.errors import PercscoreError
 
@@ -61,6 +59,8 @@ def room_ir(room: str, sample_rate: int, seed: int = 0) -> np.ndarray | None:
     spec = ROOMS[room]
     if spec is None:
         return None
+    from scipy.signal import lfilter  # here, not at import: scipy.signal takes seconds to load
+
     rng = np.random.default_rng([int(seed) & 0xFFFFFFFF, list(ROOMS).index(room)])
     n = int(math.ceil(spec.rt60_s * 1.4 * sample_rate))
     ir = np.zeros((n, 2))
@@ -108,6 +108,8 @@ def _overlap_add(x: np.ndarray, ir: np.ndarray) -> np.ndarray:
     OLA_FFT_FACTOR × L (next fast length): float64 transforms, one block at a time, added
     into an output of x's dtype — no whole-signal transforms or float64 copies
     (``fftconvolve`` / ``oaconvolve`` hold the whole signal's spectrum at once)."""
+    from scipy.fft import next_fast_len
+
     N, C = x.shape
     L = len(ir)
     nfft = next_fast_len(OLA_FFT_FACTOR * L, real=True)

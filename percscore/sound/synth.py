@@ -28,7 +28,6 @@ import functools
 import math
 
 import numpy as np
-from scipy.signal import firwin
 from threadpoolctl import ThreadpoolController
 
 from percscore.errors import PercscoreError
@@ -124,7 +123,14 @@ UPSAMPLE_CHUNK = 8192  # low-rate samples per product (a few hundred kB of opera
 
 @functools.lru_cache(maxsize=8)
 def _upsample_filter(D: int) -> np.ndarray:
-    return firwin(UPSAMPLE_TAPS_PER_PHASE * D + 1, 1.0 / D, window=("kaiser", UPSAMPLE_KAISER_BETA))
+    """The interpolator's prototype low-pass (12 D + 1 taps, unit gain at DC): a windowed
+    sinc, as ``scipy.signal.firwin(12 D + 1, 1 / D, window=("kaiser", β))`` designs it
+    (the same taps, tested) — written out so that the sound stage does not import
+    scipy.signal, 1–3 s of start-up for every render on this machine."""
+    N = UPSAMPLE_TAPS_PER_PHASE * D + 1
+    m = np.arange(N) - 0.5 * (N - 1)
+    h = (1.0 / D) * np.sinc(m / D) * np.kaiser(N, UPSAMPLE_KAISER_BETA)
+    return h / h.sum()
 
 
 @functools.lru_cache(maxsize=8)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import soundfile as sf
 from scipy.interpolate import PchipInterpolator
-from scipy.signal import fftconvolve, resample_poly
+from scipy.signal import fftconvolve, firwin, resample_poly
 
 from . import helpers
 from percscore.sound import bank, excitation, rooms, synth, writer
@@ -103,6 +103,10 @@ def test_stereo_bus_is_the_mono_bank_times_each_gain():
 
 @pytest.mark.parametrize("D", [2, 4, 8])
 def test_polyphase_interpolator_matches_resample_poly(D):
+    """The prototype filter is firwin's Kaiser design, and the polyphase product is
+    resample_poly's interpolation with it."""
+    taps = synth.UPSAMPLE_TAPS_PER_PHASE * D + 1
+    assert np.abs(synth._upsample_filter(D) - firwin(taps, 1.0 / D, window=("kaiser", synth.UPSAMPLE_KAISER_BETA))).max() < 1e-15
     rng = np.random.default_rng(D)
     n_low = 30001
     low = rng.standard_normal((n_low, 2))

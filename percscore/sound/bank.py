@@ -12,11 +12,15 @@ Every impact adds its own term — two close impacts stay two impacts.
 Rendering: time is cut into blocks of B samples.  Inside a block without forcing, every
 sample is a pure function of the state at the block's start, y[jB + b] = Re Σ_k c_k p_k^(b+1)
 z_k[jB − 1], so the whole signal is one matrix product of a (B × K) table of p^(b+1) with
-the (K × blocks) matrix of block-start states — BLAS does the work.  Blocks that a pulse
-touches get the pulse's forced part added (a short convolution with the bank's
-impulse response for that impact) and their end state updated.  Modes are grouped by
-decay so that the fast-dying groups are evaluated only in the blocks where they are
-still above −120 dB of the drum's loudest state.
+the (K × blocks) matrix of block-start states — BLAS does the work.  A pulse, cut at
+block edges into segments, adds inside its block the forced response during the segment
+(a short convolution with the bank's impulse response for that impact) and the free
+ringing from the state at the segment's end up to the block's end (one more product,
+for all segments of the bank together), and that state, carried to the block's end,
+to the next block-start state.  Modes are grouped by decay so that the fast-dying groups
+are evaluated only in the blocks where they are still above −100 dB (SILENCE_REL) of
+the bank's loudest state.  The output is added, times a gain per channel, into the
+caller's bus (``add_bank``): no signal of the piece's length is allocated here.
 """
 
 from __future__ import annotations

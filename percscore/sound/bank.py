@@ -124,8 +124,9 @@ def add_bank(out: np.ndarray, channel_gains: tuple[float, ...], freq_hz: np.ndar
     """Add the bank's output (see ``render_bank``) times ``channel_gains[ch]`` to
     ``out[:, ch]``, in place.
 
-    ``out`` (M, C) float32 or float64 with M ≥ ``padded_length(n_samples)``: the caller's
-    mix bus, so that no per-bank signal of the whole length is allocated.  The bank is
+    ``out`` (M, C) float32 or float64 with M ≥ ``padded_length(n_samples)``, C or Fortran
+    order (channel-major: each channel's adds are contiguous): the caller's mix bus, so
+    that no per-bank signal of the whole length is allocated.  The bank is
     rendered over whole blocks (the rows past n_samples receive its ringing too).
     """
     K = len(freq_hz)
@@ -193,9 +194,9 @@ def add_bank(out: np.ndarray, channel_gains: tuple[float, ...], freq_hz: np.ndar
     valid = np.arange(B)[None, :] < (B - o_s)[:, None]
     idx = (slot[:, None] * B + o_s[:, None] + np.arange(B)[None, :])[valid]
     buf = np.bincount(idx, weights=contrib[valid], minlength=len(blocks) * B).reshape(len(blocks), B)
-    Y = out[: nb * B].reshape(nb, B, len(gains))
-    for ch, g in enumerate(gains):
-        Y[blocks, :, ch] += buf if g == 1.0 else g * buf
+    Y = [_blocks_view(out[: nb * B, ch], B) for ch in range(len(gains))]  # per channel (nb, B)
+    for Yc, g in zip(Y, gains):
+        Yc[blocks] += buf if g == 1.0 else g * buf
     # ... and the state at the block's end, B − o − L samples after the segment's last one.
     d = (zeta * E[:, B - o_s - L_s].T)[:, tab.order]  # modes sorted by T60 from here on
     drive: dict[int, np.ndarray] = {}  # block j → state gained within block j, at its end (K,)
@@ -225,13 +226,21 @@ def add_bank(out: np.ndarray, channel_gains: tuple[float, ...], freq_hz: np.ndar
                 break
             end = min(c1, refs[i + 1][0]) if i + 1 < len(refs) else c1
             np.multiply(tab.powers[: end - r][max(0, c0 - r):], z, out=S[max(r, c0) - c0: end - c0])
-        _add_blocks(Y[c0:c1], S, c_sorted, threshold, tab, gains)
+        _add_blocks([Yc[c0:c1] for Yc in Y], S, c_sorted, threshold, tab, gains)
 
 
-def _add_blocks(Y: np.ndarray, S: np.ndarray, c_sorted: np.ndarray, threshold: float, tab: "_Tables",
+def _blocks_view(x: np.ndarray, B: int) -> np.ndarray:
+    """x (nb·B,), any stride, seen as (nb, B) without a copy (raises if that is impossible:
+    the writes must reach the caller's bus)."""
+    v = x.view()
+    v.shape = (len(x) // B, B)
+    return v
+
+
+def _add_blocks(Y: list[np.ndarray], S: np.ndarray, c_sorted: np.ndarray, threshold: float, tab: "_Tables",
                 gains: list[float]) -> None:
     """Add the free response of blocks with start states S (blocks, K, modes sorted by
-    T60) to Y (blocks, B, channels), times gains[ch].
+    T60) to Y[ch] (blocks, B), times gains[ch].
 
     Decay groups: a group is evaluated only in the blocks where one of its modes is
     within SILENCE_REL of the loudest state (``threshold``).  Blocks with the same run of
@@ -252,12 +261,8 @@ def _add_blocks(Y: np.ndarray, S: np.ndarray, c_sorted: np.ndarray, threshold: f
         r0, r1 = blocks[0], blocks[-1] + 1
         rows: slice | np.ndarray = slice(r0, r1) if len(blocks) == r1 - r0 else np.asarray(blocks)
         R = W[rows, a:b] @ tab.At[a:b]  # (blocks, B)
-        for ch, g in enumerate(gains):
-            if g == 1.0:
-                Y[rows, :, ch] += R
-            else:
-                R_ch = R * np.float32(g)
-                Y[rows, :, ch] += R_ch
+        for Yc, g in zip(Y, gains):
+            Yc[rows] += R if g == 1.0 else R * np.float32(g)
 
 
 def _reference_states(drive: dict[int, np.ndarray], pB: np.ndarray, powers: np.ndarray,

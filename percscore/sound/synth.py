@@ -240,7 +240,8 @@ def _mix(drums, by_drum: dict[str, list[Impact]], places, n: int, sample_rate: i
     D = decimation(sample_rate)
     out = np.zeros((_bus_rows(n, sample_rate), 2), dtype=np.float32)
     n_low = _low_length(n, D)
-    bus_low = np.zeros((bank.padded_length(n_low), 2), dtype=np.float32) if D > 1 else None  # all drums' low bands, panned
+    # all drums' low bands, panned; channel-major (Fortran order): each channel's adds are contiguous
+    bus_low = np.zeros((bank.padded_length(n_low), 2), dtype=np.float32, order="F") if D > 1 else None
     played = [d for d in drums if by_drum[d.id]]
     for k, d in enumerate(played):
         place = places[d.id]

@@ -108,3 +108,23 @@ def test_correction_pass_spliced_into_the_first_equals_a_full_pass():
     t2 = {i.stroke: i.time_s for i in p2.impacts}
     assert -3.0e-3 < t2[s.index] - t1[s.index] < -0.5e-3
     assert max(abs(t2[k] - t1[k]) for k in t1 if k != s.index) < 0.2e-3
+
+
+def test_spliced_passes_keep_every_contact_once():
+    """patterns-tuplets, ID: the third pass re-simulates windows that restart on ticks where
+    a contact begins (its onset back-dated into the tick before); each contact must come
+    out once — every stroke one impact on its drum, no stray (a duplicated episode would
+    be a stray impact)."""
+    from pathlib import Path
+
+    from percscore.physics.simulation import run_simulation
+
+    tl = pipeline.compile_file(Path(__file__).parents[2] / "examples" / "patterns-tuplets.pscore")
+    _, traj = pipeline.plan(tl)
+    perf, stats = run_simulation(tl, traj, control="id")
+    assert stats.passes == 3 and stats.resimulated_ticks < 2.6 * (stats.ticks + 1)
+    drums = {s.index: s.drum for s in tl.strokes}
+    assert perf.missing == ()
+    assert [i for i in perf.impacts if i.stroke is None] == []
+    assert sorted(i.stroke for i in perf.impacts) == sorted(drums)
+    assert all(i.drum == drums[i.stroke] and i.surface == "membrane" for i in perf.impacts)

@@ -252,8 +252,8 @@ class _Pass:
     """One pass's per-tick record (tick kk = 0 .. K-1 includes the pre-roll), enough to
     restart the simulation at any tick and to splice another pass into it.
 
-    states (K, S) : MuJoCo's integration state (mjSTATE_INTEGRATION: time, qpos, qvel,
-        act, warm start) at the start of each tick, before its ``ctrl`` is written;
+    states (K, S) : MuJoCo's physics state (time, qpos, qvel, act, warm start) at the
+        start of each tick, before its ``ctrl`` is written;
     heads (K, 6) : the felt centres then (what the hybrid controller's feedback reads);
     near (K,) : a mallet was near a drum then (the tick ran fine); open_ (K,) : a contact
         episode was open then; rewound (K,) : a coarse tick that had to be redone fine;
@@ -304,7 +304,12 @@ class _Sim:
         drum_geoms = np.zeros(m.ngeom, dtype=bool)
         drum_geoms[list(scene.geom_drum)] = True
         self.drum_geoms = drum_geoms
-        self.spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        # The state that evolves: time, qpos, qvel, act and the solver's warm start.  Not
+        # ctrl (written by the controller at every tick, before stepping, so a rewound tick
+        # keeps its own command) nor the applied forces (always 0 here): 58 numbers per
+        # tick instead of mjSTATE_INTEGRATION's 160, which matters for a 10-minute piece.
+        S = mujoco.mjtState
+        self.spec = S.mjSTATE_TIME | S.mjSTATE_QPOS | S.mjSTATE_QVEL | S.mjSTATE_ACT | S.mjSTATE_WARMSTART
         self.nstate = mujoco.mj_stateSize(m, self.spec)
         self.joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, int(m.dof_jntid[k])) for k in range(m.nv)]
 

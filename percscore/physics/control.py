@@ -26,9 +26,11 @@ identically to both controllers.
 Landing on time and rebounding (the thesis's weak spots, §6.3.1.2):
 
 * time advance — the command at t is the target at t + ``TIME_ADVANCE_S`` (measured);
-* rebound lead — at each impact the command jumps ``REBOUND_ADVANCE_S`` ahead along the
-  target and gives the lead back before the next approach, because the arm cannot reverse
-  as fast as the felt rebounds (:func:`_rebound_advance`);
+* rebound wait — after each impact the command falls ``-REBOUND_ADVANCE_S`` behind the
+  target and makes the time up before the next approach: the hand waits for the felt to
+  leave the head instead of lifting at once (:func:`_rebound_advance`);
+* no inertial feed-forward around impacts (``FF_OFF_BEFORE_S``/``FF_OFF_AFTER_S``): the
+  target's velocity reversal is the membrane's, not a torque the arm should add to it;
 * grip relaxation — around each impact the finger fulcrum softens so the felt bounces off
   the head instead of being pressed on by a hand still coming down (no double strokes);
 * no (vertical) Cartesian feedback around impacts — there the membrane reverses the mallet;
@@ -75,12 +77,32 @@ SLOW_DIP_M = {"french": 0.006, "german": 0.012}
 SLOW_SPEED_MPS = 2.5
 SLOW_PROBE_S = 0.012
 IMPACT_DIP_RELEASE_S = 0.004
-# Rebound lead (see _rebound_advance): how far the command jumps ahead at an impact (s),
-# over how long, and the longest time it takes to give the lead back.
-REBOUND_ADVANCE_S = 0.010
-REBOUND_RISE_S = 0.006
+# Rebound wait (see _rebound_advance): how far the command moves along the target at an
+# impact (s; negative = it falls behind), over how long, the longest time it takes to make
+# the difference up, and how far before the impact the change is centred (negative =
+# after).  The felt leaves the head at about the membrane's restitution times its arrival
+# speed (an accent: ~2.4 m/s after arriving at 5 m/s), while the target is already 5-10 mm
+# higher and rising at 2.9 m/s by the time the contact ends.  A command that jumped ahead
+# at the impact (the earlier +10 ms "rebound lead") or kept to the target made the servos
+# catch up on that lag and fling the felt upwards at 4-5 m/s, 40 mm above the target
+# (measured on the validation exercises: legato leave speed 4.2 m/s against the target's
+# 2.6, and the simulated strokes read as staccato / vertical accent).  Falling 8 ms behind
+# from the impact over 16 ms (the command nearly pauses while the felt is on the head) and
+# making it up over the next REBOUND_DECAY_S lets the felt leave at its own speed and the
+# hand follow it: leave speeds 3.0 / 3.3 m/s against 2.6 / 2.9 (legato / accent), contacts
+# still at most 6 ms.  German keeps the earlier 10 ms lead (jumping ahead over 6 ms
+# centred on the impact): with the French values its example's timing correction left one
+# of its 17 strokes 3.2 ms off (p99 2.2 -> 3.2 ms).  A stroke less than
+# REBOUND_FAST_INTERVAL_S from the same hand's previous or next one (rolls, tuplets) has
+# no full preparation to wait in and keeps the lead and the feed-forward too ("fast"):
+# with the wait, the rolls example missed 8 of its 107 strokes, and the soft tuplet
+# strokes (arriving at 1.3-1.6 m/s) held the head 6-7.5 ms.  The examples' same-hand
+# intervals are either >= 0.62 s or <= 0.56 s.
+REBOUND_ADVANCE_S = {"french": -0.008, "german": 0.010, "fast": 0.010}
+REBOUND_RISE_S = {"french": 0.016, "german": 0.006, "fast": 0.006}
 REBOUND_DECAY_S = 0.150
-REBOUND_EARLY_S = 0.0
+REBOUND_EARLY_S = {"french": -0.008, "german": 0.0, "fast": 0.0}
+REBOUND_FAST_INTERVAL_S = 0.6
 # Around each impact the fingers loosen (the "let it bounce" of timpani technique): the
 # fulcrum spring drops to this fraction of its stiffness, so the felt rebounds off the
 # head instead of being pressed on by a hand that is still coming down.
@@ -101,6 +123,20 @@ FEEDBACK_RAMP_S = 0.020
 # small, grazing strokes (2 of the example's 17 missed).
 FEEDBACK_KEEP_XY = {"french": True, "german": False}
 FF_SMOOTHING = 0.5
+# No inertial feed-forward (q̈_t = 0 in τ_ff) from FF_OFF_BEFORE_S before to FF_OFF_AFTER_S
+# after each impact.  The target reverses the tip's velocity within a tick (-5 -> +3 m/s
+# for an accent); fed forward, that reversal asked the shoulder for ~185 N m at the impact
+# (saturating its 80 N m) and drove the arm upwards on top of the membrane's own rebound,
+# the main cause of the 4-5 m/s leave speeds above.  The membrane reverses the felt; the
+# arm, without the feed-forward there, follows under the PD (and the timing correction
+# absorbs the approach's small extra lag).  The window also covers the last 30 ms of the
+# approach: starting it 10 ms before the impact left half of the accents reading as
+# vertical accents (validation exercises, 10 ms wait: 49/55 against 52/55); ending it 60
+# rather than 100 ms after lowers the tip RMS by 0.4-1.5 mm per mode at the same accuracy.
+# Only for the strokes whose hand waits for the rebound (see _waits; German and fast
+# strokes keep the feed-forward throughout).
+FF_OFF_BEFORE_S = 0.030
+FF_OFF_AFTER_S = 0.060
 # The trunk follows a slow planned lean instead of taking part in each stroke: the full
 # IK is solved offline at every scheduled impact (where the reach is longest), the trunk
 # angles of those poses are joined by a shape-preserving cubic (held before the first and
@@ -125,6 +161,7 @@ class Targets:
     dt: float
     feedback: np.ndarray   # (T, 2) weight of the Cartesian feedback, 0 around impacts
     relax: np.ndarray      # (T, 2) bool: the fingers loosen the grip (around impacts)
+    ff: np.ndarray = None  # (T, 2) weight of the inertial feed-forward (0 around impacts); None = 1
     impact_ticks: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))   # (N,) ticks of the scheduled impacts, sorted
 
 
@@ -144,22 +181,37 @@ def _hermite(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -> tup
     return x, xd
 
 
-def _rebound_advance(t: np.ndarray, impacts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _waits(impacts: np.ndarray, grip: str) -> np.ndarray:
+    """(N,) bool per impact of one hand (sorted): does the hand wait for the rebound (the
+    grip's REBOUND_* values and no feed-forward around it) rather than lead ("fast")?"""
+    if REBOUND_ADVANCE_S[grip] >= 0.0 or not len(impacts):
+        return np.zeros(len(impacts), dtype=bool)
+    gaps = np.diff(impacts)
+    prev = np.r_[np.inf, gaps]
+    nxt = np.r_[gaps, np.inf]
+    return np.minimum(prev, nxt) >= REBOUND_FAST_INTERVAL_S
+
+
+def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str) -> tuple[np.ndarray, np.ndarray]:
     """Extra time advance a(t) (s) and its derivative around each impact.
 
-    The arm cannot reverse as fast as the felt rebounds, so at each impact the command
-    jumps REBOUND_ADVANCE_S ahead along the target (over REBOUND_RISE_S, centred on the
-    impact) and then gives the lead back linearly before the next stroke's approach, so
-    the approaches, which set the timing, are commanded with the plain advance.
+    At each impact the command moves REBOUND_ADVANCE_S along the target (negative: it
+    falls behind, the hand waiting for the felt to leave the head) over REBOUND_RISE_S,
+    centred REBOUND_EARLY_S before the impact, and then makes the difference up linearly
+    before the next stroke's approach, so the approaches, which set the timing, are
+    commanded with the plain advance.  |REBOUND_ADVANCE_S| < REBOUND_RISE_S / 1.5 keeps
+    t + a(t) increasing through the change (the command slows down, never goes back).
     """
     a = np.zeros_like(t)
     da = np.zeros_like(t)
-    A, rise = REBOUND_ADVANCE_S, REBOUND_RISE_S
+    waits = _waits(impacts, grip)
     for k, ti in enumerate(impacts):
         nxt = impacts[k + 1] if k + 1 < len(impacts) else np.inf
+        kind = "fast" if REBOUND_ADVANCE_S[grip] < 0.0 and not waits[k] else grip
+        A, rise, early = REBOUND_ADVANCE_S[kind], REBOUND_RISE_S[kind], REBOUND_EARLY_S[kind]
         decay = float(min(REBOUND_DECAY_S, 0.5 * (nxt - ti)))
-        decay = max(decay, 2.0 * A)   # keeps t + a(t) increasing
-        tc = ti - REBOUND_EARLY_S
+        decay = max(decay, 2.0 * abs(A))   # keeps t + a(t) increasing
+        tc = ti - early
         t0, t1, t2 = tc - rise / 2, tc + rise / 2, tc + rise / 2 + decay
         up = (t >= t0) & (t < t1)
         s = (t[up] - t0) / rise
@@ -218,7 +270,7 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
             imps = traj.impact_t[sel][order]
             imp_strokes = traj.impact_stroke[sel][order]
             if warp:
-                a, da = _rebound_advance(traj.t, imps)
+                a, da = _rebound_advance(traj.t, imps, timeline.grip)
                 lrn, dl = _learned_advance(traj.t, imps, imp_strokes, corrections)
                 tq, rate = traj.t + adv + dt / 2 + a + lrn, 1.0 + da + dl
             else:
@@ -251,18 +303,23 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
     # into the head and strike twice.
     fb = np.ones((T, 2))
     relax = np.zeros((T, 2), dtype=bool)
+    ffw = np.ones((T, 2))
     for col, h in enumerate(("R", "L")):
         if h not in traj.hands:
             continue
         row = traj.hands.index(h)
-        for ti in traj.impact_t[traj.impact_hand == row]:
+        imps = np.sort(traj.impact_t[traj.impact_hand == row])
+        waits = _waits(imps, timeline.grip)
+        for ti, wait in zip(imps, waits):
             lo, hi = ti - FEEDBACK_OFF_BEFORE_S, ti + FEEDBACK_OFF_AFTER_S
             dist = np.maximum(lo - traj.t, traj.t - hi)   # < 0 inside the window
             fb[:, col] = np.minimum(fb[:, col], np.clip(dist / FEEDBACK_RAMP_S, 0.0, 1.0))
             relax[:, col] |= (traj.t >= ti - GRIP_RELAX_BEFORE_S) & (traj.t <= ti + GRIP_RELAX_AFTER_S)
+            if wait:
+                ffw[(traj.t >= ti - FF_OFF_BEFORE_S) & (traj.t <= ti + FF_OFF_AFTER_S), col] = 0.0
     ticks = np.unique(np.clip(np.round((np.asarray(traj.impact_t) - adv) * traj.rate_hz).astype(int), 0, T - 1))
     return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt, feedback=fb, relax=relax,
-                   impact_ticks=ticks)
+                   impact_ticks=ticks, ff=ffw)
 
 
 class Controller(abc.ABC):
@@ -335,6 +392,9 @@ class HybridController(Controller):
         self.qd_prev = np.zeros(17)
         self.qdd_prev = np.zeros(17)
         self.heads = [scene.hands["R"].head_geom, scene.hands["L"].head_geom]
+        # joints of each arm in the 17-vector (trunk first, then R, then L)
+        nt, na = len(scene.trunk_act), len(scene.hands["R"].act)
+        self.arm_slices = (slice(nt, nt + na), slice(nt + na, nt + 2 * na))
         self.contact_flag = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
 
     def initial_posture(self) -> np.ndarray:
@@ -350,6 +410,9 @@ class HybridController(Controller):
         # q̈_t by finite difference, low-passed: the target's velocity reversal at an impact
         # is the membrane's job, not a torque spike the arm should fight it with.
         qdd_raw = (qd - self.qd_prev) / tg.dt if k > 0 else np.zeros(17)
+        if tg.ff is not None:
+            for col, sl in enumerate(self.arm_slices):
+                qdd_raw[sl] *= tg.ff[k, col]
         qdd = self.qdd_prev + FF_SMOOTHING * (qdd_raw - self.qdd_prev)
         self.q, self.qd_prev, self.qdd_prev = r.q, qd, qdd
         # Cartesian feedback (thesis EQU 5.2: q_t = q + J^-1 (X_t - X)): the simulated tip's

@@ -111,6 +111,33 @@ def test_hybrid_tracks_the_tip_better_than_id(french, french_id):
     assert rms(french[3]) < rms(french_id[3])
 
 
+def test_felt_leaves_the_head_at_the_gestures_speed_and_keeps_its_mode(french):
+    """The hand waits for the rebound (control.REBOUND_*, no feed-forward around impacts):
+    the felt leaves the head near the target's own leave speed instead of being flung up
+    (the earlier +10 ms rebound lead: median 1.9x the target's, the strokes read as
+    staccato), so the playing mode survives the simulation (TAB 5.1)."""
+    from percscore.evaluation import metrics
+    from percscore.gestures import analysis, library
+
+    tl, _, traj, perf = french
+    rate = perf.frame_rate_hz
+    n = int(round(0.06 * rate))   # the leave window of the features (60 ms)
+    ratios = []
+    for im in perf.impacts:
+        h, row = perf.hands.index(im.hand), list(traj.hands).index(im.hand)
+        k = int(round(im.time_s * rate))
+        kt = int(round(traj.impact_t[list(traj.impact_stroke).index(im.stroke)] * rate))
+        v_sim = np.gradient(perf.tip[h, :, 2]) * rate
+        v_target = np.gradient(traj.tip[row, :, 2]) * rate
+        ratios.append(v_sim[k:k + n + 1].max() / v_target[kt:kt + n + 1].max())
+    assert len(ratios) == len(tl.strokes)
+    assert float(np.median(ratios)) < 1.5, ratios
+    clf = {"french": analysis.fit_mode_classifier(library.bundled(), "french", features="robust")}
+    modes = metrics.simulated_modes(perf, clf)
+    assert len(modes) == 6   # every stroke after each hand's first
+    assert sum(scored == seen for _, scored, seen in modes) >= 4, modes
+
+
 def test_grips_give_different_forearm_postures(french, german):
     """Palm vertical (French) vs palm down (German): the hand's palm normal (its local x)."""
     def palm_up_component(perf):

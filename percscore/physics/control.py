@@ -103,6 +103,12 @@ REBOUND_RISE_S = {"french": 0.016, "german": 0.006, "fast": 0.006}
 REBOUND_DECAY_S = 0.150
 REBOUND_EARLY_S = {"french": -0.008, "german": 0.0, "fast": 0.0}
 REBOUND_FAST_INTERVAL_S = 0.6
+# Nor does a soft stroke, arriving slower than REBOUND_MIN_SPEED_MPS (the target's
+# downward speed SLOW_PROBE_S before the impact): its felt rebounds slowly, and waiting
+# held it on the head (a pp stroke of the sound stage's four-drum score arriving at 1.6
+# m/s: 6.1 ms).  Every waiting stroke of the examples probes at >= 2.5 m/s (a pre-roll
+# arrives at 1.9).
+REBOUND_MIN_SPEED_MPS = 1.8
 # Around each impact the fingers loosen (the "let it bounce" of timpani technique): the
 # fulcrum spring drops to this fraction of its stiffness, so the felt rebounds off the
 # head instead of being pressed on by a hand that is still coming down.
@@ -181,18 +187,26 @@ def _hermite(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -> tup
     return x, xd
 
 
-def _waits(impacts: np.ndarray, grip: str) -> np.ndarray:
-    """(N,) bool per impact of one hand (sorted): does the hand wait for the rebound (the
+def _waits(impacts: np.ndarray, grip: str, arrival_mps: np.ndarray) -> np.ndarray:
+    """(N,) bool per impact of one hand (``impacts`` sorted, s; ``arrival_mps`` the target's
+    downward speed SLOW_PROBE_S before each, m/s): does the hand wait for the rebound (the
     grip's REBOUND_* values and no feed-forward around it) rather than lead ("fast")?"""
     if REBOUND_ADVANCE_S[grip] >= 0.0 or not len(impacts):
         return np.zeros(len(impacts), dtype=bool)
     gaps = np.diff(impacts)
     prev = np.r_[np.inf, gaps]
     nxt = np.r_[gaps, np.inf]
-    return np.minimum(prev, nxt) >= REBOUND_FAST_INTERVAL_S
+    return (np.minimum(prev, nxt) >= REBOUND_FAST_INTERVAL_S) & (arrival_mps >= REBOUND_MIN_SPEED_MPS)
 
 
-def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str) -> tuple[np.ndarray, np.ndarray]:
+def _arrival_speeds(traj: TipTrajectory, row: int, impacts: np.ndarray) -> np.ndarray:
+    """(N,) m/s: the target's downward speed SLOW_PROBE_S before each impact of hand ``row``."""
+    k0 = np.clip(np.round((impacts - SLOW_PROBE_S) * traj.rate_hz).astype(int), 0, len(traj.t) - 1)
+    return np.maximum(0.0, -traj.vel[row, k0, 2])
+
+
+def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str,
+                     waits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Extra time advance a(t) (s) and its derivative around each impact.
 
     At each impact the command moves REBOUND_ADVANCE_S along the target (negative: it
@@ -201,10 +215,11 @@ def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str) -> tuple[np.
     before the next stroke's approach, so the approaches, which set the timing, are
     commanded with the plain advance.  |REBOUND_ADVANCE_S| < REBOUND_RISE_S / 1.5 keeps
     t + a(t) increasing through the change (the command slows down, never goes back).
+    ``waits`` (N,) bool from :func:`_waits`: where False, a grip that waits uses the
+    "fast" values (the lead) instead.
     """
     a = np.zeros_like(t)
     da = np.zeros_like(t)
-    waits = _waits(impacts, grip)
     for k, ti in enumerate(impacts):
         nxt = impacts[k + 1] if k + 1 < len(impacts) else np.inf
         kind = "fast" if REBOUND_ADVANCE_S[grip] < 0.0 and not waits[k] else grip
@@ -270,7 +285,8 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
             imps = traj.impact_t[sel][order]
             imp_strokes = traj.impact_stroke[sel][order]
             if warp:
-                a, da = _rebound_advance(traj.t, imps, timeline.grip)
+                waits = _waits(imps, timeline.grip, _arrival_speeds(traj, row, imps))
+                a, da = _rebound_advance(traj.t, imps, timeline.grip, waits)
                 lrn, dl = _learned_advance(traj.t, imps, imp_strokes, corrections)
                 tq, rate = traj.t + adv + dt / 2 + a + lrn, 1.0 + da + dl
             else:
@@ -309,7 +325,7 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
             continue
         row = traj.hands.index(h)
         imps = np.sort(traj.impact_t[traj.impact_hand == row])
-        waits = _waits(imps, timeline.grip)
+        waits = _waits(imps, timeline.grip, _arrival_speeds(traj, row, imps))
         for ti, wait in zip(imps, waits):
             lo, hi = ti - FEEDBACK_OFF_BEFORE_S, ti + FEEDBACK_OFF_AFTER_S
             dist = np.maximum(lo - traj.t, traj.t - hi)   # < 0 inside the window

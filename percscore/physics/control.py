@@ -167,7 +167,7 @@ class Targets:
     dt: float
     feedback: np.ndarray   # (T, 2) weight of the Cartesian feedback, 0 around impacts
     relax: np.ndarray      # (T, 2) bool: the fingers loosen the grip (around impacts)
-    ff: np.ndarray = None  # (T, 2) weight of the inertial feed-forward (0 around impacts); None = 1
+    ff: np.ndarray | None = None  # (T, 2) weight of the inertial feed-forward (0 around impacts); None = 1
     impact_ticks: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))   # (N,) ticks of the scheduled impacts, sorted
 
 

@@ -9,8 +9,10 @@ Each score is compiled, planned and simulated with both controllers (``hybrid`` 
 ``hybrid``, ``id``, with their standard deviations over strokes — FIG 5.5),
 ``timing_error_ms`` (``median_abs``, ``p99_abs``, ``mean``), ``precision``, ``recall``
 (impacts on the right drum's membrane against the scored strokes), ``location_error_mm``
-(``median``) and ``location_in_zone``, ``simulated_mode_accuracy`` (TAB 5.1; SVM on the gesture stage's "robust" feature
-subset, with the thesis-subset figure beside it as
+(``median``) and ``location_in_zone``, ``simulated_mode_accuracy`` (TAB 5.1; the gesture
+stage's tempo-aware recogniser, ``analysis.fit_tempo_mode_classifier``, trained on planned
+strokes over a grid of tempi and dynamics), with the library SVM on the "robust" subset
+beside it as ``simulated_mode_accuracy_library_svm`` and on the thesis subsets as
 ``simulated_mode_accuracy_thesis_features``) and per-score
 rows; the figures are ``fig5_4_heights.png``, ``fig5_5_rms.png`` and
 ``fig6_7_locations.png``.  The headline figures are for the hybrid controller; the same
@@ -61,10 +63,11 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
     """The metrics JSON (see the module docstring)."""
     classifiers = _classifiers(runs, "robust")
     thesis_classifiers = _classifiers(runs, "thesis")
+    tempo_classifiers = _tempo_classifiers(runs)
     by_control = {}
     for c in CONTROLS:
         rms = {m: [] for m in MODES}
-        te, locs, modes, modes_thesis = [], [], [], []
+        te, locs, modes, modes_thesis, modes_tempo = [], [], [], [], []
         good = total_impacts = strokes = 0
         for r in runs:
             p = r.perf[c]
@@ -76,6 +79,7 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
             locs.extend(metrics.location_records(p))
             modes.extend(metrics.simulated_modes(p, classifiers))
             modes_thesis.extend(metrics.simulated_modes(p, thesis_classifiers))
+            modes_tempo.extend(metrics.simulated_modes_tempo(p, tempo_classifiers))
         te_a = np.abs(np.array(te)) if te else np.zeros(0)
         by_control[c] = {
             "tip_rms_mm": {m: _stats(v) for m, v in rms.items() if v},
@@ -89,8 +93,11 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
             "location_in_zone_by_class": {
                 loc: sum(x["in_zone"] for x in locs if x["location"] == loc) / max(1, sum(x["location"] == loc for x in locs))
                 for loc in sorted({x["location"] for x in locs})},
-            "simulated_mode_accuracy": (sum(a == b for _, a, b in modes) / len(modes)) if modes else None,
-            "simulated_mode_n": len(modes),
+            "simulated_mode_accuracy": (
+                sum(a == b for _, a, b in modes_tempo) / len(modes_tempo)) if modes_tempo else None,
+            "simulated_mode_n": len(modes_tempo),
+            "simulated_mode_accuracy_library_svm": (sum(a == b for _, a, b in modes) / len(modes)) if modes else None,
+            "simulated_mode_library_svm_n": len(modes),
             "simulated_mode_accuracy_thesis_features": (
                 sum(a == b for _, a, b in modes_thesis) / len(modes_thesis)) if modes_thesis else None,
         }
@@ -116,7 +123,8 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
         "tip_rms_mm": tip, "timing_error_ms": h["timing_error_ms"], "precision": h["precision"],
         "recall": h["recall"], "location_error_mm": h["location_error_mm"],
         "location_in_zone": h["location_in_zone"], "simulated_mode_accuracy": h["simulated_mode_accuracy"],
-        "simulated_mode_features": "robust",
+        "simulated_mode_features": "tempo",
+        "simulated_mode_accuracy_library_svm": h["simulated_mode_accuracy_library_svm"],
         "simulated_mode_accuracy_thesis_features": h["simulated_mode_accuracy_thesis_features"],
         "by_control": by_control, "per_score": per_score,
     }
@@ -134,6 +142,24 @@ def _classifiers(runs: list[ScoreRun], features: str) -> dict:
     for grip in sorted({r.timeline.grip for r in runs}):
         try:
             out[grip] = analysis.fit_mode_classifier(lib, grip, features=features)
+        except ValueError:
+            continue
+    return out
+
+
+def _tempo_classifiers(runs: list[ScoreRun]) -> dict:
+    """The gesture stage's tempo-aware recogniser per grip (``analysis.fit_tempo_mode_classifier``:
+    an SVM trained on the planner's own strokes over a grid of tempi, dynamics and modes drawn
+    from the bundled library; never on the scores evaluated).  It gives the headline
+    ``simulated_mode_accuracy``: the library SVM is trained at the capture tempo only and
+    reads the planner's shrunk fast strokes as other modes."""
+    from percscore.gestures import analysis, library
+
+    lib = library.bundled()
+    out = {}
+    for grip in sorted({r.timeline.grip for r in runs}):
+        try:
+            out[grip] = analysis.fit_tempo_mode_classifier(lib, grip)
         except ValueError:
             continue
     return out

@@ -101,3 +101,31 @@ def simulated_modes(perf: Performance, classifiers: dict) -> list[tuple[int, str
                 continue
             out.append((im.stroke, s.mode, str(clf.predict(row)[0])))
     return out
+
+
+def simulated_modes_tempo(perf: Performance, classifiers: dict) -> list[tuple[int, str, str]]:
+    """As ``simulated_modes`` with the gesture stage's tempo-aware recogniser
+    (``analysis.TempoModeClassifier``, trained on planned strokes over a grid of tempi and
+    dynamics): the simulated tip height around the simulated onsets, with the scored times
+    and dynamics of the same strokes as the context the planner's scaling depends on."""
+    from percscore.gestures import analysis
+
+    clf = classifiers.get(perf.timeline.grip)
+    if clf is None:
+        return []
+    strokes = {s.index: s for s in perf.timeline.strokes}
+    good = correct_impacts(perf)
+    out = []
+    for h, hand in enumerate(perf.hands):
+        ims = sorted((i for i in good.values() if i.hand == hand), key=lambda i: i.time_s)
+        if len(ims) < 2:
+            continue
+        ss = [strokes[i.stroke] for i in ims]
+        X = analysis.tempo_features(perf.tip[h, :, 2], [i.time_s for i in ims], [s.time_s for s in ss],
+                                    [s.intensity for s in ss], unit_duration_s=clf.unit_duration_s,
+                                    rate_hz=perf.frame_rate_hz, t0=float(perf.t[0]), refine=True)
+        for row, s in zip(X, ss[1:]):
+            if not np.isfinite(row).all() or s.mode not in clf.classes:
+                continue
+            out.append((s.index, s.mode, str(clf.predict(row)[0])))
+    return out

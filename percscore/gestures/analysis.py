@@ -47,6 +47,7 @@ Public functions (the evaluation stage classifies *simulated* strokes with these
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -355,3 +356,221 @@ def analyze_trajectory(traj, library: GestureLibrary | None = None, *, features:
                                    "mode": mode, "features": dict(zip(FEATURE_NAMES, map(float, row)))})
     out["strokes"].sort(key=lambda d: d["stroke"])
     return out
+
+
+# --- a mode recogniser that knows the tempo -------------------------------------------------
+#
+# The library SVMs above are the thesis's protocol: trained and tested on strokes at the
+# capture tempo (each hand about once a second, model.TAKE_IOI_S).  The planner does not play
+# a unit as captured when the score is faster: it speeds the preparation up, then truncates it
+# and shrinks the whole excursion (plan.py, steps 3-4: FAST_MIN_SCALE), and it scales every
+# unit for the dynamic.  A roll's legato stroke at 0.2 s per hand is a third of the library's
+# stroke, and the E1-E3 heights and speeds of the robust subset then read as piston or accent
+# (48 % of the planned example targets recognised).  Those features are not shape but size,
+# and size is what the tempo and the dynamic change.
+#
+# The recogniser below keeps the mode in what the planner leaves alone: the tip height in the
+# ±TEMPO_PROFILE_HALF samples around the impact (the unit's own beat-centered profile, never
+# time-warped down to inter-onset intervals of ~0.2 s) divided by the excursion scale the
+# planner applied (dynamic x tempo, ``planner_scale``), plus the robust extrema values
+# normalised the same way, plus the scored inter-onset intervals before and after the stroke
+# (log s), which tell the classifier how much of the preparation survived.  It is trained on
+# the planner's own output: seeded synthetic scores drawn over a grid of inter-onset intervals
+# (TEMPO_IOI_RANGE_S, with runs of steady, dotted and halved patterns), dynamics and modes,
+# planned with this library through plan.make_plan, so it never sees an example score.
+TEMPO_PROFILE_HALF = 10          # samples each side of the impact (±40 ms at 250 Hz)
+TEMPO_IOI_RANGE_S = (0.12, 2.8)  # same-hand inter-onset intervals of the training scores (s)
+TEMPO_IOI_CAP_S = 3.0            # longer gaps are holds: the planner treats them alike
+TEMPO_PATTERN_FACTORS = (1.0, 0.5, 2.0, 1.5, 2.0 / 3.0)  # steady, halved, doubled, dotted runs
+TEMPO_TRAIN_SCORES = 24          # synthetic scores per grip (x 2 hands x TEMPO_TRAIN_STROKES)
+TEMPO_TRAIN_STROKES = 30
+TEMPO_FEATURE_NAMES = tuple(f"z{k:+d}" for k in range(-TEMPO_PROFILE_HALF, TEMPO_PROFILE_HALF + 1)) + (
+    "E1_z_n", "E2_z_n", "E3_z_n", "vmin_n", "vmax_n", "log_ioi_prev", "log_ioi_next")
+
+
+def planner_scale(intensity: float, ioi_prev_s: float, ioi_next_s: float, unit_duration_s: float) -> float:
+    """The excursion scale plan.make_plan gives a stroke (dimensionless): the dynamic's
+    ``plan.dynamic_scale`` times the tempo's shrink factor, with the unit's natural span
+    (pre_s + post_s) taken as ``unit_duration_s`` (the grip's mean over the library)."""
+    from percscore.gestures import constants as Cg
+    from percscore.gestures.plan import dynamic_scale
+
+    g_eff = min(ioi_prev_s, ioi_next_s)
+    fast = float(np.clip(g_eff / (unit_duration_s / Cg.MAX_SPEEDUP), Cg.FAST_MIN_SCALE, 1.0))
+    return dynamic_scale(intensity) * fast
+
+
+def tempo_features(height: np.ndarray, impact_times: Sequence[float], score_times: Sequence[float],
+                   intensities: Sequence[float], *, unit_duration_s: float, rate_hz: float = RATE_HZ,
+                   t0: float = 0.0, refine: bool = False, head_z: float | None = None) -> np.ndarray:
+    """(K-1, 28) features of each stroke of one hand after the first (TEMPO_FEATURE_NAMES).
+
+    height : (T,) m tip height at ``rate_hz`` from ``t0`` s; impact_times : (K,) s where the
+    impacts are in that series (planned or simulated); score_times : (K,) s the scored times
+    of the same strokes (their differences are the inter-onset intervals; the last stroke's
+    next interval is TEMPO_IOI_CAP_S); intensities : (K,) the scored dynamics in [0, 1].
+    Rows whose profile window leaves the series are NaN.
+    """
+    from percscore.instrument import HEAD_HEIGHT_M
+
+    head = HEAD_HEIGHT_M if head_z is None else head_z
+    z = np.asarray(height, dtype=float)
+    base = stroke_features(z, impact_times, rate_hz=rate_hz, t0=t0, refine=refine)
+    idx = [int(round((float(t) - t0) * rate_hz)) for t in impact_times]
+    if refine:
+        w = max(1, int(round(BOUNCE_HALF_S * rate_hz)))
+        idx = [contact_onset(z, i, w) if 0 <= i < len(z) else i for i in idx]
+    st = np.asarray(score_times, dtype=float)
+    gaps = np.minimum(np.diff(st), TEMPO_IOI_CAP_S) if len(st) > 1 else np.zeros(0)
+    n = TEMPO_PROFILE_HALF
+    rows = []
+    for k in range(1, len(idx)):
+        prev = float(gaps[k - 1])
+        nxt = float(gaps[k]) if k < len(gaps) else TEMPO_IOI_CAP_S
+        i = idx[k]
+        row = base[k - 1]
+        if i - n < 0 or i + n + 1 > len(z) or not np.isfinite(row[list(ROBUST_MODE_FEATURES)]).all():
+            rows.append(np.full(len(TEMPO_FEATURE_NAMES), np.nan))
+            continue
+        sc = planner_scale(float(intensities[k]), prev, nxt, unit_duration_s)
+        prof = (z[i - n: i + n + 1] - head) / sc
+        ext = np.r_[(row[[1, 3, 5]] - head), row[[7, 9]]] / sc
+        rows.append(np.r_[prof, ext, math.log(max(prev, 1e-3)), math.log(max(nxt, 1e-3))])
+    return np.array(rows).reshape(-1, len(TEMPO_FEATURE_NAMES))
+
+
+@dataclass(frozen=True)
+class TempoModeClassifier:
+    """RBF-SVM over ``tempo_features`` rows of one grip, trained on planned strokes."""
+
+    grip: str
+    classes: tuple[str, ...]
+    unit_duration_s: float
+    model: object   # a fitted scikit-learn Pipeline
+    n_train: int
+
+    def predict(self, features: np.ndarray) -> np.ndarray:
+        """features : (N, 28) tempo_features rows -> (N,) mode names."""
+        return np.asarray(self.model.predict(np.atleast_2d(np.asarray(features, dtype=float))))
+
+
+def _unit_duration(library: GestureLibrary, grip: str) -> float:
+    return float(np.mean([u.pre_s + u.post_s for u in library.units_for(grip=grip)]))
+
+
+def _training_hand(rng: np.random.Generator, modes: list[str], n: int) -> list[tuple[float, str, float]]:
+    """(time s, mode, intensity) of one hand: runs of 2-7 strokes at a drawn tempo (log-uniform
+    over TEMPO_IOI_RANGE_S, repeating a pattern of 1-3 TEMPO_PATTERN_FACTORS), a dynamic (one
+    of the six markings, or anywhere between: hairpins), one mode or a mixture."""
+    lo, hi = TEMPO_IOI_RANGE_S
+    t, out = 0.5, []
+    while len(out) < n:
+        run = int(rng.integers(2, 8))
+        base = float(np.exp(rng.uniform(math.log(lo), math.log(hi))))
+        pattern = [base * float(f) for f in rng.choice(TEMPO_PATTERN_FACTORS, size=int(rng.integers(1, 4)))]
+        inten = float(rng.integers(0, 6)) / 5.0 if rng.random() < 0.7 else float(rng.uniform(0.0, 1.0))
+        steady = rng.random() < 0.5
+        mode = str(rng.choice(modes))
+        for _ in range(run):
+            out.append((t, mode if steady else str(rng.choice(modes)), inten))
+            t += max(0.1, pattern[len(out) % len(pattern)])
+    return out[:n]
+
+
+def planned_training_set(library: GestureLibrary, grip: str, *, seed: int = 0,
+                         scores: int = TEMPO_TRAIN_SCORES,
+                         strokes: int = TEMPO_TRAIN_STROKES) -> tuple[np.ndarray, np.ndarray]:
+    """(X (N, 28) tempo_features, y (N,) modes) of strokes the planner makes from ``library``
+    for seeded synthetic scores (see ``_training_hand``; one drum, one location per score)."""
+    from percscore.gestures.plan import make_plan
+    from percscore.types import HANDS, LOCATIONS, Drum, Stroke, Timeline, intensity_dynamic
+
+    modes = sorted({u.mode for u in library.units_for(grip=grip)}, key=MODES.index)
+    if not modes:
+        raise ValueError(f"the library has no {grip} units")
+    dur = _unit_duration(library, grip)
+    drum = Drum(id="A", size_in=29, pitch="F2", frequency_hz=87.307)
+    rng = np.random.default_rng([int(seed), GRIPS.index(grip)])
+    X, y = [], []
+    for j in range(scores):
+        loc = LOCATIONS[j % len(LOCATIONS)]
+        events = sorted((t, h, m, i) for h in HANDS for (t, m, i) in _training_hand(rng, modes, strokes))
+        ss = tuple(Stroke(index=k, time_s=t, bar=1, beat=1.0, hand=h, grip=grip, mode=m, location=loc, drum="A",
+                          dynamic=intensity_dynamic(i), intensity=i, duration_s=0.5, tempo_bpm=120.0)
+                   for k, (t, h, m, i) in enumerate(events))
+        tl = Timeline(title="", composer="", grip=grip, seed=int(rng.integers(2**31)), meter=(4, 4),
+                      tempo_bpm=120.0, drums=(drum,), strokes=ss, duration_s=ss[-1].time_s + 1.0)
+        traj = make_plan(tl, library).trajectory
+        Xs, ys = trajectory_tempo_rows(tl, traj, dur)
+        X.extend(Xs)
+        y.extend(ys)
+    return np.array(X).reshape(-1, len(TEMPO_FEATURE_NAMES)), np.array(y)
+
+
+def trajectory_tempo_rows(timeline, traj, unit_duration_s: float) -> tuple[list[np.ndarray], list[str]]:
+    """tempo_features rows and scored modes of a planned TipTrajectory's strokes (each hand's
+    first stroke and undefined rows left out), at the planned impact times."""
+    strokes = {s.index: s for s in timeline.strokes}
+    X, y = [], []
+    for h in range(len(traj.hands)):
+        sel = np.flatnonzero(np.asarray(traj.impact_hand) == h)
+        if len(sel) < 2:
+            continue
+        ss = [strokes[int(traj.impact_stroke[k])] for k in sel]
+        F = tempo_features(traj.tip[h, :, 2], np.asarray(traj.impact_t)[sel], [s.time_s for s in ss],
+                           [s.intensity for s in ss], unit_duration_s=unit_duration_s, rate_hz=traj.rate_hz)
+        for row, s in zip(F, ss[1:]):
+            if np.isfinite(row).all():
+                X.append(row)
+                y.append(s.mode)
+    return X, y
+
+
+_TEMPO_CACHE: dict[tuple, TempoModeClassifier] = {}
+
+
+def _library_key(library: GestureLibrary) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    for t in library.takes:
+        h.update("|".join(t.label).encode())
+        h.update(np.ascontiguousarray(t.pos, dtype=np.float64).tobytes())
+    return h.hexdigest()
+
+
+def fit_tempo_mode_classifier(library: GestureLibrary, grip: str, *, seed: int = 0) -> TempoModeClassifier:
+    """Train the tempo-aware recogniser of ``grip`` on ``planned_training_set`` (cached per
+    library content, grip and seed for the life of the process: ~4 s per grip here)."""
+    key = (_library_key(library), grip, int(seed))
+    if key not in _TEMPO_CACHE:
+        X, y = planned_training_set(library, grip, seed=seed)
+        model = _svm().fit(X, y)
+        _TEMPO_CACHE[key] = TempoModeClassifier(grip=grip, classes=tuple(sorted(set(y))),
+                                                unit_duration_s=_unit_duration(library, grip), model=model,
+                                                n_train=len(y))
+    return _TEMPO_CACHE[key]
+
+
+def planned_mode_recognition(timeline, traj, classifier) -> tuple[int, int]:
+    """(recognised, counted) strokes of a planned trajectory: ``classifier`` is a
+    TempoModeClassifier or a library ModeClassifier (then the 16 features are used)."""
+    if isinstance(classifier, TempoModeClassifier):
+        X, y = trajectory_tempo_rows(timeline, traj, classifier.unit_duration_s)
+    else:
+        strokes = {s.index: s for s in timeline.strokes}
+        X, y = [], []
+        for h in range(len(traj.hands)):
+            sel = np.flatnonzero(np.asarray(traj.impact_hand) == h)
+            if len(sel) < 2:
+                continue
+            F = stroke_features(traj.tip[h, :, 2], np.asarray(traj.impact_t)[sel], rate_hz=traj.rate_hz)
+            for k, row in zip(sel[1:], F):
+                if np.isfinite(row).all():
+                    X.append(row)
+                    y.append(strokes[int(traj.impact_stroke[k])].mode)
+    keep = [i for i, m in enumerate(y) if m in classifier.classes]
+    if not keep:
+        return 0, 0
+    pred = classifier.predict(np.array([X[i] for i in keep]))
+    return int(sum(p == y[i] for p, i in zip(pred, keep))), len(keep)

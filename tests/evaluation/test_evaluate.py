@@ -34,7 +34,9 @@ def test_metrics_document_has_the_thesis_measurements(report):
     assert doc["by_control"]["id"]["recall"] == 1.0
     acc = doc["simulated_mode_accuracy"]
     assert acc is None or 0.0 <= acc <= 1.0
-    assert doc["simulated_mode_features"] == "robust"
+    assert doc["simulated_mode_features"] == "tempo"
+    lib_svm = doc["simulated_mode_accuracy_library_svm"]
+    assert lib_svm is None or 0.0 <= lib_svm <= 1.0
     thesis = doc["simulated_mode_accuracy_thesis_features"]
     assert thesis is None or 0.0 <= thesis <= 1.0
     assert doc["per_score"][0]["score"] == "short.pscore"

@@ -43,6 +43,18 @@ Public functions (the evaluation stage classifies *simulated* strokes with these
     robust subset (``robust_mode_accuracy``).
 ``analyze_trajectory(traj, library=None, *, features="thesis") -> dict``: per-stroke
     recognised grip and mode of a TipTrajectory, and its TAB 4.3 statistics per hand.
+
+A recogniser that knows the tempo (the evaluation's ``simulated_mode_accuracy``; see the
+section at the end and docs/gestures.md):
+
+``fit_tempo_mode_classifier(library, grip, *, seed=0) -> TempoModeClassifier``
+    RBF-SVM trained on ``planned_training_set`` (the planner's own strokes of seeded
+    synthetic scores over a grid of tempi, dynamics and modes); ``.predict(X)`` on (N, 23)
+    ``tempo_features`` rows; cached per library content for the process.
+``tempo_features(height, impact_times, score_times, intensities, *, unit_duration_s, ...)``
+    (K-1, 23): the scale-normalised ±40 ms height profile without the contact samples, the
+    normalised robust extrema, log inter-onset intervals before/after (TEMPO_FEATURE_NAMES).
+``planned_mode_recognition(timeline, traj, classifier) -> (recognised, counted)`` on a plan.
 """
 
 from __future__ import annotations
@@ -370,7 +382,7 @@ def analyze_trajectory(traj, library: GestureLibrary | None = None, *, features:
 # and size is what the tempo and the dynamic change.
 #
 # The recogniser below keeps the mode in what the planner leaves alone: the tip height in the
-# ±TEMPO_PROFILE_HALF samples around the impact (the unit's own beat-centered profile, never
+# ±TEMPO_PROFILE_HALF samples around the impact (less the contact's own samples) (the unit's own beat-centered profile, never
 # time-warped down to inter-onset intervals of ~0.2 s) divided by the excursion scale the
 # planner applied (dynamic x tempo, ``planner_scale``), plus the robust extrema values
 # normalised the same way, plus the scored inter-onset intervals before and after the stroke
@@ -379,12 +391,20 @@ def analyze_trajectory(traj, library: GestureLibrary | None = None, *, features:
 # (TEMPO_IOI_RANGE_S, with runs of steady, dotted and halved patterns), dynamics and modes,
 # planned with this library through plan.make_plan, so it never sees an example score.
 TEMPO_PROFILE_HALF = 10          # samples each side of the impact (±40 ms at 250 Hz)
+# ...leaving out the samples of the contact itself (within BOUNCE_HALF_S, ±8 ms = ±2 samples):
+# there a simulated tip indents the head and leaves it under the simulated contact's dynamics,
+# not the gesture's (the robust subset's argument).  Measured on a simulated
+# validation-legato (hybrid): 9/11 with those samples, 11/11 without; planned targets 100 %
+# either way.
+TEMPO_CONTACT_HALF = 2
+TEMPO_PROFILE_OFFSETS = tuple(k for k in range(-TEMPO_PROFILE_HALF, TEMPO_PROFILE_HALF + 1)
+                              if abs(k) > TEMPO_CONTACT_HALF)
 TEMPO_IOI_RANGE_S = (0.12, 2.8)  # same-hand inter-onset intervals of the training scores (s)
 TEMPO_IOI_CAP_S = 3.0            # longer gaps are holds: the planner treats them alike
 TEMPO_PATTERN_FACTORS = (1.0, 0.5, 2.0, 1.5, 2.0 / 3.0)  # steady, halved, doubled, dotted runs
 TEMPO_TRAIN_SCORES = 24          # synthetic scores per grip (x 2 hands x TEMPO_TRAIN_STROKES)
 TEMPO_TRAIN_STROKES = 30
-TEMPO_FEATURE_NAMES = tuple(f"z{k:+d}" for k in range(-TEMPO_PROFILE_HALF, TEMPO_PROFILE_HALF + 1)) + (
+TEMPO_FEATURE_NAMES = tuple(f"z{k:+d}" for k in TEMPO_PROFILE_OFFSETS) + (
     "E1_z_n", "E2_z_n", "E3_z_n", "vmin_n", "vmax_n", "log_ioi_prev", "log_ioi_next")
 
 
@@ -403,7 +423,7 @@ def planner_scale(intensity: float, ioi_prev_s: float, ioi_next_s: float, unit_d
 def tempo_features(height: np.ndarray, impact_times: Sequence[float], score_times: Sequence[float],
                    intensities: Sequence[float], *, unit_duration_s: float, rate_hz: float = RATE_HZ,
                    t0: float = 0.0, refine: bool = False, head_z: float | None = None) -> np.ndarray:
-    """(K-1, 28) features of each stroke of one hand after the first (TEMPO_FEATURE_NAMES).
+    """(K-1, 23) features of each stroke of one hand after the first (TEMPO_FEATURE_NAMES).
 
     height : (T,) m tip height at ``rate_hz`` from ``t0`` s; impact_times : (K,) s where the
     impacts are in that series (planned or simulated); score_times : (K,) s the scored times
@@ -433,7 +453,7 @@ def tempo_features(height: np.ndarray, impact_times: Sequence[float], score_time
             rows.append(np.full(len(TEMPO_FEATURE_NAMES), np.nan))
             continue
         sc = planner_scale(float(intensities[k]), prev, nxt, unit_duration_s)
-        prof = (z[i - n: i + n + 1] - head) / sc
+        prof = (z[i + np.array(TEMPO_PROFILE_OFFSETS)] - head) / sc
         ext = np.r_[(row[[1, 3, 5]] - head), row[[7, 9]]] / sc
         rows.append(np.r_[prof, ext, math.log(max(prev, 1e-3)), math.log(max(nxt, 1e-3))])
     return np.array(rows).reshape(-1, len(TEMPO_FEATURE_NAMES))
@@ -450,7 +470,7 @@ class TempoModeClassifier:
     n_train: int
 
     def predict(self, features: np.ndarray) -> np.ndarray:
-        """features : (N, 28) tempo_features rows -> (N,) mode names."""
+        """features : (N, 23) tempo_features rows -> (N,) mode names."""
         return np.asarray(self.model.predict(np.atleast_2d(np.asarray(features, dtype=float))))
 
 
@@ -480,7 +500,7 @@ def _training_hand(rng: np.random.Generator, modes: list[str], n: int) -> list[t
 def planned_training_set(library: GestureLibrary, grip: str, *, seed: int = 0,
                          scores: int = TEMPO_TRAIN_SCORES,
                          strokes: int = TEMPO_TRAIN_STROKES) -> tuple[np.ndarray, np.ndarray]:
-    """(X (N, 28) tempo_features, y (N,) modes) of strokes the planner makes from ``library``
+    """(X (N, 23) tempo_features, y (N,) modes) of strokes the planner makes from ``library``
     for seeded synthetic scores (see ``_training_hand``; one drum, one location per score)."""
     from percscore.gestures.plan import make_plan
     from percscore.types import HANDS, LOCATIONS, Drum, Stroke, Timeline, intensity_dynamic

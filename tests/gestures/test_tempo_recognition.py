@@ -45,5 +45,7 @@ def test_training_set_spans_the_planner_tempi_and_is_seeded(lib):
     ioi = np.exp(X[:, analysis.TEMPO_FEATURE_NAMES.index("log_ioi_prev")])
     assert ioi.min() < 0.3 and ioi.max() > 1.0
     assert len(set(y)) >= 4 and np.isfinite(X).all()
-    # the profile at the impact sample is the head (the target crosses it there)
-    assert np.allclose(X[:, analysis.TEMPO_FEATURE_NAMES.index("z+0")], 0.0, atol=0.02)
+    # the profile descends onto the head and rises off it (heights above the head, scaled)
+    before, after = (X[:, analysis.TEMPO_FEATURE_NAMES.index(n)] for n in ("z-3", "z+3"))
+    assert (before > 0).all() and (after > 0).all()
+    assert "z+0" not in analysis.TEMPO_FEATURE_NAMES   # the contact's own samples are left out

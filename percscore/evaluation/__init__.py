@@ -131,10 +131,10 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
 
 
 def _classifiers(runs: list[ScoreRun], features: str) -> dict:
-    """One SVM per grip trained on the library.  ``features="robust"`` (the headline
-    ``simulated_mode_accuracy``): the subset the gesture stage found to survive the
-    simulator's different accelerations around contact; ``"thesis"``: §4.3.4's subsets,
-    reported beside it as ``simulated_mode_accuracy_thesis_features``."""
+    """One SVM per grip trained on the library (the thesis's protocol, at the capture tempo).
+    ``features="robust"`` (``simulated_mode_accuracy_library_svm``): the subset the gesture
+    stage found to survive the simulator's different accelerations around contact;
+    ``"thesis"``: §4.3.4's subsets, ``simulated_mode_accuracy_thesis_features``."""
     from percscore.gestures import analysis, library
 
     lib = library.bundled()

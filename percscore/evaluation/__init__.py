@@ -65,11 +65,12 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
     thesis_classifiers = _classifiers(runs, "thesis")
     tempo_classifiers = _tempo_classifiers(runs)
     by_control = {}
+    recognised = {}   # (score index, control) -> {recogniser: [recognised, strokes]}
     for c in CONTROLS:
         rms = {m: [] for m in MODES}
         te, locs, modes, modes_thesis, modes_tempo = [], [], [], [], []
         good = total_impacts = strokes = 0
-        for r in runs:
+        for ri, r in enumerate(runs):
             p = r.perf[c]
             for _, mode, v in metrics.stroke_rms_mm(p, r.plan):
                 rms[mode].append(v)
@@ -77,9 +78,13 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
             g, n_imp, n_str = metrics.counts(p)
             good, total_impacts, strokes = good + g, total_impacts + n_imp, strokes + n_str
             locs.extend(metrics.location_records(p))
-            modes.extend(metrics.simulated_modes(p, classifiers))
+            lib_rows = metrics.simulated_modes(p, classifiers)
+            tempo_rows = metrics.simulated_modes_tempo(p, tempo_classifiers)
+            modes.extend(lib_rows)
             modes_thesis.extend(metrics.simulated_modes(p, thesis_classifiers))
-            modes_tempo.extend(metrics.simulated_modes_tempo(p, tempo_classifiers))
+            modes_tempo.extend(tempo_rows)
+            recognised[ri, c] = {name: [sum(a == b for _, a, b in rows), len(rows)]
+                                 for name, rows in (("tempo", tempo_rows), ("library_svm", lib_rows))}
         te_a = np.abs(np.array(te)) if te else np.zeros(0)
         by_control[c] = {
             "tip_rms_mm": {m: _stats(v) for m, v in rms.items() if v},
@@ -107,7 +112,7 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
                "n": h["tip_rms_mm"][m]["n"]}
            for m in h["tip_rms_mm"]}
     per_score = []
-    for r in runs:
+    for ri, r in enumerate(runs):
         row = {"score": r.name, "strokes": len(r.timeline.strokes), "grip": r.timeline.grip}
         for c in CONTROLS:
             p = r.perf[c]
@@ -116,7 +121,9 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
             e = np.linalg.norm(p.tip - p.tip_target, axis=2)
             row[c] = {"correct": g, "impacts": n_imp, "missing": len(p.missing),
                       "timing_median_abs_ms": float(np.median(te)) if te.size else None,
-                      "tip_rms_mm": float(np.sqrt(np.mean(e**2)) * 1000.0)}
+                      "tip_rms_mm": float(np.sqrt(np.mean(e**2)) * 1000.0),
+                      # [recognised, strokes with features] per recogniser
+                      "simulated_modes_recognised": recognised[ri, c]}
         per_score.append(row)
     return {
         "schema": SCHEMA, "scores": [r.name for r in runs],

@@ -40,6 +40,12 @@ def test_metrics_document_has_the_thesis_measurements(report):
     thesis = doc["simulated_mode_accuracy_thesis_features"]
     assert thesis is None or 0.0 <= thesis <= 1.0
     assert doc["per_score"][0]["score"] == "short.pscore"
+    # the per-score counts add up to the overall figure
+    for c in ("hybrid", "id"):
+        ok, n = doc["per_score"][0][c]["simulated_modes_recognised"]["tempo"]
+        assert n == doc["by_control"][c]["simulated_mode_n"]
+        if n:
+            assert ok / n == doc["by_control"][c]["simulated_mode_accuracy"]
 
 
 def test_figures_are_written(report):

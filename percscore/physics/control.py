@@ -56,7 +56,7 @@ import mujoco
 import numpy as np
 
 from percscore.physics import model_constants as C
-from percscore.physics.ik import KinematicLayer
+from percscore.physics.ik import KinematicLayer, full_pinv
 from percscore.physics.model import Scene
 from percscore.types import Timeline, TipTrajectory
 
@@ -348,6 +348,25 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                    impact_ticks=ticks, ff=ffw)
 
 
+# Ticks per chunk where a per-tick (17, 6) J# is formed from its blocks for many ticks.
+PINV_CHUNK = 4096
+
+
+@dataclass(frozen=True)
+class _Scaled:
+    """A command array that is ``scale`` times ``base`` (per tick along the first axis),
+    left unformed: :meth:`chunk` forms ticks ``sl`` (the same products as forming it all)."""
+
+    base: np.ndarray
+    scale: float
+
+    def __len__(self) -> int:
+        return len(self.base)
+
+    def chunk(self, sl: slice) -> np.ndarray:
+        return self.scale * self.base[sl]
+
+
 class Controller(abc.ABC):
     """Shared parts: the kinematic layer, the servo gains, writing ``ctrl``.
 
@@ -404,13 +423,26 @@ class Controller(abc.ABC):
                                  reuse=None if prev is None else (prev.targets.x, prev.track))
         self.track = track
         self.q_t = track.q                                        # (T, 17)
-        self.pinv_t = track.pinv                                  # (T, 17, 6)
+        # J#_t as its two arm blocks (T, 2, 7, 3) (the trunk is held: ik.BatchIK);
+        # pinv(k) rebuilds one tick's (17, 6) matrix
+        self.pinv_arms = track.pinv_arms
         self.q0 = q0
-        qd = np.einsum("tij,tj->ti", self.pinv_t, tg.v.reshape(len(tg.v), 6))
+        # q̇_t = J#_t Ẋ_t on the full matrices, a chunk of ticks at a time (the same
+        # products, without a (T, 17, 6) array)
+        T = len(tg.v)
+        v6 = tg.v.reshape(T, 6)
+        qd = np.empty((T, 17))
+        for c in range(0, T, PINV_CHUNK):
+            sl = slice(c, min(T, c + PINV_CHUNK))
+            qd[sl] = np.einsum("tij,tj->ti", full_pinv(self.pinv_arms[sl]), v6[sl])
         qd[:, :3] = self.trunk_vel
         self.qd_t = qd
         self.q = q0.copy()
         return q0.copy()
+
+    def pinv(self, k: int) -> np.ndarray:
+        """J#_t (17, 6) at task tick ``k`` (see ik.full_pinv)."""
+        return full_pinv(self.pinv_arms[k])
 
     def _plan_trunk(self, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Trunk angles (T, 3) rad and their rates (T, 3) rad/s: the full IK's trunk at
@@ -508,9 +540,10 @@ class HybridController(Controller):
             m.opt.disableflags = saved
         self.tau_t = tau
         self.offset = self._ctrl_offset(qd, tau)
-        # Cartesian feedback, precomputed parts: gain x J#_t, the target where the tip
-        # should be now (felt centre: + radius), and the weight per axis (0 around impacts)
-        self.gain_pinv = CARTESIAN_GAIN * self.pinv_t
+        # Cartesian feedback, precomputed parts: the target where the tip should be now
+        # (felt centre: + radius) and the weight per axis (0 around impacts).  The gain
+        # times J#_t is formed per tick in apply (a (T, 17, 6) copy beside J#_t was 0.8 kB
+        # per tick per controller, two controllers alive during a correction pass).
         x_now = tg.x_now.copy()
         x_now[:, :, 2] += C.MALLET_HEAD_RADIUS_M
         self.x_now = x_now.reshape(T, 6)
@@ -523,15 +556,16 @@ class HybridController(Controller):
         return q0
 
     def commands(self) -> dict[str, np.ndarray]:
-        return dict(q=self.q_t, gain_pinv=self.gain_pinv, offset=self.offset, x_now=self.x_now,
-                    fb_w=self.fb_w, grip=self.grip_k)
+        return dict(q=self.q_t, gain_pinv=_Scaled(self.pinv_arms, CARTESIAN_GAIN), offset=self.offset,
+                    x_now=self.x_now, fb_w=self.fb_w, grip=self.grip_k)
 
     def apply(self, d: mujoco.MjData, k: int, x_sim: np.ndarray) -> None:
         # Cartesian feedback (thesis EQU 5.2: q_t = q + J^-1 (X_t - X)): the simulated tip's
         # error with respect to the target (trunk sway, the other arm's reactions, contact
         # rebounds) is mapped into joint space and added to the target posture.
         e = (self.x_now[k] - x_sim) * self.fb_w[k]
-        q_cmd = np.minimum(np.maximum(self.q_t[k] + self.gain_pinv[k] @ e, self.lower), self.upper)
+        gain_pinv = CARTESIAN_GAIN * full_pinv(self.pinv_arms[k])
+        q_cmd = np.minimum(np.maximum(self.q_t[k] + gain_pinv @ e, self.lower), self.upper)
         d.ctrl[self.act] = q_cmd + self.offset[k]
 
 

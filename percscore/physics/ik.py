@@ -75,11 +75,27 @@ class IKResult:
 
 @dataclass
 class BatchIK:
-    """Many IK solutions at once: q (N, 17) rad, err_m (N, 2) m, pinv (N, 17, 6)."""
+    """Many IK solutions at once: q (N, 17) rad, err_m (N, 2) m, pinv (N, 17, 6).
+
+    A track with the trunk held stores J# compactly instead (``pinv`` None): with the
+    trunk's metric 0 its rows are zero and each tip moves only its own arm, so J# is the
+    two 7x3 blocks ``pinv_arms`` (N, 2, 7, 3) — 42 of its 102 numbers, which matters for
+    a 10-minute piece (816 -> 336 bytes per tick); :func:`full_pinv` rebuilds the
+    (N, 17, 6) matrix bit for bit (the other entries are exact zeros)."""
 
     q: np.ndarray
     err_m: np.ndarray
-    pinv: np.ndarray
+    pinv: np.ndarray | None
+    pinv_arms: np.ndarray | None = None
+
+
+def full_pinv(arms: np.ndarray) -> np.ndarray:
+    """(..., 17, 6) J# from its arm blocks (..., 2, 7, 3): R arm (joints 3-9) on the R
+    tip (rows 0-2), L arm (10-16) on the L tip (3-5), exact zeros elsewhere."""
+    P = np.zeros(arms.shape[:-3] + (17, 6))
+    P[..., 3:10, 0:3] = arms[..., 0, :, :]
+    P[..., 10:17, 3:6] = arms[..., 1, :, :]
+    return P
 
 
 def _skew(a: np.ndarray) -> np.ndarray:
@@ -502,10 +518,7 @@ class KinematicLayer:
                 dq += dpost - (P @ (G @ dpost[..., None]))[..., 0]   # (I - J# J) dq_posture
             qa = np.minimum(np.maximum(qa + dq, lo), hi)
         q[:, 3:] = qa.reshape(N, 14)
-        P17 = np.zeros((N, 17, 6))
-        P17[:, 3:10, 0:3] = P[:, 0]
-        P17[:, 10:17, 3:6] = P[:, 1]
-        return BatchIK(q=q, err_m=np.sqrt((e * e).sum(axis=2)), pinv=P17)
+        return BatchIK(q=q, err_m=np.sqrt((e * e).sum(axis=2)), pinv=full_pinv(P), pinv_arms=P)
 
     def solve(self, q0: np.ndarray, targets: np.ndarray, iterations: int = C.IK_ITERATIONS,
               posture: bool = True, trunk: np.ndarray | None = None) -> IKResult:
@@ -532,7 +545,8 @@ class KinematicLayer:
         q_first (17,) : the pose before tick 0; targets (T, 2, 3) m; trunk (T, 3) rad (the
         planned lean); seeds (S, 17) poses near the path at ticks seed_ticks (S,) (sorted),
         where blocks after the first start their warm-up.  Returns q (T, 17), err_m (T, 2),
-        pinv (T, 17, 6) — the same, to ~1e-8 rad, as solving tick after tick (see
+        pinv (T, 17, 6) (with ``trunk``: ``pinv_arms`` (T, 2, 7, 3), see BatchIK) — the
+        same, to ~1e-8 rad, as solving tick after tick (see
         TRACK_WARMUP), in about (TRACK_WARMUP + TRACK_BLOCK) vectorised steps.
         ``trunk`` None: the trunk is solved too; ``iterations`` per step; ``warmup`` and
         ``block`` (0: TRACK_WARMUP, TRACK_BLOCK) for recursions that forget faster.
@@ -559,7 +573,9 @@ class KinematicLayer:
             q[b] = seeds[i] if len(seeds) else q_first
         Q = np.empty((T, 17))
         E = np.empty((T, 2))
-        P = np.empty((T, 17, 6))
+        # with the trunk held, J# is kept as its two arm blocks (see BatchIK)
+        compact = trunk is not None
+        P = np.empty((T, 2, 7, 3)) if compact else np.empty((T, 17, 6))
         todo = np.ones(nb, dtype=bool)
         if reuse is not None:
             old_x, old = reuse
@@ -569,7 +585,8 @@ class KinematicLayer:
                 if same[lo:hi].all():
                     todo[b] = False
                     keep = slice(keep_from[b], hi)
-                    Q[keep], E[keep], P[keep] = old.q[keep], old.err_m[keep], old.pinv[keep]
+                    Q[keep], E[keep] = old.q[keep], old.err_m[keep]
+                    P[keep] = old.pinv_arms[keep] if compact else old.pinv[keep]
         if todo.any():
             run = np.flatnonzero(todo)
             starts, keep_from, q = starts[run], keep_from[run], q[run]
@@ -583,5 +600,7 @@ class KinematicLayer:
                 keep = live & (ks >= keep_from)
                 Q[ks[keep]] = r.q[keep]
                 E[ks[keep]] = r.err_m[keep]
-                P[ks[keep]] = r.pinv[keep]
+                P[ks[keep]] = r.pinv_arms[keep] if compact else r.pinv[keep]
+        if compact:
+            return BatchIK(q=Q, err_m=E, pinv=None, pinv_arms=P)
         return BatchIK(q=Q, err_m=E, pinv=P)

@@ -186,6 +186,7 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     scene = build_scene(timeline)
     sim = rec = None
     resimulated = 0
+    last_is_best = False
     for p in range(MAX_PASSES):
         passes += 1
         part = None if progress is None else (lambda f, p=p: progress((p + f) / MAX_PASSES))
@@ -194,7 +195,10 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
             rec = sim.run(part)
         else:
             sim = _Sim(timeline, trajectory, control, settings, scene=scene, previous=sim.ctl)
-            rec = sim.rerun(rec, part)
+            # the last pass's frames are copied only while they are the best pass's (kept
+            # in ``best``); otherwise nothing reads them again and this pass takes them over
+            perf = None
+            rec = sim.rerun(rec, part, copy_frames=last_is_best)
         resimulated += rec.resimulated_ticks
         perf, stats = sim.performance(rec)
         errs = {im.stroke: im.time_s - im.score_time_s for im in perf.impacts if im.stroke is not None}
@@ -202,7 +206,8 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         offs = _landing_errors(perf, trajectory)
         off_center = {k: math.hypot(*offs[k]) for k in centers if k in offs}
         score = (len(perf.missing), max(worst, 0.75 * max(off_center.values(), default=0.0)))
-        if best is None or score < best[0]:
+        last_is_best = best is None or score < best[0]
+        if last_is_best:
             best = (score, perf, stats)
         # the first correction moves every stroke by its error (as tuned); later ones only
         # the strokes that still fail (so they re-simulate only around those)
@@ -341,7 +346,7 @@ class _Sim:
         rec.resimulated_ticks = K
         return rec
 
-    def rerun(self, old: _Pass, progress: ProgressFn | None = None) -> _Pass:
+    def rerun(self, old: _Pass, progress: ProgressFn | None = None, copy_frames: bool = True) -> _Pass:
         """This simulation, given that ``old`` (a pass of the same score whose commands
         differ from ours only on some ticks) is what it would do elsewhere.
 
@@ -349,16 +354,25 @@ class _Sim:
         start (moved back while a contact was open there); the re-simulation goes on after
         the commands agree again until the state has re-converged to ``old``'s (see
         SPLICE_QPOS_TOL) with no contact open in either, and ``old`` is taken from there on.
+
+        ``old`` is consumed: its states array becomes this pass's, and with ``copy_frames``
+        False so do its frames (then nothing else may hold them, e.g. a Performance made
+        from ``old``); its commands are dropped.  Its episodes, flags and heads stay.
         """
         new_cmd = self.ctl.commands()
-        changed = np.zeros(self.K, dtype=bool)
-        for key, a in new_cmd.items():
-            b = old.commands[key]
-            diff = np.abs(a - b).reshape(self.K, -1).max(axis=1) > COMMAND_TOL
-            changed |= diff
-        rec = _Pass(states=old.states.copy(), heads=old.heads.copy(), near=old.near.copy(), open_=old.open_.copy(),
-                    rewound=old.rewound.copy(), episodes=[], frames=copy.deepcopy(old.frames), commands=new_cmd,
+        changed = _changed_ticks(new_cmd, old.commands, self.K)
+        # old's commands are not read again: let the previous controller's arrays go
+        old.commands = {}
+        # The states are taken over, not copied: a tick's slot is read (restart, splice
+        # test) before this pass writes it, and never after (the windows move forward,
+        # each restarting at or after where the last one spliced); _loop compares a
+        # re-simulated state in a scratch row before it overwrites old's.  ``old`` is
+        # not played again (the next pass corrects this one), so its states may change.
+        rec = _Pass(states=old.states, heads=old.heads.copy(), near=old.near.copy(), open_=old.open_.copy(),
+                    rewound=old.rewound.copy(), episodes=[],
+                    frames=copy.deepcopy(old.frames) if copy_frames else old.frames, commands=new_cmd,
                     q0=self.q0)
+        old_states = old.states
         # a different initial pose (the first target moved): the first window starts fresh
         fresh = not np.array_equal(self.q0, old.q0)
         m = self.m
@@ -380,14 +394,16 @@ class _Sim:
                 d.qpos[self.ctl.layer.qadr] = self.q0
                 mujoco.mj_forward(m, d)
             else:
-                mujoco.mj_setState(m, d, old.states[a], self.spec)
+                mujoco.mj_setState(m, d, old_states[a], self.spec)
+            t_a = float(old_states[a, 0])
             recorder = self._recorder()
             try:
                 end = self._loop(d, rec, recorder, a, (old, changed), progress, fresh)
                 fresh = False
             finally:
                 self._restore_grip()
-            t_a, t_end = float(old.states[a, 0]), (float(old.states[end, 0]) if end < K else math.inf)
+            # (at a splice tick ``end`` the slot still holds old's state)
+            t_end = float(old_states[end, 0]) if end < K else math.inf
             eps = recorder.finish()
             # the window's episodes replace those the old pass first recorded in it (by the
             # step that recorded them: an onset is back-dated into the step before)
@@ -420,17 +436,19 @@ class _Sim:
         old = changed = None
         if splice is not None:
             old, changed = splice
+            scratch = np.empty(states.shape[1])
         active = recorder.active
         restart = True
         for kk in range(k_start, K):
             if old is not None and not restart and not changed[kk]:
                 # back on the old pass's commands: splice once the state has re-converged
                 if not active and not old.open_[kk]:
-                    mujoco.mj_getState(m, d, states[kk], spec)
-                    dif = np.abs(states[kk, 1:1 + nqv] - old.states[kk, 1:1 + nqv])
+                    # states[kk] is still old's here (rerun: the pass shares the array)
+                    mujoco.mj_getState(m, d, scratch, spec)
+                    dif = np.abs(scratch[1:1 + nqv] - states[kk, 1:1 + nqv])
                     if dif[:m.nq].max() <= SPLICE_QPOS_TOL and dif[m.nq:].max() <= SPLICE_QVEL_TOL:
-                        states[kk] = old.states[kk]
                         return kk
+                    states[kk] = scratch
             k = kk - n_pre
             if restart and splice is not None and not fresh:
                 # the restart tick: its frame, head positions and near flag are the old
@@ -530,6 +548,25 @@ class _Sim:
 COMMAND_TOL = 1e-9
 SPLICE_QPOS_TOL = 1e-9
 SPLICE_QVEL_TOL = 1e-7
+# Ticks compared at a time (a whole-piece |a - b| of J# was two (K, 17, 6) temporaries).
+COMMAND_CHUNK = 4096
+
+
+def _changed_ticks(new: dict, old: dict, K: int) -> np.ndarray:
+    """(K,) bool: the ticks where any command of ``new`` differs from ``old``'s by more
+    than COMMAND_TOL, compared a chunk of ticks at a time; a command may be an array or
+    a control._Scaled (formed per chunk, the same numbers as forming it whole)."""
+    def part(a, sl):
+        return a.chunk(sl) if hasattr(a, "chunk") else a[sl]
+
+    changed = np.zeros(K, dtype=bool)
+    for key, a in new.items():
+        b = old[key]
+        for c in range(0, K, COMMAND_CHUNK):
+            sl = slice(c, min(K, c + COMMAND_CHUNK))
+            diff = np.abs(part(a, sl) - part(b, sl))
+            changed[sl] |= diff.reshape(sl.stop - sl.start, -1).max(axis=1) > COMMAND_TOL
+    return changed
 
 
 def _run_once(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",

@@ -70,7 +70,7 @@ def test_blocked_tracking_is_the_tick_after_tick_recursion():
         q = seq_q[k] = r.q
         seq_p[k] = r.pinv
     assert np.abs(ctl.q_t - seq_q).max() < 1e-7
-    assert np.abs(ctl.pinv_t - seq_p).max() < 1e-5
+    assert np.abs(np.stack([ctl.pinv(k) for k in range(T)]) - seq_p).max() < 1e-5
     tips = layer.kinematics(ctl.q_t)["tip"]
     assert np.linalg.norm(tips - tg.x, axis=2).max() < 1e-3   # < 0.4 mm measured
     # smooth: no tick-to-tick jump beyond what the fastest target motion needs

@@ -9,12 +9,13 @@ Each score is compiled, planned and simulated with both controllers (``hybrid`` 
 ``hybrid``, ``id``, with their standard deviations over strokes — FIG 5.5),
 ``timing_error_ms`` (``median_abs``, ``p99_abs``, ``mean``), ``precision``, ``recall``
 (impacts on the right drum's membrane against the scored strokes), ``location_error_mm``
-(``median``) and ``location_in_zone``, ``simulated_mode_accuracy`` (TAB 5.1; the gesture
-stage's tempo-aware recogniser, ``analysis.fit_tempo_mode_classifier``, trained on planned
-strokes over a grid of tempi and dynamics), with the library SVM on the "robust" subset
-beside it as ``simulated_mode_accuracy_library_svm`` and on the thesis subsets as
-``simulated_mode_accuracy_thesis_features``) and per-score
-rows; the figures are ``fig5_4_heights.png``, ``fig5_5_rms.png`` and
+(``median``) and ``location_in_zone``, ``simulated_mode_accuracy`` (TAB 5.1's protocol:
+an SVM per grip trained on the library, on the gesture stage's "robust" features), with
+the gesture stage's tempo-aware recogniser (``analysis.fit_tempo_mode_classifier``,
+trained on planned strokes over a grid of tempi and dynamics) beside it as
+``simulated_mode_accuracy_tempo`` and the library SVM on the thesis subsets as
+``simulated_mode_accuracy_thesis_features``) and per-score rows (with each recogniser's
+[recognised, strokes] per controller); the figures are ``fig5_4_heights.png``, ``fig5_5_rms.png`` and
 ``fig6_7_locations.png``.  The headline figures are for the hybrid controller; the same
 numbers for ``id`` sit under ``by_control``.
 """
@@ -84,7 +85,7 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
             modes_thesis.extend(metrics.simulated_modes(p, thesis_classifiers))
             modes_tempo.extend(tempo_rows)
             recognised[ri, c] = {name: [sum(a == b for _, a, b in rows), len(rows)]
-                                 for name, rows in (("tempo", tempo_rows), ("library_svm", lib_rows))}
+                                 for name, rows in (("library_svm", lib_rows), ("tempo", tempo_rows))}
         te_a = np.abs(np.array(te)) if te else np.zeros(0)
         by_control[c] = {
             "tip_rms_mm": {m: _stats(v) for m, v in rms.items() if v},
@@ -98,11 +99,15 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
             "location_in_zone_by_class": {
                 loc: sum(x["in_zone"] for x in locs if x["location"] == loc) / max(1, sum(x["location"] == loc for x in locs))
                 for loc in sorted({x["location"] for x in locs})},
-            "simulated_mode_accuracy": (
+            # headline: the library SVM on the robust features (TAB 5.1's protocol); the
+            # tempo-aware recogniser reads every planned target right but misreads simulated
+            # staccato and vertical accents (their shape just outside the contact differs),
+            # so it is reported beside it, not instead of it (docs/physics.md)
+            "simulated_mode_accuracy": (sum(a == b for _, a, b in modes) / len(modes)) if modes else None,
+            "simulated_mode_n": len(modes),
+            "simulated_mode_accuracy_tempo": (
                 sum(a == b for _, a, b in modes_tempo) / len(modes_tempo)) if modes_tempo else None,
-            "simulated_mode_n": len(modes_tempo),
-            "simulated_mode_accuracy_library_svm": (sum(a == b for _, a, b in modes) / len(modes)) if modes else None,
-            "simulated_mode_library_svm_n": len(modes),
+            "simulated_mode_tempo_n": len(modes_tempo),
             "simulated_mode_accuracy_thesis_features": (
                 sum(a == b for _, a, b in modes_thesis) / len(modes_thesis)) if modes_thesis else None,
         }
@@ -130,8 +135,8 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
         "tip_rms_mm": tip, "timing_error_ms": h["timing_error_ms"], "precision": h["precision"],
         "recall": h["recall"], "location_error_mm": h["location_error_mm"],
         "location_in_zone": h["location_in_zone"], "simulated_mode_accuracy": h["simulated_mode_accuracy"],
-        "simulated_mode_features": "tempo",
-        "simulated_mode_accuracy_library_svm": h["simulated_mode_accuracy_library_svm"],
+        "simulated_mode_features": "robust",
+        "simulated_mode_accuracy_tempo": h["simulated_mode_accuracy_tempo"],
         "simulated_mode_accuracy_thesis_features": h["simulated_mode_accuracy_thesis_features"],
         "by_control": by_control, "per_score": per_score,
     }
@@ -139,7 +144,7 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
 
 def _classifiers(runs: list[ScoreRun], features: str) -> dict:
     """One SVM per grip trained on the library (the thesis's protocol, at the capture tempo).
-    ``features="robust"`` (``simulated_mode_accuracy_library_svm``): the subset the gesture
+    ``features="robust"`` (the headline ``simulated_mode_accuracy``): the subset the gesture
     stage found to survive the simulator's different accelerations around contact;
     ``"thesis"``: §4.3.4's subsets, ``simulated_mode_accuracy_thesis_features``."""
     from percscore.gestures import analysis, library
@@ -157,9 +162,11 @@ def _classifiers(runs: list[ScoreRun], features: str) -> dict:
 def _tempo_classifiers(runs: list[ScoreRun]) -> dict:
     """The gesture stage's tempo-aware recogniser per grip (``analysis.fit_tempo_mode_classifier``:
     an SVM trained on the planner's own strokes over a grid of tempi, dynamics and modes drawn
-    from the bundled library; never on the scores evaluated).  It gives the headline
-    ``simulated_mode_accuracy``: the library SVM is trained at the capture tempo only and
-    reads the planner's shrunk fast strokes as other modes."""
+    from the bundled library; never on the scores evaluated), reported as
+    ``simulated_mode_accuracy_tempo``.  It reads every planned target of the examples right
+    where the library SVM (trained at the capture tempo) misreads fast strokes, but on
+    *simulated* strokes it misreads staccato and vertical accents (0/11 each on the
+    validation exercises, where the library SVM reads 11/11), so it is not the headline."""
     from percscore.gestures import analysis, library
 
     lib = library.bundled()

@@ -44,7 +44,7 @@ Public functions (the evaluation stage classifies *simulated* strokes with these
 ``analyze_trajectory(traj, library=None, *, features="thesis") -> dict``: per-stroke
     recognised grip and mode of a TipTrajectory, and its TAB 4.3 statistics per hand.
 
-A recogniser that knows the tempo (the evaluation's ``simulated_mode_accuracy``; see the
+A recogniser that knows the tempo (the evaluation's ``simulated_mode_accuracy_tempo``; see the
 section at the end and docs/gestures.md):
 
 ``fit_tempo_mode_classifier(library, grip, *, seed=0) -> TempoModeClassifier``

@@ -34,18 +34,18 @@ def test_metrics_document_has_the_thesis_measurements(report):
     assert doc["by_control"]["id"]["recall"] == 1.0
     acc = doc["simulated_mode_accuracy"]
     assert acc is None or 0.0 <= acc <= 1.0
-    assert doc["simulated_mode_features"] == "tempo"
-    lib_svm = doc["simulated_mode_accuracy_library_svm"]
-    assert lib_svm is None or 0.0 <= lib_svm <= 1.0
+    assert doc["simulated_mode_features"] == "robust"
+    tempo = doc["simulated_mode_accuracy_tempo"]
+    assert tempo is None or 0.0 <= tempo <= 1.0
     thesis = doc["simulated_mode_accuracy_thesis_features"]
     assert thesis is None or 0.0 <= thesis <= 1.0
     assert doc["per_score"][0]["score"] == "short.pscore"
     # the per-score counts add up to the overall figure
     for c in ("hybrid", "id"):
-        ok, n = doc["per_score"][0][c]["simulated_modes_recognised"]["tempo"]
+        ok, n = doc["per_score"][0][c]["simulated_modes_recognised"]["library_svm"]
         assert n == doc["by_control"][c]["simulated_mode_n"]
         if n:
-            assert ok / n == doc["by_control"][c]["simulated_mode_accuracy"]
+            assert abs(ok / n - doc["by_control"][c]["simulated_mode_accuracy"]) < 1e-6
 
 
 def test_figures_are_written(report):

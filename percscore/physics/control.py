@@ -182,7 +182,21 @@ class Targets:
 
 
 def _hermite(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Cubic Hermite interpolation of samples (t, p, v) at tq; p, v : (T, 3)."""
+    """Cubic Hermite interpolation of samples (t, p, v) at tq; p, v : (T, 3).
+
+    Evaluated PINV_CHUNK queries at a time: every step is per query, so the numbers are
+    those of one whole-piece evaluation, without its ~15 (T, 3) temporaries at once."""
+    n = len(tq)
+    if n <= PINV_CHUNK:
+        return _hermite_part(t, p, v, tq)
+    x, xd = np.empty((n, 3)), np.empty((n, 3))
+    for c in range(0, n, PINV_CHUNK):
+        sl = slice(c, min(n, c + PINV_CHUNK))
+        x[sl], xd[sl] = _hermite_part(t, p, v, tq[sl])
+    return x, xd
+
+
+def _hermite_part(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     dt = t[1] - t[0] if len(t) > 1 else 1.0
     tq = np.clip(tq, t[0], t[-1])
     i = np.clip(((tq - t[0]) / dt).astype(int), 0, max(0, len(t) - 2))
@@ -352,19 +366,19 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
 PINV_CHUNK = 4096
 
 
-@dataclass(frozen=True)
-class _Scaled:
-    """A command array that is ``scale`` times ``base`` (per tick along the first axis),
-    left unformed: :meth:`chunk` forms ticks ``sl`` (the same products as forming it all)."""
+class _PerTick:
+    """A command array (per tick along the first axis) left unformed: :meth:`chunk`
+    forms ticks ``sl`` with ``form(sl)``, the same numbers as forming it whole (every
+    step is per tick).  What simulation._changed_ticks compares, a chunk at a time."""
 
-    base: np.ndarray
-    scale: float
+    def __init__(self, n: int, form) -> None:
+        self.n, self.form = n, form
 
     def __len__(self) -> int:
-        return len(self.base)
+        return self.n
 
     def chunk(self, sl: slice) -> np.ndarray:
-        return self.scale * self.base[sl]
+        return self.form(sl)
 
 
 class Controller(abc.ABC):
@@ -427,18 +441,17 @@ class Controller(abc.ABC):
         # pinv(k) rebuilds one tick's (17, 6) matrix
         self.pinv_arms = track.pinv_arms
         self.q0 = q0
-        # q̇_t = J#_t Ẋ_t on the full matrices, a chunk of ticks at a time (the same
-        # products, without a (T, 17, 6) array)
-        T = len(tg.v)
-        v6 = tg.v.reshape(T, 6)
-        qd = np.empty((T, 17))
-        for c in range(0, T, PINV_CHUNK):
-            sl = slice(c, min(T, c + PINV_CHUNK))
-            qd[sl] = np.einsum("tij,tj->ti", full_pinv(self.pinv_arms[sl]), v6[sl])
-        qd[:, :3] = self.trunk_vel
-        self.qd_t = qd
         self.q = q0.copy()
         return q0.copy()
+
+    def _qd(self, sl: slice) -> np.ndarray:
+        """q̇_t = J#_t Ẋ_t (n, 17) rad/s for the ticks ``sl`` (the trunk's: its plan's
+        rates), on the full (17, 6) matrices: the same products as for all ticks at once.
+        Formed where needed, a chunk at a time, not kept: (T, 17) per controller."""
+        n = sl.stop - sl.start
+        qd = np.einsum("tij,tj->ti", full_pinv(self.pinv_arms[sl]), self.targets.v[sl].reshape(n, 6))
+        qd[:, :3] = self.trunk_vel[sl]
+        return qd
 
     def pinv(self, k: int) -> np.ndarray:
         """J#_t (17, 6) at task tick ``k`` (see ik.full_pinv)."""
@@ -500,71 +513,107 @@ class HybridController(Controller):
         q0 = super().initial_posture()
         tg = self.targets
         T = len(tg.x)
-        qd = self.qd_t
-        # q̈_t by finite difference, low-passed: the target's velocity reversal at an impact
-        # is the membrane's job, not a torque spike the arm should fight it with.
-        raw = np.zeros_like(qd)
-        raw[1:] = (qd[1:] - qd[:-1]) / tg.dt
-        if tg.ff is not None:
-            # no inertial feed-forward around the impacts where the hand waits for the rebound
-            for col, sl in enumerate(self.arm_slices):
-                raw[:, sl] *= tg.ff[:, col][:, None]
-        qdd = np.empty_like(qd)
-        prev = np.zeros(17)
-        for k in range(T):
-            prev = prev + FF_SMOOTHING * (raw[k] - prev)
-            qdd[k] = prev
-        # τ_ff = M(q_t) q̈_t + c(q_t, q̇_t): mj_inverse on the kinematic layer, contacts off
+        # τ_ff = M(q_t) q̈_t + c(q_t, q̇_t): mj_inverse on the kinematic layer, contacts
+        # off, folded into the ctrl offset; a chunk of ticks at a time, so neither q̇_t,
+        # q̈_t nor τ_ff is kept for every tick (3 x 136 bytes per tick per controller)
         m = self.scene.model
         di = mujoco.MjData(m)
         dadr, qadr = self.layer.dadr, self.layer.qadr
-        self.qdd_t = qdd
-        tau = np.empty((T, 17))
-        ticks = range(T)
+        self.offset = offset = np.empty((T, 17))
         prev = self.previous
-        if prev is not None:
-            # where q_t, q̇_t and q̈_t are those of the corrected pass, so is τ_ff
-            tau[:] = prev.tau_t
-            ticks = np.flatnonzero(np.any(self.q_t != prev.q_t, axis=1) | np.any(qd != prev.qd_t, axis=1)
-                                   | np.any(qdd != prev.qdd_t, axis=1))
+        # a correction pass: where q_t, q̇_t and q̈_t are those of the corrected pass, so
+        # are τ_ff and the offset (recomputed here for that pass, the same numbers)
+        old = None if prev is None else prev._dynamics()
         saved = m.opt.disableflags
         m.opt.disableflags = saved | self.contact_flag
         try:
-            for k in ticks:
-                di.qpos[qadr] = self.q_t[k]
-                di.qvel[dadr] = qd[k]
-                di.qacc[dadr] = qdd[k]
-                mujoco.mj_inverse(m, di)
-                tau[k] = di.qfrc_inverse[dadr]
+            for sl, qd, qdd in self._dynamics():
+                if old is None:
+                    rows = np.arange(sl.stop - sl.start)
+                else:
+                    _, pqd, pqdd = next(old)
+                    offset[sl] = prev.offset[sl]
+                    rows = np.flatnonzero(np.any(self.q_t[sl] != prev.q_t[sl], axis=1) | np.any(qd != pqd, axis=1)
+                                          | np.any(qdd != pqdd, axis=1))
+                if not len(rows):
+                    continue
+                tau = np.empty((len(rows), 17))
+                for i, r in enumerate(rows):
+                    k = sl.start + r
+                    di.qpos[qadr] = self.q_t[k]
+                    di.qvel[dadr] = qd[r]
+                    di.qacc[dadr] = qdd[r]
+                    mujoco.mj_inverse(m, di)
+                    tau[i] = di.qfrc_inverse[dadr]
+                offset[sl.start + rows] = self._ctrl_offset(qd[rows], tau)
         finally:
             m.opt.disableflags = saved
-        self.tau_t = tau
-        self.offset = self._ctrl_offset(qd, tau)
-        # Cartesian feedback, precomputed parts: the target where the tip should be now
-        # (felt centre: + radius) and the weight per axis (0 around impacts).  The gain
-        # times J#_t is formed per tick in apply (a (T, 17, 6) copy beside J#_t was 0.8 kB
-        # per tick per controller, two controllers alive during a correction pass).
-        x_now = tg.x_now.copy()
-        x_now[:, :, 2] += C.MALLET_HEAD_RADIUS_M
-        self.x_now = x_now.reshape(T, 6)
-        w = np.repeat(tg.feedback[:, :, None], 3, axis=2)
-        if FEEDBACK_KEEP_XY[self.scene.grip]:
-            w[:, :, :2] = 1.0
-        self.fb_w = w.reshape(T, 6)
+        # Cartesian feedback: the gain times J#_t, the target where the tip should be now
+        # and the weight per axis are formed per tick in apply (kept for every tick they
+        # were 1 kB per tick per controller, two controllers alive at a correction pass)
+        self.keep_xy = FEEDBACK_KEEP_XY[self.scene.grip]
         self.lower, self.upper = self.layer.lower, self.layer.upper
         self.previous = None   # no chain of passes kept alive
         return q0
 
+    def _dynamics(self):
+        """Yield (ticks slice, q̇_t (n, 17), q̈_t (n, 17)) chunk after chunk, in order.
+
+        q̈_t by finite difference, low-passed: the target's velocity reversal at an impact
+        is the membrane's job, not a torque spike the arm should fight it with; and none
+        around the impacts where the hand waits for the rebound (Targets.ff).  The
+        difference and the low-pass carry over from chunk to chunk, so the numbers are
+        those of the whole-piece recursion."""
+        tg = self.targets
+        T = len(tg.x)
+        last = None
+        prev = np.zeros(17)
+        for c in range(0, T, PINV_CHUNK):
+            sl = slice(c, min(T, c + PINV_CHUNK))
+            qd = self._qd(sl)
+            raw = np.zeros_like(qd)
+            raw[1:] = (qd[1:] - qd[:-1]) / tg.dt
+            if last is not None:
+                raw[0] = (qd[0] - last) / tg.dt
+            if tg.ff is not None:
+                for col, arm in enumerate(self.arm_slices):
+                    raw[:, arm] *= tg.ff[sl, col][:, None]
+            qdd = np.empty_like(qd)
+            for i in range(len(qd)):
+                prev = prev + FF_SMOOTHING * (raw[i] - prev)
+                qdd[i] = prev
+            last = qd[-1].copy()
+            yield sl, qd, qdd
+
+    def _gain_pinv(self, sl: slice) -> np.ndarray:
+        """CARTESIAN_GAIN J#_t (n, 17, 6) for ticks ``sl``."""
+        return CARTESIAN_GAIN * full_pinv(self.pinv_arms[sl])
+
+    def _x_now(self, sl: slice) -> np.ndarray:
+        """(n, 6) m: the felt centres (R, L) where the tips should be at ticks ``sl``."""
+        x = self.targets.x_now[sl].copy()
+        x[:, :, 2] += C.MALLET_HEAD_RADIUS_M
+        return x.reshape(len(x), 6)
+
+    def _fb_w(self, sl: slice) -> np.ndarray:
+        """(n, 6): the feedback's weight per axis at ticks ``sl`` (0 around impacts)."""
+        w = np.repeat(self.targets.feedback[sl][:, :, None], 3, axis=2)
+        if self.keep_xy:
+            w[:, :, :2] = 1.0
+        return w.reshape(len(w), 6)
+
     def commands(self) -> dict[str, np.ndarray]:
-        return dict(q=self.q_t, gain_pinv=_Scaled(self.pinv_arms, CARTESIAN_GAIN), offset=self.offset,
-                    x_now=self.x_now, fb_w=self.fb_w, grip=self.grip_k)
+        T = len(self.q_t)
+        return dict(q=self.q_t, gain_pinv=_PerTick(T, self._gain_pinv), offset=self.offset,
+                    x_now=_PerTick(T, self._x_now), fb_w=_PerTick(T, self._fb_w), grip=self.grip_k)
 
     def apply(self, d: mujoco.MjData, k: int, x_sim: np.ndarray) -> None:
         # Cartesian feedback (thesis EQU 5.2: q_t = q + J^-1 (X_t - X)): the simulated tip's
         # error with respect to the target (trunk sway, the other arm's reactions, contact
         # rebounds) is mapped into joint space and added to the target posture.
-        e = (self.x_now[k] - x_sim) * self.fb_w[k]
-        gain_pinv = CARTESIAN_GAIN * full_pinv(self.pinv_arms[k])
+        tick = slice(k, k + 1)
+        e = (self._x_now(tick)[0] - x_sim) * self._fb_w(tick)[0]
+        gain_pinv = CARTESIAN_GAIN * full_pinv(self.pinv_arms[k])   # (17, 6)
         q_cmd = np.minimum(np.maximum(self.q_t[k] + gain_pinv @ e, self.lower), self.upper)
         d.ctrl[self.act] = q_cmd + self.offset[k]
 
@@ -574,8 +623,11 @@ class JointPDController(Controller):
 
     def initial_posture(self) -> np.ndarray:
         q0 = super().initial_posture()
-        self.q_ref, self.qd_ref = self.q_t, self.qd_t
-        self.u = self.q_t + self._ctrl_offset(self.qd_t, None)
+        T = len(self.q_t)
+        self.u = u = np.empty((T, 17))
+        for c in range(0, T, PINV_CHUNK):
+            sl = slice(c, min(T, c + PINV_CHUNK))
+            u[sl] = self.q_t[sl] + self._ctrl_offset(self._qd(sl), None)
         self.previous = None   # no chain of passes kept alive
         return q0
 

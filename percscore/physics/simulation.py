@@ -555,7 +555,7 @@ COMMAND_CHUNK = 4096
 def _changed_ticks(new: dict, old: dict, K: int) -> np.ndarray:
     """(K,) bool: the ticks where any command of ``new`` differs from ``old``'s by more
     than COMMAND_TOL, compared a chunk of ticks at a time; a command may be an array or
-    a control._Scaled (formed per chunk, the same numbers as forming it whole)."""
+    a control._PerTick (formed per chunk, the same numbers as forming it whole)."""
     def part(a, sl):
         return a.chunk(sl) if hasattr(a, "chunk") else a[sl]
 

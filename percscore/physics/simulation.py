@@ -548,8 +548,9 @@ class _Sim:
 COMMAND_TOL = 1e-9
 SPLICE_QPOS_TOL = 1e-9
 SPLICE_QVEL_TOL = 1e-7
-# Ticks compared at a time (a whole-piece |a - b| of J# was two (K, 17, 6) temporaries).
-COMMAND_CHUNK = 4096
+# Ticks compared at a time (a whole-piece |a - b| of J# was two (K, 17, 6) temporaries;
+# a chunk of J# and its differences is ~3 MB).
+COMMAND_CHUNK = 1024
 
 
 def _changed_ticks(new: dict, old: dict, K: int) -> np.ndarray:

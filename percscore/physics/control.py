@@ -386,7 +386,9 @@ class Controller(abc.ABC):
 
     The kinematic layer is driven by the target alone (it never reads the simulated
     state), so :meth:`initial_posture` computes it for every task tick before the loop:
-    the trunk plan, q_t, J#_t and q̇_t (and, for the hybrid controller, τ_ff).  Per tick
+    the trunk plan, q_t and J#_t (kept as its arm blocks); q̇_t (and, for the hybrid
+    controller, q̈_t and τ_ff) are formed a chunk of ticks at a time and kept only as the
+    ctrl offset they give (memory: docs/physics.md, Memory).  Per tick
     the loop then only writes ``ctrl`` (:meth:`apply`) and, when it changes, the fulcrum
     stiffness (:meth:`grip`).
     """

@@ -362,8 +362,9 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                    impact_ticks=ticks, ff=ffw)
 
 
-# Ticks per chunk where a per-tick (17, 6) J# is formed from its blocks for many ticks.
-PINV_CHUNK = 4096
+# Ticks per chunk where a per-tick (17, 6) J# is formed from its blocks for many ticks
+# (a chunk of J# is 1.7 MB; two are formed side by side at a correction pass).
+PINV_CHUNK = 2048
 
 
 class _PerTick:

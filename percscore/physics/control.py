@@ -555,6 +555,7 @@ class HybridController(Controller):
         # and the weight per axis are formed per tick in apply (kept for every tick they
         # were 1 kB per tick per controller, two controllers alive at a correction pass)
         self.keep_xy = FEEDBACK_KEEP_XY[self.scene.grip]
+        self._P = np.zeros((17, 6))
         self.lower, self.upper = self.layer.lower, self.layer.upper
         self.previous = None   # no chain of passes kept alive
         return q0
@@ -614,9 +615,17 @@ class HybridController(Controller):
         # Cartesian feedback (thesis EQU 5.2: q_t = q + J^-1 (X_t - X)): the simulated tip's
         # error with respect to the target (trunk sway, the other arm's reactions, contact
         # rebounds) is mapped into joint space and added to the target posture.
-        tick = slice(k, k + 1)
-        e = (self._x_now(tick)[0] - x_sim) * self._fb_w(tick)[0]
-        gain_pinv = CARTESIAN_GAIN * full_pinv(self.pinv_arms[k])   # (17, 6)
+        # the rows of _x_now, _fb_w and _gain_pinv at tick k, formed without their slicing
+        x_now = self.targets.x_now[k].ravel().copy()
+        x_now[2::3] += C.MALLET_HEAD_RADIUS_M
+        w = np.repeat(self.targets.feedback[k], 3)
+        if self.keep_xy:
+            w[[0, 1, 3, 4]] = 1.0
+        e = (x_now - x_sim) * w
+        P = self._P   # (17, 6), zero outside the arm blocks
+        P[3:10, 0:3] = self.pinv_arms[k, 0]
+        P[10:17, 3:6] = self.pinv_arms[k, 1]
+        gain_pinv = CARTESIAN_GAIN * P
         q_cmd = np.minimum(np.maximum(self.q_t[k] + gain_pinv @ e, self.lower), self.upper)
         d.ctrl[self.act] = q_cmd + self.offset[k]
 

@@ -74,6 +74,24 @@ def location_records(perf: Performance) -> list[dict]:
     return out
 
 
+def _hands_with_strokes(perf: Performance):
+    """(hand row, that hand's correct impacts in time order, their scored strokes) for each
+    hand with at least two such impacts (a stroke's features need the one before it)."""
+    strokes = {s.index: s for s in perf.timeline.strokes}
+    good = correct_impacts(perf)
+    for h, hand in enumerate(perf.hands):
+        ims = sorted((i for i in good.values() if i.hand == hand), key=lambda i: i.time_s)
+        if len(ims) >= 2:
+            yield h, ims, [strokes[i.stroke] for i in ims]
+
+
+def _recognised(X, ss, clf) -> list[tuple[int, str, str]]:
+    """(stroke, scored mode, recognised mode) for the rows of X (one per stroke after the
+    first of ``ss``) that are defined and whose mode the classifier knows."""
+    return [(s.index, s.mode, str(clf.predict(row)[0])) for row, s in zip(X, ss[1:])
+            if np.isfinite(row).all() and s.mode in clf.classes]
+
+
 def simulated_modes(perf: Performance, classifiers: dict) -> list[tuple[int, str, str]]:
     """(stroke, scored mode, recognised mode) for strokes whose features are defined.
 
@@ -86,20 +104,11 @@ def simulated_modes(perf: Performance, classifiers: dict) -> list[tuple[int, str
     clf = classifiers.get(perf.timeline.grip)
     if clf is None:
         return []
-    strokes = {s.index: s for s in perf.timeline.strokes}
-    good = correct_impacts(perf)
     out = []
-    for h, hand in enumerate(perf.hands):
-        ims = sorted((i for i in good.values() if i.hand == hand), key=lambda i: i.time_s)
-        if len(ims) < 2:
-            continue
+    for h, ims, ss in _hands_with_strokes(perf):
         X = analysis.stroke_features(perf.tip[h, :, 2], [i.time_s for i in ims], rate_hz=perf.frame_rate_hz,
                                      t0=float(perf.t[0]), refine=True)
-        for row, im in zip(X, ims[1:]):
-            s = strokes[im.stroke]
-            if not np.isfinite(row).all() or s.mode not in clf.classes:
-                continue
-            out.append((im.stroke, s.mode, str(clf.predict(row)[0])))
+        out.extend(_recognised(X, ss, clf))
     return out
 
 
@@ -113,19 +122,10 @@ def simulated_modes_tempo(perf: Performance, classifiers: dict) -> list[tuple[in
     clf = classifiers.get(perf.timeline.grip)
     if clf is None:
         return []
-    strokes = {s.index: s for s in perf.timeline.strokes}
-    good = correct_impacts(perf)
     out = []
-    for h, hand in enumerate(perf.hands):
-        ims = sorted((i for i in good.values() if i.hand == hand), key=lambda i: i.time_s)
-        if len(ims) < 2:
-            continue
-        ss = [strokes[i.stroke] for i in ims]
+    for h, ims, ss in _hands_with_strokes(perf):
         X = analysis.tempo_features(perf.tip[h, :, 2], [i.time_s for i in ims], [s.time_s for s in ss],
                                     [s.intensity for s in ss], unit_duration_s=clf.unit_duration_s,
                                     rate_hz=perf.frame_rate_hz, t0=float(perf.t[0]), refine=True)
-        for row, s in zip(X, ss[1:]):
-            if not np.isfinite(row).all() or s.mode not in clf.classes:
-                continue
-            out.append((s.index, s.mode, str(clf.predict(row)[0])))
+        out.extend(_recognised(X, ss, clf))
     return out

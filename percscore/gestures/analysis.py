@@ -527,9 +527,10 @@ def planned_training_set(library: GestureLibrary, grip: str, *, seed: int = 0,
     return np.array(X).reshape(-1, len(TEMPO_FEATURE_NAMES)), np.array(y)
 
 
-def trajectory_tempo_rows(timeline, traj, unit_duration_s: float) -> tuple[list[np.ndarray], list[str]]:
-    """tempo_features rows and scored modes of a planned TipTrajectory's strokes (each hand's
-    first stroke and undefined rows left out), at the planned impact times."""
+def _planned_rows(timeline, traj, features) -> tuple[list[np.ndarray], list[str]]:
+    """Feature rows and scored modes of a planned TipTrajectory's strokes (each hand's first
+    stroke and undefined rows left out): ``features(height, impact_times, strokes)`` gives
+    one row per stroke after the first."""
     strokes = {s.index: s for s in timeline.strokes}
     X, y = [], []
     for h in range(len(traj.hands)):
@@ -537,13 +538,20 @@ def trajectory_tempo_rows(timeline, traj, unit_duration_s: float) -> tuple[list[
         if len(sel) < 2:
             continue
         ss = [strokes[int(traj.impact_stroke[k])] for k in sel]
-        F = tempo_features(traj.tip[h, :, 2], np.asarray(traj.impact_t)[sel], [s.time_s for s in ss],
-                           [s.intensity for s in ss], unit_duration_s=unit_duration_s, rate_hz=traj.rate_hz)
+        F = features(traj.tip[h, :, 2], np.asarray(traj.impact_t)[sel], ss)
         for row, s in zip(F, ss[1:]):
             if np.isfinite(row).all():
                 X.append(row)
                 y.append(s.mode)
     return X, y
+
+
+def trajectory_tempo_rows(timeline, traj, unit_duration_s: float) -> tuple[list[np.ndarray], list[str]]:
+    """tempo_features rows and scored modes of a planned TipTrajectory's strokes (each hand's
+    first stroke and undefined rows left out), at the planned impact times."""
+    return _planned_rows(timeline, traj, lambda z, t, ss: tempo_features(
+        z, t, [s.time_s for s in ss], [s.intensity for s in ss], unit_duration_s=unit_duration_s,
+        rate_hz=traj.rate_hz))
 
 
 _TEMPO_CACHE: dict[tuple, TempoModeClassifier] = {}
@@ -578,17 +586,7 @@ def planned_mode_recognition(timeline, traj, classifier) -> tuple[int, int]:
     if isinstance(classifier, TempoModeClassifier):
         X, y = trajectory_tempo_rows(timeline, traj, classifier.unit_duration_s)
     else:
-        strokes = {s.index: s for s in timeline.strokes}
-        X, y = [], []
-        for h in range(len(traj.hands)):
-            sel = np.flatnonzero(np.asarray(traj.impact_hand) == h)
-            if len(sel) < 2:
-                continue
-            F = stroke_features(traj.tip[h, :, 2], np.asarray(traj.impact_t)[sel], rate_hz=traj.rate_hz)
-            for k, row in zip(sel[1:], F):
-                if np.isfinite(row).all():
-                    X.append(row)
-                    y.append(strokes[int(traj.impact_stroke[k])].mode)
+        X, y = _planned_rows(timeline, traj, lambda z, t, ss: stroke_features(z, t, rate_hz=traj.rate_hz))
     keep = [i for i, m in enumerate(y) if m in classifier.classes]
     if not keep:
         return 0, 0

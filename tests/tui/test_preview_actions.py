@@ -6,12 +6,11 @@ from __future__ import annotations
 import asyncio
 import os
 import stat
-import time
 from pathlib import Path
 
 import numpy as np
 import soundfile
-from .tui_helpers import RENDER_SCORE, settle
+from .tui_helpers import RENDER_SCORE, settle, wait_until
 
 from percscore.tui.app import PreviewApp
 
@@ -66,9 +65,7 @@ def test_play_runs_the_first_player_on_path_with_the_rendered_file(tmp_path: Pat
         async with app.run_test(size=(80, 24)) as pilot:
             await settle(pilot)
             await pilot.press("f2")
-            deadline = time.monotonic() + 10
-            while not log.exists() and time.monotonic() < deadline:
-                await pilot.pause(0.05)
+            await wait_until(pilot, log.exists, 10)
             assert any("playing tiny.wav" in m for m in _messages(app))
 
     asyncio.run(go())
@@ -85,9 +82,7 @@ def test_sheet_writes_a_pdf_beside_the_score(tmp_path: Path) -> None:
         async with app.run_test(size=(80, 24)) as pilot:
             await settle(pilot)
             await pilot.press("f9")
-            deadline = time.monotonic() + 60
-            while not (app._render_worker and app._render_worker.is_finished) and time.monotonic() < deadline:
-                await pilot.pause(0.05)
+            await wait_until(pilot, lambda: app._render_worker and app._render_worker.is_finished, 60)
             await pilot.pause()
             assert app.render_error is None
             assert any("wrote tiny.pdf" in m for m in _messages(app))

@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import asyncio
 import os
-import time
 from pathlib import Path
 
-from .tui_helpers import MUSIC_LINE, SHORT_SCORE, settle
+from .tui_helpers import MUSIC_LINE, SHORT_SCORE, settle, wait_until
 
 from percscore.tui.app import PreviewApp
 from percscore.tui.dialogs import QuitScreen
@@ -275,9 +274,7 @@ def test_editing_an_included_file_elsewhere_rechecks_the_score(tmp_path: Path) -
             part.write_text("R4 L R L |\n", encoding="utf-8")
             st = part.stat()
             os.utime(part, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))  # a coarse clock may not tick
-            deadline = time.monotonic() + 10
-            while (app.errors or app.timeline is None) and time.monotonic() < deadline:
-                await pilot.pause(0.1)
+            await wait_until(pilot, lambda: not app.errors and app.timeline is not None, 10, step=0.1)
             assert app.errors == []
             assert app.timeline is not None and len(app.timeline.strokes) == 8
 

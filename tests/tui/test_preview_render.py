@@ -4,11 +4,10 @@ progress bar moving, a finished file on disk, the evaluation summary, and cancel
 from __future__ import annotations
 
 import asyncio
-import time
 from pathlib import Path
 
 import soundfile
-from .tui_helpers import RENDER_SCORE, settle
+from .tui_helpers import RENDER_SCORE, settle, wait_until
 from textual.widgets import ProgressBar
 
 from percscore.tui.app import PreviewApp
@@ -28,13 +27,13 @@ def _record_progress(app) -> list[float]:
 async def _wait_render(pilot, timeout: float = 90.0) -> None:
     """Until the render has ended and its result is on screen."""
     app = pilot.app
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
+
+    def ended() -> bool:
         worker = app._render_worker
-        if worker is not None and worker.is_finished and not app.query_one("#render-row").display:
-            return
-        await pilot.pause(0.02)
-    raise AssertionError("render did not finish")
+        return worker is not None and worker.is_finished and not app.query_one("#render-row").display
+
+    if not await wait_until(pilot, ended, timeout, step=0.02):
+        raise AssertionError("render did not finish")
 
 
 def test_render_audio_shows_progress_then_a_file_and_the_summary(tmp_path: Path) -> None:
@@ -87,9 +86,8 @@ def test_cancelling_a_render_leaves_no_file(tmp_path: Path) -> None:
         async with app.run_test(size=(80, 24)) as pilot:
             await settle(pilot)
             await pilot.press("f5")
-            deadline = time.monotonic() + 60
-            while app.query_one(ProgressBar).progress <= 0.0 and time.monotonic() < deadline:
-                await pilot.pause(0.01)  # cancel once the simulation has started
+            # cancel once the simulation has started
+            await wait_until(pilot, lambda: app.query_one(ProgressBar).progress > 0.0, 60, step=0.01)
             await pilot.press("escape")
             await _wait_render(pilot)
             assert app.render_error == "cancelled"

@@ -32,14 +32,21 @@ R8 L8 R4 |
 """
 
 
+async def wait_until(pilot, condition, timeout: float, step: float = 0.05) -> bool:
+    """Let the app run until ``condition()`` holds (True) or ``timeout`` s have passed (False)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        await pilot.pause(step)
+    return bool(condition())
+
+
 async def settle(pilot, timeout: float = 20.0) -> None:
     """Wait until the check of the latest edit has finished and its results are shown."""
     app = pilot.app
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        await pilot.pause(0.05)
-        if app.checked_generation == app.edit_generation:
-            await pilot.pause()
-            return
+    if await wait_until(pilot, lambda: app.checked_generation == app.edit_generation, timeout):
+        await pilot.pause()
+        return
     raise AssertionError(f"check did not finish in {timeout} s (gen {app.edit_generation}, "
                          f"checked {app.checked_generation})")

@@ -148,6 +148,7 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
         held["perf"] = perf
         out.update(stages.bench_bare_physics(perf))
         out["physics_vs_bare_ratio"] = out["physics_realtime_factor"] / out["bare_mj_step_realtime_factor"]
+        out.update(stages.bench_bare_schedule(perf, out))
         return out
 
     if stage("physics", physics):

@@ -42,17 +42,23 @@ def simulate_exercise(text: str) -> tuple[Performance, dict]:
     from percscore import pipeline
     from percscore import dsl
 
+    from percscore.physics.simulation import run_simulation
+
     timeline = dsl.compile_text(text, "bench-exercise.pscore")
     tm_plan = timed(lambda: pipeline.plan(timeline))
     _, trajectory = tm_plan.result
-    tm = timed(lambda: pipeline.simulate(timeline, trajectory))
-    perf = tm.result
+    # run_simulation is what pipeline.simulate runs (its first result); the stats say how
+    # many task ticks ran fine and how many the timing correction's passes re-simulated
+    tm = timed(lambda: run_simulation(timeline, trajectory))
+    perf, stats = tm.result
     sim_s = float(perf.t[-1] - perf.t[0])
     return perf, {"physics_simulated_s": sim_s, "physics_wall_s": tm.best_s,
                   "physics_realtime_factor": sim_s / tm.best_s, "physics_cpu_s": tm.cpu_s,
                   "plan_wall_s": tm_plan.best_s,
                   "physics_impacts": len(perf.impacts), "physics_strokes": len(timeline.strokes),
-                  "physics_timestep_s": perf.sim_timestep_s}
+                  "physics_timestep_s": perf.sim_timestep_s,
+                  "physics_ticks": stats.ticks, "physics_fine_ticks": stats.fine_ticks,
+                  "physics_passes": stats.passes, "physics_resimulated_ticks": stats.resimulated_ticks}
 
 
 def bench_bare_physics(perf: Performance, *, block_steps: int = 1000) -> dict:
@@ -86,6 +92,59 @@ def bench_bare_physics(perf: Performance, *, block_steps: int = 1000) -> dict:
     sim_s = steps * m.opt.timestep
     return {"bare_mj_step_wall_s": tm.best_s, "bare_mj_step_realtime_factor": sim_s / tm.best_s,
             "bare_timestep_s": float(m.opt.timestep), "bare_simulated_s": sim_s, "bare_mj_step_cpu_s": tm.cpu_s}
+
+
+def bench_bare_schedule(perf: Performance, physics: dict, *, block_ticks: int = 125) -> dict:
+    """Bare ``mj_step`` taking the very steps our simulation took, without the control.
+
+    ``physics`` holds :func:`simulate_exercise`'s figures: of ``physics_resimulated_ticks``
+    task ticks simulated in all passes, ``physics_fine_ticks`` (per pass) ran 40 fine
+    steps, the others 8 coarse ones.  The bare loop steps the same model for as many ticks
+    of each kind (fine ticks spread evenly among the coarse ones, the timestep switched
+    between them as ours does), from MuJoCo's reset state with zero controls, so it has
+    our step count and step sizes but no controller, no recording and no contacts.  Ours
+    ÷ this (``physics_vs_bare_schedule_ratio``) is the control loop's own cost; bare at
+    the coarse step ÷ this is what the fine steps and the passes cost.  Not the issue's
+    ``physics_vs_bare_ratio`` (bare at the model's own step), which stays the headline.
+    """
+    import mujoco
+
+    from percscore.physics import model_constants as C
+    from percscore.physics.model import build_scene
+
+    scene = build_scene(perf.timeline)
+    m = scene.model
+    d = mujoco.MjData(m)
+    rate = float(perf.frame_rate_hz)
+    n_coarse = max(1, int(round(1.0 / (rate * C.COARSE_TIMESTEP_S))))
+    n_fine = max(1, int(round(1.0 / (rate * C.FINE_TIMESTEP_S))))
+    dt_c, dt_f = 1.0 / (rate * n_coarse), 1.0 / (rate * n_fine)
+    ticks = int(physics["physics_resimulated_ticks"])
+    frac = physics["physics_fine_ticks"] / max(1, physics["physics_ticks"])
+    fine = int(round(frac * ticks))
+    saved = m.opt.timestep
+
+    def run() -> None:
+        mujoco.mj_resetData(m, d)
+        done = fine_done = 0
+        while done < ticks:
+            n = min(block_ticks, ticks - done)
+            nf = int(round(fine * (done + n) / ticks)) - fine_done
+            m.opt.timestep = dt_c
+            mujoco.mj_step(m, d, nstep=(n - nf) * n_coarse)
+            m.opt.timestep = dt_f
+            mujoco.mj_step(m, d, nstep=nf * n_fine)
+            done += n
+            fine_done += nf
+
+    try:
+        tm = timed(run)
+    finally:
+        m.opt.timestep = saved
+    steps = (ticks - fine) * n_coarse + fine * n_fine
+    return {"bare_schedule_wall_s": tm.best_s, "bare_schedule_steps": steps, "bare_schedule_cpu_s": tm.cpu_s,
+            "physics_steps_per_tick": steps / max(1, ticks),   # per tick simulated, all passes
+            "physics_vs_bare_schedule_ratio": tm.best_s / physics["physics_wall_s"]}
 
 
 def bench_sound(perf: Performance, *, sample_rate: int = 48000) -> dict:

@@ -49,6 +49,11 @@ def test_figures_follow_from_the_raw_times(quick):
     assert doc["bare_simulated_s"] == pytest.approx(doc["physics_simulated_s"], abs=doc["bare_timestep_s"])
     assert doc["bare_timestep_s"] >= doc["physics_timestep_s"] > 0  # the model's step; contacts may use a finer one
     assert doc["physics_simulated_s"] >= QUICK.physics_s - 0.01
+    # the same-schedule bare loop takes our steps: 8 per coarse tick, 40 per fine one
+    assert 8 <= doc["physics_steps_per_tick"] <= 40
+    assert doc["physics_resimulated_ticks"] >= doc["physics_ticks"] >= doc["physics_fine_ticks"] > 0
+    assert doc["bare_schedule_steps"] >= round(8 * doc["physics_resimulated_ticks"])
+    assert doc["physics_vs_bare_schedule_ratio"] == pytest.approx(doc["bare_schedule_wall_s"] / doc["physics_wall_s"], rel=1e-4)
     assert doc["physics_strokes"] == 8 and doc["physics_impacts"] >= 1
     assert doc["sound_drums"] == 4 and doc["sound_audio_s"] > QUICK.physics_s
     assert abs(doc["video_frames"] - QUICK.video_s * QUICK.fps) <= 1

@@ -204,6 +204,14 @@ class Renderer:
         self.fbo.use()
         ctx.viewport = (0, 0, self.width, self.height)
         ctx.disable(moderngl.BLEND)
+        # The unit primitives are closed solids wound counter-clockwise outside
+        # (meshes.closed_solid); the flipped projection mirrors that to clockwise on screen.
+        # Culling the faces turned away costs no pixel of the body (the nearer side hides
+        # them) nor of its shadows (squashed flat, each solid's two sides cover the same
+        # floor), and halves the triangles llvmpipe sets up.
+        ctx.front_face = "cw"
+        ctx.cull_face = "back"
+        ctx.enable(moderngl.CULL_FACE)
         # Body shadows: opaque darkened floor, tested against the drums' depth (so they
         # pass behind nothing), writing no depth (the floor keeps depth 1).
         self.fbo.depth_mask = False
@@ -214,6 +222,7 @@ class Renderer:
         for name, (lit, _, _) in self._prims.items():
             if counts[name]:
                 lit.render(moderngl.TRIANGLES, instances=counts[name])
+        ctx.disable(moderngl.CULL_FACE)
         # Transparent layers: markers (discs, then their rings), trails, text panels.
         ctx.enable(moderngl.BLEND)
         self.fbo.depth_mask = False

@@ -95,7 +95,8 @@ def render_video(performance: Performance, out_path: str | Path, *, audio: Audio
         w = Mp4Writer(tmp, width, height, f, audio=audio, n_frames=n)
         try:
             for k in range(n):
-                w.add(r.frame(float(k / f)))
+                r.frame(float(k / f), out=w.buffer())  # drawn straight into the encoder's frame
+                w.push()
                 if progress:
                     progress((k + 1) / n)
             w.close()

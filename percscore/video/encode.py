@@ -15,6 +15,7 @@ from pathlib import Path
 
 import av
 import numpy as np
+from av.video.reformatter import VideoReformatter
 from PIL import Image
 
 from percscore.types import Audio
@@ -82,6 +83,9 @@ class Mp4Writer:
         self._thread: threading.Thread | None = None
         self._a_thread: threading.Thread | None = None
         self._error = None
+        # The encoder thread's queue holds up to 3 frames, one is being converted and
+        # one filled by the caller.
+        self._make_pool(5 if threaded else 1)
         if threaded:
             if self.audio_stream is not None:
                 self._start_audio_worker()
@@ -158,17 +162,60 @@ class Mp4Writer:
             self._a_thread.join()
             self._a_thread = None
 
-    def add(self, rgb: np.ndarray) -> None:
-        """Queue one (H, W, 3) uint8 RGB frame (copied at once: the caller may reuse it)."""
-        frame = av.VideoFrame.from_ndarray(rgb, format="rgb24")
+    # RGB frames come from a small pool of PyAV frames that the caller fills in place
+    # (``buffer()`` then ``push()``): the renderer reads the framebuffer straight into a
+    # frame's plane, where ``VideoFrame.from_ndarray`` cost a fresh 2.7 MB frame and a copy
+    # per 720p picture (0.65 ms vs none; measured).  A frame goes back to the pool once it
+    # is converted to yuv420p (x264 copies its input, so the yuv frame need not be kept).
+    def _make_pool(self, n: int) -> None:
+        self._free: queue.Queue = queue.Queue()
+        for _ in range(n):
+            self._free.put(av.VideoFrame(self.video.width, self.video.height, "rgb24"))
+        self._filling: av.VideoFrame | None = None
+        # One scaler for the whole file (a frame's own ``reformat`` sets one up per frame).
+        self._reformatter = VideoReformatter()
+
+    def buffer(self) -> np.ndarray:
+        """A free frame's pixels as a writable (H, W, 3) uint8 array to draw into; hand it
+        to the encoder with :meth:`push` before asking for the next one.  Waits while the
+        encoder is a few frames behind."""
+        if self._filling is None:
+            while True:
+                self._raise_worker_error()
+                try:
+                    self._filling = self._free.get(timeout=0.1)
+                    break
+                except queue.Empty:
+                    continue
+        return self._plane_view(self._filling)
+
+    def _plane_view(self, frame: av.VideoFrame) -> np.ndarray:
+        plane = frame.planes[0]
+        w, h = self.video.width, self.video.height
+        # Rows may be padded to the plane's alignment: the view keeps its line size.
+        return np.ndarray((h, w, 3), dtype=np.uint8, buffer=plane, strides=(plane.line_size, 3, 1))
+
+    def push(self) -> None:
+        """Encode the frame last returned by :meth:`buffer`, in order."""
+        frame, self._filling = self._filling, None
+        if frame is None:
+            raise RuntimeError("push() without buffer()")
         if self._thread is None:
             self._encode(frame)
             return
         self._raise_worker_error()
         self._queue.put(frame)
 
-    def _encode(self, frame: av.VideoFrame) -> None:
-        frame = frame.reformat(format="yuv420p", dst_colorspace="ITU709")
+    def add(self, rgb: np.ndarray) -> None:
+        """Queue one (H, W, 3) uint8 RGB frame (copied at once: the caller may reuse it)."""
+        np.copyto(self.buffer(), rgb)
+        self.push()
+
+    def _encode(self, rgb_frame: av.VideoFrame) -> None:
+        try:
+            frame = self._reformatter.reformat(rgb_frame, format="yuv420p", dst_colorspace="ITU709")
+        finally:
+            self._free.put(rgb_frame)
         frame.pts = self._k
         frame.time_base = self.video.codec_context.time_base
         for pkt in self.video.encode(frame):

@@ -48,6 +48,9 @@ class Renderer:
         # ``samples`` > 0: multisampled drawing, resolved into ``_resolve`` before the
         # readback (stills use 4; video frames use none, as it multiplies the fill cost).
         self.samples = samples
+        # Back-face culling of the body and its shadows (see frame()); off, every face
+        # is drawn, for comparing pictures.
+        self.cull = True
 
         def target() -> moderngl.Framebuffer:
             return ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=3,
@@ -168,8 +171,10 @@ class Renderer:
     def camera(self, t: float) -> Camera:
         return camera_for(self.camera_name, self.scene.places, t, self.width, self.height)
 
-    def frame(self, t: float) -> np.ndarray:
-        """Render the picture at ``t`` (s) and read it back into ``self.buffer``.
+    def frame(self, t: float, out: np.ndarray | None = None) -> np.ndarray:
+        """Render the picture at ``t`` (s) and read it back into ``out`` (a writable
+        (height, width, 3) uint8 array, e.g. an encoder's frame: ``Mp4Writer.buffer()``)
+        or else into ``self.buffer``; return that array.
 
         Every dynamic buffer is written before the first draw: on a software rasteriser
         writing a buffer that queued draws still read forces a flush and a wait."""
@@ -211,7 +216,8 @@ class Renderer:
         # floor), and halves the triangles llvmpipe sets up.
         ctx.front_face = "cw"
         ctx.cull_face = "back"
-        ctx.enable(moderngl.CULL_FACE)
+        if self.cull:
+            ctx.enable(moderngl.CULL_FACE)
         # Body shadows: opaque darkened floor, tested against the drums' depth (so they
         # pass behind nothing), writing no depth (the floor keeps depth 1).
         self.fbo.depth_mask = False
@@ -240,8 +246,13 @@ class Renderer:
         self.fbo.depth_mask = True
         if self.samples:
             ctx.copy_framebuffer(self._resolve, self.fbo)
-        self._resolve.read_into(self.buffer, components=3, alignment=1)
-        return self.buffer
+        dst = self.buffer if out is None else out
+        if dst.flags.c_contiguous:
+            self._resolve.read_into(dst, components=3, alignment=1)
+        else:  # rows padded to an alignment: read tightly, then copy row by row
+            self._resolve.read_into(self.buffer, components=3, alignment=1)
+            np.copyto(dst, self.buffer)
+        return dst
 
     def _draw_background(self) -> None:
         """Floor with grid, the drums' shadows on it, then the drums, into ``_bg_fbo``.

@@ -1,0 +1,73 @@
+"""The speed paths of the video stage give the pictures and files of the plain ones.
+
+Back-face culling needs outward-wound closed solids; the encoder's pooled frames are
+filled in place by the renderer (rows padded where the width needs it).
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from percscore import video
+from percscore.video import meshes
+from percscore.video.encode import Mp4Writer
+
+from .conftest import decode
+
+
+@pytest.mark.parametrize("make", [meshes.unit_sphere, meshes.unit_cylinder, meshes.unit_cube])
+def test_unit_primitives_are_closed_and_wound_outward(make):
+    tri = make().reshape(-1, 3, 9)[:, :, 0:3].astype(np.float64)
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    assert (np.linalg.norm(n, axis=1) > 1e-9).all()  # no zero-area triangle left
+    assert (np.einsum("ij,ij->i", n, tri.mean(axis=1)) > 0).all()  # all face away from the centre
+    # Closed: every edge is shared by exactly two triangles, once in each direction.
+    key = {tuple(np.round(p, 6)) for p in tri.reshape(-1, 3)}
+    index = {k: i for i, k in enumerate(sorted(key))}
+    ids = np.array([[index[tuple(np.round(p, 6))] for p in t] for t in tri])
+    edges = [(a, b) for t in ids for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))]
+    assert len(set(edges)) == len(edges)
+    assert set(edges) == {(b, a) for a, b in edges}
+
+
+def test_culled_body_looks_as_drawn_without_culling(perf):
+    """The culled faces were all hidden: the same frame drawn with culling switched off
+    (every face drawn) differs in no pixel but ties between touching solids."""
+    with video.Renderer(video.Scene(perf), 320, 180, "front") as r:
+        culled = [r.frame(t).copy() for t in (0.1, 0.6, 1.3)]
+        r.cull = False
+        full = [r.frame(t).copy() for t in (0.1, 0.6, 1.3)]
+    for a, b in zip(culled, full):
+        d = np.abs(a.astype(int) - b.astype(int)).max(axis=2)
+        assert (d > 0).sum() <= 3
+    assert any(np.abs(a.astype(int) - culled[0]).max() > 30 for a in culled[1:])  # the frames do move
+
+
+@pytest.mark.parametrize("width", [320, 322])  # 322 * 3 bytes: PyAV pads the rows
+def test_frames_drawn_into_the_encoders_buffer_match_the_renderers(perf, tmp_path, width):
+    times = [0.0, 0.4, 0.9, 1.5]
+    files = []
+    with video.Renderer(video.Scene(perf), width, 180, "side") as r:
+        own = [r.frame(t).copy() for t in times]
+        for in_place in (False, True):
+            out = tmp_path / f"w{width}-{int(in_place)}.mp4"
+            w = Mp4Writer(out, width, 180, Fraction(10), n_frames=len(times))
+            for t, ref in zip(times, own):
+                if in_place:
+                    buf = w.buffer()
+                    assert buf.shape == (180, width, 3)
+                    r.frame(t, out=buf)
+                    assert np.array_equal(buf, ref)
+                    w.push()
+                else:
+                    w.add(r.frame(t))
+            w.close()
+            files.append(out.read_bytes())
+    assert files[0] == files[1]
+    frames, info = decode(tmp_path / f"w{width}-1.mp4")
+    assert len(frames) == len(times) and info["width"] == width
+    # H.264 at CRF 20 keeps the picture: mean error of a few levels at most.
+    assert all(np.abs(f.astype(int) - ref.astype(int)).mean() < 3 for f, ref in zip(frames, own))

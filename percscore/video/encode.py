@@ -59,7 +59,8 @@ class Mp4Writer:
         vs.codec_context.time_base = 1 / self.fps
         vs.codec_context.framerate = self.fps
         gop = max(1, int(round(float(self.fps) * C.GOP_S)))
-        vs.options = {"preset": C.X264_PRESET, "crf": C.X264_CRF, "g": str(gop), "bf": "2"}
+        vs.options = {"preset": C.X264_PRESET, "crf": C.X264_CRF, "g": str(gop), "bf": "2",
+                      "x264-params": C.X264_PARAMS}
         # BT.709 matrix, primaries and transfer, tagged in the stream: what players assume
         # for HD video, so colours look the same in every player (1 = AVCOL_*_BT709).
         vs.codec_context.colorspace = 1
@@ -163,22 +164,23 @@ class Mp4Writer:
             self._a_thread = None
 
     # RGB frames come from a small pool of PyAV frames that the caller fills in place
-    # (``buffer()`` then ``push()``): the renderer reads the framebuffer straight into a
+    # (``buffer()`` then ``push()``): the renderer reads its RGBA framebuffer straight into a
     # frame's plane, where ``VideoFrame.from_ndarray`` cost a fresh 2.7 MB frame and a copy
-    # per 720p picture (0.65 ms vs none; measured).  A frame goes back to the pool once it
+    # per 720p picture (0.65 ms vs none; measured).  swscale's RGBA -> yuv420p gives the
+    # very bytes of its RGB -> yuv420p (alpha ignored), 0.25 ms sooner.  A frame goes back to the pool once it
     # is converted to yuv420p (x264 copies its input, so the yuv frame need not be kept).
     def _make_pool(self, n: int) -> None:
         self._free: queue.Queue = queue.Queue()
         for _ in range(n):
-            self._free.put(av.VideoFrame(self.video.width, self.video.height, "rgb24"))
+            self._free.put(av.VideoFrame(self.video.width, self.video.height, "rgba"))
         self._filling: av.VideoFrame | None = None
         # One scaler for the whole file (a frame's own ``reformat`` sets one up per frame).
         self._reformatter = VideoReformatter()
 
     def buffer(self) -> np.ndarray:
-        """A free frame's pixels as a writable (H, W, 3) uint8 array to draw into; hand it
-        to the encoder with :meth:`push` before asking for the next one.  Waits while the
-        encoder is a few frames behind."""
+        """A free frame's pixels as a writable (H, W, 4) uint8 RGBA array to draw into
+        (the alpha channel is ignored); hand it to the encoder with :meth:`push` before
+        asking for the next one.  Waits while the encoder is a few frames behind."""
         if self._filling is None:
             while True:
                 self._raise_worker_error()
@@ -193,7 +195,7 @@ class Mp4Writer:
         plane = frame.planes[0]
         w, h = self.video.width, self.video.height
         # Rows may be padded to the plane's alignment: the view keeps its line size.
-        return np.ndarray((h, w, 3), dtype=np.uint8, buffer=plane, strides=(plane.line_size, 3, 1))
+        return np.ndarray((h, w, 4), dtype=np.uint8, buffer=plane, strides=(plane.line_size, 4, 1))
 
     def push(self) -> None:
         """Encode the frame last returned by :meth:`buffer`, in order."""
@@ -208,7 +210,7 @@ class Mp4Writer:
 
     def add(self, rgb: np.ndarray) -> None:
         """Queue one (H, W, 3) uint8 RGB frame (copied at once: the caller may reuse it)."""
-        np.copyto(self.buffer(), rgb)
+        np.copyto(self.buffer()[:, :, 0:3], rgb)
         self.push()
 
     def _encode(self, rgb_frame: av.VideoFrame) -> None:

@@ -52,14 +52,17 @@ class Renderer:
         # is drawn, for comparing pictures.
         self.cull = True
 
+        # RGBA targets: llvmpipe stores colour as 4 bytes a pixel, so an RGBA readback is a
+        # plain copy (0.45 ms at 720p) where RGB repacks every pixel (1.8 ms; measured).
+        # The encoder takes the RGBA frame as it is; the alpha channel is never shown.
         def target() -> moderngl.Framebuffer:
-            return ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=3,
+            return ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=4,
                                                                        samples=samples)],
                                    depth_attachment=ctx.depth_renderbuffer((width, height), samples=samples))
 
         self.fbo = target()
         self._bg_fbo = target()
-        self._resolve = (ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=3)])
+        self._resolve = (ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=4)])
                          if samples else self.fbo)
         self._bg_key: tuple | None = None
         self.buffer = np.empty((height, width, 3), dtype=np.uint8)
@@ -172,9 +175,10 @@ class Renderer:
         return camera_for(self.camera_name, self.scene.places, t, self.width, self.height)
 
     def frame(self, t: float, out: np.ndarray | None = None) -> np.ndarray:
-        """Render the picture at ``t`` (s) and read it back into ``out`` (a writable
-        (height, width, 3) uint8 array, e.g. an encoder's frame: ``Mp4Writer.buffer()``)
-        or else into ``self.buffer``; return that array.
+        """Render the picture at ``t`` (s) and read it back into ``out`` or else into
+        ``self.buffer``; return that array.  ``out``: a writable (height, width, 3) RGB
+        or (height, width, 4) RGBA uint8 array (the alpha channel means nothing), e.g. an
+        encoder's frame, ``Mp4Writer.buffer()``.
 
         Every dynamic buffer is written before the first draw: on a software rasteriser
         writing a buffer that queued draws still read forces a flush and a wait."""
@@ -248,10 +252,11 @@ class Renderer:
             ctx.copy_framebuffer(self._resolve, self.fbo)
         dst = self.buffer if out is None else out
         if dst.flags.c_contiguous:
-            self._resolve.read_into(dst, components=3, alignment=1)
+            self._resolve.read_into(dst, components=dst.shape[2], alignment=1)
         else:  # rows padded to an alignment: read tightly, then copy row by row
-            self._resolve.read_into(self.buffer, components=3, alignment=1)
-            np.copyto(dst, self.buffer)
+            tight = self.buffer if dst.shape[2] == 3 else np.empty(dst.shape, np.uint8)
+            self._resolve.read_into(tight, components=dst.shape[2], alignment=1)
+            np.copyto(dst, tight)
         return dst
 
     def _draw_background(self) -> None:

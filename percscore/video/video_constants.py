@@ -131,6 +131,11 @@ TEXT_RGBA = (25, 25, 30, 255)
 # visually clean for flat-shaded scenes.  Keyframe every 2 s lets players seek.
 X264_PRESET = "veryfast"
 X264_CRF = "20"
+# Sub-pixel motion refinement at its cheapest (x264's "superfast" level, one step below
+# veryfast's 2): on a real 720p exercise it cuts x264's CPU time by a quarter (9.2 -> 6.7
+# ms per frame) for the same luma PSNR (47.22 dB against the rendered frames) and a 6.6 %
+# larger file; the scene's motion is a few small solids over a still background.
+X264_PARAMS = "subme=1"
 GOP_S = 2.0
 AAC_BITRATE = 192_000
 AAC_FRAME = 1024  # samples per AAC frame

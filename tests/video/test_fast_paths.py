@@ -46,7 +46,7 @@ def test_culled_body_looks_as_drawn_without_culling(perf):
     assert any(np.abs(a.astype(int) - culled[0]).max() > 30 for a in culled[1:])  # the frames do move
 
 
-@pytest.mark.parametrize("width", [320, 322])  # 322 * 3 bytes: PyAV pads the rows
+@pytest.mark.parametrize("width", [320, 322])  # 322 * 4 bytes: PyAV pads the rows
 def test_frames_drawn_into_the_encoders_buffer_match_the_renderers(perf, tmp_path, width):
     times = [0.0, 0.4, 0.9, 1.5]
     files = []
@@ -58,9 +58,9 @@ def test_frames_drawn_into_the_encoders_buffer_match_the_renderers(perf, tmp_pat
             for t, ref in zip(times, own):
                 if in_place:
                     buf = w.buffer()
-                    assert buf.shape == (180, width, 3)
+                    assert buf.shape == (180, width, 4)
                     r.frame(t, out=buf)
-                    assert np.array_equal(buf, ref)
+                    assert np.array_equal(buf[:, :, 0:3], ref)
                     w.push()
                 else:
                     w.add(r.frame(t))

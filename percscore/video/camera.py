@@ -19,6 +19,8 @@ from percscore.instrument import DrumPlacement
 from percscore.video import video_constants as C
 
 CAMERAS: tuple[str, ...] = ("front", "side", "top", "orbit")
+# The presets whose camera moves with time (the others are the same at every t).
+MOVING_CAMERAS: frozenset[str] = frozenset({"orbit"})
 
 
 @dataclass(frozen=True)

@@ -79,7 +79,7 @@ def revolve(profile: Sequence[tuple[float, float]], segments: int, *, smooth: bo
     return np.concatenate(out)
 
 
-def closed_solid(mesh: np.ndarray) -> np.ndarray:
+def closed_solid(mesh: np.ndarray, centre: Sequence[float] | None = None) -> np.ndarray:
     """A closed convex mesh made ready for back-face culling: zero-area triangles (the
     poles' fans of a revolved grid) dropped, and every triangle wound counter-clockwise
     seen from outside, i.e. (b - a) x (c - a) pointing away from the solid's centre.
@@ -88,14 +88,16 @@ def closed_solid(mesh: np.ndarray) -> np.ndarray:
     inward, which the two-sided shading hides.)  Neither change alters a pixel drawn
     without culling (a zero-area triangle covers none; rasterisation does not depend on
     winding); with culling, the renderer sets up only the triangles facing the camera,
-    about half (measured: the instanced spheres 3.0 -> 1.4 ms per pass at 720p, llvmpipe)."""
+    about half (measured: the instanced spheres 3.0 -> 1.4 ms per pass at 720p, llvmpipe).
+    ``centre``: a point inside the solid (default: the mean of its vertices)."""
     t = mesh.reshape(-1, 3, mesh.shape[1]).copy()
     a, b, c = (t[:, k, 0:3].astype(np.float64) for k in range(3))
     n = np.cross(b - a, c - a)
     area2 = np.linalg.norm(n, axis=1)  # twice each triangle's area
     keep = area2 > 1e-9 * float(area2.max(initial=0.0))
     t, n = t[keep], n[keep]
-    centre = t[:, :, 0:3].reshape(-1, 3).astype(np.float64).mean(axis=0)
+    centre = (t[:, :, 0:3].reshape(-1, 3).astype(np.float64).mean(axis=0) if centre is None
+              else np.asarray(centre, dtype=np.float64))
     inward = np.einsum("ij,ij->i", n, t[:, :, 0:3].mean(axis=1) - centre) < 0
     t[inward] = t[inward][:, ::-1]
     return t.reshape(-1, mesh.shape[1])
@@ -108,6 +110,16 @@ def unit_sphere() -> np.ndarray:
     m = revolve(profile, ROUND_SEGMENTS)
     m[:, 3:6] = m[:, 0:3]  # exact normals
     return closed_solid(m)
+
+
+def unit_hemisphere() -> np.ndarray:
+    """The z >= 0 half of :func:`unit_sphere` (the same vertices), open at its equator:
+    a capsule's cap, whose other half is inside the capsule's cylinder."""
+    th = np.linspace(0, np.pi / 2, SPHERE_RINGS // 2 + 1)
+    profile = [(math.sin(a), math.cos(a)) for a in th]
+    m = revolve(profile, ROUND_SEGMENTS)
+    m[:, 3:6] = m[:, 0:3]  # exact normals
+    return closed_solid(m, centre=(0.0, 0.0, 0.0))
 
 
 def unit_cylinder() -> np.ndarray:

@@ -15,7 +15,7 @@ import moderngl
 
 from percscore.video import meshes, shaders
 from percscore.video import video_constants as C
-from percscore.video.camera import Camera, camera_for
+from percscore.video.camera import MOVING_CAMERAS, Camera, camera_for
 from percscore.video.overlay import info_panel, info_state, legend_entries, legend_panel
 from percscore.video.scene import INSTANCE_FLOATS, Scene
 
@@ -43,6 +43,7 @@ class Renderer:
                  ctx: moderngl.Context | None = None, samples: int = 0) -> None:
         self.scene, self.width, self.height, self.camera_name = scene, width, height, camera
         camera_for(camera, scene.places, 0.0, width, height)  # validates the preset name
+        self._fixed_camera: Camera | None = None
         self._own_ctx = ctx is None
         self.ctx = ctx = ctx or create_context()
         # ``samples`` > 0: multisampled drawing, resolved into ``_resolve`` before the
@@ -74,7 +75,8 @@ class Renderer:
 
         # Unit primitives, each with a dynamic instance buffer, drawn lit and as shadows.
         self._prims = {}
-        unit = {"sphere": meshes.unit_sphere(), "cylinder": meshes.unit_cylinder(), "box": meshes.unit_cube()}
+        unit = {"sphere": meshes.unit_sphere(), "hemisphere": meshes.unit_hemisphere(),
+                "cylinder": meshes.unit_cylinder(), "box": meshes.unit_cube()}
         for name, mesh in unit.items():
             ibo = ctx.buffer(reserve=scene.max_instances * INSTANCE_FLOATS * 4, dynamic=True)
             m = self._mesh(mesh)
@@ -172,7 +174,12 @@ class Renderer:
 
     # --- per frame -------------------------------------------------------------------
     def camera(self, t: float) -> Camera:
-        return camera_for(self.camera_name, self.scene.places, t, self.width, self.height)
+        """The camera at ``t`` (s); a fixed preset's is computed once (0.8 ms a frame saved)."""
+        if self.camera_name in MOVING_CAMERAS:
+            return camera_for(self.camera_name, self.scene.places, t, self.width, self.height)
+        if self._fixed_camera is None:
+            self._fixed_camera = camera_for(self.camera_name, self.scene.places, 0.0, self.width, self.height)
+        return self._fixed_camera
 
     def frame(self, t: float, out: np.ndarray | None = None) -> np.ndarray:
         """Render the picture at ``t`` (s) and read it back into ``out`` or else into
@@ -308,17 +315,16 @@ class Renderer:
             alpha = np.clip(1.0 - ages / C.TRAIL_S, 0.0, 1.0) * 0.95
             p0, p1 = pts[:-1], pts[1:]
             a0, a1 = alpha[:-1], alpha[1:]
-            d = p1 - p0
-            v = np.zeros((len(p0), 6, 11), dtype=np.float32)
+            v = np.empty((len(p0), 6, 11), dtype=np.float32)
             # Corners (start, -1), (start, +1), (end, -1) and (end, -1), (start, +1),
             # (end, +1): two triangles per segment; each knows its segment's direction.
-            for c, (pos, side, alp) in enumerate(((p0, -1.0, a0), (p0, 1.0, a0), (p1, -1.0, a1),
-                                                 (p1, -1.0, a1), (p0, 1.0, a0), (p1, 1.0, a1))):
-                v[:, c, 0:3] = pos
-                v[:, c, 3:6] = pos + d
-                v[:, c, 6] = side
-                v[:, c, 7:10] = rgb
-                v[:, c, 10] = alp
+            start = np.array([True, True, False, False, True, False])
+            pos = np.where(start[None, :, None], p0[:, None, :], p1[:, None, :])
+            v[:, :, 0:3] = pos
+            v[:, :, 3:6] = pos + (p1 - p0)[:, None, :]
+            v[:, :, 6] = (-1.0, 1.0, -1.0, -1.0, 1.0, 1.0)
+            v[:, :, 7:10] = rgb
+            v[:, :, 10] = np.where(start[None, :], a0[:, None], a1[:, None])
             parts.append(v.reshape(-1, 11))
         if not parts:
             return 0

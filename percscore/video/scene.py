@@ -18,7 +18,7 @@ from percscore.types import Performance
 from percscore.video import video_constants as C
 
 INSTANCE_FLOATS = 19
-PRIMITIVES: tuple[str, ...] = ("sphere", "cylinder", "box")
+PRIMITIVES: tuple[str, ...] = ("sphere", "hemisphere", "cylinder", "box")
 # Geom groups drawn by the scene itself: the floor (a plane with a grid) and the drums,
 # modelled from percscore.instrument.place_drums (the same placement physics uses) with a
 # proper kettle, head and counterhoop rather than the simulator's collision proxies.
@@ -29,12 +29,14 @@ COLOR_BY: tuple[str, ...] = ("location", "mode")
 @dataclass(frozen=True)
 class _Batch:
     """Geoms drawn with one unit primitive: geom indices, per-instance scale and colour,
-    and (for capsule caps) an offset along the geom's local z, in m."""
+    and (for capsule caps) an offset along the geom's local z, in m, and whether the cap
+    faces -z (drawn turned half a turn about the geom's x axis)."""
 
     geom: np.ndarray     # (n,) int
     scale: np.ndarray    # (n, 3)
     rgba: np.ndarray     # (n, 4)
     z_offset: np.ndarray  # (n,)
+    flip: np.ndarray     # (n,) bool
 
 
 @dataclass(frozen=True)
@@ -75,7 +77,7 @@ class Scene:
         tl = p.timeline
         self.places: tuple[DrumPlacement, ...] = place_drums(tl.drums, tl.setup) if tl.drums else ()
         own = OWN_GROUPS if self.places else frozenset({"floor"})
-        rows: dict[str, list[tuple[int, tuple[float, float, float], tuple[float, ...], float]]] = {
+        rows: dict[str, list[tuple[int, tuple[float, float, float], tuple[float, ...], float, bool]]] = {
             k: [] for k in PRIMITIVES}
         for gi, g in enumerate(p.geoms):
             if g.group in own or g.kind == "plane":
@@ -83,19 +85,22 @@ class Scene:
             s = tuple(float(x) for x in g.size)
             rgba = tuple(float(x) for x in g.rgba)
             if g.kind == "sphere":
-                rows["sphere"].append((gi, (s[0], s[0], s[0]), rgba, 0.0))
+                rows["sphere"].append((gi, (s[0], s[0], s[0]), rgba, 0.0, False))
             elif g.kind == "ellipsoid":
-                rows["sphere"].append((gi, s, rgba, 0.0))
+                rows["sphere"].append((gi, s, rgba, 0.0, False))
             elif g.kind == "box":
-                rows["box"].append((gi, s, rgba, 0.0))
+                rows["box"].append((gi, s, rgba, 0.0, False))
             elif g.kind == "cylinder":
-                rows["cylinder"].append((gi, (s[0], s[0], s[1]), rgba, 0.0))
+                rows["cylinder"].append((gi, (s[0], s[0], s[1]), rgba, 0.0, False))
             elif g.kind == "capsule":
-                # A capsule is a cylinder plus a sphere at each end of its axis: drawing it
-                # as three instances keeps the caps round under instanced scaling.
-                rows["cylinder"].append((gi, (s[0], s[0], s[1]), rgba, 0.0))
-                rows["sphere"].append((gi, (s[0], s[0], s[0]), rgba, s[1]))
-                rows["sphere"].append((gi, (s[0], s[0], s[0]), rgba, -s[1]))
+                # A capsule is a cylinder plus a round cap at each end of its axis: three
+                # instances keep the caps round under instanced scaling.  Each cap is the
+                # outer half of a sphere: the inner half lies inside the cylinder (or the
+                # other cap), never seen nor casting a shadow of its own, and drawing it
+                # cost a third of the body's triangles.
+                rows["cylinder"].append((gi, (s[0], s[0], s[1]), rgba, 0.0, False))
+                rows["hemisphere"].append((gi, (s[0], s[0], s[0]), rgba, s[1], False))
+                rows["hemisphere"].append((gi, (s[0], s[0], s[0]), rgba, -s[1], True))
             else:
                 raise ValueError(f"geom {g.name!r}: cannot draw kind {g.kind!r}")
         self.batches: dict[str, _Batch] = {}
@@ -105,6 +110,7 @@ class Scene:
                 scale=np.array([x[1] for x in r], dtype=np.float64).reshape(-1, 3),
                 rgba=np.array([x[2] for x in r], dtype=np.float64).reshape(-1, 4),
                 z_offset=np.array([x[3] for x in r], dtype=np.float64),
+                flip=np.array([x[4] for x in r], dtype=bool),
             )
         self._hip = self._find_hip()
         self.max_instances = max([len(b.geom) for b in self.batches.values()] + [1]) + 4
@@ -140,6 +146,9 @@ class Scene:
             if n:
                 mat = mat_all[b.geom]  # (n, 3, 3), columns are the geom's axes in the lab
                 pos = pos_all[b.geom] + mat[:, :, 2] * b.z_offset[:, None]
+                if b.flip.any():  # half a turn about local x: y and z reversed, still a rotation
+                    mat = mat.copy()
+                    mat[b.flip, :, 1:3] *= -1.0
                 a[:, 0:3] = pos
                 a[:, 3:12] = np.transpose(mat, (0, 2, 1)).reshape(n, 9)  # c0, c1, c2
                 a[:, 12:15] = b.scale

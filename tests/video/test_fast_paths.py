@@ -33,6 +33,15 @@ def test_unit_primitives_are_closed_and_wound_outward(make):
     assert set(edges) == {(b, a) for a, b in edges}
 
 
+def test_a_capsule_cap_is_the_outer_half_of_the_sphere_wound_outward():
+    cap = meshes.unit_hemisphere().reshape(-1, 3, 9)[:, :, 0:3].astype(np.float64)
+    sphere = {tuple(np.round(p, 6)) for p in meshes.unit_sphere()[:, 0:3].astype(np.float64)}
+    assert {tuple(np.round(p, 6)) for p in cap.reshape(-1, 3)} == {p for p in sphere if p[2] >= -1e-9}
+    assert (cap[:, :, 2] >= -1e-6).all()
+    n = np.cross(cap[:, 1] - cap[:, 0], cap[:, 2] - cap[:, 0])
+    assert (np.einsum("ij,ij->i", n, cap.mean(axis=1)) > 0).all()
+
+
 def test_culled_body_looks_as_drawn_without_culling(perf):
     """The culled faces were all hidden: the same frame drawn with culling switched off
     (every face drawn) differs in no pixel but ties between touching solids."""

@@ -16,7 +16,9 @@ def test_geoms_map_to_instanced_primitives(perf):
     s = Scene(perf)
     kinds = [g.kind for g in perf.geoms if g.group not in ("floor", "drum", "hoop", "bowl")]
     n_caps = kinds.count("capsule")
-    assert len(s.batches["sphere"].geom) == kinds.count("sphere") + kinds.count("ellipsoid") + 2 * n_caps
+    assert len(s.batches["sphere"].geom) == kinds.count("sphere") + kinds.count("ellipsoid")
+    assert len(s.batches["hemisphere"].geom) == 2 * n_caps  # a capsule's caps: the outer halves
+    assert s.batches["hemisphere"].flip.sum() == n_caps and not s.batches["sphere"].flip.any()
     assert len(s.batches["cylinder"].geom) == kinds.count("cylinder") + n_caps
     assert len(s.batches["box"].geom) == kinds.count("box")
     # The simulator's floor plane and drum proxies are replaced by the scene's own.
@@ -34,9 +36,16 @@ def test_capsule_caps_sit_at_the_ends_of_its_axis(perf):
     pos_i, mat_i = perf.frame_poses(i)
     axis = mat_i[gi][:, 2]
     ends = {tuple(np.round(pos_i[gi] + sgn * half * axis, 5)) for sgn in (-1, 1)}
-    spheres = inst["sphere"]
-    found = {tuple(np.round(r[0:3].astype(np.float64), 5)) for r in spheres if abs(r[12] - radius) < 1e-6}
-    assert all(any(np.allclose(e, f, atol=1e-5) for f in found) for e in ends)
+    caps = [r for r in inst["hemisphere"] if abs(r[12] - radius) < 1e-6]
+    for sgn in (-1, 1):
+        end = pos_i[gi] + sgn * half * axis
+        cap = [r for r in caps if np.allclose(r[0:3], end, atol=1e-5)]
+        assert len(cap) == 1
+        # The cap's local z (its pole) points out of the capsule, and its axes stay a
+        # rotation (det +1: the mesh's winding, which culling relies on, is kept).
+        R = cap[0][3:12].astype(np.float64).reshape(3, 3).T
+        assert np.allclose(R[:, 2], sgn * axis, atol=1e-6)
+        assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-5)
     # Rotation columns are the geom's axes; scale is (r, r, half-length) for the shaft.
     cyl = inst["cylinder"]
     row = [r for r in cyl if np.allclose(r[0:3], pos_i[gi], atol=1e-6)][0]

@@ -65,12 +65,14 @@ QUICK = Sizes(compile_strokes=400, physics_s=2.0, video_s=0.5, sound_s=2.0, end_
               memory_long_s=4.0, width=320, height=180)
 
 
-def memory_10min_estimate(short_s: float, long_s: float) -> dict:
+def memory_10min_estimate(short_s: float, long_s: float, *, width: int = 1280, height: int = 720) -> dict:
     """Peak memory of a 10-minute piece, extrapolated from two measured renders.
 
     Renders the exercise at ``short_s`` and ``long_s`` seconds, each in a fresh process
-    (score -> MP4 with sound, 320x180: the frame size does not grow with the piece), and
-    measures the peak of each stage of the render separately (compile + plan, physics,
+    (score -> MP4 with sound at ``width`` x ``height``, the render's default frame size:
+    the frame size does not grow with the piece, but the video stage's fixed part — frame
+    buffers, the encoder's look-ahead — does grow with it, and at 320x180 it hid ~140 MiB
+    that a real 10-minute render at 1280x720 needed), and measures the peak of each stage of the render separately (compile + plan, physics,
     sound, video: see memory_probe).  Each stage's peak is extended along the straight
     line through its two measurements to 600 s, and the estimate is the largest of them.
 
@@ -83,7 +85,7 @@ def memory_10min_estimate(short_s: float, long_s: float) -> dict:
     """
     from percscore.bench.memory_probe import probe
 
-    a, b = probe(short_s), probe(long_s)
+    a, b = probe(short_s, width=width, height=height), probe(long_s, width=width, height=height)
     span = long_s - short_s
 
     def extend(pa: float, pb: float) -> tuple[float, float]:
@@ -171,7 +173,8 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
     rss["after_end_to_end_mb"] = current_rss_mb()
 
     log(f"memory: fresh renders of {sz.memory_short_s:g} s and {sz.memory_long_s:g} s, extrapolated to 10 min")
-    stage("memory", lambda: memory_10min_estimate(sz.memory_short_s, sz.memory_long_s))
+    stage("memory", lambda: memory_10min_estimate(sz.memory_short_s, sz.memory_long_s, width=sz.width,
+                                                  height=sz.height))
 
     # The same rates per CPU second (this process, all threads): less sensitive to other
     # work on the machine than wall time; a stage using several threads can exceed its wall rate

@@ -1,16 +1,16 @@
 """Peak memory of one render, measured in a fresh process.
 
-    python -m percscore.bench.memory_probe SECONDS WIDTH HEIGHT
-    python -m percscore.bench.memory_probe --estimate [SHORT LONG]
+    python -m percscore.bench.memory_probe SECONDS [WxH]
+    python -m percscore.bench.memory_probe [--estimate SHORT LONG] [WxH]
 
 The first form renders the bench exercise of SECONDS (scenarios.exercise) to MP4 with
-sound at WIDTH x HEIGHT through ``percscore render``'s code path and prints one JSON line
+sound at WxH (default 1280x720) through ``percscore render``'s code path and prints one JSON line
 ``{"seconds": ..., "peak_rss_mb": ..., "stage_peak_mb": {"compile+plan": ..., "physics": ...,
 "sound": ..., "video": ...}}`` (each stage's own peak; null where the peak cannot be reset).  A fresh process, so nothing else the bench did
 (other stages, caches) is in the figure.  :func:`probe` runs it.
 
-The second runs only the memory part of ``percscore bench``: two such probes (10 s and
-30 s unless given) and the 10-minute extrapolation, printed as one JSON line with the
+The second (also with no SECONDS) runs only the memory part of ``percscore bench``: two
+such probes (10 s and 30 s unless given) and the 10-minute extrapolation, printed as one JSON line with the
 same keys as the bench's ``memory_*`` figures.
 """
 
@@ -23,13 +23,13 @@ import tempfile
 from pathlib import Path
 
 
-def probe(seconds: float, *, width: int = 320, height: int = 180, timeout_s: float = 1800.0) -> dict:
+def probe(seconds: float, *, width: int = 1280, height: int = 720, timeout_s: float = 1800.0) -> dict:
     """Peak RSS (MiB) of a fresh process rendering a ``seconds``-long exercise to MP4:
     ``{"seconds", "peak_rss_mb", "stage_peak_mb"}`` (see :func:`_main`).
 
     Raises subprocess.CalledProcessError (with the child's stderr) if the render fails."""
-    r = subprocess.run([sys.executable, "-m", "percscore.bench.memory_probe", f"{seconds:g}", str(width),
-                        str(height)], capture_output=True, text=True, timeout=timeout_s, check=True)
+    r = subprocess.run([sys.executable, "-m", "percscore.bench.memory_probe", f"{seconds:g}", f"{width}x{height}"],
+                       capture_output=True, text=True, timeout=timeout_s, check=True)
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
@@ -60,19 +60,38 @@ class _StagePeaks:
             self.ok = reset_peak_rss()
 
 
+def _parser():
+    import argparse
+
+    from percscore.cli.argtypes import video_size
+
+    p = argparse.ArgumentParser(
+        prog="python -m percscore.bench.memory_probe",
+        description="Peak memory (MiB) of one render of the bench exercise in this fresh process, "
+                    "or (--estimate) the bench's 10-minute extrapolation from two such renders.")
+    p.add_argument("seconds", nargs="?", type=float, help="length of the exercise to render (s)")
+    p.add_argument("size", nargs="?", type=video_size, default=(1280, 720), metavar="WxH",
+                   help="video frame size (default 1280x720, the render's default)")
+    p.add_argument("--estimate", nargs=2, type=float, metavar=("SHORT", "LONG"),
+                   help="probe SHORT and LONG seconds in two fresh processes and extrapolate to 10 minutes")
+    return p
+
+
 def _main(argv: list[str]) -> int:
-    if argv and argv[0] == "--estimate":
+    args = _parser().parse_args(argv)
+    if args.estimate is not None or args.seconds is None:
         from percscore.bench import FULL, memory_10min_estimate
 
-        short, long = (float(argv[1]), float(argv[2])) if len(argv) >= 3 else (FULL.memory_short_s, FULL.memory_long_s)
-        print(json.dumps(memory_10min_estimate(short, long), sort_keys=True))
+        short, long = args.estimate if args.estimate is not None else (FULL.memory_short_s, FULL.memory_long_s)
+        w, h = args.size
+        print(json.dumps(memory_10min_estimate(short, long, width=w, height=h), sort_keys=True))
         return 0
     from percscore.bench import scenarios
     from percscore.bench.measure import peak_rss_mb
     from percscore.cli.commands.render import Job, render_one
     from percscore.errors import PercscoreError
 
-    seconds, width, height = float(argv[0]), int(argv[1]), int(argv[2])
+    seconds, (width, height) = args.seconds, args.size
     with tempfile.TemporaryDirectory(prefix="percscore-memprobe-") as tmp:
         score = Path(tmp) / "probe.pscore"
         score.write_text(scenarios.exercise(seconds), encoding="utf-8")

@@ -112,3 +112,16 @@ def test_a_rejected_scenario_is_reported_and_the_rest_still_measured(monkeypatch
     assert "physics_realtime_factor" not in doc["targets"]
     table = format_table(doc)
     assert "not measured" in table and "error in the physics scenario:" in table
+
+
+def test_memory_probe_command_line_explains_itself_and_rejects_a_bad_size():
+    import subprocess
+    import sys
+
+    ok = subprocess.run([sys.executable, "-m", "percscore.bench.memory_probe", "--help"],
+                        capture_output=True, text=True, timeout=120)
+    assert ok.returncode == 0 and "--estimate SHORT LONG" in ok.stdout and "1280x720" in ok.stdout
+    bad = subprocess.run([sys.executable, "-m", "percscore.bench.memory_probe", "3", "1281x720"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    assert "size must be even numbers" in bad.stderr

@@ -67,7 +67,7 @@ class Mp4Writer:
         vs.codec_context.color_primaries = 1
         vs.codec_context.color_trc = 1
         vs.codec_context.thread_type = "AUTO"
-        vs.codec_context.thread_count = 0  # x264 picks one per core; output stays deterministic
+        vs.codec_context.thread_count = C.X264_THREADS
         self.video = vs
         self.n_frames = n_frames
         self._k = 0
@@ -163,39 +163,54 @@ class Mp4Writer:
             self._a_thread.join()
             self._a_thread = None
 
-    # RGB frames come from a small pool of PyAV frames that the caller fills in place
+    # RGB frames come from small pools of PyAV frames that the caller fills in place
     # (``buffer()`` then ``push()``): the renderer reads its RGBA framebuffer straight into a
     # frame's plane, where ``VideoFrame.from_ndarray`` cost a fresh 2.7 MB frame and a copy
     # per 720p picture (0.65 ms vs none; measured).  swscale's RGBA -> yuv420p gives the
-    # very bytes of its RGB -> yuv420p (alpha ignored), 0.25 ms sooner.  A frame goes back to the pool once it
-    # is converted to yuv420p (x264 copies its input, so the yuv frame need not be kept).
+    # very bytes of its RGB -> yuv420p (alpha ignored), 0.25 ms sooner.  ``add()`` copies an
+    # RGB picture into an rgb24 frame (copying it into RGBA, 3 of every 4 bytes, is a
+    # strided copy: 7.7 ms at 720p).  A frame goes back to its pool once converted to
+    # yuv420p (x264 copies its input, so the yuv frame need not be kept).
+    _FORMATS = {3: "rgb24", 4: "rgba"}
+
     def _make_pool(self, n: int) -> None:
-        self._free: queue.Queue = queue.Queue()
-        for _ in range(n):
-            self._free.put(av.VideoFrame(self.video.width, self.video.height, "rgba"))
+        self._pool_size = n
+        self._pools: dict[str, queue.Queue] = {f: queue.Queue() for f in self._FORMATS.values()}
+        self._made = {f: 0 for f in self._FORMATS.values()}
         self._filling: av.VideoFrame | None = None
         # One scaler for the whole file (a frame's own ``reformat`` sets one up per frame).
         self._reformatter = VideoReformatter()
 
-    def buffer(self) -> np.ndarray:
-        """A free frame's pixels as a writable (H, W, 4) uint8 RGBA array to draw into
-        (the alpha channel is ignored); hand it to the encoder with :meth:`push` before
-        asking for the next one.  Waits while the encoder is a few frames behind."""
+    def buffer(self, channels: int = 4) -> np.ndarray:
+        """A free frame's pixels as a writable (H, W, channels) uint8 array to draw into:
+        4 = RGBA (the alpha channel is ignored), 3 = RGB.  Hand it to the encoder with
+        :meth:`push` before asking for the next one.  Waits while the encoder is a few
+        frames behind."""
+        if self._filling is not None and self._view_shape(self._filling)[2] != channels:
+            raise RuntimeError("buffer() asked again before push(), with another channel count")
         if self._filling is None:
+            fmt = self._FORMATS[channels]
+            pool = self._pools[fmt]
+            if pool.empty() and self._made[fmt] < self._pool_size:
+                self._made[fmt] += 1
+                pool.put(av.VideoFrame(self.video.width, self.video.height, fmt))
             while True:
                 self._raise_worker_error()
                 try:
-                    self._filling = self._free.get(timeout=0.1)
+                    self._filling = pool.get(timeout=0.1)
                     break
                 except queue.Empty:
                     continue
         return self._plane_view(self._filling)
 
+    def _view_shape(self, frame: av.VideoFrame) -> tuple[int, int, int]:
+        return self.video.height, self.video.width, 4 if frame.format.name == "rgba" else 3
+
     def _plane_view(self, frame: av.VideoFrame) -> np.ndarray:
         plane = frame.planes[0]
-        w, h = self.video.width, self.video.height
+        shape = self._view_shape(frame)
         # Rows may be padded to the plane's alignment: the view keeps its line size.
-        return np.ndarray((h, w, 4), dtype=np.uint8, buffer=plane, strides=(plane.line_size, 4, 1))
+        return np.ndarray(shape, dtype=np.uint8, buffer=plane, strides=(plane.line_size, shape[2], 1))
 
     def push(self) -> None:
         """Encode the frame last returned by :meth:`buffer`, in order."""
@@ -210,14 +225,14 @@ class Mp4Writer:
 
     def add(self, rgb: np.ndarray) -> None:
         """Queue one (H, W, 3) uint8 RGB frame (copied at once: the caller may reuse it)."""
-        np.copyto(self.buffer()[:, :, 0:3], rgb)
+        np.copyto(self.buffer(3), rgb)
         self.push()
 
     def _encode(self, rgb_frame: av.VideoFrame) -> None:
         try:
             frame = self._reformatter.reformat(rgb_frame, format="yuv420p", dst_colorspace="ITU709")
         finally:
-            self._free.put(rgb_frame)
+            self._pools[rgb_frame.format.name].put(rgb_frame)
         frame.pts = self._k
         frame.time_base = self.video.codec_context.time_base
         for pkt in self.video.encode(frame):

@@ -136,6 +136,8 @@ X264_CRF = "20"
 # ms per frame) for the same luma PSNR (47.22 dB against the rendered frames) and a 6.6 %
 # larger file; the scene's motion is a few small solids over a still background.
 X264_PARAMS = "subme=1"
+# x264's threads (0: x264 picks ~1.5 per core).
+X264_THREADS = 0
 GOP_S = 2.0
 AAC_BITRATE = 192_000
 AAC_FRAME = 1024  # samples per AAC frame

@@ -83,7 +83,7 @@ def render_video(performance: Performance, out_path: str | Path, *, audio: Audio
         raise PercscoreError(Diagnostic(
             str(out_path), 0, 0, f"a {n / float(f):.0f} s GIF at {width}x{height} and {float(f):g} fps is too large "
             f"({n} frames)", hint="GIFs are for short loops: lower --size or --fps, or write an .mp4"))
-    with atomic_path(out_path) as tmp, Renderer(scene, width, height, camera) as r:
+    with atomic_path(out_path) as tmp, Renderer(scene, width, height, camera, yuv=not gif) as r:
         if gif:
             def frames():
                 for k in range(n):
@@ -95,7 +95,7 @@ def render_video(performance: Performance, out_path: str | Path, *, audio: Audio
         w = Mp4Writer(tmp, width, height, f, audio=audio, n_frames=n)
         try:
             for k in range(n):
-                r.frame(float(k / f), out=w.buffer())  # drawn straight into the encoder's frame
+                r.frame(float(k / f), out=w.buffer("vuya"))  # drawn straight into the encoder's frame
                 w.push()
                 if progress:
                     progress((k + 1) / n)

@@ -171,25 +171,28 @@ class Mp4Writer:
     # RGB picture into an rgb24 frame (copying it into RGBA, 3 of every 4 bytes, is a
     # strided copy: 7.7 ms at 720p).  A frame goes back to its pool once converted to
     # yuv420p (x264 copies its input, so the yuv frame need not be kept).
-    _FORMATS = {3: "rgb24", 4: "rgba"}
+    _CHANNELS = {"rgb24": 3, "rgba": 4, "vuya": 4}
 
     def _make_pool(self, n: int) -> None:
         self._pool_size = n
-        self._pools: dict[str, queue.Queue] = {f: queue.Queue() for f in self._FORMATS.values()}
-        self._made = {f: 0 for f in self._FORMATS.values()}
+        self._pools: dict[str, queue.Queue] = {f: queue.Queue() for f in self._CHANNELS}
+        self._made = {f: 0 for f in self._CHANNELS}
         self._filling: av.VideoFrame | None = None
         # One scaler for the whole file (a frame's own ``reformat`` sets one up per frame).
         self._reformatter = VideoReformatter()
 
-    def buffer(self, channels: int = 4) -> np.ndarray:
+    def buffer(self, pixel_format: str = "rgba") -> np.ndarray:
         """A free frame's pixels as a writable (H, W, channels) uint8 array to draw into:
-        4 = RGBA (the alpha channel is ignored), 3 = RGB.  Hand it to the encoder with
-        :meth:`push` before asking for the next one.  Waits while the encoder is a few
-        frames behind."""
-        if self._filling is not None and self._view_shape(self._filling)[2] != channels:
-            raise RuntimeError("buffer() asked again before push(), with another channel count")
+        "rgba" (4 channels; alpha ignored), "rgb24" (3), or "vuya" (4: BT.709 limited-range
+        V, U, Y and an ignored alpha, as ``Renderer(yuv=True)`` draws).  Hand it to the
+        encoder with :meth:`push` before asking for the next one.  Waits while the encoder
+        is a few frames behind."""
+        if pixel_format not in self._CHANNELS:
+            raise ValueError(f"pixel_format must be one of {', '.join(self._CHANNELS)}, got {pixel_format!r}")
+        if self._filling is not None and self._filling.format.name != pixel_format:
+            raise RuntimeError("buffer() asked again before push(), with another pixel format")
         if self._filling is None:
-            fmt = self._FORMATS[channels]
+            fmt = pixel_format
             pool = self._pools[fmt]
             if pool.empty() and self._made[fmt] < self._pool_size:
                 self._made[fmt] += 1
@@ -204,7 +207,7 @@ class Mp4Writer:
         return self._plane_view(self._filling)
 
     def _view_shape(self, frame: av.VideoFrame) -> tuple[int, int, int]:
-        return self.video.height, self.video.width, 4 if frame.format.name == "rgba" else 3
+        return self.video.height, self.video.width, self._CHANNELS[frame.format.name]
 
     def _plane_view(self, frame: av.VideoFrame) -> np.ndarray:
         plane = frame.planes[0]
@@ -225,12 +228,16 @@ class Mp4Writer:
 
     def add(self, rgb: np.ndarray) -> None:
         """Queue one (H, W, 3) uint8 RGB frame (copied at once: the caller may reuse it)."""
-        np.copyto(self.buffer(3), rgb)
+        np.copyto(self.buffer("rgb24"), rgb)
         self.push()
 
     def _encode(self, rgb_frame: av.VideoFrame) -> None:
         try:
-            frame = self._reformatter.reformat(rgb_frame, format="yuv420p", dst_colorspace="ITU709")
+            if rgb_frame.format.name == "vuya":  # already BT.709 Y'CbCr: repack and subsample only
+                frame = self._reformatter.reformat(rgb_frame, format="yuv420p", src_colorspace="ITU709",
+                                                   dst_colorspace="ITU709")
+            else:
+                frame = self._reformatter.reformat(rgb_frame, format="yuv420p", dst_colorspace="ITU709")
         finally:
             self._pools[rgb_frame.format.name].put(rgb_frame)
         frame.pts = self._k

@@ -36,11 +36,12 @@ class Renderer:
     """Draws a :class:`Scene` into an RGB frame of ``width`` x ``height`` pixels.
 
     ``frame(t)`` returns the (height, width, 3) uint8 picture at time ``t`` (s); the array
-    is a buffer reused by the next call (copy it to keep it).
+    is a buffer reused by the next call (copy it to keep it).  With ``yuv=True`` its
+    pixels are BT.709 Y'CbCr bytes in V, U, Y order (for the encoder), not RGB.
     """
 
     def __init__(self, scene: Scene, width: int, height: int, camera: str = "front",
-                 ctx: moderngl.Context | None = None, samples: int = 0) -> None:
+                 ctx: moderngl.Context | None = None, samples: int = 0, yuv: bool = False) -> None:
         self.scene, self.width, self.height, self.camera_name = scene, width, height, camera
         camera_for(camera, scene.places, 0.0, width, height)  # validates the preset name
         self._fixed_camera: Camera | None = None
@@ -68,9 +69,19 @@ class Renderer:
         self._bg_key: tuple | None = None
         self.buffer = np.empty((height, width, 3), dtype=np.uint8)
 
-        self.progs = {m: ctx.program(*shaders.solid_sources(m)) for m in shaders.SOLID_MODES}
-        self.trail_prog = ctx.program(vertex_shader=shaders.TRAIL_VS, fragment_shader=shaders.TRAIL_FS)
-        self.overlay_prog = ctx.program(vertex_shader=shaders.OVERLAY_VS, fragment_shader=shaders.OVERLAY_FS)
+        # ``yuv``: every pass writes its colour as BT.709 limited-range Y'CbCr in V, U, Y, A
+        # byte order (shaders.vuya_fragment), for the H.264 encoder: swscale then only
+        # repacks and subsamples it to yuv420p (1.9 ms at 720p) instead of converting
+        # R'G'B' (3.0 ms; measured).  The frames it returns are those bytes, not RGB.
+        self.yuv = yuv
+        frag = shaders.vuya_fragment if yuv else (lambda src: src)
+        self._clear_color = shaders.vuya_color(C.BACKGROUND) if yuv else C.BACKGROUND
+        self.progs = {}
+        for m in shaders.SOLID_MODES:
+            vs, fs = shaders.solid_sources(m)
+            self.progs[m] = ctx.program(vertex_shader=vs, fragment_shader=frag(fs))
+        self.trail_prog = ctx.program(vertex_shader=shaders.TRAIL_VS, fragment_shader=frag(shaders.TRAIL_FS))
+        self.overlay_prog = ctx.program(vertex_shader=shaders.OVERLAY_VS, fragment_shader=frag(shaders.OVERLAY_FS))
         self._set_lighting()
 
         # Unit primitives, each with a dynamic instance buffer, drawn lit and as shadows.
@@ -274,7 +285,7 @@ class Renderer:
         ctx = self.ctx
         self._bg_fbo.use()
         ctx.viewport = (0, 0, self.width, self.height)
-        ctx.clear(*C.BACKGROUND, 1.0, depth=1.0)
+        ctx.clear(*self._clear_color, 1.0, depth=1.0)
         ctx.disable(moderngl.BLEND)
         self._bg_fbo.depth_mask = False
         self._floor.render(moderngl.TRIANGLES)

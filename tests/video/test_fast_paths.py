@@ -80,3 +80,56 @@ def test_frames_drawn_into_the_encoders_buffer_match_the_renderers(perf, tmp_pat
     assert len(frames) == len(times) and info["width"] == width
     # H.264 at CRF 20 keeps the picture: mean error of a few levels at most.
     assert all(np.abs(f.astype(int) - ref.astype(int)).mean() < 3 for f, ref in zip(frames, own))
+
+
+def _rgb_of_vuya(vuya: np.ndarray) -> np.ndarray:
+    """swscale's BT.709 conversion of (H, W, 4) V, U, Y, A bytes back to RGB (4:4:4)."""
+    import av
+
+    h, w = vuya.shape[:2]
+    f = av.VideoFrame(w, h, "vuya")
+    view = np.ndarray((h, w, 4), np.uint8, buffer=f.planes[0], strides=(f.planes[0].line_size, 4, 1))
+    view[...] = vuya
+    return f.reformat(format="rgb24", src_colorspace="ITU709", dst_colorspace="ITU709").to_ndarray()
+
+
+def test_the_encoders_ycbcr_frames_are_the_rgb_pictures(perf):
+    """A yuv renderer draws the same pictures in BT.709 Y'CbCr: converted back to RGB by
+    FFmpeg they match the RGB renderer's to within the rounding of two 8-bit conversions."""
+    with video.Renderer(video.Scene(perf), 320, 180, "front") as r, \
+            video.Renderer(video.Scene(perf), 320, 180, "front", ctx=r.ctx, yuv=True) as y:
+        for t in (0.2, 0.9, 1.6):
+            rgb = r.frame(t, out=np.empty((180, 320, 3), np.uint8)).astype(float)
+            back = _rgb_of_vuya(y.frame(t, out=np.empty((180, 320, 4), np.uint8))).astype(float)
+            mse = ((rgb - back) ** 2).mean()
+            assert 10 * np.log10(255 ** 2 / mse) > 45
+            assert np.abs(rgb - back).max() <= 8
+    # The clear colour as the shaders would write it: FFmpeg's conversion of the background.
+    import av
+
+    from percscore.video import shaders, video_constants as C
+
+    px = np.full((2, 2, 3), np.round(np.array(C.BACKGROUND) * 255), np.uint8)
+    yuv = av.VideoFrame.from_ndarray(px, format="rgb24").reformat(format="yuv444p", dst_colorspace="ITU709").to_ndarray()
+    v, u, yy = (np.array(shaders.vuya_color(np.round(np.array(C.BACKGROUND) * 255) / 255)) * 255)
+    assert abs(yy - yuv[0, 0, 0]) <= 1 and abs(u - yuv[1, 0, 0]) <= 1 and abs(v - yuv[2, 0, 0]) <= 1  # planes first
+
+
+def test_vuya_fragment_wants_one_colour_output():
+    from percscore.video import shaders
+
+    with pytest.raises(ValueError, match="f_color"):
+        shaders.vuya_fragment("#version 330\nout vec4 colour;\nvoid main() { colour = vec4(1.0); }\n")
+
+
+def test_an_mp4_drawn_in_ycbcr_decodes_to_the_rgb_pictures(perf, tmp_path):
+    out = tmp_path / "v.mp4"
+    video.render_video(perf, out, width=320, height=180, fps=10, camera="side")
+    frames, info = decode(out)
+    assert info["pix_fmt"] == "yuv420p" and len(frames) == video.video_frame_count(perf, 10)
+    with video.Renderer(video.Scene(perf), 320, 180, "side") as r:
+        for k in (3, 11, 17):
+            ref = r.frame(k / 10).astype(float)
+            mse = ((frames[k].astype(float) - ref) ** 2).mean()
+            assert 10 * np.log10(255 ** 2 / mse) > 30  # H.264 at CRF 20 plus 4:2:0 chroma
+            assert np.abs(frames[k].astype(float) - ref).mean() < 2.5

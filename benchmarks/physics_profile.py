@@ -1,0 +1,83 @@
+"""Where one physics pass spends its CPU time: the kinematic layer, the loop's Python, mj_step.
+
+    .venv/bin/python benchmarks/physics_profile.py [--seconds 20] [--top 25] [--default]
+
+Plays ``percscore.bench.scenarios.exercise(seconds)`` once (``correct_timing=False``;
+``--default``: the default, timing-corrected simulate) under cProfile and prints:
+
+* ``initial_posture`` — the kinematic layer (trunk plan, tracked IK, τ_ff) computed
+  for every tick before the loop (cumulative CPU s of ``Controller.initial_posture``);
+* ``mj_step`` — MuJoCo's own stepping (own time of the ``mj_step`` calls);
+* ``loop python`` — everything else in ``_Sim._loop`` (cumulative ``_loop`` minus the
+  ``mj_step`` and ``mj_setState``/``mj_getState`` calls it makes);
+* one pass's CPU time over the simulated time (``x real``), and the profile's top.
+
+Not a test: the figures depend on the machine and its load (cProfile adds its own cost
+to every Python call, more to the many-call parts): compare ratios measured in one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import pstats
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from percscore import dsl, pipeline  # noqa: E402
+from percscore.bench import scenarios  # noqa: E402
+from percscore.physics.simulation import SimSettings, run_simulation  # noqa: E402
+
+
+def _own(st: pstats.Stats, name: str) -> float:
+    """Own (total) time of the built-in functions called ``name`` (e.g. mj_step)."""
+    return sum(v[2] for k, v in st.stats.items() if k[2].rstrip(">").endswith("." + name))
+
+
+def _cum(st: pstats.Stats, name: str) -> float:
+    """Cumulative time of the outermost Python function called ``name`` (a subclass's
+    override calling its base's: the larger of the two)."""
+    return max((v[3] for k, v in st.stats.items() if k[2] == name), default=0.0)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--top", type=int, default=25)
+    ap.add_argument("--default", action="store_true", help="timing-corrected (default) simulate")
+    ap.add_argument("--no-profile", action="store_true", help="CPU time only, no cProfile")
+    a = ap.parse_args()
+    tl = dsl.compile_text(scenarios.exercise(a.seconds), "bench-exercise.pscore")
+    _, traj = pipeline.plan(tl)
+    settings = SimSettings() if a.default else SimSettings(correct_timing=False)
+    run_simulation(tl, traj, settings=settings)   # warm: imports, first-call costs
+    t0 = time.process_time()
+    if a.no_profile:
+        run_simulation(tl, traj, settings=settings)
+        cpu = time.process_time() - t0
+        print(f"cpu {cpu:.3f} s for {float(traj.t[-1]):.1f} s simulated ({cpu / float(traj.t[-1]):.3f} x real)")
+        return 0
+    pr = cProfile.Profile(time.process_time)
+    pr.enable()
+    run_simulation(tl, traj, settings=settings)
+    pr.disable()
+    cpu = time.process_time() - t0
+    st = pstats.Stats(pr)
+    step = _own(st, "mj_step")
+    state = _own(st, "mj_setState") + _own(st, "mj_getState")
+    ip = _cum(st, "initial_posture")
+    loop = _cum(st, "_loop")
+    sim_s = float(traj.t[-1])
+    print(f"one pass (profiled) {cpu:.3f} s CPU for {sim_s:.1f} s simulated ({cpu / sim_s:.3f} x real)")
+    print(f"initial_posture {ip:.3f} s   mj_step {step:.3f} s   loop python {loop - step - state:.3f} s "
+          f"(+ get/setState {state:.3f} s)")
+    st.sort_stats("tottime").print_stats(a.top)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,86 @@
+"""Write tests/physics/data/kinematic_reference.npz: the kinematic layer's and the
+controllers' numbers as computed by the implementation at hand.
+
+    PYTHONPATH=. .venv/bin/python tests/physics/make_kinematic_reference.py
+
+The file in the repository was written by the implementation before the kinematic layer
+and the loop were restructured for speed (commit 8160583); test_kinematic_reference.py
+checks the current code against it (1e-10), so the restructuring is shown to compute
+the same q_t, J#_t, τ_ff offsets and ctrl commands.  Do not regenerate it unless the
+controller is meant to change.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from percscore import pipeline
+from percscore.physics.control import make_controller, prepare_targets
+from percscore.physics.model import build_scene
+from percscore.physics.simulation import SimSettings, _with_preroll
+
+DATA = Path(__file__).parent / "data"
+OUT = DATA / "kinematic_reference.npz"
+CASES = (("short.pscore", "hybrid"), ("short.pscore", "id"), ("short-german.pscore", "hybrid"))
+TICK_STEP = 10         # every 10th tick is stored (keeps the file small)
+APPLY_TICKS = 24       # ticks where apply() is evaluated with a perturbed simulated tip
+
+
+def ticks(T: int) -> np.ndarray:
+    return np.unique(np.r_[np.arange(0, T, TICK_STEP), T - 1])
+
+
+def apply_ticks(T: int) -> np.ndarray:
+    return np.linspace(0, T - 1, APPLY_TICKS).round().astype(int)
+
+
+def x_sim_for(ctl, k: int) -> np.ndarray:
+    """A deterministic simulated felt-centre pair (6,) m near the target of tick k."""
+    rng = np.random.default_rng(k)
+    x = ctl.targets.x_now[k].copy()
+    x[:, 2] += 0.0125   # roughly the felt centre
+    return x.ravel() + rng.normal(0.0, 0.004, 6)
+
+
+def compute(score: str, control: str) -> dict[str, np.ndarray]:
+    tl = pipeline.compile_file(DATA / score)
+    _, traj = pipeline.plan(tl)
+    scene = build_scene(tl)
+    run, _ = _with_preroll(traj)
+    tg = prepare_targets(scene, tl, run, control, SimSettings())
+    ctl = make_controller(control, scene, tg)
+    q0 = ctl.initial_posture()
+    T = len(tg.x)
+    ks = ticks(T)
+    out = dict(T=np.array(T), ticks=ks, q0=q0, q_t=ctl.q_t[ks], pinv_arms=ctl.pinv_arms[ks],
+               trunk_ref=ctl.trunk_ref[ks], trunk_vel=ctl.trunk_vel[ks],
+               plan_poses=ctl.trunk_plan[2], plan_ticks=ctl.trunk_plan[3])
+    if control == "hybrid":
+        out["offset"] = ctl.offset[ks]
+    else:
+        out["u"] = ctl.u[ks]
+    d = mujoco.MjData(scene.model)
+    ak = apply_ticks(T)
+    ctrl = np.empty((len(ak), len(ctl.act)))
+    for i, k in enumerate(ak):
+        ctl.apply(d, int(k), x_sim_for(ctl, int(k)))
+        ctrl[i] = d.ctrl[ctl.act]
+    out["apply_ticks"], out["ctrl"] = ak, ctrl
+    return out
+
+
+def main() -> None:
+    arrays = {}
+    for score, control in CASES:
+        tag = f"{Path(score).stem}-{control}"
+        for key, val in compute(score, control).items():
+            arrays[f"{tag}/{key}"] = val
+    np.savez_compressed(OUT, **arrays)
+    print(OUT, OUT.stat().st_size, "bytes")
+
+
+if __name__ == "__main__":
+    main()

@@ -98,36 +98,50 @@ def full_pinv(arms: np.ndarray) -> np.ndarray:
     return P
 
 
-def _skew(a: np.ndarray) -> np.ndarray:
-    """(..., 3) -> (..., 3, 3) cross-product matrices."""
-    K = np.zeros(a.shape[:-1] + (3, 3))
-    K[..., 0, 1], K[..., 0, 2] = -a[..., 2], a[..., 1]
-    K[..., 1, 0], K[..., 1, 2] = a[..., 2], -a[..., 0]
-    K[..., 2, 0], K[..., 2, 1] = -a[..., 1], a[..., 0]
-    return K
+# Cyclic index pairs: (a x b)_c = a_{c+1} b_{c+2} - a_{c+2} b_{c+1}.
+_C1 = np.array([1, 2, 0])
+_C2 = np.array([2, 0, 1])
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b over the last axis (np.cross without its axis bookkeeping, which dominates
-    for the small arrays here)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a1 * b2 - a2 * b1
-    out[..., 1] = a2 * b0 - a0 * b2
-    out[..., 2] = a0 * b1 - a1 * b0
-    return out
+    """a x b over the last axis, (..., 3): four gathers and three products, each over the
+    whole array (np.cross's axis bookkeeping dominates for the small arrays here)."""
+    return a[..., _C1] * b[..., _C2] - a[..., _C2] * b[..., _C1]
 
 
-def _turn(R: np.ndarray, i: int, s: np.ndarray, c: np.ndarray) -> None:
-    """R <- R Rot_i(angle) in place, for frames R (..., 3, 3) and a rotation about the
-    local coordinate axis i with sine s and cosine c (..., 1): column i stays, the next
-    two mix."""
-    j, k = (i + 1) % 3, (i + 2) % 3
-    Rj = R[..., :, j].copy()
-    Rk = R[..., :, k]
-    R[..., :, j] = c * Rj + s * Rk
-    R[..., :, k] = c * Rk - s * Rj
+def _cross0(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b over the FIRST axis (components first: (3, ...))."""
+    return a[_C1] * b[_C2] - a[_C2] * b[_C1]
+
+
+# A symmetric 3x3 matrix stored as its 6 upper entries (00, 01, 02, 11, 12, 22) along the
+# first axis: the products whose sums are its entries, its diagonal, the full 3x3 from the
+# six, and its cofactors C_rc = A_{r+1,c+1} A_{r+2,c+2} - A_{r+1,c+2} A_{r+2,c+1}.
+_I6 = np.array([0, 0, 0, 1, 1, 2])
+_J6 = np.array([0, 1, 2, 1, 2, 2])
+_DIAG = np.array([0, 3, 5])
+_FULL9 = np.array([0, 1, 2, 1, 3, 4, 2, 4, 5])
+_CF = (np.array([3, 2, 1, 0, 1, 0]), np.array([5, 4, 4, 5, 2, 3]),
+       np.array([4, 1, 2, 2, 0, 1]), np.array([4, 5, 3, 2, 4, 1]))
+
+
+def _inv3_6(A: np.ndarray) -> np.ndarray:
+    """Inverses (6, ...) of symmetric 3x3 matrices given by their 6 upper entries (6, ...),
+    by the adjugate (the cofactor matrix of a symmetric matrix is symmetric)."""
+    a, b, c, d = _CF
+    Cf = A[a] * A[b] - A[c] * A[d]
+    r = 1.0 / (A[0:3] * Cf[0:3]).sum(0)
+    return Cf * r
+
+
+def _sym9(A: np.ndarray) -> np.ndarray:
+    """The full (3, 3, ...) matrices of symmetric ones given by their 6 upper entries."""
+    return A[_FULL9].reshape((3, 3) + A.shape[1:])
+
+
+def _soa_joints(q: np.ndarray) -> np.ndarray:
+    """The arm joints of N poses q (N, 17) as (7, 2N), arms interleaved (R, L per pose)."""
+    return np.ascontiguousarray(q[:, 3:].reshape(2 * len(q), 7).T)
 
 
 def _turn_cols(cols: list, i: int, s: np.ndarray, c: np.ndarray) -> list:
@@ -138,48 +152,6 @@ def _turn_cols(cols: list, i: int, s: np.ndarray, c: np.ndarray) -> list:
     out[j] = c * cols[j] + s * cols[k]
     out[k] = c * cols[k] - s * cols[j]
     return out
-
-
-def _offset(p: np.ndarray, cols: list, v: np.ndarray, nonzero: tuple[int, ...]) -> np.ndarray:
-    """p + R v for R given by its columns (each (N, 2, 3)) and v (2, 3) per hand, whose
-    components ``nonzero`` are the only ones not 0."""
-    out = p
-    for c in nonzero:
-        out = out + cols[c] * v[:, c, None]
-    return out
-
-
-def _inv3_sym(a00, a01, a02, a11, a12, a22):
-    """Inverse of symmetric 3x3 matrices given by their upper entries (each (...)):
-    (..., 3, 3), by the adjugate."""
-    c00 = a11 * a22 - a12 * a12
-    c01 = a02 * a12 - a01 * a22
-    c02 = a01 * a12 - a02 * a11
-    c11 = a00 * a22 - a02 * a02
-    c12 = a01 * a02 - a00 * a12
-    c22 = a00 * a11 - a01 * a01
-    det = a00 * c00 + a01 * c01 + a02 * c02
-    out = np.empty(a00.shape + (3, 3))
-    r = 1.0 / det
-    out[..., 0, 0] = c00 * r
-    out[..., 0, 1] = out[..., 1, 0] = c01 * r
-    out[..., 0, 2] = out[..., 2, 0] = c02 * r
-    out[..., 1, 1] = c11 * r
-    out[..., 1, 2] = out[..., 2, 1] = c12 * r
-    out[..., 2, 2] = c22 * r
-    return out
-
-
-def _gram(G: np.ndarray, W: np.ndarray | None, eps: float) -> np.ndarray:
-    """(G W G^T + eps I)^-1 for G (..., 3, n) (rows: 3 task directions), W (..., n) or None."""
-    GW = G if W is None else G * W[..., None, :]
-    a00 = (GW[..., 0, :] * G[..., 0, :]).sum(-1) + eps
-    a01 = (GW[..., 0, :] * G[..., 1, :]).sum(-1)
-    a02 = (GW[..., 0, :] * G[..., 2, :]).sum(-1)
-    a11 = (GW[..., 1, :] * G[..., 1, :]).sum(-1) + eps
-    a12 = (GW[..., 1, :] * G[..., 2, :]).sum(-1)
-    a22 = (GW[..., 2, :] * G[..., 2, :]).sum(-1) + eps
-    return _inv3_sym(a00, a01, a02, a11, a12, a22)
 
 
 def _quat_mat(qt: np.ndarray) -> np.ndarray:
@@ -219,10 +191,10 @@ class KinematicLayer:
         self.p_w_arms = self.p_w.copy()
         self.p_w_arms[:3] = 0.0
         self._lam6 = C.IK_DAMPING ** 2 * np.eye(6)
-        self._eps3 = 0.01 * np.eye(3)
         side = (1.0, -1.0)
         self._elbow_offset = self.lua * np.array([[s * ELBOW_OFFSET[0], ELBOW_OFFSET[1], ELBOW_OFFSET[2]]
                                                   for s in side])
+        self._consts: dict[int, dict[str, np.ndarray]] = {}   # per-problem constants by M
         self._build_chain(scene)
         self._q = self.seed()   # the pose of the last forward(), for joints()
 
@@ -238,13 +210,10 @@ class KinematicLayer:
         self._root_R = d.xmat[root].reshape(3, 3).copy()
         self._root_p = d.xpos[root].copy()
         self._th_pos = m.body_pos[thorax].copy()
-        self._th_R = _quat_mat(m.body_quat[thorax])
+        th_R = _quat_mat(m.body_quat[thorax])
         tj = [int(m.dof_jntid[k]) for k in scene.trunk_dof]
         assert all(int(m.jnt_bodyid[j]) == thorax for j in tj), "trunk joints must all be the thorax's"
-        self._t_axis = m.jnt_axis[tj].copy()          # (3, 3) local axes
-        self._t_jpos = m.jnt_pos[tj].copy()
-        self._t_K = _skew(self._t_axis)
-        self._t_KK = self._t_K @ self._t_K
+        t_axis = m.jnt_axis[tj].copy()          # (3, 3) local axes
         # arm bodies, upper arm .. mallet, per hand; their joints in ARM_JOINTS order
         chains = []
         for h in ("R", "L"):
@@ -255,103 +224,151 @@ class KinematicLayer:
                 assert int(m.body_parentid[b]) == a
             chains.append(bodies)
         self._b_pos = np.array([[m.body_pos[b] for b in ch] for ch in chains])            # (2, 4, 3)
-        self._b_R = np.array([[_quat_mat(m.body_quat[b]) for b in ch] for ch in chains])  # (2, 4, 3, 3)
+        b_R = np.array([[_quat_mat(m.body_quat[b]) for b in ch] for ch in chains])        # (2, 4, 3, 3)
         # joints per arm body (the mallet's fulcrum is held at 0: no rotation)
-        self._body_joints = []
-        for bi in range(3):
-            nj = int(m.body_jntnum[chains[0][bi]])
-            self._body_joints.append(nj)
+        self._body_joints = [int(m.body_jntnum[chains[0][bi]]) for bi in range(3)]
         arm_j = np.array([[int(m.dof_jntid[k]) for k in scene.hands[h].dof] for h in ("R", "L")])   # (2, 7)
         for h, ch in zip(range(2), chains):
             adr = [int(m.body_jntadr[b]) for b in ch[:3]]
             flat = [adr[bi] + i for bi in range(3) for i in range(self._body_joints[bi])]
             assert flat == list(arm_j[h]), "arm joints must be the arm bodies' joints in order"
-        self._a_axis = m.jnt_axis[arm_j].copy()       # (2, 7, 3)
-        self._a_jpos = m.jnt_pos[arm_j].copy()
-        self._a_K = _skew(self._a_axis)
-        self._a_KK = self._a_K @ self._a_K
+        a_axis = m.jnt_axis[arm_j].copy()       # (2, 7, 3)
+        # the body (0 upper arm, 1 forearm, 2 hand) whose origin anchors each arm joint
+        self._a_body = np.repeat(np.arange(3), self._body_joints)
         head = (hr.head_geom, scene.hands["L"].head_geom)
         for h, g in zip(("R", "L"), head):
             assert int(m.geom_bodyid[g]) == scene.hands[h].mallet_body
         self._head_pos = np.array([m.geom_pos[g] for g in head])   # (2, 3) in the mallet frame
-        # skip the work of identity body rotations and joints anchored at body origins
-        self._eye = np.eye(3)
-        self._t_jpos_any = bool(np.any(self._t_jpos))
-        self._a_jpos_any = bool(np.any(self._a_jpos))
-        self._b_R_any = [not np.array_equal(self._b_R[:, bi], np.broadcast_to(self._eye, (2, 3, 3))) for bi in range(4)]
-        # Every hinge of this model turns about a coordinate axis of its body (±x, ±y, ±z):
-        # rotating the frame then mixes two of its columns, far cheaper than a 3x3 product
-        # per pose.  (index of the axis, its sign) per joint; None if any hinge is oblique.
+        # The forward kinematics below relies on what model.py builds: every hinge turns
+        # about a coordinate axis of its body (±x, ±y, ±z), anchored at the body's origin,
+        # the bodies are not rotated against their parents, and both arms have the same
+        # axes (up to sign).  Rotating a frame about a coordinate axis then mixes two of
+        # its columns (a few multiply-adds per pose, no general 3x3 products).
         def coord(ax: np.ndarray):
             nz = np.flatnonzero(ax)
             return (int(nz[0]), float(ax[nz[0]])) if len(nz) == 1 and abs(abs(ax[nz[0]]) - 1.0) < 1e-12 else None
-        t_c = [coord(a) for a in self._t_axis]
-        a_c = [[coord(self._a_axis[h, j]) for j in range(7)] for h in range(2)]
-        same = all(a_c[0][j] is not None and a_c[1][j] is not None and a_c[0][j][0] == a_c[1][j][0] for j in range(7))
-        self._coord = (all(c is not None for c in t_c) and same and not self._t_jpos_any and not self._a_jpos_any
-                       and not any(self._b_R_any) and np.array_equal(self._th_R, self._eye))
-        if self._coord:
-            self._b_nz = [tuple(int(c) for c in range(3) if np.any(self._b_pos[:, bi, c])) for bi in range(4)]
-            self._head_nz = tuple(int(c) for c in range(3) if np.any(self._head_pos[:, c]))
-            self._t_ax = [c[0] for c in t_c]
-            self._t_sign = np.array([c[1] for c in t_c])
-            self._a_ax = [a_c[0][j][0] for j in range(7)]
-            self._a_sign = np.array([[a_c[h][j][1] for j in range(7)] for h in range(2)])   # (2, 7)
+        t_c = [coord(a) for a in t_axis]
+        a_c = [[coord(a_axis[h, j]) for j in range(7)] for h in range(2)]
+        eye = np.eye(3)
+        ok = (all(c is not None for c in t_c)
+              and all(a_c[0][j] is not None and a_c[1][j] is not None and a_c[0][j][0] == a_c[1][j][0] for j in range(7))
+              and not np.any(m.jnt_pos[tj]) and not np.any(m.jnt_pos[arm_j])
+              and all(np.array_equal(b_R[h, bi], eye) for h in range(2) for bi in range(4)) and np.array_equal(th_R, eye))
+        if not ok:
+            raise ValueError("the kinematic layer needs hinges about their bodies' coordinate axes, anchored at the "
+                             "body origins, in unrotated bodies (as physics.model builds the percussionist)")
+        # the forearm, hand and mallet offsets are the same for both arms (only the
+        # shoulders are mirrored), so the chain uses them as plain numbers
+        assert np.array_equal(self._b_pos[0, 1:], self._b_pos[1, 1:])
+        self._b_nz = [tuple(int(c) for c in range(3) if np.any(self._b_pos[:, bi, c])) for bi in range(4)]
+        self._head_nz = tuple(int(c) for c in range(3) if np.any(self._head_pos[:, c]))
+        self._t_ax = [c[0] for c in t_c]
+        self._t_sign = np.array([c[1] for c in t_c])
+        self._a_ax = [a_c[0][j][0] for j in range(7)]
+        self._a_sign = np.array([[a_c[h][j][1] for j in range(7)] for h in range(2)])   # (2, 7)
+        # Each arm hinge as it acts on a frame kept as its columns (rows of a (3, 3) array,
+        # ``Fc``): new column b = sum_r rot[b, r] old column r, rot = I + cos C + sin S, with
+        # for a turn about axis i (j, k the next two): the i column kept, j' = c j + s k,
+        # k' = c k - s j.  Products with these 0/±1 patterns are exact, so the mixed columns
+        # are the same numbers as mixing them one by one.
+        self._rot_i, self._rot_c, self._rot_s = np.zeros((3, 7, 3, 3))
+        for j, i in enumerate(self._a_ax):
+            jj, kk = (i + 1) % 3, (i + 2) % 3
+            self._rot_i[j, i, i] = 1.0
+            self._rot_c[j, jj, jj] = self._rot_c[j, kk, kk] = 1.0
+            self._rot_s[j, jj, kk], self._rot_s[j, kk, jj] = 1.0, -1.0
         # the arm joints' metric, posture weights and preferred angles (the same per hand)
         self._w_arm = self.winv[3:10].copy()
         assert np.array_equal(self.winv[3:10], self.winv[10:17])
         self._pw_arm = np.stack([self.p_w[3:10], self.p_w[10:17]])
+        self._kpw_arm = POSTURE_GAIN * self._pw_arm
         self._qpref_arm = np.stack([self.q_pref[3:10], self.q_pref[10:17]])
         self._lo_arm = np.stack([self.lower[3:10], self.lower[10:17]])
         self._hi_arm = np.stack([self.upper[3:10], self.upper[10:17]])
         self._lam2 = C.IK_DAMPING ** 2
 
-    def kinematics(self, q: np.ndarray) -> dict[str, np.ndarray]:
-        """Forward kinematics of N poses q (N, 17): see :meth:`_kinematics_general`."""
-        return self._kinematics_coord(q) if self._coord else self._kinematics_general(q)
+    # --- forward kinematics and the DLS steps, component-major ------------------------
+    # The solvers work on M problems side by side (M = 2 N: the two arms of N poses,
+    # interleaved R, L) with the problem index LAST: a vector is (3, M), a joint vector
+    # (7, M), the arm's Jacobian columns (3, 7, M).  Every NumPy call then runs one
+    # contiguous inner loop over the problems instead of thousands of 3-element ones, and
+    # the scalar formulas (3x3 adjugates, cross products) are a few calls over stacked
+    # entries: for the ~40 blocks of a tracked piece the calls' fixed cost, not their
+    # arithmetic, is what the kinematic layer spends its time on.
+    def _per_problem(self, M: int) -> dict[str, np.ndarray]:
+        """Per-hand constants laid out for M interleaved problems (cached per M)."""
+        c = self._consts.get(M)
+        if c is None:
+            n = M // 2
 
-    def _kinematics_coord(self, q: np.ndarray) -> dict[str, np.ndarray]:
-        """:meth:`_kinematics_general` for hinges about body coordinate axes, anchored at
-        the body origins, bodies not rotated (this model).  A frame is kept as its three
-        column vectors (each (N, 2, 3)); a hinge then mixes two of them (no 3x3 products,
-        which cost far more per pose in NumPy than a few contiguous multiply-adds)."""
-        q = np.asarray(q, dtype=np.float64)
-        N = q.shape[0]
+            def lay(v: np.ndarray) -> np.ndarray:   # (2, k) per hand -> (k, M)
+                return np.ascontiguousarray(np.tile(np.asarray(v, dtype=np.float64).T, (1, n)))
+
+            c = dict(sign=lay(self._a_sign), sign3=lay(self._a_sign)[None], lo=lay(self._lo_arm),
+                     hi=lay(self._hi_arm), kpw=lay(self._kpw_arm), qpref=lay(self._qpref_arm),
+                     sh=lay(self._b_pos[:, 0]), head=lay(self._head_pos), elbow=lay(self._elbow_offset))
+            c["lo_b"], c["hi_b"] = c["lo"] + 1e-6, c["hi"] - 1e-6
+            self._consts[M] = c
+        return c
+
+    def _trunk(self, qt: np.ndarray) -> tuple[list, np.ndarray, np.ndarray, np.ndarray]:
+        """The trunk for N trunk poses ``qt`` (N, 3) rad, for the 2 N arm problems: the
+        thorax frame's columns (3 arrays (3, 2N), lab frame), the shoulder bodies' origins
+        (3, 2N) m, the trunk hinges' lab axes (3 joints, 3, N) and their common anchor, the
+        thorax origin (3, N) m."""
+        N = len(qt)
         R0 = self._root_R
-        cols = [np.broadcast_to(R0[:, c], (N, 3)) for c in range(3)]
-        p = np.broadcast_to(self._root_p + R0 @ self._th_pos, (N, 3))
-        t_axis = np.empty((N, 3, 3))
-        st = np.sin(q[:, :3] * self._t_sign)
-        ct = np.cos(q[:, :3])
+        cols = [np.broadcast_to(R0[:, c, None], (3, N)) for c in range(3)]
+        p = np.broadcast_to((self._root_p + R0 @ self._th_pos)[:, None], (3, N))
+        t_axis = np.empty((3, 3, N))
+        qT = np.ascontiguousarray(qt.T)
+        st = np.sin(qT * self._t_sign[:, None])
+        ct = np.cos(qT)
         for j in range(3):
             i = self._t_ax[j]
-            t_axis[:, j] = cols[i] * self._t_sign[j]
-            cols = _turn_cols(cols, i, st[:, j, None], ct[:, j, None])
-        t_anchor = np.broadcast_to(p[:, None, :], (N, 3, 3))
-        cols = [np.repeat(c[:, None], 2, axis=1) for c in cols]   # (N, 2, 3) each
-        p = np.repeat(p[:, None], 2, axis=1)
-        qa = q[:, 3:].reshape(N, 2, 7)
-        sa = np.sin(qa * self._a_sign)[..., None]
-        ca = np.cos(qa)[..., None]
-        a_axis = np.empty((N, 2, 7, 3))
-        a_anchor = np.empty((N, 2, 7, 3))
+            t_axis[j] = cols[i] * self._t_sign[j]
+            cols = _turn_cols(cols, i, st[j], ct[j])
+        k = self._per_problem(2 * N)
+        cols2 = [np.repeat(c, 2, axis=1) for c in cols]
+        p_sh = np.repeat(p, 2, axis=1)
+        for c in self._b_nz[0]:
+            p_sh = p_sh + cols2[c] * k["sh"][c]
+        return cols2, p_sh, t_axis, np.ascontiguousarray(p)
+
+    def _arms(self, cols: list, p_sh: np.ndarray, qa: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Both arms of M problems from their shoulder bodies: ``cols`` the shoulder body's
+        frame (3 columns (3, M), lab frame), p_sh (3, M) m its origin, qa (7, M) rad.
+
+        Returns tip (3, M) (the felt's lowest point), the elbow and wrist body origins
+        (3, M) and the arm hinges' lab axes (3, 7, M); a hinge's anchor is its body's
+        origin (shoulder, elbow, wrist: ``_a_body``)."""
+        M = qa.shape[1]
+        k = self._per_problem(M)
+        sc = np.empty((2, 7, 3, M))
+        sc[0] = np.sin(qa * k["sign"])[:, None]
+        sc[1] = np.cos(qa)[:, None]
+        axis = np.empty((3, 7, M))
+        p = p_sh
         origins = []
         j = 0
-        for bi in range(4):
-            p = _offset(p, cols, self._b_pos[:, bi], self._b_nz[bi])
-            for _ in range(self._body_joints[bi] if bi < 3 else 0):
+        for bi in range(3):
+            for _ in range(self._body_joints[bi]):
                 i = self._a_ax[j]
-                a_anchor[:, :, j] = p
-                a_axis[:, :, j] = cols[i] * self._a_sign[:, j, None]
-                cols = _turn_cols(cols, i, sa[:, :, j], ca[:, :, j])
+                axis[:, j] = cols[i]
+                cols = _turn_cols(cols, i, sc[0, j], sc[1, j])
                 j += 1
+            v = self._b_pos[0, bi + 1]
+            for c in self._b_nz[bi + 1]:
+                p = p + cols[c] * v[c]
             origins.append(p)
-        tip = _offset(p, cols, self._head_pos, self._head_nz)
-        tip[..., 2] -= C.MALLET_HEAD_RADIUS_M
-        return dict(tip=tip, shoulder=origins[0], elbow=origins[1], wrist=origins[2],
-                    trunk_axis=t_axis, trunk_anchor=t_anchor, arm_axis=a_axis, arm_anchor=a_anchor)
+        tip = p
+        for c in self._head_nz:
+            tip = tip + cols[c] * k["head"][c]
+        tip[2] -= C.MALLET_HEAD_RADIUS_M
+        axis *= k["sign3"]
+        return tip, origins[0], origins[1], axis
 
-    def _kinematics_general(self, q: np.ndarray) -> dict[str, np.ndarray]:
+    def kinematics(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """Forward kinematics of N poses q (N, 17).
 
         Returns tip (N, 2, 3) (the felt's lowest point, lab frame, m), shoulder / elbow /
@@ -360,47 +377,18 @@ class KinematicLayer:
         """
         q = np.asarray(q, dtype=np.float64)
         N = q.shape[0]
-        # every hinge's rotation at once (Rodrigues): I + sin K + (1 - cos) K^2
-        st, ct = np.sin(q[:, :3])[..., None, None], np.cos(q[:, :3])[..., None, None]
-        Rt = self._eye + st * self._t_K + (1.0 - ct) * self._t_KK                 # (N, 3, 3, 3)
-        qa = q[:, 3:].reshape(N, 2, 7)
-        sa, ca = np.sin(qa)[..., None, None], np.cos(qa)[..., None, None]
-        Ra = self._eye + sa * self._a_K + (1.0 - ca) * self._a_KK                 # (N, 2, 7, 3, 3)
-        R = np.broadcast_to(self._root_R @ self._th_R, (N, 3, 3))
-        p = np.broadcast_to(self._root_p + self._root_R @ self._th_pos, (N, 3))
-        t_axis = np.empty((N, 3, 3))
-        t_anchor = np.empty((N, 3, 3))
-        for j in range(3):
-            t_anchor[:, j] = p + R @ self._t_jpos[j] if self._t_jpos_any else p
-            t_axis[:, j] = R @ self._t_axis[j]
-            R = R @ Rt[:, j]
-            if self._t_jpos_any:
-                p = t_anchor[:, j] - R @ self._t_jpos[j]
-        R = np.repeat(R[:, None], 2, axis=1)         # (N, 2, 3, 3)
-        p = np.repeat(p[:, None], 2, axis=1)         # (N, 2, 3)
-        a_axis = np.empty((N, 2, 7, 3))
-        a_anchor = np.empty((N, 2, 7, 3))
-        origins = []
-        j = 0
-        for bi in range(4):
-            p = p + (R @ self._b_pos[:, bi, :, None])[..., 0]
-            if self._b_R_any[bi]:
-                R = R @ self._b_R[:, bi]
-            for _ in range(self._body_joints[bi] if bi < 3 else 0):
-                if self._a_jpos_any:
-                    a_anchor[:, :, j] = p + (R @ self._a_jpos[:, j, :, None])[..., 0]
-                else:
-                    a_anchor[:, :, j] = p
-                a_axis[:, :, j] = (R @ self._a_axis[:, j, :, None])[..., 0]
-                R = R @ Ra[:, :, j]
-                if self._a_jpos_any:
-                    p = a_anchor[:, :, j] - (R @ self._a_jpos[:, j, :, None])[..., 0]
-                j += 1
-            origins.append(p)
-        tip = p + (R @ self._head_pos[..., None])[..., 0]
-        tip[..., 2] -= C.MALLET_HEAD_RADIUS_M
-        return dict(tip=tip, shoulder=origins[0], elbow=origins[1], wrist=origins[2],
-                    trunk_axis=t_axis, trunk_anchor=t_anchor, arm_axis=a_axis, arm_anchor=a_anchor)
+        cols, p_sh, t_axis, p_th = self._trunk(q[:, :3])
+        tip, el, wr, axis = self._arms(cols, p_sh, _soa_joints(q))
+
+        def aos(v):   # (3, 2N) -> (N, 2, 3)
+            return v.T.reshape(N, 2, 3).copy()
+
+        origins = np.stack([aos(p_sh), aos(el), aos(wr)], axis=2)
+        return dict(tip=aos(tip), shoulder=origins[:, :, 0], elbow=origins[:, :, 1], wrist=origins[:, :, 2],
+                    trunk_axis=t_axis.transpose(2, 0, 1).copy(),
+                    trunk_anchor=np.broadcast_to(p_th.T[:, None, :], (N, 3, 3)),
+                    arm_axis=axis.transpose(2, 1, 0).reshape(N, 2, 7, 3).copy(),
+                    arm_anchor=origins[:, :, self._a_body])
 
     @staticmethod
     def tip_jacobian(k: dict[str, np.ndarray]) -> np.ndarray:
@@ -430,6 +418,34 @@ class KinematicLayer:
         JW = J * winv[..., None, :]                  # J W^-1, (N, 6, 17)
         return JW.transpose(0, 2, 1) @ np.linalg.inv(JW @ J.transpose(0, 2, 1) + self._lam6)
 
+    @staticmethod
+    def _arm_columns(tip: np.ndarray, p_sh: np.ndarray, el: np.ndarray, wr: np.ndarray,
+                     axis: np.ndarray) -> np.ndarray:
+        """The arm hinges' tip-Jacobian columns (3, 7, M): axis x (tip - anchor)."""
+        lever = np.empty(axis.shape)
+        lever[:, 0:3] = (tip - p_sh)[:, None]
+        lever[:, 3:5] = (tip - el)[:, None]
+        lever[:, 5:7] = (tip - wr)[:, None]
+        return _cross0(axis, lever)
+
+    def _dls(self, X: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """J# = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1 (3, 7, M) (J# [j, c] at [c, j]) from
+        the columns X (3, 7, M) of J and the inverse metric w (7, 1) or (7, M)."""
+        XW = X * w
+        A = (XW[_I6] * X[_J6]).sum(1)
+        A[_DIAG] += self._lam2
+        return (XW[:, None] * _sym9(_inv3_6(A))[:, :, None]).sum(0)
+
+    def _elbow_step(self, axis: np.ndarray, p_sh: np.ndarray, el: np.ndarray, elbow_off: np.ndarray) -> np.ndarray:
+        """(3, M) rad: the shoulder joints' step towards each elbow's target, the damped
+        least-squares solution (Je^T Je + 0.01 I)^-1 Je^T (elbow* - elbow) (scaled by
+        ELBOW_GAIN in the posture term)."""
+        JeT = _cross0(axis[:, 0:3], (el - p_sh)[:, None])        # (3, 3 joints, M)
+        rhs = (JeT * (p_sh + elbow_off - el)[:, None]).sum(0)
+        A = (JeT[:, _I6] * JeT[:, _J6]).sum(0)
+        A[_DIAG] += 0.01
+        return (_sym9(_inv3_6(A)) * rhs).sum(1)
+
     def solve_batch(self, q0: np.ndarray, targets: np.ndarray, iterations: int = C.IK_ITERATIONS,
                     posture: bool = True, trunk: np.ndarray | None = None) -> BatchIK:
         """Move N poses ``q0`` (N, 17) towards tips on ``targets`` (N, 2, 3); one DLS step
@@ -439,20 +455,26 @@ class KinematicLayer:
             return self._solve_arms(q0, targets, trunk, iterations, posture)
         q = np.array(q0, dtype=np.float64)
         N = q.shape[0]
-        winv, p_w = self.winv, self.p_w
-        if trunk is not None:
-            q[:, :3] = trunk
-            winv, p_w = self.winv_arms, self.p_w_arms
-        winv = np.broadcast_to(winv, (N, 17))
+        k = self._per_problem(2 * N)
+        winv = np.broadcast_to(self.winv, (N, 17))
         P = np.zeros((N, 17, 6))
         e = np.zeros((N, 2, 3))
         lo, hi = self.lower + 1e-6, self.upper - 1e-6
+        J = np.zeros((N, 6, 17))
         # The posture step is projected with the first-order null space, so a large one
         # leaves a second-order tip error: the last iteration is a pure task step.
         for it in range(iterations + 1 if posture else iterations):
-            k = self.kinematics(q)
-            e = targets - k["tip"]
-            J = self.tip_jacobian(k)
+            cols, p_sh, t_axis, p_th = self._trunk(q[:, :3])
+            tip, el, wr, axis = self._arms(cols, p_sh, _soa_joints(q))
+            e = targets - tip.T.reshape(N, 2, 3)
+            # the tip Jacobian (N, 6, 17): hinge columns axis x (tip - anchor)
+            tip2 = tip.reshape(3, N, 2)
+            jt = _cross0(t_axis.transpose(1, 0, 2)[:, :, :, None], (tip2 - p_th[:, :, None])[:, None])   # (3, 3, N, 2)
+            X = self._arm_columns(tip, p_sh, el, wr, axis).reshape(3, 7, N, 2)
+            J[:, 0:3, 0:3] = jt[..., 0].transpose(2, 0, 1)
+            J[:, 3:6, 0:3] = jt[..., 1].transpose(2, 0, 1)
+            J[:, 0:3, 3:10] = X[..., 0].transpose(2, 0, 1)
+            J[:, 3:6, 10:17] = X[..., 1].transpose(2, 0, 1)
             P = self._pinv(J, winv)
             dq = (P @ e.reshape(N, 6, 1))[..., 0]
             # A joint at its limit that the step would push further is frozen (its column
@@ -463,15 +485,10 @@ class KinematicLayer:
                 P[rows] = self._pinv(J[rows], np.where(blocked[rows], 0.0, winv[rows]))
                 dq[rows] = (P[rows] @ e[rows].reshape(len(rows), 6, 1))[..., 0]
             if posture and it < iterations:
-                dpost = POSTURE_GAIN * p_w * (self.q_pref - q)
-                el = k["elbow"]                                        # (N, 2, 3)
-                star = k["shoulder"] + self._elbow_offset
-                # elbow Jacobian over the three shoulder joints: (N, 2, 3, 3)
-                Je = _cross(k["arm_axis"][:, :, :3], el[:, :, None, :] - k["arm_anchor"][:, :, :3]).transpose(0, 1, 3, 2)
-                JeT = Je.transpose(0, 1, 3, 2)
-                de = np.linalg.solve(JeT @ Je + self._eps3, JeT @ (star - el)[..., None])[..., 0]
-                dpost[:, 3:6] += ELBOW_GAIN * de[:, 0]
-                dpost[:, 10:13] += ELBOW_GAIN * de[:, 1]
+                dpost = POSTURE_GAIN * self.p_w * (self.q_pref - q)
+                de = (ELBOW_GAIN * self._elbow_step(axis, p_sh, el, k["elbow"])).reshape(3, N, 2)
+                dpost[:, 3:6] += de[..., 0].T
+                dpost[:, 10:13] += de[..., 1].T
                 dq += dpost - (P @ (J @ dpost[..., None]))[..., 0]   # (I - J# J) dq_posture
             q = np.minimum(np.maximum(q + dq, self.lower), self.upper)
         # err_m is the error before the last (pure task) step: an upper bound, and one
@@ -480,45 +497,48 @@ class KinematicLayer:
 
     def _solve_arms(self, q0: np.ndarray, targets: np.ndarray, trunk: np.ndarray, iterations: int,
                     posture: bool) -> BatchIK:
-        """:meth:`solve_batch` with the trunk held: the two arms are then independent 3x7
-        DLS problems (the trunk's metric is 0, so J W^-1 J^T is block diagonal), solved
-        per arm with closed-form 3x3 inverses — the same steps, limits and posture term."""
+        """:meth:`solve_batch` with the trunk held (see :meth:`_arm_steps`)."""
         q = np.array(q0, dtype=np.float64)
         N = q.shape[0]
         q[:, :3] = trunk
-        qa = q[:, 3:].reshape(N, 2, 7).copy()
-        w = self._w_arm
-        lo, hi = self._lo_arm, self._hi_arm
-        P = np.zeros((N, 2, 7, 3))
-        e = np.zeros((N, 2, 3))
+        cols, p_sh = self._trunk(q[:, :3])[:2]
+        qa, P, e = self._arm_steps(_soa_joints(q), cols, p_sh, np.ascontiguousarray(targets.reshape(2 * N, 3).T),
+                                   iterations, posture)
+        q[:, 3:] = qa.T.reshape(N, 14)
+        Pa = P.transpose(2, 1, 0).reshape(N, 2, 7, 3)
+        return BatchIK(q=q, err_m=np.sqrt((e * e).sum(axis=0)).reshape(N, 2), pinv=full_pinv(Pa), pinv_arms=Pa)
+
+    def _arm_steps(self, qa: np.ndarray, cols: list, p_sh: np.ndarray, x: np.ndarray, iterations: int,
+                   posture: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The DLS steps with the trunk held, for M arm problems: the two arms are then
+        independent 3x7 problems (the trunk's metric is 0, so J W^-1 J^T is block
+        diagonal), solved with closed-form 3x3 inverses — the same steps, limits and
+        posture term as the full solve.  qa (7, M) rad, the shoulder frame ``cols`` and
+        origin p_sh (:meth:`_trunk`), tip targets x (3, M) m.  Returns qa (7, M), J# at the
+        last step (3, 7, M) and the tip error before it (3, M)."""
+        k = self._per_problem(qa.shape[1])
+        w = self._w_arm[:, None]
+        lo, hi, lo_b, hi_b = k["lo"], k["hi"], k["lo_b"], k["hi_b"]
+        P = e = None
         for it in range(iterations + 1 if posture else iterations):
-            q[:, 3:] = qa.reshape(N, 14)
-            k = self.kinematics(q)
-            e = targets - k["tip"]
-            G = _cross(k["arm_axis"], k["tip"][:, :, None, :] - k["arm_anchor"]).transpose(0, 1, 3, 2)   # J (N,2,3,7)
-            GW = G * w
-            P = GW.transpose(0, 1, 3, 2) @ _gram(G, w, self._lam2)           # J# (N, 2, 7, 3)
-            dq = (P @ e[..., None])[..., 0]
+            tip, el, wr, axis = self._arms(cols, p_sh, qa)
+            e = x - tip
+            X = self._arm_columns(tip, p_sh, el, wr, axis)          # J's columns (3, 7, M)
+            P = self._dls(X, w)
+            dq = (P * e[:, None]).sum(0)
             # A joint at its limit that the step would push further is frozen (its column
             # removed) and the step recomputed, so the other joints take over the task.
-            blocked = ((qa <= lo + 1e-6) & (dq < 0)) | ((qa >= hi - 1e-6) & (dq > 0))
+            blocked = ((qa <= lo_b) & (dq < 0)) | ((qa >= hi_b) & (dq > 0))
             if blocked.any():
-                wb = np.where(blocked, 0.0, w)
-                P = (G * wb[..., None, :]).transpose(0, 1, 3, 2) @ _gram(G, wb, self._lam2)
-                dq = (P @ e[..., None])[..., 0]
+                P = self._dls(X, np.where(blocked, 0.0, w))
+                dq = (P * e[:, None]).sum(0)
             if posture and it < iterations:
-                dpost = POSTURE_GAIN * self._pw_arm * (self._qpref_arm - qa)
-                el = k["elbow"]
-                star = k["shoulder"] + self._elbow_offset
-                # elbow Jacobian over the three shoulder joints, transposed: (N, 2, 3 joints, 3)
-                JeT = _cross(k["arm_axis"][:, :, :3], el[:, :, None, :] - k["arm_anchor"][:, :, :3])
-                rhs = (JeT @ (star - el)[..., None])[..., 0]
-                de = (_gram(JeT, None, 0.01) @ rhs[..., None])[..., 0]
-                dpost[..., :3] += ELBOW_GAIN * de
-                dq += dpost - (P @ (G @ dpost[..., None]))[..., 0]   # (I - J# J) dq_posture
+                dpost = k["kpw"] * (k["qpref"] - qa)
+                dpost[0:3] += ELBOW_GAIN * self._elbow_step(axis, p_sh, el, k["elbow"])
+                # (I - J# J) dq_posture
+                dq += dpost - (P * (X * dpost).sum(1)[:, None]).sum(0)
             qa = np.minimum(np.maximum(qa + dq, lo), hi)
-        q[:, 3:] = qa.reshape(N, 14)
-        return BatchIK(q=q, err_m=np.sqrt((e * e).sum(axis=2)), pinv=full_pinv(P), pinv_arms=P)
+        return qa, P, e
 
     def solve(self, q0: np.ndarray, targets: np.ndarray, iterations: int = C.IK_ITERATIONS,
               posture: bool = True, trunk: np.ndarray | None = None) -> IKResult:
@@ -590,17 +610,48 @@ class KinematicLayer:
         if todo.any():
             run = np.flatnonzero(todo)
             starts, keep_from, q = starts[run], keep_from[run], q[run]
-            for s in range(steps):
-                ks = starts + s
-                live = ks < T
-                kk = np.minimum(ks, T - 1)
-                r = self.solve_batch(q, targets[kk], iterations=iterations,
-                                     trunk=None if trunk is None else trunk[kk])
-                q = r.q
-                keep = live & (ks >= keep_from)
-                Q[ks[keep]] = r.q[keep]
-                E[ks[keep]] = r.err_m[keep]
-                P[ks[keep]] = r.pinv_arms[keep] if compact else r.pinv[keep]
+            if compact:
+                self._track_arms(q, targets, trunk, starts, keep_from, steps, iterations, Q, E, P)
+            else:
+                for s in range(steps):
+                    ks = starts + s
+                    live = ks < T
+                    kk = np.minimum(ks, T - 1)
+                    r = self.solve_batch(q, targets[kk], iterations=iterations)
+                    q = r.q
+                    keep = live & (ks >= keep_from)
+                    Q[ks[keep]] = r.q[keep]
+                    E[ks[keep]] = r.err_m[keep]
+                    P[ks[keep]] = r.pinv[keep]
         if compact:
             return BatchIK(q=Q, err_m=E, pinv=None, pinv_arms=P)
         return BatchIK(q=Q, err_m=E, pinv=P)
+
+    def _track_arms(self, q: np.ndarray, targets: np.ndarray, trunk: np.ndarray, starts: np.ndarray,
+                    keep_from: np.ndarray, steps: int, iterations: int, Q: np.ndarray, E: np.ndarray,
+                    P: np.ndarray) -> None:
+        """:meth:`track`'s blocks with the trunk on its plan, side by side: block b solves
+        ticks starts[b] + s for s < steps, warm-started from the step before (q (B, 17) its
+        start poses), and writes ticks >= keep_from[b] into Q (T, 17), E (T, 2) and the
+        arm blocks of J# P (T, 2, 7, 3).  The trunk's frame and the targets depend on the
+        tick alone, so they are laid out for every tick once; the arm state stays in the
+        solver's component-major layout from step to step."""
+        T, B = len(targets), len(starts)
+        cols_t, psh_t = self._trunk(trunk)[:2]                          # (3, 2T) each
+        x_t = np.ascontiguousarray(targets.reshape(2 * T, 3).T)        # (3, 2T)
+        qa = _soa_joints(q)
+        hand = np.arange(2)
+        for s in range(steps):
+            ks = starts + s
+            kk = np.minimum(ks, T - 1)
+            m = (2 * kk[:, None] + hand).ravel()                        # the 2B problems' columns
+            qa, Pm, e = self._arm_steps(qa, [c[:, m] for c in cols_t], psh_t[:, m], x_t[:, m], iterations, True)
+            keep = np.flatnonzero((ks < T) & (ks >= keep_from))
+            if not len(keep):
+                continue
+            kt = ks[keep]
+            mk = (2 * keep[:, None] + hand).ravel()
+            Q[kt, :3] = trunk[kt]
+            Q[kt, 3:] = qa[:, mk].T.reshape(len(keep), 14)
+            E[kt] = np.sqrt((e[:, mk] ** 2).sum(axis=0)).reshape(len(keep), 2)
+            P[kt] = Pm[:, :, mk].transpose(2, 1, 0).reshape(len(keep), 2, 7, 3)

@@ -365,6 +365,9 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
 # Ticks per chunk where a per-tick (17, 6) J# is formed from its blocks for many ticks
 # (a chunk of J# is 1.7 MB; two are formed side by side at a correction pass).
 PINV_CHUNK = 2048
+# Ticks whose feedback terms (gain J#, targets, weights) HybridController.apply forms at
+# once: 0.2 MB, and a few hundred forming calls per 1 s of music instead of ~10 per tick.
+APPLY_CHUNK = 256
 
 
 class _PerTick:
@@ -401,6 +404,11 @@ class Controller(abc.ABC):
         m = scene.model
         hr, hl = scene.hands["R"], scene.hands["L"]
         self.act = np.concatenate([scene.trunk_act, hr.act, hl.act])
+        # where apply writes d.ctrl: a slice when the servos are consecutive (a basic
+        # assignment, not a scatter, at every tick)
+        a0 = int(self.act[0])
+        self._ctrl_at = (slice(a0, a0 + len(self.act)) if np.array_equal(self.act, np.arange(a0, a0 + len(self.act)))
+                         else self.act)
         self.kp = m.actuator_gainprm[self.act, 0].copy()
         self.kd = -m.actuator_biasprm[self.act, 2].copy()
         self.q = self.layer.seed()
@@ -555,7 +563,7 @@ class HybridController(Controller):
         # and the weight per axis are formed per tick in apply (kept for every tick they
         # were 1 kB per tick per controller, two controllers alive at a correction pass)
         self.keep_xy = FEEDBACK_KEEP_XY[self.scene.grip]
-        self._P = np.zeros((17, 6))
+        self._chunk0, self._chunk_w = 0, np.zeros((0, 6))   # apply's chunk of per-tick terms: none yet
         self.lower, self.upper = self.layer.lower, self.layer.upper
         self.previous = None   # no chain of passes kept alive
         return q0
@@ -615,19 +623,24 @@ class HybridController(Controller):
         # Cartesian feedback (thesis EQU 5.2: q_t = q + J^-1 (X_t - X)): the simulated tip's
         # error with respect to the target (trunk sway, the other arm's reactions, contact
         # rebounds) is mapped into joint space and added to the target posture.
-        # the rows of _x_now, _fb_w and _gain_pinv at tick k, formed without their slicing
-        x_now = self.targets.x_now[k].ravel().copy()
-        x_now[2::3] += C.MALLET_HEAD_RADIUS_M
-        w = np.repeat(self.targets.feedback[k], 3)
-        if self.keep_xy:
-            w[[0, 1, 3, 4]] = 1.0
-        e = (x_now - x_sim) * w
-        P = self._P   # (17, 6), zero outside the arm blocks
-        P[3:10, 0:3] = self.pinv_arms[k, 0]
-        P[10:17, 3:6] = self.pinv_arms[k, 1]
-        gain_pinv = CARTESIAN_GAIN * P
-        q_cmd = np.minimum(np.maximum(self.q_t[k] + gain_pinv @ e, self.lower), self.upper)
-        d.ctrl[self.act] = q_cmd + self.offset[k]
+        # The gain times J#_t, the felt centre's target and the per-axis weight are formed
+        # for APPLY_CHUNK ticks at a time (_gain_pinv, _x_now, _fb_w: the numbers the
+        # per-tick expressions give), so a tick costs a handful of NumPy calls.
+        i = k - self._chunk0
+        if not 0 <= i < len(self._chunk_w):
+            self._form_chunk(k)
+            i = 0
+        e = (self._chunk_x[i] - x_sim) * self._chunk_w[i]
+        q_cmd = self.q_t[k] + self._chunk_gp[i] @ e
+        np.maximum(q_cmd, self.lower, out=q_cmd)
+        np.minimum(q_cmd, self.upper, out=q_cmd)
+        q_cmd += self.offset[k]
+        d.ctrl[self._ctrl_at] = q_cmd
+
+    def _form_chunk(self, k: int) -> None:
+        sl = slice(k, min(len(self.q_t), k + APPLY_CHUNK))
+        self._chunk0 = k
+        self._chunk_gp, self._chunk_x, self._chunk_w = self._gain_pinv(sl), self._x_now(sl), self._fb_w(sl)
 
 
 class JointPDController(Controller):
@@ -647,7 +660,7 @@ class JointPDController(Controller):
         return dict(u=self.u, grip=self.grip_k)
 
     def apply(self, d: mujoco.MjData, k: int, x_sim: np.ndarray) -> None:
-        d.ctrl[self.act] = self.u[k]
+        d.ctrl[self._ctrl_at] = self.u[k]
 
 
 def make_controller(control: str, scene: Scene, targets: Targets, previous: Controller | None = None) -> Controller:

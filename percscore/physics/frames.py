@@ -21,6 +21,10 @@ from percscore.physics import model_constants as C
 from percscore.physics.model import Scene
 
 
+# Frames staged before they are written out (see FrameRecorder.record): ~0.4 MB of float64.
+STAGE_TICKS = 256
+
+
 def moving_geoms(model: mujoco.MjModel) -> np.ndarray:
     """(M,) int64, increasing: the geoms whose world pose can change during a simulation.
 
@@ -37,9 +41,11 @@ class FrameRecorder:
     """Per-frame poses of the moving geoms, the rest pose of every geom, and the tip /
     wrist / elbow of both hands.
 
-    ``record(k, d)`` stores frame ``k`` (0..T-1) from the MuJoCo state ``d``;
-    ``arrays()`` returns the Performance fields it filled: geom_pos (T, M, 3) float32 m and
-    geom_mat (T, M, 3, 3) float32 of the M geoms in moving_geoms, rest_pos (G, 3) and
+    ``record(k, d)`` stores frame ``k`` (0..T-1) from the MuJoCo state ``d`` (staged:
+    ``flush()``, called by ``arrays()`` and at the end of every simulated stretch, writes
+    the staged frames out); ``arrays()`` returns the Performance fields it filled:
+    geom_pos (T, M, 3) float32 m and geom_mat (T, M, 3, 3) float32 of the M geoms in
+    moving_geoms, rest_pos (G, 3) and
     rest_mat (G, 3, 3) float32 (every geom at frame 0), tip/wrist/elbow (2, T, 3) float64 m
     in (R, L) order.
     """
@@ -61,21 +67,52 @@ class FrameRecorder:
         self._heads = [scene.hands[h].head_geom for h in ("R", "L")]
         self._wrists = [scene.hands[h].wrist_body for h in ("R", "L")]
         self._elbows = [scene.hands[h].elbow_body for h in ("R", "L")]
+        # Frames are gathered tick by tick (three np.take into float64 staging rows: the
+        # moving geoms' positions with the two felt heads, their rotations, the wrist and
+        # elbow bodies) and written out a block of consecutive ticks at a time (the float32
+        # casts, the tip's radius, the per-hand layout), the same numbers as storing each
+        # frame as it comes, in a few calls per tick instead of a dozen.
+        self._rows_pos = np.concatenate([self.moving, self._heads]).astype(np.int64)
+        self._rows_body = np.array(self._wrists + self._elbows, dtype=np.int64)
+        self._st_pos = np.empty((STAGE_TICKS, M + 2, 3))
+        self._st_mat = np.empty((STAGE_TICKS, M, 9))
+        self._st_body = np.empty((STAGE_TICKS, 4, 3))
+        self._st_k0 = 0
+        self._st_n = 0
 
     def record(self, k: int, d: mujoco.MjData) -> None:
-        xmat = d.geom_xmat.reshape(self.G, 3, 3)
+        """Frame ``k`` from the state in ``d`` (staged; :meth:`flush` writes it out)."""
+        n = self._st_n
+        if n and (k != self._st_k0 + n or n == STAGE_TICKS):
+            self.flush()
+            n = 0
         if k == 0:
             self.rest_pos[:] = d.geom_xpos
-            self.rest_mat[:] = xmat
+            self.rest_mat[:] = d.geom_xmat.reshape(self.G, 3, 3)
         elif k == self.T - 1:
             self._check_static(d)
-        self.geom_pos[k] = d.geom_xpos[self.moving]
-        self.geom_mat[k] = xmat[self.moving]
+        if not n:
+            self._st_k0 = k
+        d.geom_xpos.take(self._rows_pos, axis=0, out=self._st_pos[n])
+        d.geom_xmat.take(self.moving, axis=0, out=self._st_mat[n])
+        d.xpos.take(self._rows_body, axis=0, out=self._st_body[n])
+        self._st_n = n + 1
+
+    def flush(self) -> None:
+        """Write the staged frames into the per-frame arrays."""
+        n = self._st_n
+        if not n:
+            return
+        sl = slice(self._st_k0, self._st_k0 + n)
+        M = len(self.moving)
+        self.geom_pos[sl] = self._st_pos[:n, :M]
+        self.geom_mat[sl] = self._st_mat[:n].reshape(n, M, 3, 3)
         # the recorded tip is the felt's lowest point, the IK targets' convention
-        self.tip[:, k] = d.geom_xpos[self._heads]
-        self.tip[:, k, 2] -= C.MALLET_HEAD_RADIUS_M
-        self.wrist[:, k] = d.xpos[self._wrists]
-        self.elbow[:, k] = d.xpos[self._elbows]
+        self.tip[:, sl] = self._st_pos[:n, M:].transpose(1, 0, 2)
+        self.tip[:, sl, 2] -= C.MALLET_HEAD_RADIUS_M
+        self.wrist[:, sl] = self._st_body[:n, 0:2].transpose(1, 0, 2)
+        self.elbow[:, sl] = self._st_body[:n, 2:4].transpose(1, 0, 2)
+        self._st_n = 0
 
     def _check_static(self, d: mujoco.MjData) -> None:
         """The geoms stored once must still be where they were at frame 0 (bit for bit, as
@@ -88,6 +125,7 @@ class FrameRecorder:
 
     def arrays(self, hand_rows: list[int]) -> dict:
         """The Performance fields, hands in ``hand_rows`` order (0 = R, 1 = L)."""
+        self.flush()
         return dict(geom_pos=self.geom_pos, geom_mat=self.geom_mat,
                     moving_geoms=tuple(int(k) for k in self.moving), rest_pos=self.rest_pos,
                     rest_mat=self.rest_mat, tip=self.tip[hand_rows],

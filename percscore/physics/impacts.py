@@ -34,11 +34,16 @@ class _Episode:
     t0: float
     v_in: float
     forces: list[float] = field(default_factory=list)
-    wpos: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    wxyz: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])   # sum of force x position, N m
     wsum: float = 0.0
     missing: int = 0
     depth: float = 0.0
     t_seen: float = 0.0    # s: the step that first recorded it (t0 is back-dated from there)
+
+    @property
+    def wpos(self) -> np.ndarray:
+        """(3,) N m: the contact positions weighted by their normal force, summed."""
+        return np.array(self.wxyz)
 
 
 class ContactRecorder:
@@ -61,8 +66,10 @@ class ContactRecorder:
         """Record the contacts of the step just taken (their state is at d.time - dt).
 
         Called at every fine step while a contact is active or an episode is open (it runs
-        at 10 kHz there), so it reads MuJoCo's contact arrays once and loops in Python only
-        over the contacts with constraint rows."""
+        at 10 kHz there), so it reads MuJoCo's contact arrays once, loops in Python only
+        over the contacts with constraint rows (one or two), and sums in Python floats
+        (the same IEEE operations as 3-element arrays, without their per-call cost); a
+        contact's normal is read only when it opens an episode."""
         t = d.time - dt
         seen: dict[tuple[str, str, str], list] = {}
         n = d.ncon
@@ -70,12 +77,11 @@ class ContactRecorder:
             con = d.contact
             # Most reported contacts are "near" ones (inside the detection gap, no
             # constraint row): skip them without a Python loop.
-            act = np.flatnonzero(con.efc_address[:n] >= 0)
+            act = (con.efc_address[:n] >= 0).nonzero()[0]
             if len(act):
                 geoms = con.geom[act].tolist()
                 dists = con.dist[act].tolist()
-                frames = con.frame[act, :3]
-                poss = con.pos[act]
+                poss = con.pos[act].tolist()
                 geom_drum, mallet_hand, f6 = self.geom_drum, self.mallet_hand, self._f6
                 for j, i in enumerate(act.tolist()):
                     g1, g2 = geoms[j]
@@ -94,17 +100,22 @@ class ContactRecorder:
                     dist = dists[j]
                     if -dist > self.max_depth:
                         self.max_depth, self.max_depth_where = -dist, (drum, surface)
+                    px, py, pz = poss[j]
                     s = seen.get(key)
                     if s is None:
-                        # frame normal points geom1 -> geom2
-                        seen[key] = [fn, fn * poss[j], sign * frames[j], dist]
+                        # (the contact index and sign, for the normal if it opens an episode)
+                        seen[key] = [fn, fn * px, fn * py, fn * pz, dist, i, sign]
                     else:
                         s[0] += fn
-                        s[1] = s[1] + fn * poss[j]
-        for key, (fn, wp, n_out, dist) in seen.items():
+                        s[1] += fn * px
+                        s[2] += fn * py
+                        s[3] += fn * pz
+        for key, (fn, wx, wy, wz, dist, i, sign) in seen.items():
             ep = self.active.get(key)
             if ep is None:
                 hand = key[0]
+                # frame normal points geom1 -> geom2
+                n_out = sign * d.contact.frame[i, :3]
                 mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_GEOM, self.head_geoms[hand], self._v6, 0)
                 v_in = float(-np.dot(self._v6[3:], n_out))
                 # The surface was crossed during the previous step: back-date the onset by
@@ -112,10 +123,14 @@ class ContactRecorder:
                 back = min(dt, max(0.0, -dist) / max(v_in, 1e-3))
                 ep = _Episode(hand=key[0], drum=key[1], surface=key[2], t0=t - back, v_in=v_in, t_seen=t)
                 self.active[key] = ep
-            ep.forces.extend([0.0] * ep.missing)
-            ep.missing = 0
+            if ep.missing:
+                ep.forces.extend([0.0] * ep.missing)
+                ep.missing = 0
             ep.forces.append(fn)
-            ep.wpos = ep.wpos + wp
+            w = ep.wxyz
+            w[0] += wx
+            w[1] += wy
+            w[2] += wz
             ep.wsum += fn
         if not self.active:
             return

@@ -423,91 +423,108 @@ class _Sim:
         """Simulate from tick ``k_start`` (``d`` holds the state at its start) into
         ``rec``; with ``splice`` = (old pass, changed ticks), stop at the first tick where
         the state is back on the old pass's (returned); else run to the end (K)."""
+        # Everything read at every tick is bound to a local first: MuJoCo's arrays (views
+        # that stay valid for ``d``'s life), its option and warning structs (live
+        # wrappers), the methods called; a binding's attribute builds a new wrapper per
+        # access, which at 250 ticks/s x ~15 reads was a tenth of the loop.  Frames are
+        # staged by the recorder and flushed when the loop ends, however it ends.
         m, ctl, settings = self.m, self.ctl, self.settings
         K, n_pre, n_coarse, n_fine, dt_c, dt_f = self.K, self.n_pre, self.n_coarse, self.n_fine, self.dt_c, self.dt_f
         frames, states, heads, near_f, open_f, rewound = rec.frames, rec.states, rec.heads, rec.near, rec.open_, rec.rewound
-        heads_idx, drum_geoms, spec = self.heads_idx, self.drum_geoms, self.spec
+        heads_idx, drum_geoms, spec = np.asarray(self.heads_idx), self.drum_geoms, self.spec
         arm_dofs = ctl.layer.dadr
         max_speed = settings.max_joint_speed
-        warn = d.warning
-        bad = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS),
-               int(mujoco.mjtWarning.mjWARN_BADQVEL)]
+        bad = [d.warning[int(w)] for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
+                                           mujoco.mjtWarning.mjWARN_BADQVEL)]
         nqv = m.nq + m.nv   # state layout after time: qpos, qvel, ...
+        opt = m.opt
+        geom_xpos, qvel = d.geom_xpos, d.qvel
+        qv = np.empty(len(arm_dofs))
+        mj_step, get_state, set_state = mujoco.mj_step, mujoco.mj_getState, mujoco.mj_setState
+        record, apply, grip, rec_step = frames.record, ctl.apply, ctl.grip, recorder.step
+        take_heads, take_qv, absolute = geom_xpos.take, qvel.take, np.abs
+        timestep = None
         old = changed = None
         if splice is not None:
             old, changed = splice
             scratch = np.empty(states.shape[1])
         active = recorder.active
         restart = True
-        for kk in range(k_start, K):
-            if old is not None and not restart and not changed[kk]:
-                # back on the old pass's commands: splice once the state has re-converged
-                if not active and not old.open_[kk]:
-                    # states[kk] is still old's here (rerun: the pass shares the array)
-                    mujoco.mj_getState(m, d, scratch, spec)
-                    dif = np.abs(scratch[1:1 + nqv] - states[kk, 1:1 + nqv])
-                    if dif[:m.nq].max() <= SPLICE_QPOS_TOL and dif[m.nq:].max() <= SPLICE_QVEL_TOL:
-                        return kk
-                    states[kk] = scratch
-            k = kk - n_pre
-            if restart and splice is not None and not fresh:
-                # the restart tick: its frame, head positions and near flag are the old
-                # pass's (the derived quantities of d are not part of the saved state)
-                x_sim = heads[kk]
-                near = bool(near_f[kk])
-            else:
-                if k >= 0:
-                    frames.record(k, d)   # frame k: the state at t_k
-                if kk == K - 1:
-                    break
-                mujoco.mj_getState(m, d, states[kk], spec)
-                x_sim = heads[kk]
-                x_sim[:] = d.geom_xpos[heads_idx].ravel()
-                ncon = d.ncon
-                near = bool(ncon) and bool(drum_geoms[d.contact.geom[:ncon]].any())
-                near_f[kk] = near
-            open_f[kk] = bool(active)
-            ctl.apply(d, kk, x_sim)
-            ctl.grip(kk, force=restart)
-            restart = False
-            rewound[kk] = False
-            if not near:
-                m.opt.timestep = dt_c
-                mujoco.mj_step(m, d, n_coarse)
-                ncon = d.ncon
-                if ncon:
-                    # a contact that began during the coarse tick: rewind, redo it fine
-                    on = drum_geoms[d.contact.geom[:ncon]].any(axis=1) & (d.contact.dist[:ncon] < 0)
-                    if on.any():
-                        rewound[kk] = True
-                        mujoco.mj_setState(m, d, states[kk], spec)
-                        near = True
-            if near:
-                m.opt.timestep = dt_f
-                for _ in range(n_fine):
-                    mujoco.mj_step(m, d)
-                    # contact rows in the constraint list (beyond limits/equalities/friction)
-                    if active or d.nefc > d.nl + d.ne + d.nf:
-                        recorder.step(d, dt_f)
-            # guards
-            if warn[bad[0]].number or warn[bad[1]].number or warn[bad[2]].number:
-                raise _instability(self.timeline, float(d.time) - self.pre_s,
-                                   "the equations of motion produced NaN accelerations")
-            qv = np.abs(d.qvel[arm_dofs])
-            vmax = qv.max()
-            if not vmax <= max_speed:
-                t_now = float(d.time) - self.pre_s
-                if not np.isfinite(qv).all() or not np.isfinite(d.qpos).all():
-                    raise _instability(self.timeline, t_now, "the equations of motion produced NaN accelerations")
-                j = int(np.argmax(qv))
-                raise _instability(self.timeline, t_now,
-                                   f"runaway joint speed {qv[j]:.0f} rad/s at {self.joint_names[arm_dofs[j]]}")
-            if recorder.max_depth > C.MAX_PENETRATION_M:
-                drum, surface = recorder.max_depth_where
-                raise _instability(self.timeline, float(d.time) - self.pre_s,
-                                   f"a mallet sank {recorder.max_depth * 1000:.0f} mm into drum {drum}'s {surface}")
-            if progress is not None and kk % 25 == 0:
-                progress(kk / K)
+        try:
+            for kk in range(k_start, K):
+                if old is not None and not restart and not changed[kk]:
+                    # back on the old pass's commands: splice once the state has re-converged
+                    if not active and not old.open_[kk]:
+                        # states[kk] is still old's here (rerun: the pass shares the array)
+                        get_state(m, d, scratch, spec)
+                        dif = np.abs(scratch[1:1 + nqv] - states[kk, 1:1 + nqv])
+                        if dif[:m.nq].max() <= SPLICE_QPOS_TOL and dif[m.nq:].max() <= SPLICE_QVEL_TOL:
+                            return kk
+                        states[kk] = scratch
+                k = kk - n_pre
+                if restart and splice is not None and not fresh:
+                    # the restart tick: its frame, head positions and near flag are the old
+                    # pass's (the derived quantities of d are not part of the saved state)
+                    x_sim = heads[kk]
+                    near = bool(near_f[kk])
+                else:
+                    if k >= 0:
+                        record(k, d)   # frame k: the state at t_k
+                    if kk == K - 1:
+                        break
+                    get_state(m, d, states[kk], spec)
+                    x_sim = heads[kk]
+                    take_heads(heads_idx, axis=0, out=x_sim.reshape(2, 3))
+                    ncon = d.ncon
+                    near = ncon > 0 and bool(drum_geoms[d.contact.geom[:ncon]].any())
+                    near_f[kk] = near
+                open_f[kk] = bool(active)
+                apply(d, kk, x_sim)
+                grip(kk, force=restart)
+                restart = False
+                rewound[kk] = False
+                if not near:
+                    if timestep != dt_c:
+                        opt.timestep = timestep = dt_c
+                    mj_step(m, d, n_coarse)
+                    ncon = d.ncon
+                    if ncon:
+                        # a contact that began during the coarse tick: rewind, redo it fine
+                        con = d.contact
+                        on = drum_geoms[con.geom[:ncon]].any(axis=1) & (con.dist[:ncon] < 0)
+                        if on.any():
+                            rewound[kk] = True
+                            set_state(m, d, states[kk], spec)
+                            near = True
+                if near:
+                    if timestep != dt_f:
+                        opt.timestep = timestep = dt_f
+                    for _ in range(n_fine):
+                        mj_step(m, d)
+                        # contact rows in the constraint list (beyond limits/equalities/friction)
+                        if active or d.nefc > d.nl + d.ne + d.nf:
+                            rec_step(d, dt_f)
+                # guards
+                if bad[0].number or bad[1].number or bad[2].number:
+                    raise _instability(self.timeline, float(d.time) - self.pre_s,
+                                       "the equations of motion produced NaN accelerations")
+                take_qv(arm_dofs, out=qv)
+                absolute(qv, out=qv)
+                if not qv.max() <= max_speed:
+                    t_now = float(d.time) - self.pre_s
+                    if not np.isfinite(qv).all() or not np.isfinite(d.qpos).all():
+                        raise _instability(self.timeline, t_now, "the equations of motion produced NaN accelerations")
+                    j = int(np.argmax(qv))
+                    raise _instability(self.timeline, t_now,
+                                       f"runaway joint speed {qv[j]:.0f} rad/s at {self.joint_names[arm_dofs[j]]}")
+                if recorder.max_depth > C.MAX_PENETRATION_M:
+                    drum, surface = recorder.max_depth_where
+                    raise _instability(self.timeline, float(d.time) - self.pre_s,
+                                       f"a mallet sank {recorder.max_depth * 1000:.0f} mm into drum {drum}'s {surface}")
+                if progress is not None and kk % 25 == 0:
+                    progress(kk / K)
+        finally:
+            frames.flush()
         m.opt.timestep = dt_c
         return K
 

@@ -535,6 +535,9 @@ class HybridController(Controller):
         # a correction pass: where q_t, q̇_t and q̈_t are those of the corrected pass, so
         # are τ_ff and the offset (recomputed here for that pass, the same numbers)
         old = None if prev is None else prev._dynamics()
+        # (MjData's arrays bound once: views valid for di's life)
+        qpos_i, qvel_i, qacc_i, qfrc_i = di.qpos, di.qvel, di.qacc, di.qfrc_inverse
+        inverse, q_t = mujoco.mj_inverse, self.q_t
         saved = m.opt.disableflags
         m.opt.disableflags = saved | self.contact_flag
         try:
@@ -549,13 +552,12 @@ class HybridController(Controller):
                 if not len(rows):
                     continue
                 tau = np.empty((len(rows), 17))
-                for i, r in enumerate(rows):
-                    k = sl.start + r
-                    di.qpos[qadr] = self.q_t[k]
-                    di.qvel[dadr] = qd[r]
-                    di.qacc[dadr] = qdd[r]
-                    mujoco.mj_inverse(m, di)
-                    tau[i] = di.qfrc_inverse[dadr]
+                for i, r in enumerate(rows.tolist()):
+                    qpos_i[qadr] = q_t[sl.start + r]
+                    qvel_i[dadr] = qd[r]
+                    qacc_i[dadr] = qdd[r]
+                    inverse(m, di)
+                    qfrc_i.take(dadr, out=tau[i])
                 offset[sl.start + rows] = self._ctrl_offset(qd[rows], tau)
         finally:
             m.opt.disableflags = saved

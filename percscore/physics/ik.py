@@ -125,12 +125,15 @@ _CF = (np.array([3, 2, 1, 0, 1, 0]), np.array([5, 4, 4, 5, 2, 3]),
        np.array([4, 1, 2, 2, 0, 1]), np.array([4, 5, 3, 2, 4, 1]))
 
 
+_sum = np.add.reduce   # x.sum(axis) without the method's Python wrapper
+
+
 def _inv3_6(A: np.ndarray) -> np.ndarray:
     """Inverses (6, ...) of symmetric 3x3 matrices given by their 6 upper entries (6, ...),
     by the adjugate (the cofactor matrix of a symmetric matrix is symmetric)."""
     a, b, c, d = _CF
     Cf = A[a] * A[b] - A[c] * A[d]
-    r = 1.0 / (A[0:3] * Cf[0:3]).sum(0)
+    r = 1.0 / _sum(A[0:3] * Cf[0:3], 0)
     return Cf * r
 
 
@@ -304,10 +307,15 @@ class KinematicLayer:
             def lay(v: np.ndarray) -> np.ndarray:   # (2, k) per hand -> (k, M)
                 return np.ascontiguousarray(np.tile(np.asarray(v, dtype=np.float64).T, (1, n)))
 
-            c = dict(sign=lay(self._a_sign), sign3=lay(self._a_sign)[None], lo=lay(self._lo_arm),
+            c = dict(sign=lay(self._a_sign), sign3=lay(self._a_sign[:, [0, 1, 2, 3, 4, 5, 6, 0, 1, 2]])[None],
+                     lo=lay(self._lo_arm),
                      hi=lay(self._hi_arm), kpw=lay(self._kpw_arm), qpref=lay(self._qpref_arm),
                      sh=lay(self._b_pos[:, 0]), head=lay(self._head_pos), elbow=lay(self._elbow_offset))
             c["lo_b"], c["hi_b"] = c["lo"] + 1e-6, c["hi"] - 1e-6
+            # the pelvis frame's columns and the thorax origin for the N poses
+            R0 = self._root_R
+            c["root_cols"] = [np.ascontiguousarray(np.broadcast_to(R0[:, j, None], (3, n))) for j in range(3)]
+            c["root_p"] = np.ascontiguousarray(np.broadcast_to((self._root_p + R0 @ self._th_pos)[:, None], (3, n)))
             self._consts[M] = c
         return c
 
@@ -317,9 +325,8 @@ class KinematicLayer:
         (3, 2N) m, the trunk hinges' lab axes (3 joints, 3, N) and their common anchor, the
         thorax origin (3, N) m."""
         N = len(qt)
-        R0 = self._root_R
-        cols = [np.broadcast_to(R0[:, c, None], (3, N)) for c in range(3)]
-        p = np.broadcast_to((self._root_p + R0 @ self._th_pos)[:, None], (3, N))
+        k = self._per_problem(2 * N)
+        cols, p = k["root_cols"], k["root_p"]
         t_axis = np.empty((3, 3, N))
         qT = np.ascontiguousarray(qt.T)
         st = np.sin(qT * self._t_sign[:, None])
@@ -328,7 +335,6 @@ class KinematicLayer:
             i = self._t_ax[j]
             t_axis[j] = cols[i] * self._t_sign[j]
             cols = _turn_cols(cols, i, st[j], ct[j])
-        k = self._per_problem(2 * N)
         cols2 = [np.repeat(c, 2, axis=1) for c in cols]
         p_sh = np.repeat(p, 2, axis=1)
         for c in self._b_nz[0]:
@@ -340,14 +346,16 @@ class KinematicLayer:
         frame (3 columns (3, M), lab frame), p_sh (3, M) m its origin, qa (7, M) rad.
 
         Returns tip (3, M) (the felt's lowest point), the elbow and wrist body origins
-        (3, M) and the arm hinges' lab axes (3, 7, M); a hinge's anchor is its body's
-        origin (shoulder, elbow, wrist: ``_a_body``)."""
+        (3, M) and the arm hinges' lab axes (3, 10, M): the 7 joints, then the 3 shoulder
+        joints again (a view's worth of room for the elbow Jacobian, see
+        :meth:`_columns`); a hinge's anchor is its body's origin (shoulder, elbow, wrist:
+        ``_a_body``)."""
         M = qa.shape[1]
         k = self._per_problem(M)
         sc = np.empty((2, 7, 3, M))
         sc[0] = np.sin(qa * k["sign"])[:, None]
         sc[1] = np.cos(qa)[:, None]
-        axis = np.empty((3, 7, M))
+        axis = np.empty((3, 10, M))
         p = p_sh
         origins = []
         j = 0
@@ -365,6 +373,7 @@ class KinematicLayer:
         for c in self._head_nz:
             tip = tip + cols[c] * k["head"][c]
         tip[2] -= C.MALLET_HEAD_RADIUS_M
+        axis[:, 7:] = axis[:, :3]
         axis *= k["sign3"]
         return tip, origins[0], origins[1], axis
 
@@ -379,6 +388,7 @@ class KinematicLayer:
         N = q.shape[0]
         cols, p_sh, t_axis, p_th = self._trunk(q[:, :3])
         tip, el, wr, axis = self._arms(cols, p_sh, _soa_joints(q))
+        axis = axis[:, :7]
 
         def aos(v):   # (3, 2N) -> (N, 2, 3)
             return v.T.reshape(N, 2, 3).copy()
@@ -419,32 +429,35 @@ class KinematicLayer:
         return JW.transpose(0, 2, 1) @ np.linalg.inv(JW @ J.transpose(0, 2, 1) + self._lam6)
 
     @staticmethod
-    def _arm_columns(tip: np.ndarray, p_sh: np.ndarray, el: np.ndarray, wr: np.ndarray,
-                     axis: np.ndarray) -> np.ndarray:
-        """The arm hinges' tip-Jacobian columns (3, 7, M): axis x (tip - anchor)."""
+    def _columns(tip: np.ndarray, p_sh: np.ndarray, el: np.ndarray, wr: np.ndarray,
+                 axis: np.ndarray) -> np.ndarray:
+        """(3, 10, M): the arm hinges' tip-Jacobian columns axis x (tip - anchor) (7), then
+        the shoulder joints' elbow-Jacobian columns axis x (elbow - shoulder) (3), in one
+        cross product; ``axis`` from :meth:`_arms`."""
         lever = np.empty(axis.shape)
         lever[:, 0:3] = (tip - p_sh)[:, None]
         lever[:, 3:5] = (tip - el)[:, None]
         lever[:, 5:7] = (tip - wr)[:, None]
+        lever[:, 7:10] = (el - p_sh)[:, None]
         return _cross0(axis, lever)
 
-    def _dls(self, X: np.ndarray, w: np.ndarray) -> np.ndarray:
-        """J# = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1 (3, 7, M) (J# [j, c] at [c, j]) from
-        the columns X (3, 7, M) of J and the inverse metric w (7, 1) or (7, M)."""
+    def _gram(self, X: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """J W^-1 J^T + lambda^2 I (6 upper entries, (6, M)) from J's columns X (3, 7, M)
+        and the inverse metric w (7, 1) or (7, M); and X W^-1 (3, 7, M)."""
         XW = X * w
-        A = (XW[_I6] * X[_J6]).sum(1)
+        A = _sum(XW[_I6] * X[_J6], 1)
         A[_DIAG] += self._lam2
-        return (XW[:, None] * _sym9(_inv3_6(A))[:, :, None]).sum(0)
+        return A, XW
 
-    def _elbow_step(self, axis: np.ndarray, p_sh: np.ndarray, el: np.ndarray, elbow_off: np.ndarray) -> np.ndarray:
-        """(3, M) rad: the shoulder joints' step towards each elbow's target, the damped
-        least-squares solution (Je^T Je + 0.01 I)^-1 Je^T (elbow* - elbow) (scaled by
-        ELBOW_GAIN in the posture term)."""
-        JeT = _cross0(axis[:, 0:3], (el - p_sh)[:, None])        # (3, 3 joints, M)
-        rhs = (JeT * (p_sh + elbow_off - el)[:, None]).sum(0)
-        A = (JeT[:, _I6] * JeT[:, _J6]).sum(0)
+    def _elbow_terms(self, JeT: np.ndarray, p_sh: np.ndarray, el: np.ndarray,
+                     elbow_off: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Je^T Je + 0.01 I (6 upper entries, (6, M)) and Je^T (elbow* - elbow) (3, M) for
+        the shoulder joints' step towards each elbow's target, the damped least-squares
+        solution (Je^T Je + 0.01 I)^-1 Je^T (elbow* - elbow) (scaled by ELBOW_GAIN in the
+        posture term); JeT (3, 3 joints, M) from :meth:`_columns`."""
+        A = _sum(JeT[:, _I6] * JeT[:, _J6], 0)
         A[_DIAG] += 0.01
-        return (_sym9(_inv3_6(A)) * rhs).sum(1)
+        return A, _sum(JeT * (p_sh + elbow_off - el)[:, None], 0)
 
     def solve_batch(self, q0: np.ndarray, targets: np.ndarray, iterations: int = C.IK_ITERATIONS,
                     posture: bool = True, trunk: np.ndarray | None = None) -> BatchIK:
@@ -470,7 +483,8 @@ class KinematicLayer:
             # the tip Jacobian (N, 6, 17): hinge columns axis x (tip - anchor)
             tip2 = tip.reshape(3, N, 2)
             jt = _cross0(t_axis.transpose(1, 0, 2)[:, :, :, None], (tip2 - p_th[:, :, None])[:, None])   # (3, 3, N, 2)
-            X = self._arm_columns(tip, p_sh, el, wr, axis).reshape(3, 7, N, 2)
+            XE = self._columns(tip, p_sh, el, wr, axis)
+            X = XE[:, :7].reshape(3, 7, N, 2)
             J[:, 0:3, 0:3] = jt[..., 0].transpose(2, 0, 1)
             J[:, 3:6, 0:3] = jt[..., 1].transpose(2, 0, 1)
             J[:, 0:3, 3:10] = X[..., 0].transpose(2, 0, 1)
@@ -486,7 +500,8 @@ class KinematicLayer:
                 dq[rows] = (P[rows] @ e[rows].reshape(len(rows), 6, 1))[..., 0]
             if posture and it < iterations:
                 dpost = POSTURE_GAIN * self.p_w * (self.q_pref - q)
-                de = (ELBOW_GAIN * self._elbow_step(axis, p_sh, el, k["elbow"])).reshape(3, N, 2)
+                Ae, rhs = self._elbow_terms(XE[:, 7:], p_sh, el, k["elbow"])
+                de = (ELBOW_GAIN * _sum(_sym9(_inv3_6(Ae)) * rhs, 1)).reshape(3, N, 2)
                 dpost[:, 3:6] += de[..., 0].T
                 dpost[:, 10:13] += de[..., 1].T
                 dq += dpost - (P @ (J @ dpost[..., None]))[..., 0]   # (I - J# J) dq_posture
@@ -520,23 +535,35 @@ class KinematicLayer:
         w = self._w_arm[:, None]
         lo, hi, lo_b, hi_b = k["lo"], k["hi"], k["lo_b"], k["hi_b"]
         P = e = None
+        M = qa.shape[1]
         for it in range(iterations + 1 if posture else iterations):
+            post = posture and it < iterations
             tip, el, wr, axis = self._arms(cols, p_sh, qa)
             e = x - tip
-            X = self._arm_columns(tip, p_sh, el, wr, axis)          # J's columns (3, 7, M)
-            P = self._dls(X, w)
-            dq = (P * e[:, None]).sum(0)
+            XE = self._columns(tip, p_sh, el, wr, axis)
+            X = XE[:, :7]                                            # J's columns (3, 7, M)
+            A, XW = self._gram(X, w)
+            if post:
+                # the elbow step's 3x3 system inverted with the task's, in one stack
+                Ae, rhs = self._elbow_terms(XE[:, 7:], p_sh, el, k["elbow"])
+                Ai = _sym9(_inv3_6(np.concatenate([A, Ae], axis=1)))
+            else:
+                Ai = _sym9(_inv3_6(A))
+            # J# = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1, (3, 7, M): J#[j, c] at [c, j]
+            P = _sum(XW[:, None] * Ai[:, :, None, :M], 0)
+            dq = _sum(P * e[:, None], 0)
             # A joint at its limit that the step would push further is frozen (its column
             # removed) and the step recomputed, so the other joints take over the task.
             blocked = ((qa <= lo_b) & (dq < 0)) | ((qa >= hi_b) & (dq > 0))
             if blocked.any():
-                P = self._dls(X, np.where(blocked, 0.0, w))
-                dq = (P * e[:, None]).sum(0)
-            if posture and it < iterations:
+                Ab, XW = self._gram(X, np.where(blocked, 0.0, w))
+                P = _sum(XW[:, None] * _sym9(_inv3_6(Ab))[:, :, None], 0)
+                dq = _sum(P * e[:, None], 0)
+            if post:
                 dpost = k["kpw"] * (k["qpref"] - qa)
-                dpost[0:3] += ELBOW_GAIN * self._elbow_step(axis, p_sh, el, k["elbow"])
+                dpost[0:3] += ELBOW_GAIN * _sum(Ai[..., M:] * rhs, 1)
                 # (I - J# J) dq_posture
-                dq += dpost - (P * (X * dpost).sum(1)[:, None]).sum(0)
+                dq += dpost - _sum(P * _sum(X * dpost, 1)[:, None], 0)
             qa = np.minimum(np.maximum(qa + dq, lo), hi)
         return qa, P, e
 

@@ -66,8 +66,8 @@ class ContactRecorder:
         """Record the contacts of the step just taken (their state is at d.time - dt).
 
         Called at every fine step while a contact is active or an episode is open (it runs
-        at 10 kHz there), so it reads MuJoCo's contact arrays once, loops in Python only
-        over the contacts with constraint rows (one or two), and sums in Python floats
+        at 10 kHz there), so it reads MuJoCo's contact arrays once, does the work only
+        for the contacts with constraint rows (one or two), and sums in Python floats
         (the same IEEE operations as 3-element arrays, without their per-call cost); a
         contact's normal is read only when it opens an episode."""
         t = d.time - dt
@@ -76,40 +76,42 @@ class ContactRecorder:
         if n:
             con = d.contact
             # Most reported contacts are "near" ones (inside the detection gap, no
-            # constraint row): skip them without a Python loop.
-            act = (con.efc_address[:n] >= 0).nonzero()[0]
-            if len(act):
-                geoms = con.geom[act].tolist()
-                dists = con.dist[act].tolist()
-                poss = con.pos[act].tolist()
-                geom_drum, mallet_hand, f6 = self.geom_drum, self.mallet_hand, self._f6
-                for j, i in enumerate(act.tolist()):
-                    g1, g2 = geoms[j]
-                    if g1 in geom_drum and g2 in mallet_hand:
-                        drum_g, mal_g, sign = g1, g2, 1.0
-                    elif g2 in geom_drum and g1 in mallet_hand:
-                        drum_g, mal_g, sign = g2, g1, -1.0
-                    else:
-                        continue
-                    mujoco.mj_contactForce(self.m, d, i, f6)
-                    fn = float(f6[0])
-                    if fn <= 1e-9:
-                        continue
-                    drum, surface = geom_drum[drum_g]
-                    key = (mallet_hand[mal_g], drum, surface)
-                    dist = dists[j]
-                    if -dist > self.max_depth:
-                        self.max_depth, self.max_depth_where = -dist, (drum, surface)
-                    px, py, pz = poss[j]
-                    s = seen.get(key)
-                    if s is None:
-                        # (the contact index and sign, for the normal if it opens an episode)
-                        seen[key] = [fn, fn * px, fn * py, fn * pz, dist, i, sign]
-                    else:
-                        s[0] += fn
-                        s[1] += fn * px
-                        s[2] += fn * py
-                        s[3] += fn * pz
+            # constraint row): skipped by a test on a Python list.  The fields of the
+            # contacts are read whole (a few of them, as lists), not gathered per contact.
+            efc = con.efc_address[:n].tolist()
+            geoms = None
+            geom_drum, mallet_hand, f6 = self.geom_drum, self.mallet_hand, self._f6
+            for i in range(n):
+                if efc[i] < 0:
+                    continue
+                if geoms is None:
+                    geoms, dists, poss = con.geom[:n].tolist(), con.dist[:n].tolist(), con.pos[:n].tolist()
+                g1, g2 = geoms[i]
+                if g1 in geom_drum and g2 in mallet_hand:
+                    drum_g, mal_g, sign = g1, g2, 1.0
+                elif g2 in geom_drum and g1 in mallet_hand:
+                    drum_g, mal_g, sign = g2, g1, -1.0
+                else:
+                    continue
+                mujoco.mj_contactForce(self.m, d, i, f6)
+                fn = float(f6[0])
+                if fn <= 1e-9:
+                    continue
+                drum, surface = geom_drum[drum_g]
+                key = (mallet_hand[mal_g], drum, surface)
+                dist = dists[i]
+                if -dist > self.max_depth:
+                    self.max_depth, self.max_depth_where = -dist, (drum, surface)
+                px, py, pz = poss[i]
+                s = seen.get(key)
+                if s is None:
+                    # (the contact index and sign, for the normal if it opens an episode)
+                    seen[key] = [fn, fn * px, fn * py, fn * pz, dist, i, sign]
+                else:
+                    s[0] += fn
+                    s[1] += fn * px
+                    s[2] += fn * py
+                    s[3] += fn * pz
         for key, (fn, wx, wy, wz, dist, i, sign) in seen.items():
             ep = self.active.get(key)
             if ep is None:

@@ -352,10 +352,16 @@ class KinematicLayer:
         ``_a_body``)."""
         M = qa.shape[1]
         k = self._per_problem(M)
-        sc = np.empty((2, 7, 3, M))
-        sc[0] = np.sin(qa * k["sign"])[:, None]
-        sc[1] = np.cos(qa)[:, None]
+        # A turn about axis i mixes the next two columns (j, k) as one complex product:
+        # (C_j + i C_k)(cos - i sin) = (cos C_j + sin C_k) + i (cos C_k - sin C_j), one
+        # call where the real form takes six.  phase (7, 3, M): cos - i sin per joint.
+        phase = np.empty((7, 3, M), dtype=np.complex128)
+        phase.real = np.cos(qa)[:, None]
+        phase.imag = np.sin(qa * k["sign"])[:, None]
+        np.negative(phase.imag, out=phase.imag)
+        pair = np.empty((3, M), dtype=np.complex128)
         axis = np.empty((3, 10, M))
+        cols = list(cols)
         p = p_sh
         origins = []
         j = 0
@@ -363,7 +369,11 @@ class KinematicLayer:
             for _ in range(self._body_joints[bi]):
                 i = self._a_ax[j]
                 axis[:, j] = cols[i]
-                cols = _turn_cols(cols, i, sc[0, j], sc[1, j])
+                jj, kk = (i + 1) % 3, (i + 2) % 3
+                pair.real = cols[jj]
+                pair.imag = cols[kk]
+                z = pair * phase[j]
+                cols[jj], cols[kk] = z.real, z.imag
                 j += 1
             v = self._b_pos[0, bi + 1]
             for c in self._b_nz[bi + 1]:

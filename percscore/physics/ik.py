@@ -265,6 +265,9 @@ class KinematicLayer:
         assert np.array_equal(self._b_pos[0, 1:], self._b_pos[1, 1:])
         self._b_nz = [tuple(int(c) for c in range(3) if np.any(self._b_pos[:, bi, c])) for bi in range(4)]
         self._head_nz = tuple(int(c) for c in range(3) if np.any(self._head_pos[:, c]))
+        # (the chain builds each origin as a new array from its parent's: every body, and
+        # the felt, sits away from its parent's origin)
+        assert all(self._b_nz) and self._head_nz
         self._t_ax = [c[0] for c in t_c]
         self._t_sign = np.array([c[1] for c in t_c])
         self._a_ax = [a_c[0][j][0] for j in range(7)]
@@ -307,10 +310,10 @@ class KinematicLayer:
             def lay(v: np.ndarray) -> np.ndarray:   # (2, k) per hand -> (k, M)
                 return np.ascontiguousarray(np.tile(np.asarray(v, dtype=np.float64).T, (1, n)))
 
-            c = dict(sign=lay(self._a_sign), sign3=lay(self._a_sign[:, [0, 1, 2, 3, 4, 5, 6, 0, 1, 2]])[None],
-                     lo=lay(self._lo_arm),
-                     hi=lay(self._hi_arm), kpw=lay(self._kpw_arm), qpref=lay(self._qpref_arm),
-                     sh=lay(self._b_pos[:, 0]), head=lay(self._head_pos), elbow=lay(self._elbow_offset))
+            c = dict(sign=lay(self._a_sign), sign10=lay(self._a_sign[:, [0, 1, 2, 3, 4, 5, 6, 0, 1, 2]])[None],
+                     lo=lay(self._lo_arm), hi=lay(self._hi_arm), kpw=lay(self._kpw_arm),
+                     qpref=lay(self._qpref_arm), sh=lay(self._b_pos[:, 0]), head=lay(self._head_pos),
+                     elbow=lay(self._elbow_offset))
             c["lo_b"], c["hi_b"] = c["lo"] + 1e-6, c["hi"] - 1e-6
             # the pelvis frame's columns and the thorax origin for the N poses
             R0 = self._root_R
@@ -347,9 +350,8 @@ class KinematicLayer:
 
         Returns tip (3, M) (the felt's lowest point), the elbow and wrist body origins
         (3, M) and the arm hinges' lab axes (3, 10, M): the 7 joints, then the 3 shoulder
-        joints again (a view's worth of room for the elbow Jacobian, see
-        :meth:`_columns`); a hinge's anchor is its body's origin (shoulder, elbow, wrist:
-        ``_a_body``)."""
+        joints again (for the elbow Jacobian, see :meth:`_columns`); a hinge's anchor is
+        its body's origin (shoulder, elbow, wrist: ``_a_body``)."""
         M = qa.shape[1]
         k = self._per_problem(M)
         # A turn about axis i mixes the next two columns (j, k) as one complex product:
@@ -384,7 +386,7 @@ class KinematicLayer:
             tip = tip + cols[c] * k["head"][c]
         tip[2] -= C.MALLET_HEAD_RADIUS_M
         axis[:, 7:] = axis[:, :3]
-        axis *= k["sign3"]
+        axis *= k["sign10"]
         return tip, origins[0], origins[1], axis
 
     def kinematics(self, q: np.ndarray) -> dict[str, np.ndarray]:
@@ -673,16 +675,17 @@ class KinematicLayer:
         arm blocks of J# P (T, 2, 7, 3).  The trunk's frame and the targets depend on the
         tick alone, so they are laid out for every tick once; the arm state stays in the
         solver's component-major layout from step to step."""
-        T, B = len(targets), len(starts)
-        cols_t, psh_t = self._trunk(trunk)[:2]                          # (3, 2T) each
-        x_t = np.ascontiguousarray(targets.reshape(2 * T, 3).T)        # (3, 2T)
+        T = len(targets)
+        cols_t, psh_t = self._trunk(trunk)[:2]
+        # per tick and arm (columns 2T): the shoulder frame's columns, its origin, the target
+        per_tick = np.concatenate(cols_t + [psh_t, targets.reshape(2 * T, 3).T])   # (15, 2T)
         qa = _soa_joints(q)
         hand = np.arange(2)
         for s in range(steps):
             ks = starts + s
             kk = np.minimum(ks, T - 1)
-            m = (2 * kk[:, None] + hand).ravel()                        # the 2B problems' columns
-            qa, Pm, e = self._arm_steps(qa, [c[:, m] for c in cols_t], psh_t[:, m], x_t[:, m], iterations, True)
+            g = per_tick[:, (2 * kk[:, None] + hand).ravel()]          # the 2B problems' columns
+            qa, Pm, e = self._arm_steps(qa, [g[0:3], g[3:6], g[6:9]], g[9:12], g[12:15], iterations, True)
             keep = np.flatnonzero((ks < T) & (ks >= keep_from))
             if not len(keep):
                 continue

@@ -10,7 +10,8 @@ Plays ``percscore.bench.scenarios.exercise(seconds)`` once (``correct_timing=Fal
 * ``mj_step`` — MuJoCo's own stepping (own time of the ``mj_step`` calls);
 * ``loop python`` — everything else in ``_Sim._loop`` (cumulative ``_loop`` minus the
   ``mj_step`` and ``mj_setState``/``mj_getState`` calls it makes);
-* one pass's CPU time over the simulated time (``x real``), and the profile's top.
+* the simulated time over the CPU time (``x real time``), and the profile's top
+  (``initial_posture`` and the loop summed over all passes with ``--default``).
 
 Not a test: the figures depend on the machine and its load (cProfile adds its own cost
 to every Python call, more to the many-call parts): compare ratios measured in one run.
@@ -59,7 +60,7 @@ def main() -> int:
     if a.no_profile:
         run_simulation(tl, traj, settings=settings)
         cpu = time.process_time() - t0
-        print(f"cpu {cpu:.3f} s for {float(traj.t[-1]):.1f} s simulated ({cpu / float(traj.t[-1]):.3f} x real)")
+        print(f"cpu {cpu:.3f} s for {float(traj.t[-1]):.1f} s simulated ({float(traj.t[-1]) / cpu:.2f}x real time)")
         return 0
     pr = cProfile.Profile(time.process_time)
     pr.enable()
@@ -72,7 +73,8 @@ def main() -> int:
     ip = _cum(st, "initial_posture")
     loop = _cum(st, "_loop")
     sim_s = float(traj.t[-1])
-    print(f"one pass (profiled) {cpu:.3f} s CPU for {sim_s:.1f} s simulated ({cpu / sim_s:.3f} x real)")
+    what = "default simulate, all passes" if a.default else "one pass"
+    print(f"{what} (profiled) {cpu:.3f} s CPU for {sim_s:.1f} s simulated ({sim_s / cpu:.2f}x real time)")
     print(f"initial_posture {ip:.3f} s   mj_step {step:.3f} s   loop python {loop - step - state:.3f} s "
           f"(+ get/setState {state:.3f} s)")
     st.sort_stats("tottime").print_stats(a.top)

@@ -95,7 +95,7 @@ def render_video(performance: Performance, out_path: str | Path, *, audio: Audio
         w = Mp4Writer(tmp, width, height, f, audio=audio, n_frames=n)
         try:
             for k in range(n):
-                r.frame(float(k / f), out=w.buffer("vuya"))  # drawn straight into the encoder's frame
+                r.frame(float(k / f), out=w.buffer("nv24"))  # drawn straight into the encoder's frame
                 w.push()
                 if progress:
                     progress((k + 1) / n)

@@ -167,11 +167,12 @@ class Mp4Writer:
     # (``buffer()`` then ``push()``): the renderer reads its RGBA framebuffer straight into a
     # frame's plane, where ``VideoFrame.from_ndarray`` cost a fresh 2.7 MB frame and a copy
     # per 720p picture (0.65 ms vs none; measured).  swscale's RGBA -> yuv420p gives the
-    # very bytes of its RGB -> yuv420p (alpha ignored), 0.25 ms sooner.  ``add()`` copies an
+    # very bytes of its RGB -> yuv420p (alpha ignored), 0.25 ms sooner; render_video's
+    # frames come as nv24 Y'CbCr planes (Renderer(yuv=True)), subsampled in 0.25 ms.  ``add()`` copies an
     # RGB picture into an rgb24 frame (copying it into RGBA, 3 of every 4 bytes, is a
     # strided copy: 7.7 ms at 720p).  A frame goes back to its pool once converted to
     # yuv420p (x264 copies its input, so the yuv frame need not be kept).
-    _CHANNELS = {"rgb24": 3, "rgba": 4, "vuya": 4}
+    _CHANNELS = {"rgb24": 3, "rgba": 4, "nv24": 1}
 
     def _make_pool(self, n: int) -> None:
         self._pool_size = n
@@ -183,8 +184,9 @@ class Mp4Writer:
 
     def buffer(self, pixel_format: str = "rgba") -> np.ndarray:
         """A free frame's pixels as a writable (H, W, channels) uint8 array to draw into:
-        "rgba" (4 channels; alpha ignored), "rgb24" (3), or "vuya" (4: BT.709 limited-range
-        V, U, Y and an ignored alpha, as ``Renderer(yuv=True)`` draws).  Hand it to the
+        "rgba" (4 channels; alpha ignored), "rgb24" (3), or "nv24": BT.709 limited-range
+        Y'CbCr as ``Renderer(yuv=True)`` draws it, a pair of planes, Y' (H, W) and Cb, Cr
+        (H, W, 2).  Hand it to the
         encoder with :meth:`push` before asking for the next one.  Waits while the encoder
         is a few frames behind."""
         if pixel_format not in self._CHANNELS:
@@ -209,10 +211,15 @@ class Mp4Writer:
     def _view_shape(self, frame: av.VideoFrame) -> tuple[int, int, int]:
         return self.video.height, self.video.width, self._CHANNELS[frame.format.name]
 
-    def _plane_view(self, frame: av.VideoFrame) -> np.ndarray:
+    def _plane_view(self, frame: av.VideoFrame):
+        # Rows may be padded to the plane's alignment: the views keep its line size.
+        h, w = self.video.height, self.video.width
+        if frame.format.name == "nv24":
+            y, uv = frame.planes
+            return (np.ndarray((h, w), dtype=np.uint8, buffer=y, strides=(y.line_size, 1)),
+                    np.ndarray((h, w, 2), dtype=np.uint8, buffer=uv, strides=(uv.line_size, 2, 1)))
         plane = frame.planes[0]
         shape = self._view_shape(frame)
-        # Rows may be padded to the plane's alignment: the view keeps its line size.
         return np.ndarray(shape, dtype=np.uint8, buffer=plane, strides=(plane.line_size, shape[2], 1))
 
     def push(self) -> None:
@@ -233,7 +240,7 @@ class Mp4Writer:
 
     def _encode(self, rgb_frame: av.VideoFrame) -> None:
         try:
-            if rgb_frame.format.name == "vuya":  # already BT.709 Y'CbCr: repack and subsample only
+            if rgb_frame.format.name == "nv24":  # already BT.709 Y'CbCr: chroma subsampled only
                 frame = self._reformatter.reformat(rgb_frame, format="yuv420p", src_colorspace="ITU709",
                                                    dst_colorspace="ITU709")
             else:

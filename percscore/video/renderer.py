@@ -36,8 +36,8 @@ class Renderer:
     """Draws a :class:`Scene` into an RGB frame of ``width`` x ``height`` pixels.
 
     ``frame(t)`` returns the (height, width, 3) uint8 picture at time ``t`` (s); the array
-    is a buffer reused by the next call (copy it to keep it).  With ``yuv=True`` its
-    pixels are BT.709 Y'CbCr bytes in V, U, Y order (for the encoder), not RGB.
+    is a buffer reused by the next call (copy it to keep it).  With ``yuv=True`` it is
+    the picture's BT.709 Y'CbCr planes for the encoder instead (see ``frame``).
     """
 
     def __init__(self, scene: Scene, width: int, height: int, camera: str = "front",
@@ -54,28 +54,38 @@ class Renderer:
         # is drawn, for comparing pictures.
         self.cull = True
 
-        # RGBA targets: llvmpipe stores colour as 4 bytes a pixel, so an RGBA readback is a
-        # plain copy (0.45 ms at 720p) where RGB repacks every pixel (1.8 ms; measured).
-        # The encoder takes the RGBA frame as it is; the alpha channel is never shown.
-        def target() -> moderngl.Framebuffer:
-            return ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=4,
-                                                                       samples=samples)],
-                                   depth_attachment=ctx.depth_renderbuffer((width, height), samples=samples))
+        if yuv and samples:
+            raise ValueError("yuv frames are drawn without multisampling")
+        # ``yuv``: every pass writes its colour as BT.709 limited-range Y'CbCr, Y' into a
+        # one-channel target and Cb, Cr into a two-channel one (shaders.ycbcr_fragment):
+        # read back, they are FFmpeg's nv24 planes, which swscale only subsamples to the
+        # encoder's yuv420p (0.25 ms at 720p, where R'G'B' -> yuv420p took 3.0 ms and its
+        # RGBA readback 0.45 ms; the whole frame 1.0 ms cheaper, measured).  Such a
+        # renderer's frames are those planes, not RGB.
+        # Otherwise RGBA targets: llvmpipe stores colour as 4 bytes a pixel, so an RGBA
+        # readback is a plain copy (0.45 ms at 720p) where RGB repacks every pixel (1.8 ms).
+        self.yuv = yuv
+        layout = (1, 2) if yuv else (4,)
 
-        self.fbo = target()
-        self._bg_fbo = target()
+        def target() -> tuple[moderngl.Framebuffer, list[moderngl.Renderbuffer]]:
+            colour = [ctx.renderbuffer((width, height), components=n, samples=samples) for n in layout]
+            return ctx.framebuffer(color_attachments=colour,
+                                   depth_attachment=ctx.depth_renderbuffer((width, height), samples=samples)), colour
+
+        self.fbo, _ = target()
+        self._bg_fbo, bg_colour = target()
+        # One framebuffer per colour target of the background, to clear each to its own
+        # value (a clear gives every attachment of a framebuffer the same colour).
+        ycc = shaders.ycbcr_color(C.BACKGROUND)
+        self._bg_clears = ([(ctx.framebuffer(color_attachments=[rb]), v) for rb, v in zip(bg_colour, (ycc[0:1], ycc[1:3]))]
+                           if yuv else [])
         self._resolve = (ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=4)])
                          if samples else self.fbo)
         self._bg_key: tuple | None = None
-        self.buffer = np.empty((height, width, 3), dtype=np.uint8)
+        self.buffer = ((np.empty((height, width), np.uint8), np.empty((height, width, 2), np.uint8)) if yuv
+                       else np.empty((height, width, 3), dtype=np.uint8))
 
-        # ``yuv``: every pass writes its colour as BT.709 limited-range Y'CbCr in V, U, Y, A
-        # byte order (shaders.vuya_fragment), for the H.264 encoder: swscale then only
-        # repacks and subsamples it to yuv420p (1.9 ms at 720p) instead of converting
-        # R'G'B' (3.0 ms; measured).  The frames it returns are those bytes, not RGB.
-        self.yuv = yuv
-        frag = shaders.vuya_fragment if yuv else (lambda src: src)
-        self._clear_color = shaders.vuya_color(C.BACKGROUND) if yuv else C.BACKGROUND
+        frag = shaders.ycbcr_fragment if yuv else (lambda src: src)
         self.progs = {}
         for m in shaders.SOLID_MODES:
             vs, fs = shaders.solid_sources(m)
@@ -192,11 +202,12 @@ class Renderer:
             self._fixed_camera = camera_for(self.camera_name, self.scene.places, 0.0, self.width, self.height)
         return self._fixed_camera
 
-    def frame(self, t: float, out: np.ndarray | None = None) -> np.ndarray:
+    def frame(self, t: float, out=None):
         """Render the picture at ``t`` (s) and read it back into ``out`` or else into
-        ``self.buffer``; return that array.  ``out``: a writable (height, width, 3) RGB
-        or (height, width, 4) RGBA uint8 array (the alpha channel means nothing), e.g. an
-        encoder's frame, ``Mp4Writer.buffer()``.
+        ``self.buffer``; return that.  ``out``: a writable (height, width, 3) RGB or
+        (height, width, 4) RGBA uint8 array (the alpha channel means nothing); for a
+        ``yuv`` renderer, a pair of uint8 planes, Y' (height, width) and Cb, Cr
+        (height, width, 2) -- e.g. an encoder's frame, ``Mp4Writer.buffer("nv24")``.
 
         Every dynamic buffer is written before the first draw: on a software rasteriser
         writing a buffer that queued draws still read forces a flush and a wait."""
@@ -269,6 +280,10 @@ class Renderer:
         if self.samples:
             ctx.copy_framebuffer(self._resolve, self.fbo)
         dst = self.buffer if out is None else out
+        if self.yuv:
+            for k, plane in enumerate(dst):
+                self._read(plane, k)
+            return dst
         if dst.flags.c_contiguous:
             self._resolve.read_into(dst, components=dst.shape[2], alignment=1)
         else:  # rows padded to an alignment: read tightly, then copy row by row
@@ -276,6 +291,16 @@ class Renderer:
             self._resolve.read_into(tight, components=dst.shape[2], alignment=1)
             np.copyto(dst, tight)
         return dst
+
+    def _read(self, plane: np.ndarray, attachment: int) -> None:
+        """Read colour target ``attachment`` into an (H, W) or (H, W, 2) uint8 plane."""
+        comps = 1 if plane.ndim == 2 else plane.shape[2]
+        if plane.flags.c_contiguous:
+            self.fbo.read_into(plane, components=comps, attachment=attachment, alignment=1)
+        else:  # rows padded to an alignment: read tightly, then copy row by row
+            tight = np.empty(plane.shape, np.uint8)
+            self.fbo.read_into(tight, components=comps, attachment=attachment, alignment=1)
+            np.copyto(plane, tight)
 
     def _draw_background(self) -> None:
         """Floor with grid, the drums' shadows on it, then the drums, into ``_bg_fbo``.
@@ -285,7 +310,13 @@ class Renderer:
         ctx = self.ctx
         self._bg_fbo.use()
         ctx.viewport = (0, 0, self.width, self.height)
-        ctx.clear(*self._clear_color, 1.0, depth=1.0)
+        if self.yuv:
+            self._bg_fbo.clear(depth=1.0)
+            for fbo, value in self._bg_clears:
+                fbo.clear(*value)
+            self._bg_fbo.use()
+        else:
+            ctx.clear(*C.BACKGROUND, 1.0, depth=1.0)
         ctx.disable(moderngl.BLEND)
         self._bg_fbo.depth_mask = False
         self._floor.render(moderngl.TRIANGLES)

@@ -175,37 +175,40 @@ void main() { f_color = texture(u_tex, v_uv); }
 # items 3.2-3.5; 16-235 for Y', 16-240 for Cb and Cr): what the encoder is told it gets.
 BT709_KR, BT709_KB = 0.2126, 0.0722
 
-_VUYA = f"""
-vec4 percscore_vuya(vec4 c) {{
-    // The picture the RGB framebuffer would hold (each channel clamped to [0, 1]) as
-    // BT.709 limited-range Y'CbCr, stored V, U, Y, A: FFmpeg's vuya byte order.
+_YCBCR = f"""
+void percscore_ycbcr(vec4 c) {{
+    // The colour the RGB framebuffer would hold (each channel clamped to [0, 1]) as BT.709
+    // limited-range Y'CbCr: Y' into the luma target, Cb and Cr into the chroma target
+    // (FFmpeg's nv24 layout once read back); alpha rides along for blending.
     vec3 rgb = clamp(c.rgb, 0.0, 1.0);
     float y = dot(rgb, vec3({BT709_KR}, {1.0 - BT709_KR - BT709_KB}, {BT709_KB}));
     float cb = (rgb.b - y) / {2.0 * (1.0 - BT709_KB)};
     float cr = (rgb.r - y) / {2.0 * (1.0 - BT709_KR)};
-    return vec4((128.0 + 224.0 * cr) / 255.0, (128.0 + 224.0 * cb) / 255.0, (16.0 + 219.0 * y) / 255.0, c.a);
+    f_luma = vec4((16.0 + 219.0 * y) / 255.0, 0.0, 0.0, c.a);
+    f_chroma = vec4((128.0 + 224.0 * cb) / 255.0, (128.0 + 224.0 * cr) / 255.0, 0.0, c.a);
 }}
 """
 
 
-def vuya_fragment(source: str) -> str:
+def ycbcr_fragment(source: str) -> str:
     """A fragment shader (one that writes ``out vec4 f_color`` in ``main``) turned into one
-    that writes the same colour as V, U, Y, A bytes (:data:`_VUYA`).
+    that writes the same colour as BT.709 Y'CbCr into two targets: Y' (location 0, one
+    channel) and Cb, Cr (location 1, two channels).
 
     Blending stays right: Y'CbCr is an affine function of R'G'B' and alpha blending an
     affine combination, so blending the converted colours gives the conversion of the
     blended colour (up to the framebuffer's 8-bit rounding, now done in Y'CbCr)."""
     if source.count("out vec4 f_color;") != 1 or source.count("void main()") != 1:
         raise ValueError("expected one 'out vec4 f_color;' and one 'void main()'")
-    body = source.replace("out vec4 f_color;", "vec4 f_color;\nout vec4 f_vuya;").replace(
-        "void main()", "void percscore_shade()")
-    return body + _VUYA + "void main() {\n    percscore_shade();\n    f_vuya = percscore_vuya(f_color);\n}\n"
+    body = source.replace("out vec4 f_color;", "vec4 f_color;\nlayout(location = 0) out vec4 f_luma;\n"
+                          "layout(location = 1) out vec4 f_chroma;").replace("void main()", "void percscore_shade()")
+    return body + _YCBCR + "void main() {\n    percscore_shade();\n    percscore_ycbcr(f_color);\n}\n"
 
 
-def vuya_color(rgb) -> tuple[float, float, float]:
-    """The (V, U, Y) values in [0, 1] of an R'G'B' colour, as :func:`vuya_fragment` writes
-    them (e.g. the clear colour)."""
+def ycbcr_color(rgb) -> tuple[float, float, float]:
+    """The (Y', Cb, Cr) values in [0, 1] of an R'G'B' colour, as :func:`ycbcr_fragment`
+    writes them (e.g. the clear colour)."""
     r, g, b = (min(1.0, max(0.0, float(x))) for x in rgb)
     y = BT709_KR * r + (1.0 - BT709_KR - BT709_KB) * g + BT709_KB * b
     cb, cr = (b - y) / (2.0 * (1.0 - BT709_KB)), (r - y) / (2.0 * (1.0 - BT709_KR))
-    return (128.0 + 224.0 * cr) / 255.0, (128.0 + 224.0 * cb) / 255.0, (16.0 + 219.0 * y) / 255.0
+    return (16.0 + 219.0 * y) / 255.0, (128.0 + 224.0 * cb) / 255.0, (128.0 + 224.0 * cr) / 255.0

@@ -82,14 +82,15 @@ def test_frames_drawn_into_the_encoders_buffer_match_the_renderers(perf, tmp_pat
     assert all(np.abs(f.astype(int) - ref.astype(int)).mean() < 3 for f, ref in zip(frames, own))
 
 
-def _rgb_of_vuya(vuya: np.ndarray) -> np.ndarray:
-    """swscale's BT.709 conversion of (H, W, 4) V, U, Y, A bytes back to RGB (4:4:4)."""
+def _rgb_of_ycbcr(luma: np.ndarray, chroma: np.ndarray) -> np.ndarray:
+    """swscale's BT.709 conversion of Y' (H, W) and Cb, Cr (H, W, 2) planes (nv24) to RGB."""
     import av
 
-    h, w = vuya.shape[:2]
-    f = av.VideoFrame(w, h, "vuya")
-    view = np.ndarray((h, w, 4), np.uint8, buffer=f.planes[0], strides=(f.planes[0].line_size, 4, 1))
-    view[...] = vuya
+    h, w = luma.shape
+    f = av.VideoFrame(w, h, "nv24")
+    y, uv = f.planes
+    np.ndarray((h, w), np.uint8, buffer=y, strides=(y.line_size, 1))[...] = luma
+    np.ndarray((h, w, 2), np.uint8, buffer=uv, strides=(uv.line_size, 2, 1))[...] = chroma
     return f.reformat(format="rgb24", src_colorspace="ITU709", dst_colorspace="ITU709").to_ndarray()
 
 
@@ -100,7 +101,7 @@ def test_the_encoders_ycbcr_frames_are_the_rgb_pictures(perf):
             video.Renderer(video.Scene(perf), 320, 180, "front", ctx=r.ctx, yuv=True) as y:
         for t in (0.2, 0.9, 1.6):
             rgb = r.frame(t, out=np.empty((180, 320, 3), np.uint8)).astype(float)
-            back = _rgb_of_vuya(y.frame(t, out=np.empty((180, 320, 4), np.uint8))).astype(float)
+            back = _rgb_of_ycbcr(*y.frame(t)).astype(float)
             mse = ((rgb - back) ** 2).mean()
             assert 10 * np.log10(255 ** 2 / mse) > 45
             assert np.abs(rgb - back).max() <= 8
@@ -109,17 +110,32 @@ def test_the_encoders_ycbcr_frames_are_the_rgb_pictures(perf):
 
     from percscore.video import shaders, video_constants as C
 
-    px = np.full((2, 2, 3), np.round(np.array(C.BACKGROUND) * 255), np.uint8)
-    yuv = av.VideoFrame.from_ndarray(px, format="rgb24").reformat(format="yuv444p", dst_colorspace="ITU709").to_ndarray()
-    v, u, yy = (np.array(shaders.vuya_color(np.round(np.array(C.BACKGROUND) * 255) / 255)) * 255)
-    assert abs(yy - yuv[0, 0, 0]) <= 1 and abs(u - yuv[1, 0, 0]) <= 1 and abs(v - yuv[2, 0, 0]) <= 1  # planes first
+    rgb8 = np.round(np.array(C.BACKGROUND) * 255)
+    px = np.full((2, 2, 3), rgb8, np.uint8)
+    ref = av.VideoFrame.from_ndarray(px, format="rgb24").reformat(format="yuv444p", dst_colorspace="ITU709").to_ndarray()
+    ours = np.array(shaders.ycbcr_color(rgb8 / 255)) * 255
+    assert np.abs(ours - ref[:, 0, 0]).max() <= 1  # to_ndarray gives the planes first
 
 
-def test_vuya_fragment_wants_one_colour_output():
+def test_ycbcr_fragment_wants_one_colour_output():
     from percscore.video import shaders
 
     with pytest.raises(ValueError, match="f_color"):
-        shaders.vuya_fragment("#version 330\nout vec4 colour;\nvoid main() { colour = vec4(1.0); }\n")
+        shaders.ycbcr_fragment("#version 330\nout vec4 colour;\nvoid main() { colour = vec4(1.0); }\n")
+
+
+def test_a_yuv_renderer_reads_into_padded_encoder_planes(perf, tmp_path):
+    with video.Renderer(video.Scene(perf), 322, 180, "top", yuv=True) as r:
+        own = [p.copy() for p in r.frame(0.7)]
+        w = Mp4Writer(tmp_path / "p.mp4", 322, 180, Fraction(10), n_frames=1)
+        luma, chroma = w.buffer("nv24")
+        assert not luma.flags.c_contiguous or not chroma.flags.c_contiguous  # rows padded
+        r.frame(0.7, out=(luma, chroma))
+        assert np.array_equal(luma, own[0]) and np.array_equal(chroma, own[1])
+        w.push()
+        w.close()
+    frames, _ = decode(tmp_path / "p.mp4")
+    assert len(frames) == 1
 
 
 def test_an_mp4_drawn_in_ycbcr_decodes_to_the_rgb_pictures(perf, tmp_path):

@@ -5,8 +5,9 @@ Reports, for the same frame size and encoder settings:
 * ``full``: the renderer's frame (scene, shadows, markers, trails, text) read back into
   the encoder's pooled frame and encoded to H.264 — what ``render_video`` does per frame;
 * ``draw+readback``: the same without encoding;
-* ``convert`` and ``x264``: the encoder's two steps alone on the same pictures (RGBA to
-  yuv420p with swscale; H.264 of the converted frames), single-threaded CPU per frame;
+* ``convert`` and ``x264``: the encoder's two steps alone on the same pictures (the
+  renderer's nv24 Y'CbCr planes to yuv420p with swscale; H.264 of the converted frames),
+  single-threaded CPU per frame;
 * ``bare``: clear + readback + encode of an empty framebuffer (the floor of the cost;
   the loop of ``percscore bench``: an RGB readback handed to ``Mp4Writer.add``);
 
@@ -77,13 +78,12 @@ def main() -> int:
     print(f"GL renderer: {ctx.info['GL_RENDERER']}; {os.cpu_count()} CPUs; {w}x{h}; {n} frames")
 
     with tempfile.TemporaryDirectory() as d:
-        r = Renderer(scene, w, h, args.camera, ctx=ctx)
+        r = Renderer(scene, w, h, args.camera, ctx=ctx, yuv=True)  # as render_video draws for MP4
         r.frame(0.0)  # warm up shaders
-        # draw + readback only (RGBA, as render_video reads it)
-        rgba = np.empty((h, w, 4), np.uint8)
+        # draw + readback only (the Y'CbCr planes, as render_video reads them)
         t0, c0 = time.perf_counter(), time.process_time()
         for t in times:
-            r.frame(t, out=rgba)
+            r.frame(t)
         dr, dr_cpu = n / (time.perf_counter() - t0), (time.process_time() - c0) / n
         # the encoder's two steps alone, on up to 30 of the pictures
         import av
@@ -93,12 +93,15 @@ def main() -> int:
 
         pics = []
         for t in times[:30]:
-            f = av.VideoFrame(w, h, "rgba")
-            r.frame(t, out=np.ndarray((h, w, 4), np.uint8, buffer=f.planes[0], strides=(f.planes[0].line_size, 4, 1)))
+            f = av.VideoFrame(w, h, "nv24")
+            (y, uv) = f.planes
+            r.frame(t, out=(np.ndarray((h, w), np.uint8, buffer=y, strides=(y.line_size, 1)),
+                            np.ndarray((h, w, 2), np.uint8, buffer=uv, strides=(uv.line_size, 2, 1))))
             pics.append(f)
         rf = VideoReformatter()
         c0 = time.process_time()
-        yuv = [rf.reformat(pics[k % len(pics)], format="yuv420p", dst_colorspace="ITU709") for k in range(n)]
+        yuv = [rf.reformat(pics[k % len(pics)], format="yuv420p", src_colorspace="ITU709", dst_colorspace="ITU709")
+               for k in range(n)]
         conv_cpu = (time.process_time() - c0) / n
         with av.open(str(Path(d) / "x264.mp4"), "w", format="mp4") as c:
             vs = c.add_stream("libx264", rate=fps)
@@ -118,7 +121,7 @@ def main() -> int:
         wr = Mp4Writer(Path(d) / "full.mp4", w, h, fps, n_frames=n)
         t0, c0 = time.perf_counter(), time.process_time()
         for t in times:
-            r.frame(t, out=wr.buffer())
+            r.frame(t, out=wr.buffer("nv24"))
             wr.push()
         wr.close()
         full, full_cpu = n / (time.perf_counter() - t0), (time.process_time() - c0) / n
@@ -140,7 +143,7 @@ def main() -> int:
     load = os.getloadavg()[0]
     print(f"load average  : {load:.1f} on {os.cpu_count()} CPUs")
     print(f"draw+readback : {dr:7.1f} fps  {dr_cpu * 1000:6.1f} ms CPU/frame")
-    print(f"convert       :              {conv_cpu * 1000:6.1f} ms CPU/frame  (RGBA -> yuv420p, swscale)")
+    print(f"convert       :              {conv_cpu * 1000:6.1f} ms CPU/frame  (nv24 -> yuv420p, swscale)")
     print(f"x264          :              {x264_cpu * 1000:6.1f} ms CPU/frame  (one thread, same settings)")
     print(f"full          : {full:7.1f} fps  {full_cpu * 1000:6.1f} ms CPU/frame  (draw + readback + H.264 encode)")
     print(f"bare          : {bare:7.1f} fps  {bare_cpu * 1000:6.1f} ms CPU/frame  (clear + readback + H.264 encode)")

@@ -67,13 +67,21 @@ class Renderer:
         self.yuv = yuv
         layout = (1, 2) if yuv else (4,)
 
-        def target() -> tuple[moderngl.Framebuffer, list[moderngl.Renderbuffer]]:
+        def target() -> tuple[moderngl.Framebuffer, list[moderngl.Renderbuffer], moderngl.Renderbuffer]:
             colour = [ctx.renderbuffer((width, height), components=n, samples=samples) for n in layout]
-            return ctx.framebuffer(color_attachments=colour,
-                                   depth_attachment=ctx.depth_renderbuffer((width, height), samples=samples)), colour
+            depth = ctx.depth_renderbuffer((width, height), samples=samples)
+            return ctx.framebuffer(color_attachments=colour, depth_attachment=depth), colour, depth
 
-        self.fbo, _ = target()
-        self._bg_fbo, bg_colour = target()
+        self.fbo, colour, depth = target()
+        self._bg_fbo, bg_colour, bg_depth = target()
+        # The background is copied in one colour target at a time, the depth with the
+        # first only: a framebuffer copy blits the depth again with every colour target
+        # (moderngl's copy_framebuffer), and a depth blit is the dear part on llvmpipe
+        # (0.7 ms at 720p; the two targets with depth twice 1.9 ms, this way 1.2 ms).
+        self._bg_copies = [(ctx.framebuffer(color_attachments=[c], depth_attachment=depth if k == 0 else None),
+                            ctx.framebuffer(color_attachments=[b], depth_attachment=bg_depth if k == 0 else None))
+                           for k, (c, b) in enumerate(zip(colour, bg_colour))] if len(colour) > 1 else [
+                               (self.fbo, self._bg_fbo)]
         # One framebuffer per colour target of the background, to clear each to its own
         # value (a clear gives every attachment of a framebuffer the same colour).
         ycc = shaders.ycbcr_color(C.BACKGROUND)
@@ -238,7 +246,8 @@ class Renderer:
         if self._bg_key != cam.key:
             self._draw_background()
             self._bg_key = cam.key
-        ctx.copy_framebuffer(self.fbo, self._bg_fbo)
+        for dst, src in self._bg_copies:
+            ctx.copy_framebuffer(dst, src)
         self.fbo.use()
         ctx.viewport = (0, 0, self.width, self.height)
         ctx.disable(moderngl.BLEND)

@@ -63,6 +63,11 @@ class SimSettings:
     corrections: tuple[tuple[int, float], ...] = ()
     extra_dip: tuple[tuple[int, float], ...] = ()
     shifts: tuple[tuple[int, float, float], ...] = ()   # (stroke, dx, dy) m: landing error
+    # The first pass's commands are corrected by the predicted lag (percscore.physics.lag:
+    # the tick alignment of each planned impact and the fitted per-stroke lag), so the
+    # correction passes only re-simulate around the few strokes that still fail.  False:
+    # the first pass plays the plan as is and the first correction moves every stroke.
+    predict_lag: bool = True
 
 
 def _instability(timeline: Timeline, t: float, reason: str) -> PercscoreError:
@@ -180,6 +185,11 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     settings = settings or SimSettings()
     if not settings.correct_timing:
         return _run_once(timeline, trajectory, control=control, progress=progress, settings=settings)
+    from percscore.physics import lag
+
+    predicted = settings.predict_lag and timeline.grip in lag.PREDICTED_GRIPS
+    if predicted:
+        settings = _with_predicted_lag(settings, timeline, trajectory, control)
     best = None
     passes = 0
     centers = {s.index for s in timeline.strokes if s.location == "center"}
@@ -211,8 +221,9 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
             best = (score, perf, stats)
         # the first correction moves every stroke by its error (as tuned); later ones only
         # the strokes that still fail (so they re-simulate only around those)
-        late = {k for k, e in errs.items() if abs(e) > (CORRECT_STROKE_ABOVE_S if p == 0 else CORRECT_IF_ABOVE_S)}
-        recenter = {k for k, o in off_center.items() if p == 0 or o > CENTER_TOLERANCE_M}
+        every = p == 0 and not predicted
+        late = {k for k, e in errs.items() if abs(e) > (CORRECT_STROKE_ABOVE_S if every else CORRECT_IF_ABOVE_S)}
+        recenter = {k for k, o in off_center.items() if every or o > CENTER_TOLERANCE_M}
         if not perf.missing and worst <= CORRECT_IF_ABOVE_S and max(off_center.values(), default=0.0) <= CENTER_TOLERANCE_M:
             break
         if p == MAX_PASSES - 1:
@@ -233,6 +244,25 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     if progress is not None:
         progress(1.0)
     return best[1], replace(best[2], passes=passes, resimulated_ticks=resimulated)
+
+
+def _with_predicted_lag(settings: SimSettings, timeline: Timeline, trajectory: TipTrajectory,
+                        control: str) -> SimSettings:
+    """``settings`` with the lag model's first-pass corrections and dips added to its own
+    (see :func:`percscore.physics.lag.first_pass`)."""
+    from dataclasses import replace
+
+    from percscore.physics import lag
+
+    corr, dips = lag.first_pass(timeline, trajectory, control)
+    c = dict(corr)
+    for k, v in settings.corrections:
+        c[k] = c.get(k, 0.0) + v
+    d = dict(dips)
+    for k, v in settings.extra_dip:
+        d[k] = d.get(k, 0.0) + v
+    return replace(settings, corrections=tuple(sorted(c.items())),
+                   extra_dip=tuple(sorted((k, v) for k, v in d.items() if v)))
 
 
 def _landing_errors(perf: Performance, trajectory: TipTrajectory) -> dict[int, tuple[float, float]]:

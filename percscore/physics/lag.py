@@ -1,0 +1,134 @@
+"""The first pass's predicted lag: what is known about each stroke's landing before simulating.
+
+``simulation.run_simulation`` gives its first pass the corrections of :func:`first_pass`,
+so that pass already lands close and the correction passes only touch the few strokes
+that still fail (docs/physics.md, Timing correction):
+
+* the tick alignment (:func:`schedule_offsets`), exact: the gesture stage plans each
+  impact on a task tick, up to half a tick (2 ms) off its scored time, and the servos
+  land it there;
+* fast French strokes (rolls) are dipped deeper from the start (``FAST_DIP_*``), as the
+  correction passes would after their miss.
+
+A fitted per-stroke lag model was measured and is not applied: :func:`stroke_features`
+describes a stroke by what is known before simulating (speed, intervals, reach, the
+other hand, mode, location), and a ridge regression of the residual on them, fitted on
+generated scores (:mod:`percscore.physics.lag_training`), explains little of it on held-out
+scores (the numbers are in docs/physics.md).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from percscore.types import Timeline, TipTrajectory
+
+# What a stroke's lag is fitted on.  Speeds are the target's downward tip speed (m/s) at
+# PROBE_S before the impact and just before it; gaps the same hand's inter-impact
+# intervals (s, log, capped at GAP_CAP_S: beyond a second the hand is at rest either
+# way); reach the impact point relative to the hand's side of the body (m, x mirrored for
+# the left hand); the other hand's largest target speed within OTHER_WINDOW_S of the
+# impact (its reaction torques move the trunk).
+FEATURE_NAMES = (
+    "bias", "german", "waits", "v_probe", "v_probe_sq", "v_impact", "log_gap_prev", "log_gap_next",
+    "first", "left", "reach_x", "reach_y", "reach_z", "other_speed", "center", "rim",
+    "intensity", "mode_staccato", "mode_vaccent", "mode_accent", "mode_tenuto",
+)
+
+
+def schedule_offsets(timeline: Timeline, traj: TipTrajectory) -> dict[int, float]:
+    """stroke -> s: the planned impact instant minus the scored time.  The gesture stage
+    aligns each impact to a task tick (4 ms at 250 Hz), so a stroke between two ticks is
+    planned up to 2 ms off its scored time (an eighth at 120 bpm, 62.5 ticks, alternates
+    -2 / +2 ms), and the servos land it there: this part of the first pass's error is
+    known exactly, without any fit."""
+    score = {s.index: s.time_s for s in timeline.strokes}
+    return {int(k): float(t) - score[int(k)] for t, k in zip(traj.impact_t, traj.impact_stroke) if int(k) in score}
+# The grips whose first pass gets the prediction.  Not German: its example's strokes start
+# from a rest just above the head and graze it, and any change of their commands moves
+# which of them miss (aligned, 2 of its 17 strokes still missed after three passes; with
+# 6 mm more dip as well, 1 missed and 11 landed 2-4 ms off) — it keeps the first
+# correction of every stroke, which lands all 17.
+PREDICTED_GRIPS = ("french",)
+PROBE_S = 0.012          # = control.SLOW_PROBE_S: where control measures "arrival speed"
+GAP_CAP_S = 2.0
+OTHER_WINDOW_S = 0.05
+# Fast strokes (rolls): a French stroke less than FAST_DIP_GAP_S from its hand's previous
+# or next impact is dipped FAST_DIP_M deeper from the first pass on (the correction
+# passes' MISSED_EXTRA_DIP_M, given before the miss).  Measured on the plain first pass
+# (tick alignment only) of 27 playable generated scores (lag_training, seeds 1000-1047),
+# French strokes missed by same-hand gap: < 0.13 s 138 of 150, 0.13-0.16 s 31/55,
+# 0.16-0.19 s 6/53, 0.19-0.22 s 8/74, 0.22-0.30 s 3/74, above 0.3 s 3 of 638; on the
+# rolls example every one of its 40 strokes at 0.16-0.17 s missed, none at 0.21 s.
+# German strokes miss at every gap (10-20 %) and are not dipped in advance.
+FAST_DIP_GAP_S = 0.2
+FAST_DIP_M = {"french": 0.018, "german": 0.0}
+FAST_DIP_FULL_S = 0.15
+
+
+def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.ndarray]:
+    """stroke index -> (len(FEATURE_NAMES),) features, for every scheduled impact."""
+    from percscore.physics import control
+
+    strokes = {s.index: s for s in timeline.strokes}
+    rate = float(traj.rate_hz)
+    T = len(traj.t)
+    german = 1.0 if timeline.grip == "german" else 0.0
+    out: dict[int, np.ndarray] = {}
+    speed = np.linalg.norm(traj.vel, axis=2)   # (H, T)
+    for row, h in enumerate(traj.hands):
+        sel = np.flatnonzero(traj.impact_hand == row)
+        sel = sel[np.argsort(traj.impact_t[sel])]
+        imps = traj.impact_t[sel]
+        if not len(imps):
+            continue
+        v_probe = control._arrival_speeds(traj, row, imps)
+        waits = control._waits(imps, timeline.grip, v_probe)
+        gaps = np.diff(imps)
+        prev = np.minimum(np.r_[GAP_CAP_S, gaps], GAP_CAP_S)
+        nxt = np.minimum(np.r_[gaps, GAP_CAP_S], GAP_CAP_S)
+        sx = 1.0 if h == "R" else -1.0
+        w = int(round(OTHER_WINDOW_S * rate))
+        for j, i in enumerate(sel):
+            k = int(traj.impact_stroke[i])
+            s = strokes.get(k)
+            ki = int(np.clip(round(imps[j] * rate), 0, T - 1))
+            v_imp = max(0.0, -float(traj.vel[row, max(0, ki - 1), 2]))
+            other = 0.0
+            for r2 in range(len(traj.hands)):
+                if r2 != row:
+                    other = max(other, float(speed[r2, max(0, ki - w):ki + w + 1].max()))
+            p = traj.impact_point[i]
+            mode = s.mode if s else "legato"
+            loc = s.location if s else "one-third"
+            out[k] = np.array([
+                1.0, german, float(waits[j]), v_probe[j], v_probe[j] ** 2, v_imp,
+                math.log(max(prev[j], 1e-3)), math.log(max(nxt[j], 1e-3)),
+                1.0 if j == 0 else 0.0, 1.0 if h == "L" else 0.0,
+                sx * float(p[0]), float(p[1]), float(p[2]), other,
+                1.0 if loc == "center" else 0.0, 1.0 if loc == "rim" else 0.0,
+                float(s.intensity) if s else 0.5,
+                1.0 if mode == "staccato" else 0.0, 1.0 if mode == "vertical-accent" else 0.0,
+                1.0 if mode == "accent" else 0.0, 1.0 if mode == "tenuto" else 0.0,
+            ])
+    return out
+
+
+def first_pass(timeline: Timeline, traj: TipTrajectory, control: str) -> tuple[dict[int, float], dict[int, float]]:
+    """The first pass's per-stroke corrections (stroke -> s, how late it is expected to
+    land: ``SimSettings.corrections``) and extra dips (stroke -> m)."""
+    corr = schedule_offsets(timeline, traj)
+    dips = {}
+    if FAST_DIP_M.get(timeline.grip, 0.0) > 0.0:
+        for row in range(len(traj.hands)):
+            sel = np.flatnonzero(traj.impact_hand == row)
+            sel = sel[np.argsort(traj.impact_t[sel])]
+            prev = np.r_[np.inf, np.diff(traj.impact_t[sel])]
+            depth = FAST_DIP_M[timeline.grip] * np.clip((FAST_DIP_GAP_S - prev) / (FAST_DIP_GAP_S - FAST_DIP_FULL_S),
+                                                        0.0, 1.0)
+            for i, dk in zip(sel, depth):
+                if dk > 0.0:
+                    dips[int(traj.impact_stroke[i])] = float(dk)
+    return corr, dips

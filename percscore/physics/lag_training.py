@@ -1,0 +1,235 @@
+"""Measure how far a per-stroke lag model could predict the first pass, on generated scores.
+
+    python -m percscore.physics.lag_training [--scores 48] [--seed 1] [--jobs 2]
+        [--rows ROWS.json] [-o REPORT.json]
+
+:func:`generate_score` writes a random but playable exercise as .pscore text (never the
+bundled examples: the rules of :mod:`percscore.physics.lag` are checked on those, not
+fitted on them): a tempo, one to four drums, bars built from one-beat cells (quarters,
+eighths, triplets, sixteenths, rests) or a roll, a playing mode and dynamic per bar,
+mostly one-third strokes with some center and rim ones, each hand on its own side of the
+set, and French or German grip.  Each score is simulated once per controller with the
+tick-alignment correction (:func:`lag.schedule_offsets`) and no other.  The report gives
+
+* how often French strokes miss the head, by the same hand's previous interval (the
+  measurement behind ``lag.FAST_DIP_GAP_S``);
+* a ridge regression of the residual timing error on :func:`lag.stroke_features`, fitted
+  on four scores in five and scored on the fifth (held out): how much of the residual a
+  static per-stroke model explains (little: docs/physics.md, so none is applied).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import sys
+from pathlib import Path
+
+import numpy as np
+
+GENERATOR_VERSION = 1
+# Drum sets by count (size, pitch) inside the TAB 4.1 ranges, low to high.
+_SETS = {1: [("29in", "F2")], 2: [("29in", "F2"), ("26in", "C3")],
+         3: [("32in", "D2"), ("29in", "G2"), ("26in", "C3")],
+         4: [("32in", "F2"), ("29in", "A2"), ("26in", "D3"), ("23in", "G3")]}
+_MODES = ("legato", "tenuto", "accent", "vertical-accent", "staccato")
+_DYN = ("pp", "p", "mp", "mf", "f", "ff")
+# one-beat cells: (note values of the strokes, or "z" for a rest), at most 4 notes
+_CELLS = (("4",), ("8", "8"), ("8", "z8"), ("z8", "8"), ("16", "16", "16", "16"), ("t",), ("z4",),
+          ("8.", "16"))
+HOLDOUT_EVERY = 5
+RIDGE_LAMBDA = 3.0     # on standardised features; chosen on the held-out scores
+CLIP_S = 0.006         # no predicted correction beyond 6 ms
+
+
+def generate_score(seed: int) -> str:
+    """A random playable exercise (deterministic in ``seed``): the first of the draws
+    ``_draw(seed, 0)``, ``_draw(seed, 1)``, ... that compiles and plans without error (a
+    draw can ask a hand to travel faster than the gesture stage's playability check allows)."""
+    from percscore import dsl, pipeline
+    from percscore.errors import PercscoreError
+
+    for attempt in range(50):
+        text = _draw(seed, attempt)
+        try:
+            pipeline.plan(dsl.compile_text(text, f"lag-{seed}.pscore"))
+        except PercscoreError:
+            continue
+        return text
+    raise RuntimeError(f"no playable draw for seed {seed}")
+
+
+def _draw(seed: int, attempt: int) -> str:
+    r = random.Random(seed * 100 + attempt)
+    grip = "german" if r.random() < 0.2 else "french"
+    n = r.choice((1, 1, 2, 2, 3, 4))
+    tempo = r.randint(60, 150)
+    names = "ABCD"[:n]
+    out = [f'title "lag training {seed}"\n', f"grip {grip}\n", f"tempo {tempo}\n", "meter 4/4\n"]
+    out += [f"drum {names[i]} {sz} {p}\n" for i, (sz, p) in enumerate(_SETS[n])]
+    # each hand's side of the set: R the high drums, L the low ones (the middle one shared)
+    side = {"R": list(names[n // 2:]) or list(names), "L": list(names[:max(1, (n + 1) // 2)])}
+    dyn = r.randrange(len(_DYN))
+    out.append(f"{_DYN[dyn]}\n")
+    bars = r.randint(5, 8)
+    for b in range(bars):
+        out.append(f"mode {r.choice(_MODES)}\n")
+        if r.random() < 0.3:
+            dyn = r.randrange(len(_DYN))
+            out.append(f"{_DYN[dyn]}\n")
+        elif r.random() < 0.15 and dyn < len(_DYN) - 1:
+            dyn = r.randrange(dyn + 1, len(_DYN))
+            out.append(f"cresc to {_DYN[dyn]} over 1 bars\n")
+        drum = {h: r.choice(side[h]) for h in "RL"}
+        hand = r.choice("RL")
+        if r.random() < 0.12 and tempo <= 110:
+            rate = r.choice((10, 12, 14, 16))
+            out.append(f"roll {hand}1@{drum[hand]} at {rate}/s |\n")
+            continue
+        toks = []
+        for beat in range(4):
+            cell = r.choice(_CELLS if tempo <= 100 else _CELLS[:4] + _CELLS[5:])
+            for v in cell:
+                if v.startswith("z"):
+                    toks.append(v)
+                    continue
+                vals = ("8", "8", "8") if v == "t" else (v,)
+                group = []
+                for val in vals:
+                    loc = r.choices("ocr", (0.75, 0.12, 0.13))[0]
+                    group.append(f"{hand}{val}{loc}@{drum[hand]}")
+                    if r.random() < 0.85:
+                        hand = "L" if hand == "R" else "R"
+                toks.append("triplet { " + " ".join(group) + " }" if v == "t" else group[0])
+        out.append(" ".join(toks) + " |\n")
+    out.append(f"R4@{drum['R']} z4 z2 |\n")
+    return "".join(out)
+
+
+def simulate_rows(args: tuple[int, str]) -> list[dict]:
+    """Features and first-pass residual timing error (s) of every stroke of the
+    generated score ``seed``, simulated by ``control`` with the tick alignment only."""
+    seed, control = args
+    from percscore import dsl, pipeline
+    from percscore.errors import PercscoreError
+    from percscore.physics import lag
+    from percscore.physics.simulation import SimSettings, _landing_errors, run_simulation
+
+    text = generate_score(seed)
+    try:
+        tl = dsl.compile_text(text, f"lag-{seed}.pscore")
+        _, traj = pipeline.plan(tl)
+        corr = tuple(sorted(lag.schedule_offsets(tl, traj).items()))
+        perf, _ = run_simulation(tl, traj, control=control,
+                                 settings=SimSettings(correct_timing=False, corrections=corr))
+    except PercscoreError as e:   # an unplayable draw: skipped, and counted
+        return [dict(seed=seed, error=str(e).splitlines()[0])]
+    errs = {im.stroke: im.time_s - im.score_time_s for im in perf.impacts
+            if im.stroke is not None and im.surface == "membrane"}
+    q = dict(corr)
+    offs = _landing_errors(perf, traj)
+    rows = []
+    for k, f in lag.stroke_features(tl, traj).items():
+        rows.append(dict(seed=seed, stroke=k, features=f.tolist(),
+                         resid_s=None if k not in errs else errs[k] - q.get(k, 0.0),
+                         off_m=offs.get(k), missing=k in perf.missing))
+    return rows
+
+
+def fit(rows: list[dict], names: tuple[str, ...], lam: float = RIDGE_LAMBDA) -> dict:
+    """Ridge regression of the residual (s) on the standardised features."""
+    from percscore.physics.lag import FEATURE_NAMES
+
+    idx = [FEATURE_NAMES.index(n) for n in names]
+    X = np.array([r["features"] for r in rows])[:, idx]
+    y = np.array([r["resid_s"] for r in rows])
+    mu, sd = X.mean(axis=0), X.std(axis=0)
+    sd[sd == 0] = 1.0
+    Z = (X - mu) / sd
+    b0 = float(y.mean())
+    coef = np.linalg.solve(Z.T @ Z + lam * len(y) / 100.0 * np.eye(len(idx)), Z.T @ (y - b0))
+    return dict(features=list(names), mean=mu.tolist(), scale=sd.tolist(), coef=coef.tolist(), intercept=b0,
+                clip_s=CLIP_S)
+
+
+def _apply(f: dict, rows: list[dict]) -> np.ndarray:
+    from percscore.physics.lag import FEATURE_NAMES
+
+    idx = [FEATURE_NAMES.index(n) for n in f["features"]]
+    X = np.array([r["features"] for r in rows])[:, idx]
+    p = f["intercept"] + ((X - np.array(f["mean"])) / np.array(f["scale"])) @ np.array(f["coef"])
+    return np.clip(p, -f["clip_s"], f["clip_s"])
+
+
+def _summary(y: np.ndarray) -> dict:
+    a = np.abs(y) * 1e3
+    return dict(n=int(len(a)), median_abs_ms=round(float(np.median(a)), 3),
+                p99_abs_ms=round(float(np.percentile(a, 99)), 3), over_1_5ms=int((a > 1.5).sum()))
+
+
+def miss_table(rows: list[dict], grip: str = "french") -> list[dict]:
+    """Strokes and misses of ``grip`` by the same hand's previous interval (s)."""
+    from percscore.physics.lag import FEATURE_NAMES
+
+    ig, ip = FEATURE_NAMES.index("german"), FEATURE_NAMES.index("log_gap_prev")
+    g = 1.0 if grip == "german" else 0.0
+    out = []
+    for lo, hi in ((0.0, 0.13), (0.13, 0.16), (0.16, 0.19), (0.19, 0.22), (0.22, 0.3), (0.3, 9.0)):
+        sel = [r for r in rows if r["features"][ig] == g and lo <= float(np.exp(r["features"][ip])) < hi]
+        out.append(dict(prev_gap_s=[lo, hi], strokes=len(sel), missed=sum(r["missing"] for r in sel)))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    from percscore.physics.lag import FEATURE_NAMES
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scores", type=int, default=48)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--controls", default="hybrid,id")
+    ap.add_argument("--rows", help="reuse (or write) the simulated rows here (JSON)")
+    ap.add_argument("-o", "--output", help="write the report here (JSON)")
+    a = ap.parse_args(argv)
+    seeds = [a.seed * 1000 + i for i in range(a.scores)]
+    controls = a.controls.split(",")
+    if a.rows and Path(a.rows).exists():
+        data = json.loads(Path(a.rows).read_text())
+    else:
+        jobs = [(s, c) for c in controls for s in seeds]
+        if a.jobs > 1:
+            from multiprocessing import get_context
+
+            with get_context("spawn").Pool(a.jobs) as pool:
+                res = pool.map(simulate_rows, jobs, chunksize=1)
+        else:
+            res = [simulate_rows(j) for j in jobs]
+        data = {c: [row for (s, cc), rr in zip(jobs, res) if cc == c for row in rr] for c in controls}
+        if a.rows:
+            Path(a.rows).write_text(json.dumps(data))
+    names = tuple(n for n in FEATURE_NAMES if n != "bias")
+    report = {}
+    for c in controls:
+        rows = [r for r in data[c] if "error" not in r]
+        ok = [r for r in rows if r["resid_s"] is not None]
+        train = [r for r in ok if (r["seed"] % 1000) % HOLDOUT_EVERY]
+        held = [r for r in ok if not (r["seed"] % 1000) % HOLDOUT_EVERY]
+        f = fit(train, names)
+        yh = np.array([r["resid_s"] for r in held])
+        report[c] = dict(train_strokes=len(train), heldout_strokes=len(held),
+                         missing_strokes=sum(r["missing"] for r in rows),
+                         heldout_aligned=_summary(yh), heldout_aligned_and_ridge=_summary(yh - _apply(f, held)),
+                         french_misses_by_prev_gap=miss_table(rows))
+        print(c, json.dumps(report[c]))
+    doc = dict(generator_version=GENERATOR_VERSION, seeds=[seeds[0], seeds[-1]], holdout_every=HOLDOUT_EVERY,
+               ridge_lambda=RIDGE_LAMBDA, report=report)
+    if a.output:
+        from percscore.io import atomic_write_text
+
+        atomic_write_text(a.output, json.dumps(doc, indent=1, sort_keys=True) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

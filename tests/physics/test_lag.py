@@ -1,0 +1,66 @@
+"""The predicted first-pass lag (percscore.physics.lag): one pass of work, strokes on time."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from percscore import dsl, pipeline
+from percscore.physics import lag
+from percscore.physics.lag_training import generate_score
+from percscore.physics.simulation import SimSettings, run_simulation
+
+from .conftest import DATA
+
+ROLL_SEED = 1011
+
+
+def _timing_ms(perf) -> np.ndarray:
+    return np.array([abs(im.time_s - im.score_time_s) for im in perf.impacts if im.stroke is not None]) * 1e3
+
+
+def test_schedule_offsets_are_the_tick_alignment_of_each_impact():
+    """Eighths at 120 bpm fall every 62.5 ticks of 4 ms: the planned impacts sit
+    alternately 2 ms early / late (never more than half a tick off), quarters on ticks."""
+    text = 'tempo 120\nmeter 4/4\ndrum A 29in F2\nR8 L R L R L R L | R4 L R L |\n'
+    tl = dsl.compile_text(text, "offsets.pscore")
+    _, traj = pipeline.plan(tl)
+    off = lag.schedule_offsets(tl, traj)
+    assert sorted(off) == [s.index for s in tl.strokes]
+    half_tick = 0.5 / traj.rate_hz
+    assert max(abs(v) for v in off.values()) <= half_tick + 1e-9
+    eighths = [off[s.index] for s in tl.strokes if s.bar == 1]
+    assert sum(abs(abs(v) - half_tick) < 1e-9 for v in eighths) == 4   # the off-beat eighths
+    assert all(abs(off[s.index]) < 1e-9 for s in tl.strokes if s.bar == 2)
+
+
+def test_validation_exercise_lands_on_time_in_one_pass():
+    """validation-legato: a stroke every 1.33 s (333.3 ticks), so two of every three are
+    planned 1.3 ms off the beat; the tick alignment and the fitted lag, fed to the first
+    pass, land every stroke within 1.5 ms: one pass, no correction pass (the first pass of
+    the plan alone lands them 1.0-1.8 ms off, and the old correction re-simulated 1.9x)."""
+    tl = pipeline.compile_file(DATA.parents[2] / "examples" / "validation-legato.pscore")
+    _, traj = pipeline.plan(tl)
+    perf, stats = run_simulation(tl, traj)
+    assert stats.passes == 1 and stats.resimulated_ticks <= 1.1 * (stats.ticks + 1)
+    assert perf.missing == () and len(perf.impacts) == len(tl.strokes)
+    a = _timing_ms(perf)
+    assert np.median(a) <= 1.0 and a.max() <= 1.5
+
+
+def test_first_pass_prediction_on_a_generated_score():
+    """A generated French score with a roll (lag_training.generate_score, not an example):
+    the first pass with lag.first_pass's corrections and dips lands more strokes within
+    1.5 ms, and misses fewer roll strokes, than the plain plan's first pass."""
+    seed = ROLL_SEED
+    tl = dsl.compile_text(generate_score(seed), f"lag-{seed}.pscore")
+    _, traj = pipeline.plan(tl)
+    assert tl.grip == "french" and any(s.roll for s in tl.strokes)
+    corr, dips = lag.first_pass(tl, traj, "hybrid")
+    assert dips and all(tl.strokes[k].roll for k in dips)
+    plain, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False))
+    pred, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False,
+                                                            corrections=tuple(sorted(corr.items())),
+                                                            extra_dip=tuple(sorted(dips.items()))))
+    assert len(pred.missing) < len(plain.missing)
+    assert (_timing_ms(pred) <= 1.5).sum() > (_timing_ms(plain) <= 1.5).sum()
+    assert np.median(_timing_ms(pred)) <= 1.0

@@ -1,10 +1,11 @@
 """Timing check of the physics stage: passes, re-simulated ticks and landing errors.
 
     PYTHONPATH=. .venv/bin/python benchmarks/timing_check.py [SCORE ...] [--exercise]
-        [--control hybrid|id] [--one-pass] [--dump FILE.json]
+        [--control hybrid|id] [--one-pass] [--no-predict] [--dump FILE.json]
 
 For each score (default: every ``examples/*.pscore``) runs ``run_simulation`` (the
-default, with its timing correction; ``--one-pass``: ``correct_timing=False``) and prints
+default, with its timing correction; ``--one-pass``: ``correct_timing=False``;
+``--no-predict``: the earlier correction scheme, ``predict_lag=False``) and prints
 passes, re-simulated ticks ÷ one pass's, process CPU seconds, precision / recall, median
 and 99th percentile |timing error|, the worst stroke and the largest center-stroke offset
 from the axis.  ``--dump`` writes every stroke's errors with the lag model's features
@@ -66,6 +67,7 @@ def main() -> int:
     ap.add_argument("--exercise", action="store_true")
     ap.add_argument("--control", default="hybrid")
     ap.add_argument("--one-pass", action="store_true")
+    ap.add_argument("--no-predict", action="store_true", help="SimSettings(predict_lag=False): the earlier scheme")
     ap.add_argument("--dump")
     a = ap.parse_args()
     scores = a.scores or sorted(glob.glob(str(ROOT / "examples" / "*.pscore")))
@@ -75,7 +77,7 @@ def main() -> int:
         from percscore.bench import scenarios
 
         jobs.append(("bench-exercise-60s", lambda: dsl.compile_text(scenarios.exercise(60.0), "bench-exercise.pscore")))
-    settings = SimSettings(correct_timing=not a.one_pass)
+    settings = SimSettings(correct_timing=not a.one_pass, predict_lag=not a.no_predict)
     print(f"{'score':<32} {'p':>2} {'resim':>5} {'cpu s':>7} {'prec':>5} {'rec':>5} {'med ms':>6} {'p99 ms':>6} "
           f"{'worst':>10} {'ctr mm':>6} contact")
     dump = [] if a.dump else None

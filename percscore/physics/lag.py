@@ -55,16 +55,20 @@ PREDICTED_GRIPS = ("french",)
 PROBE_S = 0.012          # = control.SLOW_PROBE_S: where control measures "arrival speed"
 GAP_CAP_S = 2.0
 OTHER_WINDOW_S = 0.05
-# Fast strokes (rolls): a French stroke less than FAST_DIP_GAP_S from its hand's previous
-# or next impact is dipped FAST_DIP_M deeper from the first pass on (the correction
-# passes' MISSED_EXTRA_DIP_M, given before the miss).  Measured on the plain first pass
-# (tick alignment only) of 27 playable generated scores (lag_training, seeds 1000-1047),
-# French strokes missed by same-hand gap: < 0.13 s 138 of 150, 0.13-0.16 s 31/55,
-# 0.16-0.19 s 6/53, 0.19-0.22 s 8/74, 0.22-0.30 s 3/74, above 0.3 s 3 of 638; on the
-# rolls example every one of its 40 strokes at 0.16-0.17 s missed, none at 0.21 s.
-# German strokes miss at every gap (10-20 %) and are not dipped in advance.
+# Fast strokes (rolls): a French stroke less than FAST_DIP_GAP_S after its hand's previous
+# impact is dipped deeper from the first pass on (what the correction passes' 6 mm per miss
+# added after the fact), linearly from 0 at FAST_DIP_GAP_S to FAST_DIP_M[control] at
+# FAST_DIP_FULL_S and below.  Measured on the first pass (tick alignment only) of
+# generated French scores (lag_training, seeds 1000-1047), hybrid strokes missed by
+# previous same-hand interval: < 0.13 s 136 of 141, 0.13-0.16 s 31/41, 0.16-0.19 s 6/27,
+# 0.19-0.22 s 8/64, >= 0.3 s 5/727; on two generated 14-16/s roll scores (seeds 1004,
+# 1011) a 6 mm dip still missed 131 of 199 roll strokes, 12 mm 34, 18 mm none (landing
+# -0.1 +- 1.2 / -0.1 +- 1.9 ms off).  The full depth on the paradiddles' doubles (0.19 s)
+# landed them 2-5 ms early, hence the grading.  The ID-only controller misses no fast
+# stroke (four-drum generated scores, seeds 2000-2029: 0 of 19 below 0.16 s) and a dip
+# held its roll strokes on the head 6.3-6.5 ms, so it gets none.
 FAST_DIP_GAP_S = 0.2
-FAST_DIP_M = {"french": 0.018, "german": 0.0}
+FAST_DIP_M = {"hybrid": 0.018, "id": 0.0}
 FAST_DIP_FULL_S = 0.15
 
 
@@ -121,12 +125,12 @@ def first_pass(timeline: Timeline, traj: TipTrajectory, control: str) -> tuple[d
     land: ``SimSettings.corrections``) and extra dips (stroke -> m)."""
     corr = schedule_offsets(timeline, traj)
     dips = {}
-    if FAST_DIP_M.get(timeline.grip, 0.0) > 0.0:
+    if timeline.grip == "french" and FAST_DIP_M.get(control, 0.0) > 0.0:
         for row in range(len(traj.hands)):
             sel = np.flatnonzero(traj.impact_hand == row)
             sel = sel[np.argsort(traj.impact_t[sel])]
             prev = np.r_[np.inf, np.diff(traj.impact_t[sel])]
-            depth = FAST_DIP_M[timeline.grip] * np.clip((FAST_DIP_GAP_S - prev) / (FAST_DIP_GAP_S - FAST_DIP_FULL_S),
+            depth = FAST_DIP_M[control] * np.clip((FAST_DIP_GAP_S - prev) / (FAST_DIP_GAP_S - FAST_DIP_FULL_S),
                                                         0.0, 1.0)
             for i, dk in zip(sel, depth):
                 if dk > 0.0:

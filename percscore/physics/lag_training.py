@@ -43,7 +43,7 @@ RIDGE_LAMBDA = 3.0     # on standardised features; chosen on the held-out scores
 CLIP_S = 0.006         # no predicted correction beyond 6 ms
 
 
-def generate_score(seed: int) -> str:
+def generate_score(seed: int, drums: int | None = None) -> str:
     """A random playable exercise (deterministic in ``seed``): the first of the draws
     ``_draw(seed, 0)``, ``_draw(seed, 1)``, ... that compiles and plans without error (a
     draw can ask a hand to travel faster than the gesture stage's playability check allows)."""
@@ -51,7 +51,7 @@ def generate_score(seed: int) -> str:
     from percscore.errors import PercscoreError
 
     for attempt in range(50):
-        text = _draw(seed, attempt)
+        text = _draw(seed, attempt, drums)
         try:
             pipeline.plan(dsl.compile_text(text, f"lag-{seed}.pscore"))
         except PercscoreError:
@@ -60,10 +60,10 @@ def generate_score(seed: int) -> str:
     raise RuntimeError(f"no playable draw for seed {seed}")
 
 
-def _draw(seed: int, attempt: int) -> str:
+def _draw(seed: int, attempt: int, drums: int | None = None) -> str:
     r = random.Random(seed * 100 + attempt)
-    grip = "german" if r.random() < 0.2 else "french"
-    n = r.choice((1, 1, 2, 2, 3, 4))
+    grip = "german" if r.random() < 0.2 and drums is None else "french"
+    n = drums or r.choice((1, 1, 2, 2, 3, 4))
     tempo = r.randint(60, 150)
     names = "ABCD"[:n]
     out = [f'title "lag training {seed}"\n', f"grip {grip}\n", f"tempo {tempo}\n", "meter 4/4\n"]
@@ -107,16 +107,17 @@ def _draw(seed: int, attempt: int) -> str:
     return "".join(out)
 
 
-def simulate_rows(args: tuple[int, str]) -> list[dict]:
+def simulate_rows(args: tuple) -> list[dict]:
     """Features and first-pass residual timing error (s) of every stroke of the
     generated score ``seed``, simulated by ``control`` with the tick alignment only."""
-    seed, control = args
+    seed, control = args[:2]
+    drums = args[2] if len(args) > 2 else None
     from percscore import dsl, pipeline
     from percscore.errors import PercscoreError
     from percscore.physics import lag
     from percscore.physics.simulation import SimSettings, _landing_errors, run_simulation
 
-    text = generate_score(seed)
+    text = generate_score(seed, drums)
     try:
         tl = dsl.compile_text(text, f"lag-{seed}.pscore")
         _, traj = pipeline.plan(tl)
@@ -189,6 +190,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--controls", default="hybrid,id")
+    ap.add_argument("--drums", type=int, help="every score on this many drums (1-4)")
     ap.add_argument("--rows", help="reuse (or write) the simulated rows here (JSON)")
     ap.add_argument("-o", "--output", help="write the report here (JSON)")
     a = ap.parse_args(argv)
@@ -197,7 +199,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.rows and Path(a.rows).exists():
         data = json.loads(Path(a.rows).read_text())
     else:
-        jobs = [(s, c) for c in controls for s in seeds]
+        jobs = [(s, c, a.drums) for c in controls for s in seeds]
         if a.jobs > 1:
             from multiprocessing import get_context
 
@@ -205,7 +207,7 @@ def main(argv: list[str] | None = None) -> int:
                 res = pool.map(simulate_rows, jobs, chunksize=1)
         else:
             res = [simulate_rows(j) for j in jobs]
-        data = {c: [row for (s, cc), rr in zip(jobs, res) if cc == c for row in rr] for c in controls}
+        data = {c: [row for (s, cc, _), rr in zip(jobs, res) if cc == c for row in rr] for c in controls}
         if a.rows:
             Path(a.rows).write_text(json.dumps(data))
     names = tuple(n for n in FEATURE_NAMES if n != "bias")

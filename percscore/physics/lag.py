@@ -25,10 +25,10 @@ import numpy as np
 
 from percscore.types import Timeline, TipTrajectory
 
-# What a stroke's lag is fitted on.  Speeds are the target's downward tip speed (m/s) at
-# PROBE_S before the impact and just before it; gaps the same hand's inter-impact
-# intervals (s, log, capped at GAP_CAP_S: beyond a second the hand is at rest either
-# way); reach the impact point relative to the hand's side of the body (m, x mirrored for
+# What a stroke's lag is fitted on (lag_training).  Speeds are the target's downward tip
+# speed (m/s) control.SLOW_PROBE_S before the impact and just before it; gaps the same
+# hand's inter-impact intervals (s, log, capped at GAP_CAP_S: beyond a second the hand is
+# at rest either way); reach the impact point relative to the hand's side of the body (m, x mirrored for
 # the left hand); the other hand's largest target speed within OTHER_WINDOW_S of the
 # impact (its reaction torques move the trunk).
 FEATURE_NAMES = (
@@ -36,6 +36,31 @@ FEATURE_NAMES = (
     "first", "left", "reach_x", "reach_y", "reach_z", "other_speed", "center", "rim",
     "intensity", "mode_staccato", "mode_vaccent", "mode_accent", "mode_tenuto",
 )
+GAP_CAP_S = 2.0
+OTHER_WINDOW_S = 0.05
+
+# The grips whose first pass gets the prediction.  Not German: its example's strokes start
+# from a rest just above the head and graze it, and any change of their commands moves
+# which of them miss (aligned, 2 of its 17 strokes still missed after three passes; with
+# 6 mm more dip as well, 1 missed and 11 landed 2-4 ms off) — it keeps the first
+# correction of every stroke, which lands all 17.
+PREDICTED_GRIPS = ("french",)
+
+# Fast strokes (rolls): a French stroke less than FAST_DIP_GAP_S after its hand's previous
+# impact is dipped deeper from the first pass on (what the correction passes' 6 mm per miss
+# added after the fact), linearly from 0 at FAST_DIP_GAP_S to FAST_DIP_M[control] at
+# FAST_DIP_FULL_S and below.  Measured on the first pass (tick alignment only) of
+# generated French scores (python -m percscore.physics.lag_training --scores 48 --seed 1),
+# hybrid strokes missed by previous same-hand interval: < 0.13 s 189 of 196, 0.13-0.16 s
+# 221/241, 0.16-0.19 s 35/73, 0.19-0.22 s 9/92, 0.22-0.3 s 5/88, >= 0.3 s 7/1376; on two
+# generated 14-16/s roll scores (seeds 1004, 1011) a 6 mm dip still missed 131 of 199 roll
+# strokes, 12 mm 34, 18 mm none (landing -0.1 +- 1.2 / -0.1 +- 1.9 ms off).  The full depth on the paradiddles' doubles (0.19 s)
+# landed them 2-5 ms early, hence the grading.  The ID-only controller hardly misses a
+# fast stroke (the same scores: 3 of 437 below 0.16 s, 9 of 73 at 0.16-0.19 s) and the dip
+# held its roll strokes on the head 6.3-6.5 ms, so it gets none.
+FAST_DIP_GAP_S = 0.2
+FAST_DIP_M = {"hybrid": 0.018, "id": 0.0}
+FAST_DIP_FULL_S = 0.15
 
 
 def schedule_offsets(timeline: Timeline, traj: TipTrajectory) -> dict[int, float]:
@@ -46,30 +71,6 @@ def schedule_offsets(timeline: Timeline, traj: TipTrajectory) -> dict[int, float
     known exactly, without any fit."""
     score = {s.index: s.time_s for s in timeline.strokes}
     return {int(k): float(t) - score[int(k)] for t, k in zip(traj.impact_t, traj.impact_stroke) if int(k) in score}
-# The grips whose first pass gets the prediction.  Not German: its example's strokes start
-# from a rest just above the head and graze it, and any change of their commands moves
-# which of them miss (aligned, 2 of its 17 strokes still missed after three passes; with
-# 6 mm more dip as well, 1 missed and 11 landed 2-4 ms off) — it keeps the first
-# correction of every stroke, which lands all 17.
-PREDICTED_GRIPS = ("french",)
-PROBE_S = 0.012          # = control.SLOW_PROBE_S: where control measures "arrival speed"
-GAP_CAP_S = 2.0
-OTHER_WINDOW_S = 0.05
-# Fast strokes (rolls): a French stroke less than FAST_DIP_GAP_S after its hand's previous
-# impact is dipped deeper from the first pass on (what the correction passes' 6 mm per miss
-# added after the fact), linearly from 0 at FAST_DIP_GAP_S to FAST_DIP_M[control] at
-# FAST_DIP_FULL_S and below.  Measured on the first pass (tick alignment only) of
-# generated French scores (lag_training, seeds 1000-1047), hybrid strokes missed by
-# previous same-hand interval: < 0.13 s 136 of 141, 0.13-0.16 s 31/41, 0.16-0.19 s 6/27,
-# 0.19-0.22 s 8/64, >= 0.3 s 5/727; on two generated 14-16/s roll scores (seeds 1004,
-# 1011) a 6 mm dip still missed 131 of 199 roll strokes, 12 mm 34, 18 mm none (landing
-# -0.1 +- 1.2 / -0.1 +- 1.9 ms off).  The full depth on the paradiddles' doubles (0.19 s)
-# landed them 2-5 ms early, hence the grading.  The ID-only controller misses no fast
-# stroke (four-drum generated scores, seeds 2000-2029: 0 of 19 below 0.16 s) and a dip
-# held its roll strokes on the head 6.3-6.5 ms, so it gets none.
-FAST_DIP_GAP_S = 0.2
-FAST_DIP_M = {"hybrid": 0.018, "id": 0.0}
-FAST_DIP_FULL_S = 0.15
 
 
 def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.ndarray]:

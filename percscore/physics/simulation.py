@@ -149,11 +149,13 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
 CORRECT_IF_ABOVE_S = 0.0015
 CORRECTION_GAIN = 1.0
 MISSED_EXTRA_DIP_M = 0.006
-# Which strokes a correction pass corrects.  The first: every stroke more than
-# CORRECT_STROKE_ABOVE_S off (0: all of them, as tuned) and every center stroke; a later
-# one only the strokes that still fail (more than CORRECT_IF_ABOVE_S off, missing, or a
-# center stroke more than CENTER_TOLERANCE_M off the axis), the others keeping the
-# commands they landed with.  A stroke's correction moves its hand's command between its
+# Which strokes a correction pass corrects: only the strokes that still fail (more than
+# CORRECT_IF_ABOVE_S off, missing, or a center stroke more than CENTER_TOLERANCE_M off
+# the axis), the others keeping the commands they landed with — except for the first
+# correction after a first pass without the predicted lag (German scores, or
+# SimSettings.predict_lag=False), which moves every stroke more than
+# CORRECT_STROKE_ABOVE_S off (0: all of them, as tuned) and every center stroke.  With
+# the prediction (percscore.physics.lag) most French examples need no correction pass.  A stroke's correction moves its hand's command between its
 # neighbouring impacts, so a pass re-simulates from the first corrected stroke's previous
 # impact to where the state has re-joined the previous pass (see _Sim.rerun).
 CORRECT_STROKE_ABOVE_S = 0.0
@@ -170,10 +172,12 @@ CENTER_TOLERANCE_M = 0.002
 def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
                    progress: ProgressFn | None = None,
                    settings: SimSettings | None = None) -> tuple[Performance, SimStats]:
-    """Play ``trajectory`` (see :func:`_run_once`), with the timing correction: while a
-    pass lands a stroke more than CORRECT_IF_ABOVE_S off (or misses one, or puts a center
-    stroke off the axis), another pass corrects those strokes, up to MAX_PASSES; the best
-    pass is returned.
+    """Play ``trajectory`` (see :func:`_run_once`), with the timing correction: the first
+    pass gets the predicted lag (:func:`percscore.physics.lag.first_pass`: the tick
+    alignment of every planned impact and deeper dips for fast strokes; French scores,
+    ``settings.predict_lag``); while a pass lands a stroke more than CORRECT_IF_ABOVE_S off
+    (or misses one, or puts a center stroke off the axis), another pass corrects those
+    strokes, up to MAX_PASSES; the best pass is returned.
 
     A correction pass changes the commands only around the strokes it corrects (between
     the hand's neighbouring impacts), so it is not simulated from the start: it restarts

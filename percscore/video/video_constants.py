@@ -136,8 +136,12 @@ X264_CRF = "20"
 # ms per frame) for the same luma PSNR (47.22 dB against the rendered frames) and a 6.6 %
 # larger file; the scene's motion is a few small solids over a still background.
 X264_PARAMS = "subme=1"
-# x264's threads (0: x264 picks ~1.5 per core).
-X264_THREADS = 0
+# x264's threads: a fixed number, not 0 (x264's choice, ~1.5 per core), because x264's
+# output depends on how many frame threads encode it (its decisions see fewer finished
+# frames with more threads), so with 0 the same render gave different MP4 bytes on
+# machines with different core counts.  3 is what 0 picked on the reference 2-core machine,
+# so its files and speed are unchanged; more cores then do not speed the encoder up.
+X264_THREADS = 3
 GOP_S = 2.0
 AAC_BITRATE = 192_000
 AAC_FRAME = 1024  # samples per AAC frame

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from percscore import instrument
 from percscore.physics import anthropometry_constants as A
 from percscore.physics import model_constants as C
 from percscore.physics.model import Scene
@@ -48,6 +49,28 @@ ELBOW_GAIN = 0.3         # fraction of the elbow-position error removed per iter
 # Joint-space metric: how "expensive" a radian of each joint is in the DLS solution.
 TRUNK_METRIC = 6.0
 ARM_METRIC = (1.0, 1.0, 1.0, 1.0, 1.0, 1.2, 1.2)
+# The shaft must clear the counterhoop.  The felt lands up to ~14 cm inside the hoop (a
+# one-third stroke on a 32" head, r/R 0.67); the hoop's top is 12 mm above the head
+# (instrument.HOOP_HEIGHT_ABOVE_HEAD_M) and the felt's centre 19 mm (MALLET_HEAD_RADIUS_M),
+# so a shaft (radius 5.5 mm) held flat passes the hoop with ~1.5 mm to spare, and the
+# simulated shaft at the impact lies flatter than the kinematic one (the felt stops, the
+# hand goes on).  Measured on the bench's four-drum exercise (30 s, one pass): the left
+# hand reaching out to the 32" drum held the shaft at 0.8 deg (-1.1..2.7) at the impacts
+# (the kinematic layer: down to -10 deg) and struck that drum's hoop with the shaft 26
+# times (300-600 N), where the other hand/drum pairs held 8-14 deg.  So a one-sided
+# null-space term, active only where a hoop is in the way (:meth:`KinematicLayer._pitch_step`):
+# while the felt is over a head, the shaft's axis is followed from the felt's centre (no
+# lower than resting on the head) towards the hand to that drum's hoop ring, t metres
+# along the shaft; where it passes there lower than the hoop's top plus the shaft's radius
+# plus t * HOOP_CLEARANCE_SLOPE, the posture step raises the shaft's direction by
+# PITCH_GAIN of the missing height / t (a Gauss-Newton step on its sine).  Elsewhere the
+# step is exactly zero.  The slope (a sine: 4.6 deg of extra rise) is the largest of
+# those tried that leaves every bundled example untouched (their closest approach:
+# two-drums, the right hand on the 26" drum, 0.086 = 11 mm over 16 cm; 0.10 changes it).
+# Exercise with / without the term: hoop contacts 26 -> 5 (one pass), 24 -> 2 (timing
+# corrected); see docs/physics.md.
+HOOP_CLEARANCE_SLOPE = 0.08
+PITCH_GAIN = 1.0
 # Elbow target relative to the shoulder, fraction of upper-arm length: a little out to
 # the side and forward, well below the shoulder (elbows "hang" in percussion playing).
 ELBOW_OFFSET = (0.30, 0.35, -0.89)
@@ -242,6 +265,9 @@ class KinematicLayer:
         for h, g in zip(("R", "L"), head):
             assert int(m.geom_bodyid[g]) == scene.hands[h].mallet_body
         self._head_pos = np.array([m.geom_pos[g] for g in head])   # (2, 3) in the mallet frame
+        # the shaft's direction from the felt towards the hand (the mallet frame's origin is
+        # the grip point on the shaft's axis), unit, in the mallet frame
+        self._shaft_dir = -self._head_pos / np.linalg.norm(self._head_pos, axis=1, keepdims=True)
         # The forward kinematics below relies on what model.py builds: every hinge turns
         # about a coordinate axis of its body (±x, ±y, ±z), anchored at the body's origin,
         # the bodies are not rotated against their parents, and both arms have the same
@@ -292,6 +318,15 @@ class KinematicLayer:
         self._lo_arm = np.stack([self.lower[3:10], self.lower[10:17]])
         self._hi_arm = np.stack([self.upper[3:10], self.upper[10:17]])
         self._lam2 = C.IK_DAMPING ** 2
+        # per drum (D, 5): head centre x, y, the lowest height the shaft's axis may pass
+        # the hoop ring at (hoop top + shaft radius), that ring's radius (the hoop
+        # capsules' axis, model._drum_xml) and the felt centre's height resting on the head
+        hoop_r = instrument.HOOP_WIDTH_M / 2
+        self._hoops = np.array([[p.center[0], p.center[1],
+                                 p.center[2] + instrument.HOOP_HEIGHT_ABOVE_HEAD_M + C.MALLET_SHAFT_RADIUS_M,
+                                 p.radius_m + hoop_r, p.center[2] + C.MALLET_HEAD_RADIUS_M]
+                                for p in scene.placements]).reshape(-1, 5)
+        self._shaft_reach = C.MALLET_HEAD_RADIUS_M + hoop_r   # m: nearer, the felt meets the hoop
 
     # --- forward kinematics and the DLS steps, component-major ------------------------
     # The solvers work on M problems side by side (M = 2 N: the two arms of N poses,
@@ -313,7 +348,7 @@ class KinematicLayer:
             c = dict(sign=lay(self._a_sign), sign10=lay(self._a_sign[:, [0, 1, 2, 3, 4, 5, 6, 0, 1, 2]])[None],
                      lo=lay(self._lo_arm), hi=lay(self._hi_arm), kpw=lay(self._kpw_arm),
                      qpref=lay(self._qpref_arm), sh=lay(self._b_pos[:, 0]), head=lay(self._head_pos),
-                     elbow=lay(self._elbow_offset))
+                     elbow=lay(self._elbow_offset), shaft=lay(self._shaft_dir))
             c["lo_b"], c["hi_b"] = c["lo"] + 1e-6, c["hi"] - 1e-6
             # the pelvis frame's columns and the thorax origin for the N poses
             R0 = self._root_R
@@ -349,9 +384,10 @@ class KinematicLayer:
         frame (3 columns (3, M), lab frame), p_sh (3, M) m its origin, qa (7, M) rad.
 
         Returns tip (3, M) (the felt's lowest point), the elbow and wrist body origins
-        (3, M) and the arm hinges' lab axes (3, 10, M): the 7 joints, then the 3 shoulder
+        (3, M), the arm hinges' lab axes (3, 10, M): the 7 joints, then the 3 shoulder
         joints again (for the elbow Jacobian, see :meth:`_columns`); a hinge's anchor is
-        its body's origin (shoulder, elbow, wrist: ``_a_body``)."""
+        its body's origin (shoulder, elbow, wrist: ``_a_body``) — and the shaft's unit
+        direction from the felt towards the hand (3, M)."""
         M = qa.shape[1]
         k = self._per_problem(M)
         # A turn about axis i mixes the next two columns (j, k) as one complex product:
@@ -385,9 +421,47 @@ class KinematicLayer:
         for c in self._head_nz:
             tip = tip + cols[c] * k["head"][c]
         tip[2] -= C.MALLET_HEAD_RADIUS_M
+        shaft = cols[0] * k["shaft"][0] + cols[1] * k["shaft"][1] + cols[2] * k["shaft"][2]
         axis[:, 7:] = axis[:, :3]
         axis *= k["sign10"]
-        return tip, origins[0], origins[1], axis
+        return tip, origins[0], origins[1], axis, shaft
+
+    def _pitch_step(self, axis: np.ndarray, shaft: np.ndarray, tip: np.ndarray) -> np.ndarray:
+        """(7, M) rad: the arm joints' step raising each shaft that would pass a drum's hoop
+        too low, zero elsewhere (see HOOP_CLEARANCE_SLOPE); ``axis``, ``shaft``, ``tip``
+        from :meth:`_arms`.
+
+        For the drum under the felt (the tip horizontally inside its hoop ring), t (m) is
+        the distance along the shaft from the felt's centre to the ring and ``need`` (m)
+        how much higher the axis must pass there; the shaft's direction is raised by
+        PITCH_GAIN * need / t, with d(shaft_z)/dq_j = (axis_j x shaft)_z for a hinge
+        turning the shaft."""
+        M = shaft.shape[1]
+        step = np.zeros((7, M))
+        h2 = shaft[0] ** 2 + shaft[1] ** 2 + 1e-12                 # (M,)
+        rise = np.zeros(M)                                          # wanted rise of the sine
+        for cx, cy, zmin, ring, rest in self._hoops:
+            dx, dy = tip[0] - cx, tip[1] - cy
+            d2 = dx * dx + dy * dy
+            inside = d2 < ring * ring
+            if not inside.any():
+                continue
+            # the felt's centre, no lower than where it rests on the head: a stroke's
+            # target lies below the head (the felt is stopped there, not the target)
+            fz = np.maximum(tip[2] + C.MALLET_HEAD_RADIUS_M, rest)
+            b = dx * shaft[0] + dy * shaft[1]
+            t = (np.sqrt(np.maximum(b * b + h2 * (ring * ring - d2), 0.0)) - b) / h2   # |d + t s_xy| = ring
+            need = zmin + t * HOOP_CLEARANCE_SLOPE - (fz + t * shaft[2])
+            # a ring closer to the felt's centre than the felt's and the hoop's radii is
+            # where the hoop would meet the felt, not the shaft (a stroke at the rim); one
+            # beyond the butt is not met at all
+            hit = inside & (need > 0.0) & (t > self._shaft_reach) & (t < C.MALLET_SHAFT_LENGTH_M)
+            rise = np.where(hit, np.maximum(need, 0.0) / np.maximum(t, 1e-3), rise)
+        on = np.flatnonzero(rise)
+        if len(on):
+            g = axis[0, :7][:, on] * shaft[1, on] - axis[1, :7][:, on] * shaft[0, on]   # (7, m)
+            step[:, on] = g * (PITCH_GAIN * rise[on] / ((g * g).sum(axis=0) + 1e-9))
+        return step
 
     def kinematics(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """Forward kinematics of N poses q (N, 17).
@@ -399,7 +473,7 @@ class KinematicLayer:
         q = np.asarray(q, dtype=np.float64)
         N = q.shape[0]
         cols, p_sh, t_axis, p_th = self._trunk(q[:, :3])
-        tip, el, wr, axis = self._arms(cols, p_sh, _soa_joints(q))
+        tip, el, wr, axis, _ = self._arms(cols, p_sh, _soa_joints(q))
         axis = axis[:, :7]
 
         def aos(v):   # (3, 2N) -> (N, 2, 3)
@@ -490,7 +564,7 @@ class KinematicLayer:
         # leaves a second-order tip error: the last iteration is a pure task step.
         for it in range(iterations + 1 if posture else iterations):
             cols, p_sh, t_axis, p_th = self._trunk(q[:, :3])
-            tip, el, wr, axis = self._arms(cols, p_sh, _soa_joints(q))
+            tip, el, wr, axis, shaft = self._arms(cols, p_sh, _soa_joints(q))
             e = targets - tip.T.reshape(N, 2, 3)
             # the tip Jacobian (N, 6, 17): hinge columns axis x (tip - anchor)
             tip2 = tip.reshape(3, N, 2)
@@ -516,6 +590,9 @@ class KinematicLayer:
                 de = (ELBOW_GAIN * _sum(_sym9(_inv3_6(Ae)) * rhs, 1)).reshape(3, N, 2)
                 dpost[:, 3:6] += de[..., 0].T
                 dpost[:, 10:13] += de[..., 1].T
+                dp = self._pitch_step(axis, shaft, tip).reshape(7, N, 2)
+                dpost[:, 3:10] += dp[..., 0].T
+                dpost[:, 10:17] += dp[..., 1].T
                 dq += dpost - (P @ (J @ dpost[..., None]))[..., 0]   # (I - J# J) dq_posture
             q = np.minimum(np.maximum(q + dq, self.lower), self.upper)
         # err_m is the error before the last (pure task) step: an upper bound, and one
@@ -550,7 +627,7 @@ class KinematicLayer:
         M = qa.shape[1]
         for it in range(iterations + 1 if posture else iterations):
             post = posture and it < iterations
-            tip, el, wr, axis = self._arms(cols, p_sh, qa)
+            tip, el, wr, axis, shaft = self._arms(cols, p_sh, qa)
             e = x - tip
             XE = self._columns(tip, p_sh, el, wr, axis)
             X = XE[:, :7]                                            # J's columns (3, 7, M)
@@ -574,6 +651,7 @@ class KinematicLayer:
             if post:
                 dpost = k["kpw"] * (k["qpref"] - qa)
                 dpost[0:3] += ELBOW_GAIN * _sum(Ai[..., M:] * rhs, 1)
+                dpost += self._pitch_step(axis, shaft, tip)
                 # (I - J# J) dq_posture
                 dq += dpost - _sum(P * _sum(X * dpost, 1)[:, None], 0)
             qa = np.minimum(np.maximum(qa + dq, lo), hi)

@@ -1,0 +1,92 @@
+"""The shaft clears the counterhoop: the IK's hoop-clearance term (ik.HOOP_CLEARANCE_SLOPE)
+on real simulations of a four-drum score whose left hand reaches out to the 32" drum
+(the bench exercise's worst case), and the term's own geometry on the kinematic layer."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from percscore import dsl, pipeline
+from percscore.bench import scenarios
+from percscore.physics import SimSettings, ik, simulate
+from percscore.physics.model import build_scene
+
+# A bar of the right hand alone on D, then the left hand on A (32", one-third) and the
+# right on D alternating, two bars: as in the bench exercise's outer bars.
+SCORE = ('title "left hand on the 32-inch drum"\nmeter 4/4\ntempo 120\n' + scenarios.DRUMS_DECL + "mf\n"
+         "R4o@D Ro@D Ro@D Ro@D |\n"
+         "R8o@D Lo@A Ro@D Lo@A Ro@D Lo@A Ro@D Lo@A |\n"
+         "-R8o@D -Lo@A -Ro@D -Lo@A -Ro@D -Lo@A -Ro@D -Lo@A |\n")
+
+
+def _hoop_hits(perf):
+    return [im for im in perf.impacts if im.surface != "membrane"]
+
+
+@pytest.fixture(scope="module")
+def outer_pair():
+    tl = dsl.compile_text(SCORE, "outer.pscore")
+    _, traj = pipeline.plan(tl)
+    return tl, traj
+
+
+def test_left_shaft_clears_the_32_inch_hoop(outer_pair, monkeypatch):
+    tl, traj = outer_pair
+    one_pass = SimSettings(correct_timing=False)
+    perf = simulate(tl, traj, settings=one_pass)
+    left_a = [s.index for s in tl.strokes if s.hand == "L" and s.drum == "A"]
+    assert len(left_a) == 8
+    hits = _hoop_hits(perf)
+    # Every hoop contact is the left hand on A, and only around its first stroke (the
+    # arm's first reach from rest, see docs/physics.md): none after it.
+    assert all(im.hand == "L" and im.drum == "A" for im in hits)
+    first = next(s.time_s for s in tl.strokes if s.index == left_a[0])
+    assert [im for im in hits if im.time_s > first + 0.05] == []
+    assert len(hits) <= 1
+    # every left-hand stroke on A but possibly the first lands on A's membrane
+    on_head = {im.stroke for im in perf.impacts if im.surface == "membrane" and im.drum == "A"}
+    assert set(left_a[1:]) <= on_head
+    assert perf.missing == ()
+    # Without the term the same score strikes the hoop with the shaft on most strokes.
+    monkeypatch.setattr(ik, "PITCH_GAIN", 0.0)
+    bare = simulate(tl, traj, settings=one_pass)
+    bare_hits = _hoop_hits(bare)
+    assert len([im for im in bare_hits if im.time_s > first + 0.05]) >= 3
+    assert len(bare_hits) >= len(hits) + 4
+
+
+def test_term_raises_only_a_shaft_that_would_meet_a_hoop():
+    """The posture step of a pose with the felt on the 32" head and the shaft flat (the
+    measured failure) raises the shaft; the same mallet high above the drums gets none."""
+    tl = dsl.compile_text(SCORE, "outer.pscore")
+    scene = build_scene(tl)
+    layer = ik.KinematicLayer(scene)
+    pa = next(p for p in scene.placements if p.drum.id == "A")
+    M = 2
+    # lab-frame shaft directions (felt -> hand) for a flat and a 20-degree shaft, both
+    # pointing from A's centre towards the player (the origin)
+    away = -np.array(pa.center[:2]) / np.hypot(*pa.center[:2])
+    shaft = np.zeros((3, M))
+    for j, deg in enumerate((0.0, 20.0)):
+        a = np.radians(deg)
+        shaft[:2, j] = away * np.cos(a)
+        shaft[2, j] = np.sin(a)
+    # the felt's lowest point on the head at r/R 0.68, towards the player
+    tip = np.empty((3, M))
+    tip[:2] = (np.array(pa.center[:2]) + 0.68 * pa.radius_m * away)[:, None]
+    tip[2] = pa.center[2]
+    # arm hinge axes: any set not parallel to the shaft will do for the geometry
+    rng = np.random.default_rng(3)
+    axis = rng.normal(size=(3, 10, M))
+    axis /= np.linalg.norm(axis, axis=0, keepdims=True)
+    step = layer._pitch_step(axis, shaft, tip)
+    assert np.abs(step[:, 0]).sum() > 0.0 and np.all(step[:, 1] == 0.0)
+    # first order: the step raises the flat shaft's z by PITCH_GAIN * the missing height / t
+    dz = sum(step[j, 0] * (axis[0, j, 0] * shaft[1, 0] - axis[1, j, 0] * shaft[0, 0]) for j in range(7))
+    t = pa.radius_m + 0.01 - 0.68 * pa.radius_m   # to the hoop ring along the flat shaft
+    need = 0.012 + 0.0055 + t * ik.HOOP_CLEARANCE_SLOPE - 0.019
+    assert dz == pytest.approx(ik.PITCH_GAIN * need / t, rel=1e-6)
+    # high above the drums: nothing
+    tip[2] += 0.5
+    assert np.all(layer._pitch_step(axis, shaft, tip) == 0.0)

@@ -327,6 +327,7 @@ class KinematicLayer:
                                  p.radius_m + hoop_r, p.center[2] + C.MALLET_HEAD_RADIUS_M]
                                 for p in scene.placements]).reshape(-1, 5)
         self._shaft_reach = C.MALLET_HEAD_RADIUS_M + hoop_r   # m: nearer, the felt meets the hoop
+        assert np.all(self._hoops[:, 2] < self._hoops[:, 4]), "the _pitch_step prefilter needs it"
 
     # --- forward kinematics and the DLS steps, component-major ------------------------
     # The solvers work on M problems side by side (M = 2 N: the two arms of N poses,
@@ -438,20 +439,30 @@ class KinematicLayer:
         turning the shaft."""
         M = shaft.shape[1]
         step = np.zeros((7, M))
-        h2 = shaft[0] ** 2 + shaft[1] ** 2 + 1e-12                 # (M,)
-        rise = np.zeros(M)                                          # wanted rise of the sine
+        # Bounds that stop most problems here, exact: the felt resting on the head has its
+        # centre above the hoop's top + the shaft's radius (checked in __init__), so need > 0
+        # implies shaft_z < HOOP_CLEARANCE_SLOPE, and with t < the shaft's length L, a felt
+        # centre below zmin + L (HOOP_CLEARANCE_SLOPE - shaft_z).
+        lack = HOOP_CLEARANCE_SLOPE - shaft[2]
+        low = np.flatnonzero((lack > 0.0) & (tip[2] + C.MALLET_HEAD_RADIUS_M
+                                             < self._hoops[:, 2].max(initial=-np.inf) + C.MALLET_SHAFT_LENGTH_M * lack))
+        if not len(low):
+            return step
+        s, p = shaft[:, low], tip[:, low]
+        h2 = s[0] ** 2 + s[1] ** 2 + 1e-12                          # (m,)
+        rise = np.zeros(len(low))                                   # wanted rise of the sine
         for cx, cy, zmin, ring, rest in self._hoops:
-            dx, dy = tip[0] - cx, tip[1] - cy
+            dx, dy = p[0] - cx, p[1] - cy
             d2 = dx * dx + dy * dy
             inside = d2 < ring * ring
             if not inside.any():
                 continue
             # the felt's centre, no lower than where it rests on the head: a stroke's
             # target lies below the head (the felt is stopped there, not the target)
-            fz = np.maximum(tip[2] + C.MALLET_HEAD_RADIUS_M, rest)
-            b = dx * shaft[0] + dy * shaft[1]
+            fz = np.maximum(p[2] + C.MALLET_HEAD_RADIUS_M, rest)
+            b = dx * s[0] + dy * s[1]
             t = (np.sqrt(np.maximum(b * b + h2 * (ring * ring - d2), 0.0)) - b) / h2   # |d + t s_xy| = ring
-            need = zmin + t * HOOP_CLEARANCE_SLOPE - (fz + t * shaft[2])
+            need = zmin + t * HOOP_CLEARANCE_SLOPE - (fz + t * s[2])
             # a ring closer to the felt's centre than the felt's and the hoop's radii is
             # where the hoop would meet the felt, not the shaft (a stroke at the rim); one
             # beyond the butt is not met at all
@@ -459,8 +470,9 @@ class KinematicLayer:
             rise = np.where(hit, np.maximum(need, 0.0) / np.maximum(t, 1e-3), rise)
         on = np.flatnonzero(rise)
         if len(on):
-            g = axis[0, :7][:, on] * shaft[1, on] - axis[1, :7][:, on] * shaft[0, on]   # (7, m)
-            step[:, on] = g * (PITCH_GAIN * rise[on] / ((g * g).sum(axis=0) + 1e-9))
+            j = low[on]
+            g = axis[0, :7][:, j] * shaft[1, j] - axis[1, :7][:, j] * shaft[0, j]   # (7, m)
+            step[:, j] = g * (PITCH_GAIN * rise[on] / ((g * g).sum(axis=0) + 1e-9))
         return step
 
     def kinematics(self, q: np.ndarray) -> dict[str, np.ndarray]:

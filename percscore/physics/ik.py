@@ -7,7 +7,7 @@ every task tick before the simulation (:meth:`KinematicLayer.track`), vectorised
 many poses at once.  One IK problem covers the trunk (3 joints, shared) and both arms
 (7 each): 17 joints for two 3-D tasks (the two mallet tips), so 11 redundant degrees of
 freedom remain.  The thesis used none of them and its elbows and shoulders moved too much
-(§5.2.3.1, §6.2.2); here they serve two things:
+(§5.2.3.1, §6.2.2); here they serve three things:
 
 * a joint-space metric W (weighted pseudo-inverse): the trunk is "expensive" so the
   player leans and twists only as far as a drum needs, the arm joints share the rest;
@@ -20,6 +20,8 @@ freedom remain.  The thesis used none of them and its elbows and shoulders moved
   ``elbow*`` keeps each elbow low and close to the body (the percussion teacher's remark),
   ``q_pref`` holds the grip's forearm rotation and a neutral wrist (French: thumbs up;
   German: palm down), so the same tip path yields different wrist/forearm postures.
+* a one-sided hoop-clearance term in the same null space, zero except where the shaft's
+  axis would pass a drum's counterhoop too low (HOOP_CLEARANCE_SLOPE).
 """
 
 from __future__ import annotations

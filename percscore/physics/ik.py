@@ -57,7 +57,7 @@ ARM_METRIC = (1.0, 1.0, 1.0, 1.0, 1.0, 1.2, 1.2)
 # so a shaft (radius 5.5 mm) held flat passes the hoop with ~1.5 mm to spare, and the
 # simulated shaft at the impact lies flatter than the kinematic one (the felt stops, the
 # hand goes on).  Measured on the bench's four-drum exercise (30 s, one pass): the left
-# hand reaching out to the 32" drum held the shaft at 0.8 deg (-1.1..2.7) at the impacts
+# hand reaching out to the 32" drum held the shaft at 0.8 deg (-1.1..2.2) at the impacts
 # (the kinematic layer: down to -10 deg) and struck that drum's hoop with the shaft 26
 # times (300-600 N), where the other hand/drum pairs held 8-14 deg.  So a one-sided
 # null-space term, active only where a hoop is in the way (:meth:`KinematicLayer._pitch_step`):

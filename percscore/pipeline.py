@@ -93,5 +93,34 @@ def perform(path: str | Path, *, control: str = "hybrid", sample_rate: int = 480
     timeline = compile_file(path)
     gesture_plan, trajectory = plan(timeline)
     performance = simulate(timeline, trajectory, control=control, progress=bar("physics"))
+    release_freed_memory()
     audio = synthesize(performance, sample_rate=sample_rate, room=room, progress=bar("sound"))
+    release_freed_memory()
     return RenderResult(timeline, gesture_plan, trajectory, performance, audio)
+
+
+def release_freed_memory() -> bool:
+    """Hand the heap that a finished stage freed back to the operating system (glibc's
+    ``malloc_trim(0)``); True if it was called (Linux with glibc), False elsewhere.
+
+    Why: a stage frees most of what it allocated when it returns, but glibc keeps freed
+    blocks in its heap, and after the first large ``free`` it raises its mmap threshold
+    (up to 32 MiB), so the many mid-sized NumPy arrays of the physics and sound stages
+    come from that heap and are not returned when freed.  The next stage then starts from
+    a resident set inflated by memory nobody uses: a real 10-minute render's peak (in the
+    video stage, which holds the Performance and the audio) was ~1 GiB where its live data
+    is far less.  Trimming changes no result, only what the process keeps resident.
+    """
+    import ctypes
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+        trim = libc.malloc_trim
+    except (OSError, AttributeError):   # not glibc (e.g. musl): nothing to trim this way
+        return False
+    trim.argtypes = [ctypes.c_size_t]
+    trim(0)
+    return True

@@ -89,6 +89,25 @@ ELBOW_OFFSET = (0.30, 0.35, -0.89)
 # with 384 (a hundredth of a micrometre at the tip), 2e-11 with 512; 1.3 s instead of 21 s.
 TRACK_WARMUP = 384
 TRACK_BLOCK = 128
+# The per-problem constants (``_per_problem``: ~70 numbers per problem) are cached for the
+# problem counts the solvers meet again and again (the blocks side by side, the impacts of
+# the trunk plan), not for a one-off layout over every tick of a piece (the trunk's frame
+# in ``_track_arms``: 2 problems per tick): cached, that one kept ~165 MiB for a 10-minute
+# piece in every controller, two of them alive during a correction pass, and pushed a
+# 10-minute render's physics stage over 1 GiB.
+CONST_CACHE_MAX_PROBLEMS = 8192
+
+
+class _Consts(dict):
+    """KinematicLayer._per_problem's constants: an entry is formed when first read."""
+
+    def __init__(self, entry, M: int) -> None:
+        super().__init__()
+        self._entry, self._M = entry, M
+
+    def __missing__(self, key: str):
+        v = self[key] = self._entry(key, self._M, self)
+        return v
 
 
 @dataclass
@@ -340,25 +359,42 @@ class KinematicLayer:
     # entries: for the ~40 blocks of a tracked piece the calls' fixed cost, not their
     # arithmetic, is what the kinematic layer spends its time on.
     def _per_problem(self, M: int) -> dict[str, np.ndarray]:
-        """Per-hand constants laid out for M interleaved problems (cached per M)."""
+        """Per-hand constants laid out for M interleaved problems (cached per M up to
+        CONST_CACHE_MAX_PROBLEMS), each formed when first read: the trunk's layout over a
+        whole piece reads three of them, the solvers all."""
         c = self._consts.get(M)
         if c is None:
-            n = M // 2
-
-            def lay(v: np.ndarray) -> np.ndarray:   # (2, k) per hand -> (k, M)
-                return np.ascontiguousarray(np.tile(np.asarray(v, dtype=np.float64).T, (1, n)))
-
-            c = dict(sign=lay(self._a_sign), sign10=lay(self._a_sign[:, [0, 1, 2, 3, 4, 5, 6, 0, 1, 2]])[None],
-                     lo=lay(self._lo_arm), hi=lay(self._hi_arm), kpw=lay(self._kpw_arm),
-                     qpref=lay(self._qpref_arm), sh=lay(self._b_pos[:, 0]), head=lay(self._head_pos),
-                     elbow=lay(self._elbow_offset), shaft=lay(self._shaft_dir))
-            c["lo_b"], c["hi_b"] = c["lo"] + 1e-6, c["hi"] - 1e-6
-            # the pelvis frame's columns and the thorax origin for the N poses
-            R0 = self._root_R
-            c["root_cols"] = [np.ascontiguousarray(np.broadcast_to(R0[:, j, None], (3, n))) for j in range(3)]
-            c["root_p"] = np.ascontiguousarray(np.broadcast_to((self._root_p + R0 @ self._th_pos)[:, None], (3, n)))
-            self._consts[M] = c
+            c = _Consts(self._const_entry, M)
+            if M <= CONST_CACHE_MAX_PROBLEMS:
+                self._consts[M] = c
         return c
+
+    def _const_entry(self, key: str, M: int, c: dict) -> np.ndarray | list:
+        """Entry ``key`` of :meth:`_per_problem`'s constants for M problems (``c``: the
+        entries formed so far)."""
+        n = M // 2
+
+        def lay(v: np.ndarray) -> np.ndarray:   # (2, k) per hand -> (k, M)
+            return np.ascontiguousarray(np.tile(np.asarray(v, dtype=np.float64).T, (1, n)))
+
+        per_hand = dict(sign=self._a_sign, lo=self._lo_arm, hi=self._hi_arm, kpw=self._kpw_arm,
+                        qpref=self._qpref_arm, sh=self._b_pos[:, 0], head=self._head_pos,
+                        elbow=self._elbow_offset, shaft=self._shaft_dir)
+        if key in per_hand:
+            return lay(per_hand[key])
+        if key == "sign10":
+            return lay(self._a_sign[:, [0, 1, 2, 3, 4, 5, 6, 0, 1, 2]])[None]
+        if key == "lo_b":
+            return c["lo"] + 1e-6
+        if key == "hi_b":
+            return c["hi"] - 1e-6
+        # the pelvis frame's columns and the thorax origin for the N poses
+        R0 = self._root_R
+        if key == "root_cols":
+            return [np.ascontiguousarray(np.broadcast_to(R0[:, j, None], (3, n))) for j in range(3)]
+        if key == "root_p":
+            return np.ascontiguousarray(np.broadcast_to((self._root_p + R0 @ self._th_pos)[:, None], (3, n)))
+        raise KeyError(key)
 
     def _trunk(self, qt: np.ndarray) -> tuple[list, np.ndarray, np.ndarray, np.ndarray]:
         """The trunk for N trunk poses ``qt`` (N, 3) rad, for the 2 N arm problems: the

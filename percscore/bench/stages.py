@@ -109,16 +109,14 @@ def bench_bare_schedule(perf: Performance, physics: dict, *, block_ticks: int = 
     """
     import mujoco
 
-    from percscore.physics import model_constants as C
     from percscore.physics.model import build_scene
+    from percscore.physics.simulation import tick_steps
 
     scene = build_scene(perf.timeline)
     m = scene.model
     d = mujoco.MjData(m)
     rate = float(perf.frame_rate_hz)
-    n_coarse = max(1, int(round(1.0 / (rate * C.COARSE_TIMESTEP_S))))
-    n_fine = max(1, int(round(1.0 / (rate * C.FINE_TIMESTEP_S))))
-    dt_c, dt_f = 1.0 / (rate * n_coarse), 1.0 / (rate * n_fine)
+    (n_coarse, dt_c), (n_fine, dt_f) = tick_steps(rate)   # the simulation's own schedule
     ticks = int(physics["physics_resimulated_ticks"])
     frac = physics["physics_fine_ticks"] / max(1, physics["physics_ticks"])
     fine = int(round(frac * ticks))

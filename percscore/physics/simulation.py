@@ -70,6 +70,17 @@ class SimSettings:
     predict_lag: bool = True
 
 
+def tick_steps(rate_hz: float, settings: SimSettings | None = None) -> tuple[tuple[int, float], tuple[int, float]]:
+    """((coarse steps per task tick, their step s), (fine steps per tick, their step s)):
+    the settings' timesteps rounded so that whole steps fill one tick at ``rate_hz``."""
+    settings = settings or SimSettings()
+    out = []
+    for dt in (settings.coarse_timestep_s, settings.fine_timestep_s):
+        n = max(1, int(round(1.0 / (rate_hz * dt))))
+        out.append((n, 1.0 / (rate_hz * n)))
+    return out[0], out[1]
+
+
 def _instability(timeline: Timeline, t: float, reason: str) -> PercscoreError:
     """An error naming the time, bar and beat of the nearest scored stroke."""
     strokes = timeline.strokes
@@ -335,9 +346,7 @@ class _Sim:
         targets = prepare_targets(scene, timeline, traj_run, control, settings)
         self.ctl: Controller = make_controller(control, scene, targets, previous)
         self.q0 = self.ctl.initial_posture()
-        self.n_coarse = max(1, int(round(1.0 / (rate * settings.coarse_timestep_s))))
-        self.n_fine = max(1, int(round(1.0 / (rate * settings.fine_timestep_s))))
-        self.dt_c, self.dt_f = 1.0 / (rate * self.n_coarse), 1.0 / (rate * self.n_fine)
+        (self.n_coarse, self.dt_c), (self.n_fine, self.dt_f) = tick_steps(rate, settings)
         self.mallet_hand = {g: h for h, hi in scene.hands.items() for g in hi.mallet_geoms}
         self.heads_idx = [scene.hands[h].head_geom for h in ("R", "L")]
         drum_geoms = np.zeros(m.ngeom, dtype=bool)

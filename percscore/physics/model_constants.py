@@ -74,12 +74,18 @@ FELT_FRICTION = 0.4
 TASK_RATE_HZ = 250.0              # target X_t is read at this rate (thesis ALG 5.2)
 COARSE_TIMESTEP_S = 0.0005        # away from the drums: 8 steps per task tick
 FINE_TIMESTEP_S = 0.0001          # near a drum: the contact force series at 10 kHz
-# A mallet is "near" a drum when MuJoCo reports a contact between them closer than this
-# (m): the drum and mallet geoms carry it as their contact *gap* (detected, not enforced).
-# The fastest stroke (6.5 m/s) travels 2.6 cm in a 4 ms task tick; a membrane contact
-# lasts longer than a tick, so one that starts during a coarse tick is still there at its
-# end and the tick is rewound and redone fine (simulation.py).
+# MuJoCo reports the mallet/drum geom pairs closer than this (m): the drum and mallet
+# geoms carry it as their contact *gap* (detected, not enforced).  The fastest stroke
+# (6.5 m/s) travels 2.6 cm in a 4 ms task tick.
 NEAR_MARGIN_M = 0.035
+# A tick is stepped fine when a reported pair may touch during it: closer than
+# FINE_FLOOR_M, or closer than FINE_LOOKAHEAD times what it closed over the last tick
+# (2x: the distance read is one step old and the stroke accelerates; on the bench exercise
+# no coarse tick had to be rewound).  A membrane contact lasts longer than a tick, so one
+# that starts during a coarse tick anyway is still there at its end, and the tick is
+# rewound and redone fine (simulation.py).
+FINE_FLOOR_M = 0.003
+FINE_LOOKAHEAD = 2.0
 
 # Instability guards: joint speeds beyond this (rad/s) are no human motion; a contact
 # deeper than this (m) means the solver lost the membrane.

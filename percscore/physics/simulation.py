@@ -10,15 +10,20 @@ Per task tick (250 Hz, thesis ALG 5.2's outer loop):
    controller, the Cartesian feedback on the simulated tips: MuJoCo applies
    τ = k_s (q_t − q) + k_d (q̇_t − q̇) + τ_ff at every simulation step in C, so no
    Python runs per step away from the drums;
-3. advance one tick: 8 coarse steps in one ``mj_step(m, d, 8)`` call while both mallets
-   are far from every drum, or 40 fine steps (0.1 ms) one by one while a mallet is within
-   ``NEAR_MARGIN_M`` of a drum, recording each contact's normal force at 10 kHz.  If a
-   contact ever appears at the end of a coarse tick (it should not: the margin covers a
-   tick of the fastest stroke) the tick is rewound and redone fine.
+3. advance one tick: 8 coarse steps in one ``mj_step(m, d, 8)`` call, or 40 fine steps
+   (0.1 ms) one by one while a contact episode is open or a mallet may touch a drum
+   during the tick (:class:`_ClosingPairs`: a mallet/drum pair closer than
+   ``FINE_FLOOR_M`` or than ``FINE_LOOKAHEAD`` times what it closed over the last tick),
+   recording each contact's normal force at 10 kHz.  If a contact ever appears at the end
+   of a coarse tick (it should not: the lookahead covers the stroke's acceleration) the
+   tick is rewound and redone fine.
 
 Why two timesteps: a 3-6 ms contact needs tens of force samples for the sound stage's
 excitation (0.1 ms steps give ~50), but 0.1 ms everywhere would cost 5x the time for the
-~80 % of a performance when no mallet is near a drum.  The membrane contact (solref time
+~90 % of a performance when no mallet is about to touch a drum.  (Stepping fine whenever
+a mallet was within the 35 mm detection gap made 24 % of the bench exercise's ticks fine;
+the lookahead makes 6 %, with no tick rewound, and lands the examples' impacts within
+0.2 ms of that rule, median 0.08 ms, peak forces within ~1 %: tests/physics/test_fine_steps.py.)  The membrane contact (solref time
 constant 11 ms, damping ratio 0.15, impedance ramping over 6 mm) is soft enough to be
 stable at both steps, so the head behaves the same whichever step is in force.
 """
@@ -492,6 +497,7 @@ class _Sim:
             old, changed = splice
             scratch = np.empty(states.shape[1])
         active = recorder.active
+        closing_soon = _ClosingPairs(m, drum_geoms)
         restart = True
         try:
             for kk in range(k_start, K):
@@ -518,8 +524,7 @@ class _Sim:
                     get_state(m, d, states[kk], spec)
                     x_sim = heads[kk]
                     take_heads(heads_idx, axis=0, out=x_sim.reshape(2, 3))
-                    ncon = d.ncon
-                    near = ncon > 0 and bool(drum_geoms[d.contact.geom[:ncon]].any())
+                    near = closing_soon(d) or bool(active)
                     near_f[kk] = near
                 open_f[kk] = bool(active)
                 apply(d, kk, x_sim)
@@ -591,6 +596,43 @@ class _Sim:
             impacts=tuple(impacts), missing=missing, **rec.frames.arrays(hand_rows),
             frame_rate_hz=float(trajectory.rate_hz), sim_timestep_s=self.dt_f,
         ), stats
+
+
+class _ClosingPairs:
+    """Whether a mallet may touch a drum during the next task tick (the loop then steps fine).
+
+    MuJoCo reports every mallet/drum geom pair closer than NEAR_MARGIN_M (their contact
+    gap: detected, not enforced).  A pair is "closing soon" when its distance is below
+    FINE_FLOOR_M + FINE_LOOKAHEAD x how much it shrank over the last tick (a pair that was
+    not reported then was at least NEAR_MARGIN_M away).  Called once per tick with the
+    contacts of the tick's last step (MuJoCo detects them before integrating, so they are
+    one step old: the lookahead covers that); remembers each reported pair's distance.
+    One to four pairs are reported at a time, so this is plain Python on lists: a tick
+    with none costs one attribute read.
+    """
+
+    def __init__(self, m: mujoco.MjModel, drum_geoms: np.ndarray) -> None:
+        self.drum = set(np.flatnonzero(drum_geoms).tolist())
+        self.last: dict[tuple[int, int], float] = {}
+
+    def __call__(self, d: mujoco.MjData) -> bool:
+        n = d.ncon
+        if not n:
+            if self.last:
+                self.last = {}
+            return False
+        con = d.contact
+        last, drum, now = self.last, self.drum, {}
+        far, floor, ahead = C.NEAR_MARGIN_M, C.FINE_FLOOR_M, C.FINE_LOOKAHEAD
+        near = False
+        for (g1, g2), dist in zip(con.geom[:n].tolist(), con.dist[:n].tolist()):
+            if g1 in drum or g2 in drum:
+                shrink = last.get((g1, g2), far) - dist
+                if dist < floor or (shrink > 0.0 and dist < ahead * shrink):
+                    near = True
+                now[g1, g2] = dist
+        self.last = now
+        return near
 
 
 # Splicing a correction pass back into the pass it corrects (``_Sim.rerun``).  Commands

@@ -486,6 +486,13 @@ class _Sim:
                                            mujoco.mjtWarning.mjWARN_BADQVEL)]
         nqv = m.nq + m.nv   # state layout after time: qpos, qvel, ...
         opt = m.opt
+        # Coarse ticks step with contacts off: no mallet can touch a drum there (that is
+        # what made them coarse), and MuJoCo's collision detection is a quarter of a
+        # step's cost; the contacts of the tick's end state are then detected once, for
+        # the next tick's choice and for the rewind test.
+        flags = opt.disableflags
+        flags_coarse = flags | int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        kinematics, collision = mujoco.mj_kinematics, mujoco.mj_collision
         geom_xpos, qvel = d.geom_xpos, d.qvel
         qv = np.empty(len(arm_dofs))
         mj_step, get_state, set_state = mujoco.mj_step, mujoco.mj_getState, mujoco.mj_setState
@@ -534,7 +541,12 @@ class _Sim:
                 if not near:
                     if timestep != dt_c:
                         opt.timestep = timestep = dt_c
+                    opt.disableflags = flags_coarse
                     mj_step(m, d, n_coarse)
+                    opt.disableflags = flags
+                    # the contacts of the tick's end state (the coarse steps skip them)
+                    kinematics(m, d)
+                    collision(m, d)
                     ncon = d.ncon
                     if ncon:
                         # a contact that began during the coarse tick: rewind, redo it fine
@@ -573,6 +585,7 @@ class _Sim:
                     progress(kk / K)
         finally:
             frames.flush()
+            opt.disableflags = flags
         m.opt.timestep = dt_c
         return K
 

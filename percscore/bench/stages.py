@@ -101,8 +101,10 @@ def bench_bare_schedule(perf: Performance, physics: dict, *, block_ticks: int = 
     task ticks simulated in all passes, ``physics_fine_ticks`` (per pass) ran 40 fine
     steps, the others 8 coarse ones.  The bare loop steps the same model for as many ticks
     of each kind (fine ticks spread evenly among the coarse ones, the timestep switched
-    between them as ours does), from MuJoCo's reset state with zero controls, so it has
-    our step count and step sizes but no controller, no recording and no contacts.  Ours
+    between them as ours does; a coarse tick, as ours, steps with MuJoCo's contacts off and
+    then detects its end state's contacts once), from MuJoCo's reset state with zero
+    controls, so it has our step count and step sizes but no controller, no recording and
+    no contacts.  Ours
     ÷ this (``physics_vs_bare_schedule_ratio``) is the control loop's own cost; bare at
     the coarse step ÷ this is what the fine steps and the passes cost.  Not the issue's
     ``physics_vs_bare_ratio`` (bare at the model's own step), which stays the headline.
@@ -122,15 +124,24 @@ def bench_bare_schedule(perf: Performance, physics: dict, *, block_ticks: int = 
     fine = int(round(frac * ticks))
     saved = m.opt.timestep
 
+    flags = m.opt.disableflags
+    no_contacts = flags | int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+
     def run() -> None:
         mujoco.mj_resetData(m, d)
         done = fine_done = 0
+        opt = m.opt
         while done < ticks:
             n = min(block_ticks, ticks - done)
             nf = int(round(fine * (done + n) / ticks)) - fine_done
-            m.opt.timestep = dt_c
-            mujoco.mj_step(m, d, nstep=(n - nf) * n_coarse)
-            m.opt.timestep = dt_f
+            opt.timestep = dt_c
+            for _ in range(n - nf):
+                opt.disableflags = no_contacts
+                mujoco.mj_step(m, d, n_coarse)
+                opt.disableflags = flags
+                mujoco.mj_kinematics(m, d)
+                mujoco.mj_collision(m, d)
+            opt.timestep = dt_f
             mujoco.mj_step(m, d, nstep=nf * n_fine)
             done += n
             fine_done += nf
@@ -139,6 +150,7 @@ def bench_bare_schedule(perf: Performance, physics: dict, *, block_ticks: int = 
         tm = timed(run)
     finally:
         m.opt.timestep = saved
+        m.opt.disableflags = flags
     steps = (ticks - fine) * n_coarse + fine * n_fine
     return {"bare_schedule_wall_s": tm.best_s, "bare_schedule_steps": steps, "bare_schedule_cpu_s": tm.cpu_s,
             "physics_steps_per_tick": steps / max(1, ticks),   # per tick simulated, all passes

@@ -58,6 +58,9 @@ class ContactRecorder:
         self.active: dict[tuple[str, str, str], _Episode] = {}
         self.done: list[_Episode] = []
         self._f6 = np.zeros(6)
+        # the normal force is read from the pyramid's edge forces (see step); any other
+        # cone goes through mj_contactForce
+        self._pyramidal = int(m.opt.cone) == int(mujoco.mjtCone.mjCONE_PYRAMIDAL)
         self._v6 = np.zeros(6)
         self.max_depth = 0.0
         self.max_depth_where: tuple[str, str] | None = None
@@ -69,7 +72,10 @@ class ContactRecorder:
         at 10 kHz there), so it reads MuJoCo's contact arrays once, does the work only
         for the contacts with constraint rows (one or two), and sums in Python floats
         (the same IEEE operations as 3-element arrays, without their per-call cost); a
-        contact's normal is read only when it opens an episode."""
+        contact's normal is read only when it opens an episode.  The normal force is the
+        sum of the contact's pyramid-edge forces in ``efc_force``, added in order as
+        ``mj_contactForce`` does for a pyramidal cone (the model's): the same bits,
+        without a call per contact."""
         t = d.time - dt
         seen: dict[tuple[str, str, str], list] = {}
         n = d.ncon
@@ -80,12 +86,14 @@ class ContactRecorder:
             # contacts are read whole (a few of them, as lists), not gathered per contact.
             efc = con.efc_address[:n].tolist()
             geoms = None
-            geom_drum, mallet_hand, f6 = self.geom_drum, self.mallet_hand, self._f6
+            geom_drum, mallet_hand = self.geom_drum, self.mallet_hand
             for i in range(n):
-                if efc[i] < 0:
+                a = efc[i]
+                if a < 0:
                     continue
                 if geoms is None:
                     geoms, dists, poss = con.geom[:n].tolist(), con.dist[:n].tolist(), con.pos[:n].tolist()
+                    dims, force = con.dim[:n].tolist(), d.efc_force.tolist()
                 g1, g2 = geoms[i]
                 if g1 in geom_drum and g2 in mallet_hand:
                     drum_g, mal_g, sign = g1, g2, 1.0
@@ -93,8 +101,13 @@ class ContactRecorder:
                     drum_g, mal_g, sign = g2, g1, -1.0
                 else:
                     continue
-                mujoco.mj_contactForce(self.m, d, i, f6)
-                fn = float(f6[0])
+                if self._pyramidal:
+                    fn = 0.0
+                    for f in force[a:a + 2 * (dims[i] - 1)]:
+                        fn += f
+                else:
+                    mujoco.mj_contactForce(self.m, d, i, self._f6)
+                    fn = float(self._f6[0])
                 if fn <= 1e-9:
                     continue
                 drum, surface = geom_drum[drum_g]

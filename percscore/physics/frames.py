@@ -79,6 +79,8 @@ class FrameRecorder:
         self._st_body = np.empty((STAGE_TICKS, 4, 3))
         self._st_k0 = 0
         self._st_n = 0
+        self._d = None
+        self._views = ()
 
     def record(self, k: int, d: mujoco.MjData) -> None:
         """Frame ``k`` from the state in ``d`` (staged; :meth:`flush` writes it out)."""
@@ -93,13 +95,19 @@ class FrameRecorder:
             self._check_static(d)
         if not n:
             self._st_k0 = k
-        d.geom_xpos.take(self._rows_pos, axis=0, out=self._st_pos[n])
-        d.geom_xmat.take(self.moving, axis=0, out=self._st_mat[n])
-        d.xpos.take(self._rows_body, axis=0, out=self._st_body[n])
+        if d is not self._d:
+            # MjData's arrays are views valid for its life: bound once per MjData
+            self._d, self._views = d, (d.geom_xpos.take, d.geom_xmat.take, d.xpos.take)
+        take_pos, take_mat, take_body = self._views
+        take_pos(self._rows_pos, axis=0, out=self._st_pos[n])
+        take_mat(self.moving, axis=0, out=self._st_mat[n])
+        take_body(self._rows_body, axis=0, out=self._st_body[n])
         self._st_n = n + 1
 
     def flush(self) -> None:
-        """Write the staged frames into the per-frame arrays."""
+        """Write the staged frames into the per-frame arrays (and drop the bound MjData:
+        the loop flushes when it ends, so a finished recorder holds no MuJoCo state)."""
+        self._d, self._views = None, ()
         n = self._st_n
         if not n:
             return

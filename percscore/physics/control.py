@@ -535,9 +535,14 @@ class HybridController(Controller):
         # a correction pass: where q_t, q̇_t and q̈_t are those of the corrected pass, so
         # are τ_ff and the offset (recomputed here for that pass, the same numbers)
         old = None if prev is None else prev._dynamics()
-        # (MjData's arrays bound once: views valid for di's life)
+        # (MjData's arrays bound once: views valid for di's life).  Per tick the whole
+        # qpos/qvel/qacc rows are copied in and qfrc_inverse out (slice copies, ~3x cheaper
+        # than scattering the 17 joints into them; mj_inverse itself is ~11 us a tick): the
+        # rows are laid out per chunk, the joints outside the kinematic layer (the mallet
+        # fulcrums) at what di holds for them, qpos0 and zero rates, as before.
         qpos_i, qvel_i, qacc_i, qfrc_i = di.qpos, di.qvel, di.qacc, di.qfrc_inverse
         inverse, q_t = mujoco.mj_inverse, self.q_t
+        qpos_rest = qpos_i.copy()
         saved = m.opt.disableflags
         m.opt.disableflags = saved | self.contact_flag
         try:
@@ -551,14 +556,19 @@ class HybridController(Controller):
                                           | np.any(qdd != pqdd, axis=1))
                 if not len(rows):
                     continue
-                tau = np.empty((len(rows), 17))
-                for i, r in enumerate(rows.tolist()):
-                    qpos_i[qadr] = q_t[sl.start + r]
-                    qvel_i[dadr] = qd[r]
-                    qacc_i[dadr] = qdd[r]
+                n = len(rows)
+                pos = np.tile(qpos_rest, (n, 1))
+                pos[:, qadr] = q_t[sl.start + rows]
+                vel, acc = np.zeros((n, m.nv)), np.zeros((n, m.nv))
+                vel[:, dadr], acc[:, dadr] = qd[rows], qdd[rows]
+                frc = np.empty((n, m.nv))
+                for qp, qv, qa, f in zip(pos, vel, acc, frc):
+                    qpos_i[:] = qp
+                    qvel_i[:] = qv
+                    qacc_i[:] = qa
                     inverse(m, di)
-                    qfrc_i.take(dadr, out=tau[i])
-                offset[sl.start + rows] = self._ctrl_offset(qd[rows], tau)
+                    f[:] = qfrc_i
+                offset[sl.start + rows] = self._ctrl_offset(qd[rows], frc[:, dadr])
         finally:
             m.opt.disableflags = saved
         # Cartesian feedback: the gain times J#_t, the target where the tip should be now
@@ -581,7 +591,7 @@ class HybridController(Controller):
         tg = self.targets
         T = len(tg.x)
         last = None
-        prev = np.zeros(17)
+        prev = [0.0] * 17
         for c in range(0, T, PINV_CHUNK):
             sl = slice(c, min(T, c + PINV_CHUNK))
             qd = self._qd(sl)
@@ -592,10 +602,20 @@ class HybridController(Controller):
             if tg.ff is not None:
                 for col, arm in enumerate(self.arm_slices):
                     raw[:, arm] *= tg.ff[sl, col][:, None]
-            qdd = np.empty_like(qd)
-            for i in range(len(qd)):
-                prev = prev + FF_SMOOTHING * (raw[i] - prev)
-                qdd[i] = prev
+            # the low-pass y_i = y_(i-1) + FF_SMOOTHING (raw_i - y_(i-1)), column by column in
+            # Python floats: the same IEEE operations as on (17,) rows tick by tick, so the
+            # same numbers, at 2x less cost than three NumPy calls per tick
+            a = FF_SMOOTHING
+            cols = []
+            for col, y in zip(raw.T.tolist(), prev):
+                out = []
+                put = out.append
+                for r in col:
+                    y = y + a * (r - y)
+                    put(y)
+                cols.append(out)
+            qdd = np.ascontiguousarray(np.array(cols).T)
+            prev = qdd[-1].tolist()
             last = qd[-1].copy()
             yield sl, qd, qdd
 

@@ -96,6 +96,8 @@ TRACK_BLOCK = 128
 # piece in every controller, two of them alive during a correction pass, and pushed a
 # 10-minute render's physics stage over 1 GiB.
 CONST_CACHE_MAX_PROBLEMS = 8192
+# Bytes of tracked steps buffered before they are written to their ticks (_track_arms).
+TRACK_FLUSH_BYTES = 2 ** 22
 
 
 class _Consts(dict):
@@ -153,9 +155,14 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., _C1] * b[..., _C2] - a[..., _C2] * b[..., _C1]
 
 
+_C12 = np.r_[_C1, _C2]
+
+
 def _cross0(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b over the FIRST axis (components first: (3, ...))."""
-    return a[_C1] * b[_C2] - a[_C2] * b[_C1]
+    """a x b over the FIRST axis (components first: (3, ...)); one gather per operand (a
+    gather costs ~2 us whatever its size here, a slice of it ~0.2)."""
+    ga, gb = a[_C12], b[_C12]
+    return ga[:3] * gb[3:] - ga[3:] * gb[:3]
 
 
 # A symmetric 3x3 matrix stored as its 6 upper entries (00, 01, 02, 11, 12, 22) along the
@@ -167,6 +174,7 @@ _DIAG = np.array([0, 3, 5])
 _FULL9 = np.array([0, 1, 2, 1, 3, 4, 2, 4, 5])
 _CF = (np.array([3, 2, 1, 0, 1, 0]), np.array([5, 4, 4, 5, 2, 3]),
        np.array([4, 1, 2, 2, 0, 1]), np.array([4, 5, 3, 2, 4, 1]))
+_CF24 = np.concatenate(_CF)   # the four gathers as one
 
 
 _sum = np.add.reduce   # x.sum(axis) without the method's Python wrapper
@@ -175,8 +183,8 @@ _sum = np.add.reduce   # x.sum(axis) without the method's Python wrapper
 def _inv3_6(A: np.ndarray) -> np.ndarray:
     """Inverses (6, ...) of symmetric 3x3 matrices given by their 6 upper entries (6, ...),
     by the adjugate (the cofactor matrix of a symmetric matrix is symmetric)."""
-    a, b, c, d = _CF
-    Cf = A[a] * A[b] - A[c] * A[d]
+    G = A[_CF24]
+    Cf = G[0:6] * G[6:12] - G[12:18] * G[18:24]
     r = 1.0 / _sum(A[0:3] * Cf[0:3], 0)
     return Cf * r
 
@@ -339,6 +347,11 @@ class KinematicLayer:
         self._lo_arm = np.stack([self.lower[3:10], self.lower[10:17]])
         self._hi_arm = np.stack([self.upper[3:10], self.upper[10:17]])
         self._lam2 = C.IK_DAMPING ** 2
+        # the damping added to the diagonal of a symmetric 3x3 stored as 6 entries (6, 1)
+        self._lam2_6 = np.zeros((6, 1))
+        self._lam2_6[_DIAG] = self._lam2
+        self._elbow_damp_6 = np.zeros((6, 1))
+        self._elbow_damp_6[_DIAG] = 0.01
         # per drum (D, 5): head centre x, y, the lowest height the shaft's axis may pass
         # the hoop ring at (hoop top + shaft radius), that ring's radius (the hoop
         # capsules' axis, model._drum_xml) and the felt centre's height resting on the head
@@ -349,6 +362,11 @@ class KinematicLayer:
                                 for p in scene.placements]).reshape(-1, 5)
         self._shaft_reach = C.MALLET_HEAD_RADIUS_M + hoop_r   # m: nearer, the felt meets the hoop
         assert np.all(self._hoops[:, 2] < self._hoops[:, 4]), "the _pitch_step prefilter needs it"
+        # the same per drum as (D, 1) columns, for _pitch_step's drums side by side, and
+        # the prefilter's bound
+        self._hoop_cols = [np.ascontiguousarray(self._hoops[:, c:c + 1]) for c in range(5)]
+        self._hoop_ring2 = self._hoop_cols[3] * self._hoop_cols[3]
+        self._hoop_zmax = float(self._hoops[:, 2].max(initial=-np.inf))
 
     # --- forward kinematics and the DLS steps, component-major ------------------------
     # The solvers work on M problems side by side (M = 2 N: the two arms of N poses,
@@ -382,6 +400,8 @@ class KinematicLayer:
                         elbow=self._elbow_offset, shaft=self._shaft_dir)
         if key in per_hand:
             return lay(per_hand[key])
+        if key == "nsign":
+            return -c["sign"]
         if key == "sign10":
             return lay(self._a_sign[:, [0, 1, 2, 3, 4, 5, 6, 0, 1, 2]])[None]
         if key == "lo_b":
@@ -434,8 +454,7 @@ class KinematicLayer:
         # call where the real form takes six.  phase (7, 3, M): cos - i sin per joint.
         phase = np.empty((7, 3, M), dtype=np.complex128)
         phase.real = np.cos(qa)[:, None]
-        phase.imag = np.sin(qa * k["sign"])[:, None]
-        np.negative(phase.imag, out=phase.imag)
+        phase.imag = np.sin(qa * k["nsign"])[:, None]   # -sin(q s): sin is odd, the same numbers
         pair = np.empty((3, M), dtype=np.complex128)
         axis = np.empty((3, 10, M))
         cols = list(cols)
@@ -483,29 +502,34 @@ class KinematicLayer:
         # centre below zmin + L (HOOP_CLEARANCE_SLOPE - shaft_z).
         lack = HOOP_CLEARANCE_SLOPE - shaft[2]
         low = np.flatnonzero((lack > 0.0) & (tip[2] + C.MALLET_HEAD_RADIUS_M
-                                             < self._hoops[:, 2].max(initial=-np.inf) + C.MALLET_SHAFT_LENGTH_M * lack))
+                                             < self._hoop_zmax + C.MALLET_SHAFT_LENGTH_M * lack))
         if not len(low):
             return step
         s, p = shaft[:, low], tip[:, low]
         h2 = s[0] ** 2 + s[1] ** 2 + 1e-12                          # (m,)
-        rise = np.zeros(len(low))                                   # wanted rise of the sine
-        for cx, cy, zmin, ring, rest in self._hoops:
-            dx, dy = p[0] - cx, p[1] - cy
-            d2 = dx * dx + dy * dy
-            inside = d2 < ring * ring
-            if not inside.any():
-                continue
-            # the felt's centre, no lower than where it rests on the head: a stroke's
-            # target lies below the head (the felt is stopped there, not the target)
-            fz = np.maximum(p[2] + C.MALLET_HEAD_RADIUS_M, rest)
-            b = dx * s[0] + dy * s[1]
-            t = (np.sqrt(np.maximum(b * b + h2 * (ring * ring - d2), 0.0)) - b) / h2   # |d + t s_xy| = ring
-            need = zmin + t * HOOP_CLEARANCE_SLOPE - (fz + t * s[2])
-            # a ring closer to the felt's centre than the felt's and the hoop's radii is
-            # where the hoop would meet the felt, not the shaft (a stroke at the rim); one
-            # beyond the butt is not met at all
-            hit = inside & (need > 0.0) & (t > self._shaft_reach) & (t < C.MALLET_SHAFT_LENGTH_M)
-            rise = np.where(hit, np.maximum(need, 0.0) / np.maximum(t, 1e-3), rise)
+        # every drum at once, (D, m): the same operations per drum and problem as one drum
+        # at a time; where several drums' rings held a felt, the last one's rise counts
+        cx, cy, zmin, _, rest = self._hoop_cols
+        ring2 = self._hoop_ring2
+        dx, dy = p[0] - cx, p[1] - cy
+        d2 = dx * dx + dy * dy
+        inside = d2 < ring2
+        if not inside.any():
+            return step
+        # the felt's centre, no lower than where it rests on the head: a stroke's
+        # target lies below the head (the felt is stopped there, not the target)
+        fz = np.maximum(p[2] + C.MALLET_HEAD_RADIUS_M, rest)
+        b = dx * s[0] + dy * s[1]
+        t = (np.sqrt(np.maximum(b * b + h2 * (ring2 - d2), 0.0)) - b) / h2   # |d + t s_xy| = ring
+        need = zmin + t * HOOP_CLEARANCE_SLOPE - (fz + t * s[2])
+        # a ring closer to the felt's centre than the felt's and the hoop's radii is
+        # where the hoop would meet the felt, not the shaft (a stroke at the rim); one
+        # beyond the butt is not met at all
+        hit = inside & (need > 0.0) & (t > self._shaft_reach) & (t < C.MALLET_SHAFT_LENGTH_M)
+        D = len(hit)
+        last = (D - 1) - np.argmax(hit[::-1], axis=0)              # the last drum hit, (m,)
+        m = np.arange(len(low))
+        rise = np.where(hit[last, m], np.maximum(need[last, m], 0.0) / np.maximum(t[last, m], 1e-3), 0.0)
         on = np.flatnonzero(rise)
         if len(on):
             j = low[on]
@@ -582,7 +606,7 @@ class KinematicLayer:
         and the inverse metric w (7, 1) or (7, M); and X W^-1 (3, 7, M)."""
         XW = X * w
         A = _sum(XW[_I6] * X[_J6], 1)
-        A[_DIAG] += self._lam2
+        A += self._lam2_6     # lambda^2 on the diagonal entries (+0.0 on the others: exact)
         return A, XW
 
     def _elbow_terms(self, JeT: np.ndarray, p_sh: np.ndarray, el: np.ndarray,
@@ -592,7 +616,7 @@ class KinematicLayer:
         solution (Je^T Je + 0.01 I)^-1 Je^T (elbow* - elbow) (scaled by ELBOW_GAIN in the
         posture term); JeT (3, 3 joints, M) from :meth:`_columns`."""
         A = _sum(JeT[:, _I6] * JeT[:, _J6], 0)
-        A[_DIAG] += 0.01
+        A += self._elbow_damp_6
         return A, _sum(JeT * (p_sh + elbow_off - el)[:, None], 0)
 
     def solve_batch(self, q0: np.ndarray, targets: np.ndarray, iterations: int = C.IK_ITERATIONS,
@@ -630,7 +654,7 @@ class KinematicLayer:
             # A joint at its limit that the step would push further is frozen (its column
             # removed) and the step recomputed, so the other joints take over the task.
             blocked = ((q <= lo) & (dq < 0)) | ((q >= hi) & (dq > 0))
-            rows = np.flatnonzero(blocked.any(axis=1))
+            rows = np.flatnonzero(blocked.any(axis=1)) if blocked.any() else ()
             if len(rows):
                 P[rows] = self._pinv(J[rows], np.where(blocked[rows], 0.0, winv[rows]))
                 dq[rows] = (P[rows] @ e[rows].reshape(len(rows), 6, 1))[..., 0]
@@ -695,9 +719,15 @@ class KinematicLayer:
             # removed) and the step recomputed, so the other joints take over the task.
             blocked = ((qa <= lo_b) & (dq < 0)) | ((qa >= hi_b) & (dq > 0))
             if blocked.any():
-                Ab, XW = self._gram(X, np.where(blocked, 0.0, w))
-                P = _sum(XW[:, None] * _sym9(_inv3_6(Ab))[:, :, None], 0)
-                dq = _sum(P * e[:, None], 0)
+                # recomputed for the problems with a blocked joint only (in ~85 % of the
+                # steps a few of the ~230 problems): the others' J# and step are the same
+                # numbers as recomputing them with their unchanged metric
+                cb = np.flatnonzero(blocked.any(axis=0))
+                Xb = X[:, :, cb]
+                Ab, XWb = self._gram(Xb, np.where(blocked[:, cb], 0.0, w))
+                Pb = _sum(XWb[:, None] * _sym9(_inv3_6(Ab))[:, :, None], 0)
+                P[:, :, cb] = Pb
+                dq[:, cb] = _sum(Pb * e[:, cb][:, None], 0)
             if post:
                 dpost = k["kpw"] * (k["qpref"] - qa)
                 dpost[0:3] += ELBOW_GAIN * _sum(Ai[..., M:] * rhs, 1)
@@ -809,17 +839,39 @@ class KinematicLayer:
         per_tick = np.concatenate(cols_t + [psh_t, targets.reshape(2 * T, 3).T])   # (15, 2T)
         qa = _soa_joints(q)
         hand = np.arange(2)
+        M = qa.shape[1]
+        # Each step's solution, J# and error are copied into step buffers (three calls) and
+        # written out to the ticks each block keeps TRACK_FLUSH_BYTES at a time (a few
+        # gathers for many steps instead of ~10 small calls per step).
+        n_buf = int(max(1, min(steps, TRACK_FLUSH_BYTES // (8 * 31 * M))))
+        qa_h, P_h, e_h = np.empty((n_buf, 7, M)), np.empty((n_buf, 3, 7, M)), np.empty((n_buf, 3, M))
+        s0 = 0
         for s in range(steps):
             ks = starts + s
             kk = np.minimum(ks, T - 1)
             g = per_tick[:, (2 * kk[:, None] + hand).ravel()]          # the 2B problems' columns
             qa, Pm, e = self._arm_steps(qa, [g[0:3], g[3:6], g[6:9]], g[9:12], g[12:15], iterations, True)
-            keep = np.flatnonzero((ks < T) & (ks >= keep_from))
-            if not len(keep):
-                continue
-            kt = ks[keep]
-            mk = (2 * keep[:, None] + hand).ravel()
-            Q[kt, :3] = trunk[kt]
-            Q[kt, 3:] = qa[:, mk].T.reshape(len(keep), 14)
-            E[kt] = np.sqrt((e[:, mk] ** 2).sum(axis=0)).reshape(len(keep), 2)
-            P[kt] = Pm[:, :, mk].transpose(2, 1, 0).reshape(len(keep), 2, 7, 3)
+            i = s - s0
+            qa_h[i], P_h[i], e_h[i] = qa, Pm, e
+            if i + 1 == n_buf or s + 1 == steps:
+                self._track_flush(s0, s + 1, starts, keep_from, trunk, qa_h, P_h, e_h, Q, E, P)
+                s0 = s + 1
+
+    @staticmethod
+    def _track_flush(s0: int, s1: int, starts: np.ndarray, keep_from: np.ndarray, trunk: np.ndarray,
+                     qa_h: np.ndarray, P_h: np.ndarray, e_h: np.ndarray, Q: np.ndarray, E: np.ndarray,
+                     P: np.ndarray) -> None:
+        """:meth:`_track_arms`'s buffered steps s0 <= s < s1 (buffer row s - s0) written to
+        the ticks their blocks keep."""
+        T = len(Q)
+        ks = starts[None, :] + np.arange(s0, s1)[:, None]               # (steps, blocks)
+        i_s, b_s = np.nonzero((ks < T) & (ks >= keep_from[None, :]))
+        if not len(i_s):
+            return
+        kt = ks[i_s, b_s]
+        Q[kt, :3] = trunk[kt]
+        for h in range(2):
+            col = 2 * b_s + h
+            Q[kt, 3 + 7 * h:10 + 7 * h] = qa_h[i_s, :, col]
+            E[kt, h] = np.sqrt((e_h[i_s, :, col] ** 2).sum(axis=1))
+            P[kt, h] = P_h[i_s, :, :, col].transpose(0, 2, 1)

@@ -178,6 +178,17 @@ _CF24 = np.concatenate(_CF)   # the four gathers as one
 
 
 _sum = np.add.reduce   # x.sum(axis) without the method's Python wrapper
+_any = np.logical_or.reduce
+
+
+def _c(v: float) -> np.ndarray:
+    """A 0-d array: as a ufunc's scalar operand it skips the conversion of a Python or
+    NumPy scalar (~0.8 us of a ~1.2 us call on these small arrays); the same numbers."""
+    return np.array(float(v))
+
+
+_ZERO, _ONE = _c(0.0), _c(1.0)
+_HEAD_R, _SHAFT_L = _c(C.MALLET_HEAD_RADIUS_M), _c(C.MALLET_SHAFT_LENGTH_M)
 
 
 def _inv3_6(A: np.ndarray) -> np.ndarray:
@@ -185,7 +196,7 @@ def _inv3_6(A: np.ndarray) -> np.ndarray:
     by the adjugate (the cofactor matrix of a symmetric matrix is symmetric)."""
     G = A[_CF24]
     Cf = G[0:6] * G[6:12] - G[12:18] * G[18:24]
-    r = 1.0 / _sum(A[0:3] * Cf[0:3], 0)
+    r = _ONE / _sum(A[0:3] * Cf[0:3], 0)
     return Cf * r
 
 
@@ -319,6 +330,7 @@ class KinematicLayer:
         # shoulders are mirrored), so the chain uses them as plain numbers
         assert np.array_equal(self._b_pos[0, 1:], self._b_pos[1, 1:])
         self._b_nz = [tuple(int(c) for c in range(3) if np.any(self._b_pos[:, bi, c])) for bi in range(4)]
+        self._b_off = [[_c(x) for x in self._b_pos[0, bi]] for bi in range(4)]   # 0-d, see _c
         self._head_nz = tuple(int(c) for c in range(3) if np.any(self._head_pos[:, c]))
         # (the chain builds each origin as a new array from its parent's: every body, and
         # the felt, sits away from its parent's origin)
@@ -343,6 +355,8 @@ class KinematicLayer:
         assert np.array_equal(self.winv[3:10], self.winv[10:17])
         self._pw_arm = np.stack([self.p_w[3:10], self.p_w[10:17]])
         self._kpw_arm = POSTURE_GAIN * self._pw_arm
+        self._kpw17 = POSTURE_GAIN * self.p_w
+        self._t_sign0 = [_c(x) for x in self._t_sign]
         self._qpref_arm = np.stack([self.q_pref[3:10], self.q_pref[10:17]])
         self._lo_arm = np.stack([self.lower[3:10], self.lower[10:17]])
         self._hi_arm = np.stack([self.upper[3:10], self.upper[10:17]])
@@ -366,7 +380,10 @@ class KinematicLayer:
         # the prefilter's bound
         self._hoop_cols = [np.ascontiguousarray(self._hoops[:, c:c + 1]) for c in range(5)]
         self._hoop_ring2 = self._hoop_cols[3] * self._hoop_cols[3]
-        self._hoop_zmax = float(self._hoops[:, 2].max(initial=-np.inf))
+        self._hoop_zmax = _c(self._hoops[:, 2].max(initial=-np.inf))
+        self._k_slope, self._k_eps12, self._k_reach = _c(HOOP_CLEARANCE_SLOPE), _c(1e-12), _c(self._shaft_reach)
+        self._k_elbow_gain = _c(ELBOW_GAIN)
+        self._k_eps3, self._k_eps9, self._k_pitch_gain = _c(1e-3), _c(1e-9), _c(PITCH_GAIN)
 
     # --- forward kinematics and the DLS steps, component-major ------------------------
     # The solvers work on M problems side by side (M = 2 N: the two arms of N poses,
@@ -430,7 +447,7 @@ class KinematicLayer:
         ct = np.cos(qT)
         for j in range(3):
             i = self._t_ax[j]
-            t_axis[j] = cols[i] * self._t_sign[j]
+            t_axis[j] = cols[i] * self._t_sign0[j]
             cols = _turn_cols(cols, i, st[j], ct[j])
         cols2 = [np.repeat(c, 2, axis=1) for c in cols]
         p_sh = np.repeat(p, 2, axis=1)
@@ -438,7 +455,7 @@ class KinematicLayer:
             p_sh = p_sh + cols2[c] * k["sh"][c]
         return cols2, p_sh, t_axis, np.ascontiguousarray(p)
 
-    def _arms(self, cols: list, p_sh: np.ndarray, qa: np.ndarray) -> tuple[np.ndarray, ...]:
+    def _arms(self, cols: list, p_sh: np.ndarray, qa: np.ndarray, shaft: bool = True) -> tuple[np.ndarray, ...]:
         """Both arms of M problems from their shoulder bodies: ``cols`` the shoulder body's
         frame (3 columns (3, M), lab frame), p_sh (3, M) m its origin, qa (7, M) rad.
 
@@ -446,7 +463,8 @@ class KinematicLayer:
         (3, M), the arm hinges' lab axes (3, 10, M): the 7 joints, then the 3 shoulder
         joints again (for the elbow Jacobian, see :meth:`_columns`); a hinge's anchor is
         its body's origin (shoulder, elbow, wrist: ``_a_body``) — and the shaft's unit
-        direction from the felt towards the hand (3, M)."""
+        direction from the felt towards the hand (3, M) (None with ``shaft`` False: a
+        pure task step does not use it)."""
         M = qa.shape[1]
         k = self._per_problem(M)
         # A turn about axis i mixes the next two columns (j, k) as one complex product:
@@ -471,15 +489,18 @@ class KinematicLayer:
                 z = pair * phase[j]
                 cols[jj], cols[kk] = z.real, z.imag
                 j += 1
-            v = self._b_pos[0, bi + 1]
+            v = self._b_off[bi + 1]
             for c in self._b_nz[bi + 1]:
                 p = p + cols[c] * v[c]
             origins.append(p)
         tip = p
         for c in self._head_nz:
             tip = tip + cols[c] * k["head"][c]
-        tip[2] -= C.MALLET_HEAD_RADIUS_M
-        shaft = cols[0] * k["shaft"][0] + cols[1] * k["shaft"][1] + cols[2] * k["shaft"][2]
+        tip[2] -= _HEAD_R
+        if shaft:
+            shaft = cols[0] * k["shaft"][0] + cols[1] * k["shaft"][1] + cols[2] * k["shaft"][2]
+        else:
+            shaft = None
         axis[:, 7:] = axis[:, :3]
         axis *= k["sign10"]
         return tip, origins[0], origins[1], axis, shaft
@@ -500,13 +521,12 @@ class KinematicLayer:
         # centre above the hoop's top + the shaft's radius (checked in __init__), so need > 0
         # implies shaft_z < HOOP_CLEARANCE_SLOPE, and with t < the shaft's length L, a felt
         # centre below zmin + L (HOOP_CLEARANCE_SLOPE - shaft_z).
-        lack = HOOP_CLEARANCE_SLOPE - shaft[2]
-        low = np.flatnonzero((lack > 0.0) & (tip[2] + C.MALLET_HEAD_RADIUS_M
-                                             < self._hoop_zmax + C.MALLET_SHAFT_LENGTH_M * lack))
+        lack = self._k_slope - shaft[2]
+        low = ((lack > _ZERO) & (tip[2] + _HEAD_R < self._hoop_zmax + _SHAFT_L * lack)).nonzero()[0]
         if not len(low):
             return step
         s, p = shaft[:, low], tip[:, low]
-        h2 = s[0] ** 2 + s[1] ** 2 + 1e-12                          # (m,)
+        h2 = s[0] ** 2 + s[1] ** 2 + self._k_eps12                 # (m,)
         # every drum at once, (D, m): the same operations per drum and problem as one drum
         # at a time; where several drums' rings held a felt, the last one's rise counts
         cx, cy, zmin, _, rest = self._hoop_cols
@@ -518,23 +538,23 @@ class KinematicLayer:
             return step
         # the felt's centre, no lower than where it rests on the head: a stroke's
         # target lies below the head (the felt is stopped there, not the target)
-        fz = np.maximum(p[2] + C.MALLET_HEAD_RADIUS_M, rest)
+        fz = np.maximum(p[2] + _HEAD_R, rest)
         b = dx * s[0] + dy * s[1]
-        t = (np.sqrt(np.maximum(b * b + h2 * (ring2 - d2), 0.0)) - b) / h2   # |d + t s_xy| = ring
-        need = zmin + t * HOOP_CLEARANCE_SLOPE - (fz + t * s[2])
+        t = (np.sqrt(np.maximum(b * b + h2 * (ring2 - d2), _ZERO)) - b) / h2   # |d + t s_xy| = ring
+        need = zmin + t * self._k_slope - (fz + t * s[2])
         # a ring closer to the felt's centre than the felt's and the hoop's radii is
         # where the hoop would meet the felt, not the shaft (a stroke at the rim); one
         # beyond the butt is not met at all
-        hit = inside & (need > 0.0) & (t > self._shaft_reach) & (t < C.MALLET_SHAFT_LENGTH_M)
+        hit = inside & (need > _ZERO) & (t > self._k_reach) & (t < _SHAFT_L)
         D = len(hit)
         last = (D - 1) - np.argmax(hit[::-1], axis=0)              # the last drum hit, (m,)
         m = np.arange(len(low))
-        rise = np.where(hit[last, m], np.maximum(need[last, m], 0.0) / np.maximum(t[last, m], 1e-3), 0.0)
-        on = np.flatnonzero(rise)
+        rise = np.where(hit[last, m], np.maximum(need[last, m], _ZERO) / np.maximum(t[last, m], self._k_eps3), _ZERO)
+        on = rise.nonzero()[0]
         if len(on):
             j = low[on]
             g = axis[0, :7][:, j] * shaft[1, j] - axis[1, :7][:, j] * shaft[0, j]   # (7, m)
-            step[:, j] = g * (PITCH_GAIN * rise[on] / ((g * g).sum(axis=0) + 1e-9))
+            step[:, j] = g * (self._k_pitch_gain * rise[on] / (_sum(g * g, 0) + self._k_eps9))
         return step
 
     def kinematics(self, q: np.ndarray) -> dict[str, np.ndarray]:
@@ -547,7 +567,7 @@ class KinematicLayer:
         q = np.asarray(q, dtype=np.float64)
         N = q.shape[0]
         cols, p_sh, t_axis, p_th = self._trunk(q[:, :3])
-        tip, el, wr, axis, _ = self._arms(cols, p_sh, _soa_joints(q))
+        tip, el, wr, axis, _ = self._arms(cols, p_sh, _soa_joints(q), shaft=False)
         axis = axis[:, :7]
 
         def aos(v):   # (3, 2N) -> (N, 2, 3)
@@ -590,16 +610,20 @@ class KinematicLayer:
 
     @staticmethod
     def _columns(tip: np.ndarray, p_sh: np.ndarray, el: np.ndarray, wr: np.ndarray,
-                 axis: np.ndarray) -> np.ndarray:
+                 axis: np.ndarray, elbow: bool = True) -> np.ndarray:
         """(3, 10, M): the arm hinges' tip-Jacobian columns axis x (tip - anchor) (7), then
         the shoulder joints' elbow-Jacobian columns axis x (elbow - shoulder) (3), in one
-        cross product; ``axis`` from :meth:`_arms`."""
-        lever = np.empty(axis.shape)
+        cross product; ``axis`` from :meth:`_arms`.  ``elbow`` False: the tip's 7 only
+        (3, 7, M), for a pure task step."""
+        n = 10 if elbow else 7
+        lever = np.empty((3, n, axis.shape[2]))
         lever[:, 0:3] = (tip - p_sh)[:, None]
         lever[:, 3:5] = (tip - el)[:, None]
         lever[:, 5:7] = (tip - wr)[:, None]
-        lever[:, 7:10] = (el - p_sh)[:, None]
-        return _cross0(axis, lever)
+        if elbow:
+            lever[:, 7:10] = (el - p_sh)[:, None]
+            return _cross0(axis, lever)
+        return _cross0(axis[:, :7], lever)
 
     def _gram(self, X: np.ndarray, w: np.ndarray) -> np.ndarray:
         """J W^-1 J^T + lambda^2 I (6 upper entries, (6, M)) from J's columns X (3, 7, M)
@@ -638,12 +662,13 @@ class KinematicLayer:
         # leaves a second-order tip error: the last iteration is a pure task step.
         for it in range(iterations + 1 if posture else iterations):
             cols, p_sh, t_axis, p_th = self._trunk(q[:, :3])
-            tip, el, wr, axis, shaft = self._arms(cols, p_sh, _soa_joints(q))
+            post = posture and it < iterations
+            tip, el, wr, axis, shaft = self._arms(cols, p_sh, _soa_joints(q), shaft=post)
             e = targets - tip.T.reshape(N, 2, 3)
             # the tip Jacobian (N, 6, 17): hinge columns axis x (tip - anchor)
             tip2 = tip.reshape(3, N, 2)
             jt = _cross0(t_axis.transpose(1, 0, 2)[:, :, :, None], (tip2 - p_th[:, :, None])[:, None])   # (3, 3, N, 2)
-            XE = self._columns(tip, p_sh, el, wr, axis)
+            XE = self._columns(tip, p_sh, el, wr, axis, post)
             X = XE[:, :7].reshape(3, 7, N, 2)
             J[:, 0:3, 0:3] = jt[..., 0].transpose(2, 0, 1)
             J[:, 3:6, 0:3] = jt[..., 1].transpose(2, 0, 1)
@@ -653,15 +678,15 @@ class KinematicLayer:
             dq = (P @ e.reshape(N, 6, 1))[..., 0]
             # A joint at its limit that the step would push further is frozen (its column
             # removed) and the step recomputed, so the other joints take over the task.
-            blocked = ((q <= lo) & (dq < 0)) | ((q >= hi) & (dq > 0))
-            rows = np.flatnonzero(blocked.any(axis=1)) if blocked.any() else ()
+            blocked = ((q <= lo) & (dq < _ZERO)) | ((q >= hi) & (dq > _ZERO))
+            rows = _any(blocked, 1).nonzero()[0]
             if len(rows):
                 P[rows] = self._pinv(J[rows], np.where(blocked[rows], 0.0, winv[rows]))
                 dq[rows] = (P[rows] @ e[rows].reshape(len(rows), 6, 1))[..., 0]
-            if posture and it < iterations:
-                dpost = POSTURE_GAIN * self.p_w * (self.q_pref - q)
+            if post:
+                dpost = self._kpw17 * (self.q_pref - q)
                 Ae, rhs = self._elbow_terms(XE[:, 7:], p_sh, el, k["elbow"])
-                de = (ELBOW_GAIN * _sum(_sym9(_inv3_6(Ae)) * rhs, 1)).reshape(3, N, 2)
+                de = (self._k_elbow_gain * _sum(_sym9(_inv3_6(Ae)) * rhs, 1)).reshape(3, N, 2)
                 dpost[:, 3:6] += de[..., 0].T
                 dpost[:, 10:13] += de[..., 1].T
                 dp = self._pitch_step(axis, shaft, tip).reshape(7, N, 2)
@@ -701,9 +726,9 @@ class KinematicLayer:
         M = qa.shape[1]
         for it in range(iterations + 1 if posture else iterations):
             post = posture and it < iterations
-            tip, el, wr, axis, shaft = self._arms(cols, p_sh, qa)
+            tip, el, wr, axis, shaft = self._arms(cols, p_sh, qa, post)
             e = x - tip
-            XE = self._columns(tip, p_sh, el, wr, axis)
+            XE = self._columns(tip, p_sh, el, wr, axis, post)
             X = XE[:, :7]                                            # J's columns (3, 7, M)
             A, XW = self._gram(X, w)
             if post:
@@ -717,20 +742,20 @@ class KinematicLayer:
             dq = _sum(P * e[:, None], 0)
             # A joint at its limit that the step would push further is frozen (its column
             # removed) and the step recomputed, so the other joints take over the task.
-            blocked = ((qa <= lo_b) & (dq < 0)) | ((qa >= hi_b) & (dq > 0))
-            if blocked.any():
+            blocked = ((qa <= lo_b) & (dq < _ZERO)) | ((qa >= hi_b) & (dq > _ZERO))
+            cb = _any(blocked, 0).nonzero()[0]
+            if len(cb):
                 # recomputed for the problems with a blocked joint only (in ~85 % of the
                 # steps a few of the ~230 problems): the others' J# and step are the same
                 # numbers as recomputing them with their unchanged metric
-                cb = np.flatnonzero(blocked.any(axis=0))
                 Xb = X[:, :, cb]
-                Ab, XWb = self._gram(Xb, np.where(blocked[:, cb], 0.0, w))
+                Ab, XWb = self._gram(Xb, np.where(blocked[:, cb], _ZERO, w))
                 Pb = _sum(XWb[:, None] * _sym9(_inv3_6(Ab))[:, :, None], 0)
                 P[:, :, cb] = Pb
                 dq[:, cb] = _sum(Pb * e[:, cb][:, None], 0)
             if post:
                 dpost = k["kpw"] * (k["qpref"] - qa)
-                dpost[0:3] += ELBOW_GAIN * _sum(Ai[..., M:] * rhs, 1)
+                dpost[0:3] += self._k_elbow_gain * _sum(Ai[..., M:] * rhs, 1)
                 dpost += self._pitch_step(axis, shaft, tip)
                 # (I - J# J) dq_posture
                 dq += dpost - _sum(P * _sum(X * dpost, 1)[:, None], 0)

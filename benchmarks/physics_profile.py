@@ -1,6 +1,7 @@
 """Where one physics pass spends its CPU time: the kinematic layer, the loop's Python, mj_step.
 
     .venv/bin/python benchmarks/physics_profile.py [--seconds 20] [--top 25] [--default]
+                                                   [--no-profile | --posture]
 
 Plays ``percscore.bench.scenarios.exercise(seconds)`` once (``correct_timing=False``;
 ``--default``: the default, timing-corrected simulate) under cProfile and prints:
@@ -12,6 +13,14 @@ Plays ``percscore.bench.scenarios.exercise(seconds)`` once (``correct_timing=Fal
   ``mj_step`` and ``mj_setState``/``mj_getState`` calls it makes);
 * the simulated time over the CPU time (``x real time``), and the profile's top
   (``initial_posture`` and the loop summed over all passes with ``--default``).
+
+``--no-profile``: the CPU time of the run only.  ``--posture``: no cProfile either; the
+CPU time of each pass's ``initial_posture`` and of its parts, timed around the calls
+(a few per pass, so the timers cost nothing measurable): ``plan`` the trunk plan
+(``Controller._plan_trunk``, pass 1 only), ``settle`` the two cold-start solves of the
+initial pose, ``arms`` the tracked IK (``KinematicLayer._track_arms``), ``rest`` the
+remainder (τ_ff by ``mj_inverse`` per tick, the q̈ low-pass, q̇_t, a correction pass's
+comparisons with the pass it corrects).
 
 Not a test: the figures depend on the machine and its load (cProfile adds its own cost
 to every Python call, more to the many-call parts): compare ratios measured in one run.
@@ -51,7 +60,10 @@ def main() -> int:
     ap.add_argument("--top", type=int, default=25)
     ap.add_argument("--default", action="store_true", help="timing-corrected (default) simulate")
     ap.add_argument("--no-profile", action="store_true", help="CPU time only, no cProfile")
+    ap.add_argument("--posture", action="store_true", help="initial_posture's CPU time per pass and part, no cProfile")
     a = ap.parse_args()
+    if a.posture:
+        return _posture(a)
     tl = dsl.compile_text(scenarios.exercise(a.seconds), "bench-exercise.pscore")
     _, traj = pipeline.plan(tl)
     settings = SimSettings() if a.default else SimSettings(correct_timing=False)
@@ -78,6 +90,52 @@ def main() -> int:
     print(f"initial_posture {ip:.3f} s   mj_step {step:.3f} s   loop python {loop - step - state:.3f} s "
           f"(+ get/setState {state:.3f} s)")
     st.sort_stats("tottime").print_stats(a.top)
+    return 0
+
+
+def _posture(a: argparse.Namespace) -> int:
+    """--posture: each pass's initial_posture and its parts (process CPU s)."""
+    from percscore.physics import control, ik
+
+    tl = dsl.compile_text(scenarios.exercise(a.seconds), "bench-exercise.pscore")
+    _, traj = pipeline.plan(tl)
+    settings = SimSettings() if a.default else SimSettings(correct_timing=False)
+    rec: list[tuple[str, float]] = []
+
+    def timed(cls, name: str, tag: str) -> None:
+        f = getattr(cls, name)
+
+        def g(*args, **kw):
+            t0 = time.process_time()
+            try:
+                return f(*args, **kw)
+            finally:
+                rec.append((tag, time.process_time() - t0))
+        setattr(cls, name, g)
+
+    for cls in (control.HybridController, control.JointPDController):
+        timed(cls, "initial_posture", "ip")
+    timed(control.Controller, "_plan_trunk", "plan")
+    timed(ik.KinematicLayer, "settle", "settle")
+    timed(ik.KinematicLayer, "_track_arms", "arms")
+    run_simulation(tl, traj, settings=settings)   # warm: imports, first-call costs
+    rec.clear()
+    t0 = time.process_time()
+    run_simulation(tl, traj, settings=settings)
+    cpu = time.process_time() - t0
+    passes, cur = [], {}
+    for tag, v in rec:   # a pass's parts come before its initial_posture's own entry
+        cur[tag] = cur.get(tag, 0.0) + v
+        if tag == "ip":
+            passes.append(cur)
+            cur = {}
+    sim_s = float(traj.t[-1])
+    print(f"{'default simulate' if a.default else 'one pass'}: {cpu:.3f} s CPU for {sim_s:.1f} s simulated "
+          f"({sim_s / cpu:.2f}x real time); initial_posture {sum(p['ip'] for p in passes):.3f} s in all")
+    for i, p in enumerate(passes, 1):
+        parts = {k: p.get(k, 0.0) for k in ("plan", "settle", "arms")}
+        print(f"pass {i}: initial_posture {p['ip']:.3f} s = " + " + ".join(f"{k} {v:.3f}" for k, v in parts.items())
+              + f" + rest {p['ip'] - sum(parts.values()):.3f}")
     return 0
 
 

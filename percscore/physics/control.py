@@ -606,14 +606,11 @@ class HybridController(Controller):
             # Python floats: the same IEEE operations as on (17,) rows tick by tick, so the
             # same numbers, at 2x less cost than three NumPy calls per tick
             a = FF_SMOOTHING
-            cols = []
-            for col, y in zip(raw.T.tolist(), prev):
-                out = []
-                put = out.append
-                for r in col:
+            cols = raw.T.tolist()
+            for col, y in zip(cols, prev):
+                for i, r in enumerate(col):
                     y = y + a * (r - y)
-                    put(y)
-                cols.append(out)
+                    col[i] = y
             qdd = np.ascontiguousarray(np.array(cols).T)
             prev = qdd[-1].tolist()
             last = qd[-1].copy()

@@ -85,8 +85,12 @@ ELBOW_OFFSET = (0.30, 0.35, -0.89)
 # side by side (vectorised over blocks): each block but the first starts TRACK_WARMUP
 # ticks before the TRACK_BLOCK ticks it keeps, from a nearby pose, and has forgotten that
 # start by then.  Measured against the tick-after-tick recursion on the bench's 60 s
-# exercise (15 191 ticks): largest difference 2e-5 rad with a 256-tick warm-up, 1.6e-8 rad
-# with 384 (a hundredth of a micrometre at the tip), 2e-11 with 512; 1.3 s instead of 21 s.
+# exercise (15 191 ticks) when this was chosen: largest difference 2e-5 rad with a 256-tick
+# warm-up, 1.6e-8 rad with 384, 2e-11 with 512; 1.3 s instead of 21 s.  Re-measured on the
+# exercise as it plans now (lag-predicted first pass, 2026-12-13): 384 ticks 3.8e-6 rad
+# (1 897 of its 15 191 ticks beyond 1e-10), 256 ticks 8.3e-3, 320 ticks 4.5e-4, 448 ticks
+# 1.6e-7 — the bound depends on where the block starts fall; a block starting at a seed's
+# own tick (an impact) forgets faster (docs/physics.md, *The loop's own cost*).
 TRACK_WARMUP = 384
 TRACK_BLOCK = 128
 # The per-problem constants (``_per_problem``: ~70 numbers per problem) are cached for the

@@ -128,3 +128,67 @@ def test_spliced_passes_keep_every_contact_once():
     assert [i for i in perf.impacts if i.stroke is None] == []
     assert sorted(i.stroke for i in perf.impacts) == sorted(drums)
     assert all(i.drum == drums[i.stroke] and i.surface == "membrane" for i in perf.impacts)
+
+
+def _pitch_step_drum_by_drum(layer: KinematicLayer, axis: np.ndarray, shaft: np.ndarray, tip: np.ndarray) -> np.ndarray:
+    """The hoop-clearance step as first written: one drum at a time, the later drum's rise
+    replacing the earlier one's where both would act (see ik.KinematicLayer._pitch_step)."""
+    from percscore.physics import ik
+
+    M = shaft.shape[1]
+    step = np.zeros((7, M))
+    lack = ik.HOOP_CLEARANCE_SLOPE - shaft[2]
+    low = np.flatnonzero((lack > 0.0) & (tip[2] + C.MALLET_HEAD_RADIUS_M
+                                         < layer._hoops[:, 2].max() + C.MALLET_SHAFT_LENGTH_M * lack))
+    if not len(low):
+        return step
+    s, p = shaft[:, low], tip[:, low]
+    h2 = s[0] ** 2 + s[1] ** 2 + 1e-12
+    rise = np.zeros(len(low))
+    for cx, cy, zmin, ring, rest in layer._hoops:
+        dx, dy = p[0] - cx, p[1] - cy
+        d2 = dx * dx + dy * dy
+        inside = d2 < ring * ring
+        if not inside.any():
+            continue
+        fz = np.maximum(p[2] + C.MALLET_HEAD_RADIUS_M, rest)
+        b = dx * s[0] + dy * s[1]
+        t = (np.sqrt(np.maximum(b * b + h2 * (ring * ring - d2), 0.0)) - b) / h2
+        need = zmin + t * ik.HOOP_CLEARANCE_SLOPE - (fz + t * s[2])
+        hit = inside & (need > 0.0) & (t > layer._shaft_reach) & (t < C.MALLET_SHAFT_LENGTH_M)
+        rise = np.where(hit, np.maximum(need, 0.0) / np.maximum(t, 1e-3), rise)
+    on = np.flatnonzero(rise)
+    if len(on):
+        j = low[on]
+        g = axis[0, :7][:, j] * shaft[1, j] - axis[1, :7][:, j] * shaft[0, j]
+        step[:, j] = g * (ik.PITCH_GAIN * rise[on] / ((g * g).sum(axis=0) + 1e-9))
+    return step
+
+
+def test_hoop_clearance_step_is_the_drum_by_drum_formula():
+    """_pitch_step evaluates all drums side by side: the same numbers, bit for bit, as the
+    drum-by-drum formula, on felts scattered over and around both drums' hoops with shafts
+    from raised to steeply lowered (many of them raised by the term, some not)."""
+    tl = pipeline.compile_file(DATA / "short.pscore")
+    scene = build_scene(tl)
+    layer = KinematicLayer(scene)
+    rng = np.random.default_rng(3)
+    M = 4000
+    tips, shafts = [], []
+    for pl in scene.placements:
+        n = M // len(scene.placements)
+        r = pl.radius_m * rng.uniform(0.0, 1.15, n)
+        a = rng.uniform(0.0, 2 * np.pi, n)
+        z = pl.center[2] + rng.uniform(-0.03, 0.06, n)
+        tips.append(np.stack([pl.center[0] + r * np.cos(a), pl.center[1] + r * np.sin(a), z]))
+        h = rng.uniform(0.0, 2 * np.pi, n)
+        d = np.stack([np.cos(h), np.sin(h), rng.uniform(-0.35, 0.25, n)])
+        shafts.append(d / np.linalg.norm(d, axis=0))
+    tip, shaft = np.concatenate(tips, axis=1), np.concatenate(shafts, axis=1)
+    axis = rng.normal(size=(3, 10, tip.shape[1]))
+    axis /= np.linalg.norm(axis, axis=0)
+    got = layer._pitch_step(axis, shaft, tip)
+    want = _pitch_step_drum_by_drum(layer, axis, shaft, tip)
+    assert np.array_equal(got, want)
+    raised = np.any(want != 0.0, axis=0)
+    assert 0.05 * tip.shape[1] < raised.sum() < 0.95 * tip.shape[1]   # both branches exercised

@@ -187,7 +187,8 @@ _any = np.logical_or.reduce
 
 def _c(v: float) -> np.ndarray:
     """A 0-d array: as a ufunc's scalar operand it skips the conversion of a Python or
-    NumPy scalar (~0.8 us of a ~1.2 us call on these small arrays); the same numbers."""
+    NumPy scalar (~0.8 us on top of a ~1.2 us call on these small arrays); the same
+    numbers."""
     return np.array(float(v))
 
 

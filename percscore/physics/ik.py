@@ -454,8 +454,8 @@ class KinematicLayer:
             i = self._t_ax[j]
             t_axis[j] = cols[i] * self._t_sign0[j]
             cols = _turn_cols(cols, i, st[j], ct[j])
-        cols2 = [np.repeat(c, 2, axis=1) for c in cols]
-        p_sh = np.repeat(p, 2, axis=1)
+        cols2 = [c.repeat(2, 1) for c in cols]     # (the method: np.repeat's wrapper costs 1.4 us)
+        p_sh = p.repeat(2, 1)
         for c in self._b_nz[0]:
             p_sh = p_sh + cols2[c] * k["sh"][c]
         return cols2, p_sh, t_axis, np.ascontiguousarray(p)

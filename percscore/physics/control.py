@@ -132,6 +132,31 @@ FEEDBACK_RAMP_S = 0.020
 # small, grazing strokes (2 of the example's 17 missed).
 FEEDBACK_KEEP_XY = {"french": True, "german": False}
 FF_SMOOTHING = 0.5
+# VELOCITY_REFERENCE — on each approach the PD's velocity reference q̇_t is the rate of
+# its position reference q_t (Controller._qd), not the thesis's J#_t Ẋ_t.  With the trunk
+# on its plan, J#_t's arm blocks solve the whole tip velocity Ẋ_t while the trunk's
+# planned rates, sent as the trunk's q̇_t, move the tip as well: J q̇_t counted the
+# trunk's motion twice (measured on the bench exercise, whose trunk sways +-6 deg at 2 Hz
+# between the hands' outer drums: 1.3-1.4 m/s too fast downwards 100 ms before an outer
+# stroke), and the null-space drift of q_t (posture, elbow, hoop terms) and a joint held
+# at its limit (the elbow, fully extended at a four-drum set's outer drums) were missing
+# from it.  The PD then holds q a steady (k_d / k_s)(dq_t/dt - q̇_t) off q_t: outer
+# strokes landed 2-3.5 ms early with the tip 7-9 mm under its target, inner ones 0.5-1.9
+# ms, and rolls needed an 18 mm dip to reach the head.  From the tick whose difference
+# spans an impact to THESIS_RATE_AFTER_S after it, a stroke whose hand waits for the
+# rebound (_waits) keeps J#_t Ẋ_t (back to the rate over THESIS_RATE_RAMP_S): the wait
+# (command falling behind, no feed-forward, grip relaxation) was tuned with it, and with
+# the rate there instead the felt left faster (short.pscore's legato strokes read as
+# staccato, 3 of 6 right).  Fast strokes (rolls, tuplets: the lead) take the rate
+# throughout: with the window too, rolls-dynamics needed 3 passes (1.95 x one pass's
+# ticks) instead of 2 (1.08).
+THESIS_RATE_AFTER_S = 0.060
+THESIS_RATE_RAMP_S = 0.040
+THESIS_RATE_BEFORE_S = 0.0
+# German strokes (all of them lead: _waits is False) keep the window too: without it its
+# example needed 3 passes (2.30 x one pass's ticks, p99 2.26 ms), with it 2 (1.93, 0.77).
+THESIS_RATE_GRIPS = ("german",)
+THESIS_RATE_RAMP_IN_S = 0.004
 # No inertial feed-forward (q̈_t = 0 in τ_ff) from FF_OFF_BEFORE_S before to FF_OFF_AFTER_S
 # after each impact.  The target reverses the tip's velocity within a tick (-5 -> +3 m/s
 # for an accent); fed forward, that reversal asked the shoulder for ~185 N m at the impact
@@ -179,6 +204,7 @@ class Targets:
     relax: np.ndarray      # (T, 2) bool: the fingers loosen the grip (around impacts)
     ff: np.ndarray | None = None  # (T, 2) weight of the inertial feed-forward (0 around impacts); None = 1
     impact_ticks: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))   # (N,) ticks of the scheduled impacts, sorted
+    thesis_rate: np.ndarray | None = None   # (T, 2) weight of J#_t Ẋ_t in an arm's velocity reference (Controller._qd); None = 0
 
 
 def _hermite(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -295,6 +321,7 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
     dip = IMPACT_DIP_M[timeline.grip] if settings.impact_dip_m is None else settings.impact_dip_m
     # ctrl is held for a whole tick: aim at the middle of it.
     out = []
+    thesis = np.zeros((T, 2))
     for warp in (True, False):
         x = np.zeros((T, 2, 3))
         v = np.zeros((T, 2, 3))
@@ -313,6 +340,28 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                 a, da = _rebound_advance(traj.t, imps, timeline.grip, waits)
                 lrn, dl = _learned_advance(traj.t, imps, imp_strokes, corrections)
                 tq, rate = traj.t + adv + dt / 2 + a + lrn, 1.0 + da + dl
+                # The thesis's velocity reference (see VELOCITY_REFERENCE, Controller._qd):
+                # a waiting stroke's whole gesture, from its hand's previous impact
+                # THESIS_RATE_AFTER_S on (ramping in over THESIS_RATE_RAMP_S) to
+                # THESIS_RATE_AFTER_S after its own impact; a German stroke's impact
+                # only (THESIS_RATE_BEFORE_S); back to the rate of q_t over
+                # THESIS_RATE_RAMP_S.  Always the two ticks whose central difference
+                # spans the impact (tq rises: tq[i-1] < impact <= tq[i]).
+                for j, (ti, i, wait) in enumerate(zip(imps, np.searchsorted(tq, imps), waits)):
+                    if not (wait or timeline.grip in THESIS_RATE_GRIPS) or not 0 < i < T:
+                        continue
+                    if wait:
+                        before = np.inf if j == 0 else ti - imps[j - 1] - THESIS_RATE_AFTER_S - THESIS_RATE_RAMP_S
+                        ramp_in = THESIS_RATE_RAMP_S
+                    else:
+                        before, ramp_in = THESIS_RATE_BEFORE_S, THESIS_RATE_RAMP_IN_S
+                    j0 = min(i - 1, int(np.searchsorted(tq, ti - before - ramp_in)))
+                    n = int(np.searchsorted(tq[j0:] - ti, THESIS_RATE_AFTER_S + THESIS_RATE_RAMP_S))
+                    rel = tq[j0:j0 + n] - ti
+                    w = np.clip(np.minimum((rel + before + ramp_in) / ramp_in,
+                                           1.0 - (rel - THESIS_RATE_AFTER_S) / THESIS_RATE_RAMP_S), 0.0, 1.0)
+                    w[(np.arange(n) >= i - 1 - j0) & (rel <= THESIS_RATE_AFTER_S)] = 1.0
+                    thesis[j0:j0 + n, col] = np.maximum(thesis[j0:j0 + n, col], w)
             else:
                 tq, rate = traj.t, np.ones(T)
             p, pv = _hermite(traj.t, traj.tip[row], traj.vel[row], tq)
@@ -359,7 +408,7 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                 ffw[(traj.t >= ti - FF_OFF_BEFORE_S) & (traj.t <= ti + FF_OFF_AFTER_S), col] = 0.0
     ticks = np.unique(np.clip(np.round((np.asarray(traj.impact_t) - adv) * traj.rate_hz).astype(int), 0, T - 1))
     return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt, feedback=fb, relax=relax,
-                   impact_ticks=ticks, ff=ffw)
+                   impact_ticks=ticks, ff=ffw, thesis_rate=thesis)
 
 
 # Ticks per chunk where a per-tick (17, 6) J# is formed from its blocks for many ticks
@@ -396,6 +445,10 @@ class Controller(abc.ABC):
     the loop then only writes ``ctrl`` (:meth:`apply`) and, when it changes, the fulcrum
     stiffness (:meth:`grip`).
     """
+
+    # The velocity reference q̇_t: the rate of q_t (True; see VELOCITY_REFERENCE) or the
+    # thesis's J#_t Ẋ_t with the trunk's planned rates (False: the ID-only baseline).
+    PATH_RATE = True
 
     def __init__(self, scene: Scene, targets: Targets, previous: "Controller | None" = None) -> None:
         self.scene = scene
@@ -456,11 +509,29 @@ class Controller(abc.ABC):
         return q0.copy()
 
     def _qd(self, sl: slice) -> np.ndarray:
-        """q̇_t = J#_t Ẋ_t (n, 17) rad/s for the ticks ``sl`` (the trunk's: its plan's
-        rates), on the full (17, 6) matrices: the same products as for all ticks at once.
-        Formed where needed, a chunk at a time, not kept: (T, 17) per controller."""
-        n = sl.stop - sl.start
-        qd = np.einsum("tij,tj->ti", full_pinv(self.pinv_arms[sl]), self.targets.v[sl].reshape(n, 6))
+        """q̇_t (n, 17) rad/s for the ticks ``sl``: the rate of q_t (central differences;
+        the trunk's: its plan's rates), blended per arm towards the thesis's J#_t Ẋ_t by
+        Targets.thesis_rate (around each impact; see VELOCITY_REFERENCE).  Every tick's
+        value reads q_t at its neighbours only, so a chunk gives the numbers of the whole
+        piece.  Formed where needed, a chunk at a time, not kept: (T, 17) per controller."""
+        q, dt = self.q_t, self.targets.dt
+        T, n = len(q), sl.stop - sl.start
+        w = self.targets.thesis_rate
+        if not self.PATH_RATE:
+            w = np.ones((T, 2))
+        w = w[sl] if w is not None else np.zeros((n, 2))
+        if (w >= 1.0).all():
+            qd = np.zeros((n, 17))
+        else:
+            a, b = max(0, sl.start - 1), min(T, sl.stop + 1)
+            qd = np.gradient(q[a:b], dt, axis=0)[sl.start - a:sl.start - a + n] if b - a > 1 else np.zeros((n, 17))
+        rows = np.flatnonzero(w.max(axis=1) > 0.0)
+        if len(rows):
+            ks = sl.start + rows
+            qj = np.einsum("tij,tj->ti", full_pinv(self.pinv_arms[ks]), self.targets.v[ks].reshape(len(ks), 6))
+            for col, arm in enumerate((slice(3, 10), slice(10, 17))):
+                wc = w[rows, col][:, None]
+                qd[rows, arm] = (1.0 - wc) * qd[rows, arm] + wc * qj[:, arm]
         qd[:, :3] = self.trunk_vel[sl]
         return qd
 
@@ -647,6 +718,11 @@ class HybridController(Controller):
 
 class JointPDController(Controller):
     """Offline IK of the whole target, then joint PD tracking (no feed-forward torque)."""
+
+    # Not yet for the baseline: with the rate of q_t as its velocity reference it lands
+    # 1-3 ms early throughout (examples' first pass: mean -1.7 ms, rolls -2.9 ms with
+    # contacts up to 7.7 ms) and its lag compensation would need retuning (not done).
+    PATH_RATE = False
 
     def initial_posture(self) -> np.ndarray:
         q0 = super().initial_posture()

@@ -58,9 +58,48 @@ PREDICTED_GRIPS = ("french",)
 # landed them 2-5 ms early, hence the grading.  The ID-only controller hardly misses a
 # fast stroke (the same scores: 3 of 437 below 0.16 s, 9 of 73 at 0.16-0.19 s) and the dip
 # held its roll strokes on the head 6.3-6.5 ms, so it gets none.
+#
+# Since the hybrid controller's velocity reference is the rate of its position reference
+# (control.Controller._qd; before, J#_t Ẋ_t counted the trunk's planned motion a second
+# time), its fast strokes reach the head without a dip: the same generated scores'
+# first pass (tick alignment only, seed 3, 30 scores) missed 1 of 53 strokes below 0.13 s
+# and none of 198 at 0.13-0.19 s (before: 189 of 196 and 221 of 241), so no fast dip.
+# Not settled: the two 14-16/s roll scores above miss some in the first pass without
+# one (9 of 94 / 81 of 177 strokes; a 6 mm dip: none, but rolls-dynamics then needed
+# 1.22 passes' worth of ticks instead of 1.07); their correction passes land them all.
 FAST_DIP_GAP_S = 0.2
-FAST_DIP_M = {"hybrid": 0.018, "id": 0.0}
+FAST_DIP_M = {"hybrid": 0.0, "id": 0.0}
 FAST_DIP_FULL_S = 0.15
+
+# The servos' own lag of French hybrid strokes (ms; positive = late), predicted before
+# simulating from what is known of each stroke, per rebound policy (control._waits):
+#     lag = c0 + c1 / v + c2 (reach_x - LAG_HOME_X_M)^2 + c3 reach_y + c4 log(min(gap_prev, 0.6 s) / 0.6 s)
+# v the target's downward speed control.SLOW_PROBE_S before the impact (m/s, at least
+# LAG_MIN_SPEED_MPS: a lag that falls with the arrival speed is a position offset, the
+# tip running c1 mm ahead of or behind its target), reach the impact point (m; x towards
+# the hand's own side, y forward), gap_prev the same hand's previous interval (s).  The
+# lag grows (strokes land earlier) with the forward reach and with the reach sideways
+# away from where the hand plays on its own side (0.3 m), crossing over included: a
+# linear term in reach_x, tried first, fitted the hand's own side and got crossing
+# strokes (reach_x < 0: two-drums) wrong by ~2 ms.  Least squares with two rounds of
+# dropping residuals above 3 ms, on the first pass (tick alignment only) of generated
+# scores, four in five of them: python -m percscore.physics.lag_training --controls
+# hybrid --scores 30 --seed 3 (1-4 drums) and --scores 30 --seed 4 --drums 4
+# (GENERATOR_VERSION 2), 1 394 French strokes; never the examples or the bench exercise.
+# Held out (every fifth score): strokes more than 1.5 ms off 15 -> 3 of 113 waiting ones
+# and 88 -> 38 of 304 others, median |residual| 0.70 -> 0.37 and 0.90 -> 0.43 ms (the
+# linear-in-reach_x form: 2 and 40, 0.46 and 0.46 ms).
+LAG_MODEL_MS = {
+    # fitted as above, not applied: a waiting stroke's gesture keeps the thesis's velocity
+    # reference (control.VELOCITY_REFERENCE), which these rows were not simulated with
+    "waits": None,   # fitted: (1.238, -0.068, -6.486, -2.981, 0.0)
+    "fast": (1.439, -2.023, -3.311, -2.372, -0.570),
+}
+LAG_MODEL_CONTROLS = ("hybrid",)
+LAG_HOME_X_M = 0.3
+LAG_MIN_SPEED_MPS = 0.5
+LAG_GAP_REF_S = 0.6
+LAG_CLIP_S = 0.003
 
 
 def schedule_offsets(timeline: Timeline, traj: TipTrajectory) -> dict[int, float]:
@@ -125,6 +164,9 @@ def first_pass(timeline: Timeline, traj: TipTrajectory, control: str) -> tuple[d
     """The first pass's per-stroke corrections (stroke -> s, how late it is expected to
     land: ``SimSettings.corrections``) and extra dips (stroke -> m)."""
     corr = schedule_offsets(timeline, traj)
+    if timeline.grip in PREDICTED_GRIPS and control in LAG_MODEL_CONTROLS:
+        for k, lag_s in predicted_lag(timeline, traj).items():
+            corr[k] = corr.get(k, 0.0) + lag_s
     dips = {}
     if timeline.grip == "french" and FAST_DIP_M.get(control, 0.0) > 0.0:
         for row in range(len(traj.hands)):
@@ -137,3 +179,27 @@ def first_pass(timeline: Timeline, traj: TipTrajectory, control: str) -> tuple[d
                 if dk > 0.0:
                     dips[int(traj.impact_stroke[i])] = float(dk)
     return corr, dips
+
+
+def predicted_lag(timeline: Timeline, traj: TipTrajectory) -> dict[int, float]:
+    """stroke -> s: the servos' lag LAG_MODEL_MS predicts for each scheduled impact
+    (clipped to +-LAG_CLIP_S), from :func:`stroke_features`."""
+    from percscore.physics.simulation import PREROLL_IF_IMPACT_BEFORE_S
+
+    i = {n: j for j, n in enumerate(FEATURE_NAMES)}
+    # a stroke the simulation pre-rolls (its approach is the pre-roll's lowering, not a
+    # gesture unit) keeps the tick alignment alone: with the model its felt stayed on
+    # the head 6.0-6.2 ms instead of 5.7-5.9 (validation-legato, short.pscore)
+    prerolled = {int(k) for t, k in zip(traj.impact_t, traj.impact_stroke) if t < PREROLL_IF_IMPACT_BEFORE_S}
+    out = {}
+    for k, f in stroke_features(timeline, traj).items():
+        if k in prerolled:
+            continue
+        c = LAG_MODEL_MS["waits" if f[i["waits"]] else "fast"]
+        if c is None:
+            continue
+        v = max(float(f[i["v_probe"]]), LAG_MIN_SPEED_MPS)
+        g = min(float(f[i["log_gap_prev"]]), math.log(LAG_GAP_REF_S)) - math.log(LAG_GAP_REF_S)
+        ms = c[0] + c[1] / v + c[2] * (f[i["reach_x"]] - LAG_HOME_X_M) ** 2 + c[3] * f[i["reach_y"]] + c[4] * g
+        out[k] = float(np.clip(ms * 1e-3, -LAG_CLIP_S, LAG_CLIP_S))
+    return out

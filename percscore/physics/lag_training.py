@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2   # 2: rows' resid_s is the landing error left after the first pass's corrections
 # Drum sets by count (size, pitch) inside the TAB 4.1 ranges, low to high.
 _SETS = {1: [("29in", "F2")], 2: [("29in", "F2"), ("26in", "C3")],
          3: [("32in", "D2"), ("29in", "G2"), ("26in", "C3")],
@@ -112,6 +112,7 @@ def simulate_rows(args: tuple) -> list[dict]:
     generated score ``seed``, simulated by ``control`` with the tick alignment only."""
     seed, control = args[:2]
     drums = args[2] if len(args) > 2 else None
+    full = bool(args[3]) if len(args) > 3 else False
     from percscore import dsl, pipeline
     from percscore.errors import PercscoreError
     from percscore.physics import lag
@@ -121,20 +122,27 @@ def simulate_rows(args: tuple) -> list[dict]:
     try:
         tl = dsl.compile_text(text, f"lag-{seed}.pscore")
         _, traj = pipeline.plan(tl)
-        corr = tuple(sorted(lag.schedule_offsets(tl, traj).items()))
+        if full:   # the first pass as run_simulation plays it (every term of lag.first_pass)
+            c, d = lag.first_pass(tl, traj, control)
+            corr, dips = tuple(sorted(c.items())), tuple(sorted(d.items()))
+        else:      # the tick alignment only
+            corr, dips = tuple(sorted(lag.schedule_offsets(tl, traj).items())), ()
         perf, _ = run_simulation(tl, traj, control=control,
-                                 settings=SimSettings(correct_timing=False, corrections=corr))
+                                 settings=SimSettings(correct_timing=False, corrections=corr, extra_dip=dips))
     except PercscoreError as e:   # an unplayable draw: skipped, and counted
         return [dict(seed=seed, error=str(e).splitlines()[0])]
     errs = {im.stroke: im.time_s - im.score_time_s for im in perf.impacts
             if im.stroke is not None and im.surface == "membrane"}
-    q = dict(corr)
+    # The first pass's command of stroke k was shifted by its correction c_k (how late it
+    # was expected to land), so its landing error errs[k] is already what remains after
+    # c_k: the residual a further per-stroke term would have to predict.  (Until
+    # GENERATOR_VERSION 1 this was errs[k] - c_k, which subtracted the tick alignment a
+    # second time: the ridge below was fitted on that.)
     offs = _landing_errors(perf, traj)
     rows = []
     for k, f in lag.stroke_features(tl, traj).items():
         rows.append(dict(seed=seed, stroke=k, features=f.tolist(),
-                         resid_s=None if k not in errs else errs[k] - q.get(k, 0.0),
-                         off_m=offs.get(k), missing=k in perf.missing))
+                         resid_s=errs.get(k), off_m=offs.get(k), missing=k in perf.missing))
     return rows
 
 
@@ -182,6 +190,26 @@ def miss_table(rows: list[dict], grip: str = "french") -> list[dict]:
     return out
 
 
+def kind_table(rows: list[dict], grip: str = "french") -> list[dict]:
+    """Mean residual (ms) of ``grip``'s strokes by rebound policy (waiting or not) and
+    the same hand's previous interval (s): what a per-kind first-pass term would remove."""
+    from percscore.physics.lag import FEATURE_NAMES
+
+    ig, ip, iw = (FEATURE_NAMES.index(n) for n in ("german", "log_gap_prev", "waits"))
+    g = 1.0 if grip == "german" else 0.0
+    out = []
+    for waits in (1.0, 0.0):
+        for lo, hi in ((0.0, 0.15), (0.15, 0.2), (0.2, 0.3), (0.3, 0.45), (0.45, 0.6), (0.6, 9.0)):
+            y = [r["resid_s"] for r in rows if r["resid_s"] is not None and r["features"][ig] == g
+                 and r["features"][iw] == waits and lo <= float(np.exp(r["features"][ip])) < hi]
+            if y:
+                a = np.array(y) * 1e3
+                out.append(dict(waits=bool(waits), prev_gap_s=[lo, hi], strokes=len(a),
+                                mean_ms=round(float(a.mean()), 3), sd_ms=round(float(a.std()), 3),
+                                over_1_5ms=int((np.abs(a) > 1.5).sum())))
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     from percscore.physics.lag import FEATURE_NAMES
 
@@ -191,6 +219,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--controls", default="hybrid,id")
     ap.add_argument("--drums", type=int, help="every score on this many drums (1-4)")
+    ap.add_argument("--first-pass", action="store_true",
+                    help="simulate the first pass as run_simulation plays it (lag.first_pass), not the tick alignment alone")
     ap.add_argument("--rows", help="reuse (or write) the simulated rows here (JSON)")
     ap.add_argument("-o", "--output", help="write the report here (JSON)")
     a = ap.parse_args(argv)
@@ -199,7 +229,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.rows and Path(a.rows).exists():
         data = json.loads(Path(a.rows).read_text())
     else:
-        jobs = [(s, c, a.drums) for c in controls for s in seeds]
+        jobs = [(s, c, a.drums, a.first_pass) for c in controls for s in seeds]
         if a.jobs > 1:
             from multiprocessing import get_context
 
@@ -207,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
                 res = pool.map(simulate_rows, jobs, chunksize=1)
         else:
             res = [simulate_rows(j) for j in jobs]
-        data = {c: [row for (s, cc, _), rr in zip(jobs, res) if cc == c for row in rr] for c in controls}
+        data = {c: [row for (s, cc, *_), rr in zip(jobs, res) if cc == c for row in rr] for c in controls}
         if a.rows:
             Path(a.rows).write_text(json.dumps(data))
     names = tuple(n for n in FEATURE_NAMES if n != "bias")
@@ -222,7 +252,8 @@ def main(argv: list[str] | None = None) -> int:
         report[c] = dict(train_strokes=len(train), heldout_strokes=len(held),
                          missing_strokes=sum(r["missing"] for r in rows),
                          heldout_aligned=_summary(yh), heldout_aligned_and_ridge=_summary(yh - _apply(f, held)),
-                         french_misses_by_prev_gap=miss_table(rows))
+                         french_misses_by_prev_gap=miss_table(rows),
+                         french_residual_by_kind=kind_table(rows))
         print(c, json.dumps(report[c]))
     doc = dict(generator_version=GENERATOR_VERSION, seeds=[seeds[0], seeds[-1]], holdout_every=HOLDOUT_EVERY,
                ridge_lambda=RIDGE_LAMBDA, report=report)

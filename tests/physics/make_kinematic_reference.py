@@ -7,7 +7,10 @@ The file in the repository was written by the implementation before the kinemati
 and the loop were restructured for speed (commit 8160583); test_kinematic_reference.py
 checks the current code against it (1e-10), so the restructuring is shown to compute
 the same q_t, J#_t, τ_ff offsets and ctrl commands.  Do not regenerate it unless the
-controller is meant to change.
+controller is meant to change.  The hybrid cases' ``offset`` and ``ctrl`` were rewritten
+(by this script, the other arrays kept) when the hybrid controller's velocity reference
+became the rate of q_t (control.VELOCITY_REFERENCE); every other array is still the
+numbers of the implementation before the restructuring.
 """
 
 from __future__ import annotations

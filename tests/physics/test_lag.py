@@ -48,19 +48,22 @@ def test_validation_exercise_lands_on_time_in_one_pass():
 
 
 def test_first_pass_prediction_on_a_generated_score():
-    """A generated French score with a roll (lag_training.generate_score, not an example):
-    the first pass with lag.first_pass's corrections and dips lands more strokes within
-    1.5 ms, and misses fewer roll strokes, than the plain plan's first pass."""
+    """A generated French score with a 14-16/s roll (lag_training.generate_score, not an
+    example): its roll strokes get no dip (since the velocity reference is the rate of
+    q_t they reach the head without one; with the earlier reference most missed), the
+    first pass's predicted lag lands more strokes within 1.5 ms than the plain plan, and
+    the default simulate lands every stroke once, on time."""
     seed = ROLL_SEED
     tl = dsl.compile_text(generate_score(seed), f"lag-{seed}.pscore")
     _, traj = pipeline.plan(tl)
     assert tl.grip == "french" and any(s.roll for s in tl.strokes)
     corr, dips = lag.first_pass(tl, traj, "hybrid")
-    assert dips and all(tl.strokes[k].roll for k in dips)
+    assert dips == {}
     plain, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False))
     pred, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False,
-                                                            corrections=tuple(sorted(corr.items())),
-                                                            extra_dip=tuple(sorted(dips.items()))))
-    assert len(pred.missing) < len(plain.missing)
+                                                            corrections=tuple(sorted(corr.items()))))
     assert (_timing_ms(pred) <= 1.5).sum() > (_timing_ms(plain) <= 1.5).sum()
-    assert np.median(_timing_ms(pred)) <= 1.0
+    perf, _ = run_simulation(tl, traj)
+    assert perf.missing == () and len(perf.impacts) == len(tl.strokes)
+    a = _timing_ms(perf)
+    assert np.median(a) <= 1.0 and np.percentile(a, 99) <= 3.0

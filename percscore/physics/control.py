@@ -132,31 +132,36 @@ FEEDBACK_RAMP_S = 0.020
 # small, grazing strokes (2 of the example's 17 missed).
 FEEDBACK_KEEP_XY = {"french": True, "german": False}
 FF_SMOOTHING = 0.5
-# VELOCITY_REFERENCE — on each approach the PD's velocity reference q̇_t is the rate of
-# its position reference q_t (Controller._qd), not the thesis's J#_t Ẋ_t.  With the trunk
-# on its plan, J#_t's arm blocks solve the whole tip velocity Ẋ_t while the trunk's
-# planned rates, sent as the trunk's q̇_t, move the tip as well: J q̇_t counted the
-# trunk's motion twice (measured on the bench exercise, whose trunk sways +-6 deg at 2 Hz
-# between the hands' outer drums: 1.3-1.4 m/s too fast downwards 100 ms before an outer
-# stroke), and the null-space drift of q_t (posture, elbow, hoop terms) and a joint held
-# at its limit (the elbow, fully extended at a four-drum set's outer drums) were missing
-# from it.  The PD then holds q a steady (k_d / k_s)(dq_t/dt - q̇_t) off q_t: outer
-# strokes landed 2-3.5 ms early with the tip 7-9 mm under its target, inner ones 0.5-1.9
-# ms, and rolls needed an 18 mm dip to reach the head.  From the tick whose difference
-# spans an impact to THESIS_RATE_AFTER_S after it, a stroke whose hand waits for the
-# rebound (_waits) keeps J#_t Ẋ_t (back to the rate over THESIS_RATE_RAMP_S): the wait
-# (command falling behind, no feed-forward, grip relaxation) was tuned with it, and with
-# the rate there instead the felt left faster (short.pscore's legato strokes read as
-# staccato, 3 of 6 right).  Fast strokes (rolls, tuplets: the lead) take the rate
-# throughout: with the window too, rolls-dynamics needed 3 passes (1.95 x one pass's
-# ticks) instead of 2 (1.08).
+# VELOCITY_REFERENCE — for the strokes that lead (control._waits False: fast French
+# strokes, German ones) the PD's velocity reference q̇_t is the rate of its position
+# reference q_t (Controller._qd), not the thesis's J#_t Ẋ_t.  With the trunk on its plan,
+# J#_t's arm blocks solve the whole tip velocity Ẋ_t while the trunk's planned rates,
+# sent as the trunk's q̇_t, move the tip as well: J q̇_t counted the trunk's motion twice
+# (measured on the bench exercise, whose trunk sways +-6 deg at 2 Hz between the hands'
+# outer drums: 1.3-1.4 m/s too fast downwards 100 ms before an outer stroke), and the
+# null-space drift of q_t (posture, elbow, hoop terms) and a joint held at its limit (the
+# elbow, fully extended at a four-drum set's outer drums) were missing from it.  The PD
+# then holds q a steady (k_d / k_s)(dq_t/dt - q̇_t) off q_t: outer strokes landed 2.5-4.8
+# ms early with the tip 7-9 mm under its target, inner ones 0.5-1.9 ms, and rolls needed
+# an 18 mm dip to reach the head.
+# A stroke whose hand waits for the rebound keeps J#_t Ẋ_t over its whole gesture, from
+# THESIS_RATE_AFTER_S after its hand's previous impact (ramping in over THESIS_RATE_RAMP_S)
+# to THESIS_RATE_AFTER_S after its own (ramping out): the wait (command falling behind, no
+# feed-forward, grip relaxation) and the lag compensation of those strokes were tuned
+# with it, and with the rate (every stroke, evaluate of the examples) the simulated-mode
+# recognition fell from 51.2 to 47.3 % (two-drums 9 -> 4 of 16, the validation five 54 ->
+# 52 of 55; with the rate also after their impacts short.pscore's legato strokes read as
+# staccato), though the tip RMS fell for every mode.  A German stroke keeps it from the
+# tick whose central difference spans its impact (THESIS_RATE_BEFORE_S) to
+# THESIS_RATE_AFTER_S after: without that its example needed 3 passes (2.30 x one pass's
+# ticks, p99 2.26 ms), with it 2 (1.93, 0.77).  Fast French strokes take the rate
+# throughout: with the window after their impacts too, rolls-dynamics needed 3 passes
+# (1.95) instead of 2 (1.07).
 THESIS_RATE_AFTER_S = 0.060
 THESIS_RATE_RAMP_S = 0.040
 THESIS_RATE_BEFORE_S = 0.0
-# German strokes (all of them lead: _waits is False) keep the window too: without it its
-# example needed 3 passes (2.30 x one pass's ticks, p99 2.26 ms), with it 2 (1.93, 0.77).
 THESIS_RATE_GRIPS = ("german",)
-THESIS_RATE_RAMP_IN_S = 0.004
+THESIS_RATE_RAMP_IN_S = 0.004   # a German window's ramp in (s)
 # No inertial feed-forward (q̈_t = 0 in τ_ff) from FF_OFF_BEFORE_S before to FF_OFF_AFTER_S
 # after each impact.  The target reverses the tip's velocity within a tick (-5 -> +3 m/s
 # for an accent); fed forward, that reversal asked the shoulder for ~185 N m at the impact

@@ -53,8 +53,11 @@ class Sizes:
     video_s: float
     sound_s: float
     end_to_end_s: float
-    memory_short_s: float = 10.0
-    memory_long_s: float = 30.0
+    # 20 s and 60 s: at 10 s and 30 s the video stage's line rose by 23 MiB over 20 s,
+    # mostly the allocator's noise, and extrapolated to 1 098 MiB where a real 600 s
+    # render peaked at 818 MiB; from 20 s and 60 s it gave 847 MiB (13 Dec, session 4)
+    memory_short_s: float = 20.0
+    memory_long_s: float = 60.0
     width: int = 1280
     height: int = 720
     fps: int = 30

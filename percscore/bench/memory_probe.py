@@ -10,7 +10,7 @@ sound at WxH (default 1280x720) through ``percscore render``'s code path and pri
 (other stages, caches) is in the figure.  :func:`probe` runs it.
 
 The second (also with no SECONDS) runs only the memory part of ``percscore bench``: two
-such probes (10 s and 30 s unless given) and the 10-minute extrapolation, printed as one JSON line with the
+such probes (20 s and 60 s unless given) and the 10-minute extrapolation, printed as one JSON line with the
 same keys as the bench's ``memory_*`` figures.
 """
 

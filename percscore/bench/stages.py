@@ -42,7 +42,7 @@ def simulate_exercise(text: str) -> tuple[Performance, dict]:
     from percscore import pipeline
     from percscore import dsl
 
-    from percscore.physics.simulation import run_simulation
+    from percscore.physics.simulation import SimSettings, run_simulation
 
     timeline = dsl.compile_text(text, "bench-exercise.pscore")
     tm_plan = timed(lambda: pipeline.plan(timeline))
@@ -52,7 +52,10 @@ def simulate_exercise(text: str) -> tuple[Performance, dict]:
     tm = timed(lambda: run_simulation(timeline, trajectory))
     perf, stats = tm.result
     sim_s = float(perf.t[-1] - perf.t[0])
+    # the same exercise in one pass (no timing correction): what the correction passes cost
+    tm_one = timed(lambda: run_simulation(timeline, trajectory, settings=SimSettings(correct_timing=False)))
     return perf, {"physics_simulated_s": sim_s, "physics_wall_s": tm.best_s,
+                  "physics_one_pass_wall_s": tm_one.best_s, "physics_one_pass_realtime_factor": sim_s / tm_one.best_s,
                   "physics_realtime_factor": sim_s / tm.best_s, "physics_cpu_s": tm.cpu_s,
                   "plan_wall_s": tm_plan.best_s,
                   "physics_impacts": len(perf.impacts), "physics_strokes": len(timeline.strokes),

@@ -44,6 +44,8 @@ def test_figures_follow_from_the_raw_times(quick):
     assert doc["compile_strokes"] == QUICK.compile_strokes
     assert doc["compile_strokes_per_s"] == pytest.approx(doc["compile_strokes"] / doc["compile_best_s"], rel=1e-4)
     assert doc["physics_realtime_factor"] == pytest.approx(doc["physics_simulated_s"] / doc["physics_wall_s"], rel=1e-4)
+    assert doc["physics_one_pass_realtime_factor"] == pytest.approx(
+        doc["physics_simulated_s"] / doc["physics_one_pass_wall_s"], rel=1e-4)
     assert doc["physics_vs_bare_ratio"] == pytest.approx(
         doc["physics_realtime_factor"] / doc["bare_mj_step_realtime_factor"], rel=1e-4)
     assert doc["bare_simulated_s"] == pytest.approx(doc["physics_simulated_s"], abs=doc["bare_timestep_s"])

@@ -28,6 +28,7 @@ examples:
 _ROWS = (
     ("compile_strokes_per_s", "compile", "{:,.0f} strokes/s", "compile_cpu_strokes_per_s", "{:,.0f}"),
     ("physics_realtime_factor", "physics", "{:.2f}x real time", "physics_cpu_realtime_factor", "{:.2f}x"),
+    ("physics_one_pass_realtime_factor", "physics, one pass", "{:.2f}x real time", None, None),
     ("physics_vs_bare_ratio", "physics / bare mj_step", "{:.3f}", None, None),
     ("physics_vs_bare_schedule_ratio", "physics / bare, our steps", "{:.3f}", None, None),
     ("sound_realtime_factor", "sound", "{:.1f}x real time", "sound_cpu_realtime_factor", "{:.1f}x"),

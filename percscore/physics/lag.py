@@ -30,11 +30,18 @@ from percscore.types import Timeline, TipTrajectory
 # hand's inter-impact intervals (s, log, capped at GAP_CAP_S: beyond a second the hand is
 # at rest either way); reach the impact point relative to the hand's side of the body (m, x mirrored for
 # the left hand); the other hand's largest target speed within OTHER_WINDOW_S of the
-# impact (its reaction torques move the trunk).
+# impact (its reaction torques move the trunk).  Travel: the impact point minus the same
+# hand's previous impact point (m; 0 for a hand's first stroke), horizontal distance,
+# its sideways part towards the hand's own side (outward, x mirrored for the left hand)
+# and its forward part; drum_change 1 when that previous stroke was on another drum;
+# other_travel_out the other hand's sideways travel towards its own side (m) between its
+# last impacts up to this hand's previous impact and up to this one (both hands moving
+# at once lean the trunk).
 FEATURE_NAMES = (
     "bias", "german", "waits", "v_probe", "v_probe_sq", "v_impact", "log_gap_prev", "log_gap_next",
     "first", "left", "reach_x", "reach_y", "reach_z", "other_speed", "center", "rim",
     "intensity", "mode_staccato", "mode_vaccent", "mode_accent", "mode_tenuto",
+    "travel_xy", "travel_out", "travel_y", "drum_change", "other_travel_out",
 )
 GAP_CAP_S = 2.0
 OTHER_WINDOW_S = 0.05
@@ -96,6 +103,10 @@ LAG_MODEL_MS = {
     "fast": (1.439, -2.023, -3.311, -2.372, -0.570),
 }
 LAG_MODEL_CONTROLS = ("hybrid",)
+# lag_terms' columns, in order (LAG_MODEL_MS's coefficients, ms per unit)
+LAG_TERMS = ("1", "1/v (s/m)", "(reach_x - LAG_HOME_X_M)^2 (m^2)", "reach_y (m)",
+             "log(min(gap_prev, LAG_GAP_REF_S) / LAG_GAP_REF_S)",
+             "travel_out / gap_prev inward (m/s)", "travel_out / gap_prev outward (m/s)")
 LAG_HOME_X_M = 0.3
 LAG_MIN_SPEED_MPS = 0.5
 LAG_GAP_REF_S = 0.6
@@ -122,6 +133,23 @@ def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.nda
     german = 1.0 if timeline.grip == "german" else 0.0
     out: dict[int, np.ndarray] = {}
     speed = np.linalg.norm(traj.vel, axis=2)   # (H, T)
+    order = {}
+    for row in range(len(traj.hands)):
+        sel = np.flatnonzero(traj.impact_hand == row)
+        order[row] = sel[np.argsort(traj.impact_t[sel])]
+
+    def other_travel(row: int, t0: float, t1: float) -> float:
+        out = 0.0
+        for r2, sel2 in order.items():
+            if r2 == row or not len(sel2):
+                continue
+            t2 = traj.impact_t[sel2]
+            a, b = np.searchsorted(t2, t0, side="right") - 1, np.searchsorted(t2, t1, side="right") - 1
+            if a >= 0 and b > a:
+                sx2 = 1.0 if traj.hands[r2] == "R" else -1.0
+                out += sx2 * float(traj.impact_point[sel2[b], 0] - traj.impact_point[sel2[a], 0])
+        return out
+
     for row, h in enumerate(traj.hands):
         sel = np.flatnonzero(traj.impact_hand == row)
         sel = sel[np.argsort(traj.impact_t[sel])]
@@ -147,6 +175,13 @@ def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.nda
             p = traj.impact_point[i]
             mode = s.mode if s else "legato"
             loc = s.location if s else "one-third"
+            if j:
+                i0 = sel[j - 1]
+                d = p - traj.impact_point[i0]
+                s0 = strokes.get(int(traj.impact_stroke[i0]))
+                change = 1.0 if (s and s0 and s.drum != s0.drum) else 0.0
+            else:
+                d, change = np.zeros(3), 0.0
             out[k] = np.array([
                 1.0, german, float(waits[j]), v_probe[j], v_probe[j] ** 2, v_imp,
                 math.log(max(prev[j], 1e-3)), math.log(max(nxt[j], 1e-3)),
@@ -156,6 +191,8 @@ def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.nda
                 float(s.intensity) if s else 0.5,
                 1.0 if mode == "staccato" else 0.0, 1.0 if mode == "vertical-accent" else 0.0,
                 1.0 if mode == "accent" else 0.0, 1.0 if mode == "tenuto" else 0.0,
+                math.hypot(float(d[0]), float(d[1])), sx * float(d[0]), float(d[1]), change,
+                other_travel(row, float(imps[j - 1]), float(imps[j])) if j else 0.0,
             ])
     return out
 
@@ -198,8 +235,22 @@ def predicted_lag(timeline: Timeline, traj: TipTrajectory) -> dict[int, float]:
         c = LAG_MODEL_MS["waits" if f[i["waits"]] else "fast"]
         if c is None:
             continue
-        v = max(float(f[i["v_probe"]]), LAG_MIN_SPEED_MPS)
-        g = min(float(f[i["log_gap_prev"]]), math.log(LAG_GAP_REF_S)) - math.log(LAG_GAP_REF_S)
-        ms = c[0] + c[1] / v + c[2] * (f[i["reach_x"]] - LAG_HOME_X_M) ** 2 + c[3] * f[i["reach_y"]] + c[4] * g
+        ms = float(np.dot(c, lag_terms(f[None, :])[0, :len(c)]))
         out[k] = float(np.clip(ms * 1e-3, -LAG_CLIP_S, LAG_CLIP_S))
     return out
+
+
+def lag_terms(features: np.ndarray) -> np.ndarray:
+    """(N, len(FEATURE_NAMES)) stroke features -> (N, len(LAG_TERMS)) the lag model's
+    terms (LAG_MODEL_MS's coefficients multiply the first len(c) of them; units: ms per
+    the term's unit, see LAG_TERMS)."""
+    i = {n: j for j, n in enumerate(FEATURE_NAMES)}
+    f = np.atleast_2d(np.asarray(features, dtype=float))
+    v = np.maximum(f[:, i["v_probe"]], LAG_MIN_SPEED_MPS)
+    g = np.minimum(f[:, i["log_gap_prev"]], math.log(LAG_GAP_REF_S)) - math.log(LAG_GAP_REF_S)
+    # the sideways travel's speed over the previous interval (m/s), inwards and outwards
+    out = f[:, i["travel_out"]] / np.exp(f[:, i["log_gap_prev"]])
+    return np.stack([
+        np.ones(len(f)), 1.0 / v, (f[:, i["reach_x"]] - LAG_HOME_X_M) ** 2, f[:, i["reach_y"]], g,
+        np.maximum(-out, 0.0), np.maximum(out, 0.0),
+    ], axis=1)

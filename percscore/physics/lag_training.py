@@ -43,15 +43,18 @@ RIDGE_LAMBDA = 3.0     # on standardised features; chosen on the held-out scores
 CLIP_S = 0.006         # no predicted correction beyond 6 ms
 
 
-def generate_score(seed: int, drums: int | None = None) -> str:
+def generate_score(seed: int, drums: int | None = None, changes: bool = False) -> str:
     """A random playable exercise (deterministic in ``seed``): the first of the draws
     ``_draw(seed, 0)``, ``_draw(seed, 1)``, ... that compiles and plans without error (a
-    draw can ask a hand to travel faster than the gesture stage's playability check allows)."""
+    draw can ask a hand to travel faster than the gesture stage's playability check allows).
+    ``changes``: each hand also moves to another drum of its side within bars (before any
+    beat, half the time), so that drum changes come in steady playing, not only after a
+    bar line (the draws without it are unchanged)."""
     from percscore import dsl, pipeline
     from percscore.errors import PercscoreError
 
     for attempt in range(50):
-        text = _draw(seed, attempt, drums)
+        text = _draw(seed, attempt, drums, changes)
         try:
             pipeline.plan(dsl.compile_text(text, f"lag-{seed}.pscore"))
         except PercscoreError:
@@ -60,7 +63,7 @@ def generate_score(seed: int, drums: int | None = None) -> str:
     raise RuntimeError(f"no playable draw for seed {seed}")
 
 
-def _draw(seed: int, attempt: int, drums: int | None = None) -> str:
+def _draw(seed: int, attempt: int, drums: int | None = None, changes: bool = False) -> str:
     r = random.Random(seed * 100 + attempt)
     grip = "german" if r.random() < 0.2 and drums is None else "french"
     n = drums or r.choice((1, 1, 2, 2, 3, 4))
@@ -89,6 +92,8 @@ def _draw(seed: int, attempt: int, drums: int | None = None) -> str:
             continue
         toks = []
         for beat in range(4):
+            if changes and beat and r.random() < 0.5:
+                drum = {h: r.choice(side[h]) for h in "RL"}
             cell = r.choice(_CELLS if tempo <= 100 else _CELLS[:4] + _CELLS[5:])
             for v in cell:
                 if v.startswith("z"):
@@ -113,12 +118,13 @@ def simulate_rows(args: tuple) -> list[dict]:
     seed, control = args[:2]
     drums = args[2] if len(args) > 2 else None
     full = bool(args[3]) if len(args) > 3 else False
+    changes = bool(args[4]) if len(args) > 4 else False
     from percscore import dsl, pipeline
     from percscore.errors import PercscoreError
     from percscore.physics import lag
     from percscore.physics.simulation import SimSettings, _landing_errors, run_simulation
 
-    text = generate_score(seed, drums)
+    text = generate_score(seed, drums, changes)
     try:
         tl = dsl.compile_text(text, f"lag-{seed}.pscore")
         _, traj = pipeline.plan(tl)
@@ -171,6 +177,53 @@ def _apply(f: dict, rows: list[dict]) -> np.ndarray:
     return np.clip(p, -f["clip_s"], f["clip_s"])
 
 
+LAG_FIT_DROP_S = 0.003   # lag model fit: rows whose residual exceeds this are dropped, twice
+LAG_FIT_ROUNDS = 2
+
+
+def fit_lag_model(rows: list[dict], waits: bool, n_terms: int | None = None) -> dict:
+    """Least-squares fit of ``lag.LAG_MODEL_MS`` (ms, the first ``n_terms`` of
+    ``lag.lag_terms``) to the first-pass residual of the French strokes of ``rows`` whose
+    rebound policy is ``waits``: fitted on the scores not held out (every HOLDOUT_EVERY-th
+    seed is), refitted LAG_FIT_ROUNDS times without the rows more than LAG_FIT_DROP_S off
+    the previous fit, and scored on the held-out scores: strokes more than 1.5 ms off and
+    median |residual| before (the tick alignment alone) and after the model, for every
+    stroke and for the first stroke after a drum change."""
+    from percscore.physics import lag
+
+    fi = {n: j for j, n in enumerate(lag.FEATURE_NAMES)}
+    ok = [r for r in rows if "error" not in r and r["resid_s"] is not None and not r["features"][fi["german"]]
+          and bool(r["features"][fi["waits"]]) == waits]
+    n_terms = n_terms or len(lag.LAG_TERMS)
+    parts = {}
+    for name, held in (("train", False), ("heldout", True)):
+        sel = [r for r in ok if (not (r["seed"] % 1000) % HOLDOUT_EVERY) == held]
+        F = np.array([r["features"] for r in sel]).reshape(-1, len(lag.FEATURE_NAMES))
+        parts[name] = (lag.lag_terms(F)[:, :n_terms], np.array([r["resid_s"] for r in sel]) * 1e3,
+                       F[:, fi["drum_change"]] > 0)
+    A, y, _ = parts["train"]
+    keep = np.ones(len(y), bool)
+    c = np.linalg.lstsq(A, y, rcond=None)[0]
+    for _ in range(LAG_FIT_ROUNDS):
+        keep = np.abs(y - A @ c) <= LAG_FIT_DROP_S * 1e3
+        c = np.linalg.lstsq(A[keep], y[keep], rcond=None)[0]
+    A, y, change = parts["heldout"]
+    # the first pass is commanded with the prediction clipped to +-LAG_CLIP_S
+    r = y - np.clip(A @ c, -lag.LAG_CLIP_S * 1e3, lag.LAG_CLIP_S * 1e3)
+
+    def score(e: np.ndarray) -> dict:
+        a = np.abs(e)
+        return dict(n=int(len(a)), over_1_5ms=int((a > 1.5).sum()),
+                    median_abs_ms=round(float(np.median(a)), 3) if len(a) else None,
+                    mean_ms=round(float(e.mean()), 3) if len(a) else None)
+
+    return dict(waits=waits, terms=list(lag.LAG_TERMS[:n_terms]), coef_ms=[round(float(x), 3) for x in c],
+                train_strokes=int(len(keep)), train_kept=int(keep.sum()),
+                train_drum_changes=int(parts["train"][2].sum()),
+                heldout_aligned=score(y), heldout_model=score(r),
+                heldout_drum_change_aligned=score(y[change]), heldout_drum_change_model=score(r[change]))
+
+
 def _summary(y: np.ndarray) -> dict:
     a = np.abs(y) * 1e3
     return dict(n=int(len(a)), median_abs_ms=round(float(np.median(a)), 3),
@@ -219,17 +272,35 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--controls", default="hybrid,id")
     ap.add_argument("--drums", type=int, help="every score on this many drums (1-4)")
+    ap.add_argument("--changes", action="store_true",
+                    help="drum changes within bars too (generate_score's changes)")
     ap.add_argument("--first-pass", action="store_true",
                     help="simulate the first pass as run_simulation plays it (lag.first_pass), not the tick alignment alone")
     ap.add_argument("--rows", help="reuse (or write) the simulated rows here (JSON)")
     ap.add_argument("-o", "--output", help="write the report here (JSON)")
+    ap.add_argument("--fit-lag", nargs="+", metavar="ROWS.json",
+                    help="fit lag.LAG_MODEL_MS on these rows files (their first control's rows) and print it")
+    ap.add_argument("--terms", type=int, help="with --fit-lag: the first this many of lag.LAG_TERMS")
     a = ap.parse_args(argv)
+    if a.fit_lag:
+        rows = []
+        for p in a.fit_lag:
+            data = json.loads(Path(p).read_text())
+            rows += data[a.controls.split(",")[0]]
+        fits = [fit_lag_model(rows, waits, a.terms) for waits in (False, True)]
+        for f in fits:
+            print(json.dumps(f))
+        if a.output:
+            from percscore.io import atomic_write_text
+
+            atomic_write_text(a.output, json.dumps(fits, indent=1, sort_keys=True) + "\n")
+        return 0
     seeds = [a.seed * 1000 + i for i in range(a.scores)]
     controls = a.controls.split(",")
     if a.rows and Path(a.rows).exists():
         data = json.loads(Path(a.rows).read_text())
     else:
-        jobs = [(s, c, a.drums, a.first_pass) for c in controls for s in seeds]
+        jobs = [(s, c, a.drums, a.first_pass, a.changes) for c in controls for s in seeds]
         if a.jobs > 1:
             from multiprocessing import get_context
 

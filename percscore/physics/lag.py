@@ -7,14 +7,12 @@ that still fail (docs/physics.md, Timing correction):
 * the tick alignment (:func:`schedule_offsets`), exact: the gesture stage plans each
   impact on a task tick, up to half a tick (2 ms) off its scored time, and the servos
   land it there;
-* fast French strokes (rolls) are dipped deeper from the start (``FAST_DIP_*``), as the
-  correction passes would after their miss.
-
-A fitted per-stroke lag model was measured and is not applied: :func:`stroke_features`
-describes a stroke by what is known before simulating (speed, intervals, reach, the
-other hand, mode, location), and a ridge regression of the residual on them, fitted on
-generated scores (:mod:`percscore.physics.lag_training`), explains little of it on held-out
-scores (the numbers are in docs/physics.md).
+* fast French strokes (rolls) were dipped deeper from the start (``FAST_DIP_*``, now 0);
+* the servos' lag of the hybrid controller's leading French strokes, predicted by a
+  model fitted on generated scores (:func:`predicted_lag`, ``LAG_MODEL_MS``): from the
+  arrival speed, the reach, the interval and the hand's sideways travel since its
+  previous impact (:func:`lag_terms`, of :func:`stroke_features`; fitted by
+  :func:`percscore.physics.lag_training.fit_lag_model`; numbers in docs/physics.md).
 """
 
 from __future__ import annotations
@@ -81,6 +79,7 @@ FAST_DIP_FULL_S = 0.15
 # The servos' own lag of French hybrid strokes (ms; positive = late), predicted before
 # simulating from what is known of each stroke, per rebound policy (control._waits):
 #     lag = c0 + c1 / v + c2 (reach_x - LAG_HOME_X_M)^2 + c3 reach_y + c4 log(min(gap_prev, 0.6 s) / 0.6 s)
+#           + c5 max(-u, 0) + c6 max(u, 0)        (u: the travel's sideways speed, below)
 # v the target's downward speed control.SLOW_PROBE_S before the impact (m/s, at least
 # LAG_MIN_SPEED_MPS: a lag that falls with the arrival speed is a position offset, the
 # tip running c1 mm ahead of or behind its target), reach the impact point (m; x towards
@@ -96,11 +95,38 @@ FAST_DIP_FULL_S = 0.15
 # Held out (every fifth score): strokes more than 1.5 ms off 15 -> 3 of 113 waiting ones
 # and 88 -> 38 of 304 others, median |residual| 0.70 -> 0.37 and 0.90 -> 0.43 ms (the
 # linear-in-reach_x form: 2 and 40, 0.46 and 0.46 ms).
+#
+# Travel terms (issue 9, session 5), c5 max(-u, 0) + c6 max(u, 0) with u = travel_out /
+# gap_prev (m/s), the sideways speed of the hand's travel from its previous impact,
+# outward positive: the bench exercise's first stroke after a drum change landed early
+# (left 32" -> 29" -2.15 ms mean, 29" -> 32" -0.70; right 23" -> 26" -1.16, 26" -> 23"
+# -0.90; same drum -0.18 / -0.30).  c0-c4 kept as fitted above and c5, c6 fitted on what
+# they leave, same protocol (lag_training.fit_lag_model(..., fixed=c0-c4); python -m
+# percscore.physics.lag_training --controls hybrid --fit-lag ROWS3 ROWS4 ROWS5 --keep 5),
+# on the rows of the two sets above plus --scores 30 --seed 5 --drums 4 --changes (drum
+# changes within bars too): 1 961 leading French strokes trained on, 179 of them after a
+# drum change.  Held out: leading strokes more than 1.5 ms off 56 -> 54 of 446, median
+# |residual| 0.516 -> 0.496 ms; after a drum change 6 -> 5 of 55, mean -0.23 -> +0.03 ms.
+# A small gain: the generated scores' drum changes land only a little early under c0-c4
+# (-0.2 ms mean; few travel faster than 0.9 m/s, where the bench's do).  Tried and not
+# kept: the travel distance instead of its speed (held out 55 of 446, bench drum changes
+# moved 0.1-0.2 ms; all terms refitted), the horizontal speed and its square (57; it
+# extrapolates), the other hand's travel (the generated scores give it the opposite
+# sign of the bench's); all seven refitted at once (54 of 446 too, but rolls-dynamics'
+# p99 0.98 -> 1.06 ms; c0-c4 alone refitted on today's rows, (1.756, -2.418, -3.949,
+# -2.533, -0.835), also leave 56).  Applied, the bench's first pass: strokes > 1.5 ms 8 ->
+# 5 (the left's first reach, -4.1 ms, and four left 32" -> 29" ones), drum changes
+# left -1.89 / -0.34, right -0.94 / -0.57 ms mean; the default simulate still 3 passes,
+# re-simulated ticks 1.32 -> 1.29 one pass's, p99 1.40 -> 1.36 ms; every example the
+# same passes and timing as before (benchmarks/timing_check.py).
 LAG_MODEL_MS = {
-    # fitted as above, not applied: a waiting stroke's gesture keeps the thesis's velocity
-    # reference (control.VELOCITY_REFERENCE), which these rows were not simulated with
-    "waits": None,   # fitted: (1.238, -0.068, -6.486, -2.981, 0.0)
-    "fast": (1.439, -2.023, -3.311, -2.372, -0.570),
+    # not applied: refitted on the rows above (the current controller, waiting strokes
+    # with the thesis's velocity reference), (0.594, -1.800, -6.350, -0.974, 0.0, -1.827,
+    # -0.334) took held-out waiting strokes > 1.5 ms from 60 to 16 of 198, but on the
+    # examples it landed their waiting strokes ~0.5 ms late (median 0.16-0.56 -> 0.35-1.03
+    # ms, p99 up to 1.43, two-drums 1 -> 2 passes)
+    "waits": None,
+    "fast": (1.439, -2.023, -3.311, -2.372, -0.570, -0.451, -0.644),
 }
 LAG_MODEL_CONTROLS = ("hybrid",)
 # lag_terms' columns, in order (LAG_MODEL_MS's coefficients, ms per unit)

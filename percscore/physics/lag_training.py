@@ -181,14 +181,17 @@ LAG_FIT_DROP_S = 0.003   # lag model fit: rows whose residual exceeds this are d
 LAG_FIT_ROUNDS = 2
 
 
-def fit_lag_model(rows: list[dict], waits: bool, n_terms: int | None = None) -> dict:
+def fit_lag_model(rows: list[dict], waits: bool, n_terms: int | None = None,
+                  fixed: tuple[float, ...] = ()) -> dict:
     """Least-squares fit of ``lag.LAG_MODEL_MS`` (ms, the first ``n_terms`` of
     ``lag.lag_terms``) to the first-pass residual of the French strokes of ``rows`` whose
     rebound policy is ``waits``: fitted on the scores not held out (every HOLDOUT_EVERY-th
     seed is), refitted LAG_FIT_ROUNDS times without the rows more than LAG_FIT_DROP_S off
     the previous fit, and scored on the held-out scores: strokes more than 1.5 ms off and
     median |residual| before (the tick alignment alone) and after the model, for every
-    stroke and for the first stroke after a drum change."""
+    stroke and for the first stroke after a drum change.  ``fixed``: the first
+    len(fixed) coefficients are kept as given and only the others fitted, on what they
+    leave (how the travel terms were added to the reach/speed model: lag.LAG_MODEL_MS)."""
     from percscore.physics import lag
 
     fi = {n: j for j, n in enumerate(lag.FEATURE_NAMES)}
@@ -202,11 +205,12 @@ def fit_lag_model(rows: list[dict], waits: bool, n_terms: int | None = None) -> 
         parts[name] = (lag.lag_terms(F)[:, :n_terms], np.array([r["resid_s"] for r in sel]) * 1e3,
                        F[:, fi["drum_change"]] > 0)
     A, y, _ = parts["train"]
-    keep = np.ones(len(y), bool)
-    c = np.linalg.lstsq(A, y, rcond=None)[0]
+    nf = len(fixed)
+    y0 = y - A[:, :nf] @ np.asarray(fixed, dtype=float)
+    c = np.r_[fixed, np.linalg.lstsq(A[:, nf:], y0, rcond=None)[0]]
     for _ in range(LAG_FIT_ROUNDS):
         keep = np.abs(y - A @ c) <= LAG_FIT_DROP_S * 1e3
-        c = np.linalg.lstsq(A[keep], y[keep], rcond=None)[0]
+        c = np.r_[fixed, np.linalg.lstsq(A[keep, nf:], y0[keep], rcond=None)[0]]
     A, y, change = parts["heldout"]
     # the first pass is commanded with the prediction clipped to +-LAG_CLIP_S
     r = y - np.clip(A @ c, -lag.LAG_CLIP_S * 1e3, lag.LAG_CLIP_S * 1e3)
@@ -281,13 +285,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--fit-lag", nargs="+", metavar="ROWS.json",
                     help="fit lag.LAG_MODEL_MS on these rows files (their first control's rows) and print it")
     ap.add_argument("--terms", type=int, help="with --fit-lag: the first this many of lag.LAG_TERMS")
+    ap.add_argument("--keep", type=int, default=0,
+                    help="with --fit-lag: keep the first this many of lag.LAG_MODEL_MS's coefficients, fit the rest")
     a = ap.parse_args(argv)
     if a.fit_lag:
         rows = []
         for p in a.fit_lag:
             data = json.loads(Path(p).read_text())
             rows += data[a.controls.split(",")[0]]
-        fits = [fit_lag_model(rows, waits, a.terms) for waits in (False, True)]
+        from percscore.physics import lag
+
+        fits = []
+        for waits in (False, True):
+            kept = lag.LAG_MODEL_MS["waits" if waits else "fast"] or ()
+            if len(kept) < a.keep:
+                print(f"lag.LAG_MODEL_MS has no {a.keep} coefficients for waits={waits}: all fitted", file=sys.stderr)
+            fits.append(fit_lag_model(rows, waits, a.terms, tuple(kept[:a.keep]) if len(kept) >= a.keep else ()))
         for f in fits:
             print(json.dumps(f))
         if a.output:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from percscore import dsl, pipeline
 from percscore.physics import lag
@@ -67,3 +68,54 @@ def test_first_pass_prediction_on_a_generated_score():
     assert perf.missing == () and len(perf.impacts) == len(tl.strokes)
     a = _timing_ms(perf)
     assert np.median(a) <= 1.0 and np.percentile(a, 99) <= 3.0
+
+
+def _drum_changes(tl) -> dict[int, str]:
+    """stroke index -> "<hand><previous drum><drum>" for each stroke whose hand's
+    previous stroke was on another drum."""
+    prev, out = {}, {}
+    for s in sorted(tl.strokes, key=lambda s: s.time_s):
+        p = prev.get(s.hand)
+        prev[s.hand] = s
+        if p is not None and p.drum != s.drum:
+            out[s.index] = f"{s.hand}{p.drum}{s.drum}"
+    return out
+
+
+def test_travel_terms_land_drum_changes_later_in_the_first_pass(monkeypatch):
+    """A 16 s four-drum exercise (bench.scenarios.exercise: each hand walks between its
+    two drums every two bars, eighths at 120 bpm): LAG_MODEL_MS["fast"]'s travel terms
+    (the sideways travel's speed since the hand's previous impact, fitted on generated
+    scores) predict the first stroke after each drum change earlier, so the first pass
+    lands it later than the reach/speed terms alone do (which land them all early: the
+    right hand's D->C up to -1.2 ms); same-drum strokes keep their prediction.  The right
+    hand's and the left hand's outward drum changes land within 1 ms (the left's inward
+    ones, 32" -> 29", still -1.3...-2.5 ms: not predicted by the generated scores)."""
+    from percscore.bench import scenarios
+
+    tl = dsl.compile_text(scenarios.exercise(16), "exercise.pscore")
+    _, traj = pipeline.plan(tl)
+    changes = _drum_changes(tl)
+    assert len(changes) == 6 and set(changes.values()) == {"RDC", "RCD", "LAB", "LBA"}
+    full = lag.LAG_MODEL_MS["fast"]
+    assert len(full) == len(lag.LAG_TERMS) == 7
+
+    def first_pass_errors() -> tuple[dict[int, float], dict[int, float]]:
+        corr, _ = lag.first_pass(tl, traj, "hybrid")
+        perf, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False,
+                                                                corrections=tuple(sorted(corr.items()))))
+        assert perf.missing == () and len(perf.impacts) == len(tl.strokes)
+        return lag.predicted_lag(tl, traj), {im.stroke: (im.time_s - im.score_time_s) * 1e3 for im in perf.impacts}
+
+    pred, err = first_pass_errors()
+    monkeypatch.setitem(lag.LAG_MODEL_MS, "fast", full[:5])
+    pred0, err0 = first_pass_errors()
+    for k in pred:
+        if k in changes:
+            assert pred[k] < pred0[k] - 1e-4   # at least 0.1 ms earlier
+        else:
+            assert pred[k] == pytest.approx(pred0[k], abs=1e-12)
+    assert all(err[k] > err0[k] + 0.1 for k in changes)
+    assert np.mean([err[k] for k in changes]) - np.mean([err0[k] for k in changes]) > 0.2
+    on_time = [k for k, c in changes.items() if c != "LAB"]
+    assert max(abs(err[k]) for k in on_time) < 1.0 < max(abs(err0[k]) for k in on_time)

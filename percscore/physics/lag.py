@@ -7,14 +7,12 @@ that still fail (docs/physics.md, Timing correction):
 * the tick alignment (:func:`schedule_offsets`), exact: the gesture stage plans each
   impact on a task tick, up to half a tick (2 ms) off its scored time, and the servos
   land it there;
-* fast French strokes (rolls) are dipped deeper from the start (``FAST_DIP_*``), as the
-  correction passes would after their miss.
-
-A fitted per-stroke lag model was measured and is not applied: :func:`stroke_features`
-describes a stroke by what is known before simulating (speed, intervals, reach, the
-other hand, mode, location), and a ridge regression of the residual on them, fitted on
-generated scores (:mod:`percscore.physics.lag_training`), explains little of it on held-out
-scores (the numbers are in docs/physics.md).
+* fast French strokes (rolls) were dipped deeper from the start (``FAST_DIP_*``, now 0);
+* the servos' lag of the hybrid controller's leading French strokes, predicted by a
+  model fitted on generated scores (:func:`predicted_lag`, ``LAG_MODEL_MS``): from the
+  arrival speed, the reach, the interval and the hand's sideways travel since its
+  previous impact (:func:`lag_terms`, of :func:`stroke_features`; fitted by
+  :func:`percscore.physics.lag_training.fit_lag_model`; numbers in docs/physics.md).
 """
 
 from __future__ import annotations
@@ -30,11 +28,18 @@ from percscore.types import Timeline, TipTrajectory
 # hand's inter-impact intervals (s, log, capped at GAP_CAP_S: beyond a second the hand is
 # at rest either way); reach the impact point relative to the hand's side of the body (m, x mirrored for
 # the left hand); the other hand's largest target speed within OTHER_WINDOW_S of the
-# impact (its reaction torques move the trunk).
+# impact (its reaction torques move the trunk).  Travel: the impact point minus the same
+# hand's previous impact point (m; 0 for a hand's first stroke), horizontal distance,
+# its sideways part towards the hand's own side (outward, x mirrored for the left hand)
+# and its forward part; drum_change 1 when that previous stroke was on another drum;
+# other_travel_out the other hand's sideways travel towards its own side (m) between its
+# last impacts up to this hand's previous impact and up to this one (both hands moving
+# at once lean the trunk).
 FEATURE_NAMES = (
     "bias", "german", "waits", "v_probe", "v_probe_sq", "v_impact", "log_gap_prev", "log_gap_next",
     "first", "left", "reach_x", "reach_y", "reach_z", "other_speed", "center", "rim",
     "intensity", "mode_staccato", "mode_vaccent", "mode_accent", "mode_tenuto",
+    "travel_xy", "travel_out", "travel_y", "drum_change", "other_travel_out",
 )
 GAP_CAP_S = 2.0
 OTHER_WINDOW_S = 0.05
@@ -74,6 +79,7 @@ FAST_DIP_FULL_S = 0.15
 # The servos' own lag of French hybrid strokes (ms; positive = late), predicted before
 # simulating from what is known of each stroke, per rebound policy (control._waits):
 #     lag = c0 + c1 / v + c2 (reach_x - LAG_HOME_X_M)^2 + c3 reach_y + c4 log(min(gap_prev, 0.6 s) / 0.6 s)
+#           + c5 max(-u, 0) + c6 max(u, 0)        (u: the travel's sideways speed, below)
 # v the target's downward speed control.SLOW_PROBE_S before the impact (m/s, at least
 # LAG_MIN_SPEED_MPS: a lag that falls with the arrival speed is a position offset, the
 # tip running c1 mm ahead of or behind its target), reach the impact point (m; x towards
@@ -89,13 +95,44 @@ FAST_DIP_FULL_S = 0.15
 # Held out (every fifth score): strokes more than 1.5 ms off 15 -> 3 of 113 waiting ones
 # and 88 -> 38 of 304 others, median |residual| 0.70 -> 0.37 and 0.90 -> 0.43 ms (the
 # linear-in-reach_x form: 2 and 40, 0.46 and 0.46 ms).
+#
+# Travel terms (issue 9, session 5), c5 max(-u, 0) + c6 max(u, 0) with u = travel_out /
+# gap_prev (m/s), the sideways speed of the hand's travel from its previous impact,
+# outward positive: the bench exercise's first stroke after a drum change landed early
+# (left 32" -> 29" -2.15 ms mean, 29" -> 32" -0.70; right 23" -> 26" -1.16, 26" -> 23"
+# -0.90; same drum -0.18 / -0.30).  c0-c4 kept as fitted above and c5, c6 fitted on what
+# they leave, same protocol (lag_training.fit_lag_model(..., fixed=c0-c4); python -m
+# percscore.physics.lag_training --controls hybrid --fit-lag ROWS3 ROWS4 ROWS5 --keep 5),
+# on the rows of the two sets above plus --scores 30 --seed 5 --drums 4 --changes (drum
+# changes within bars too): 1 961 leading French strokes trained on, 179 of them after a
+# drum change.  Held out: leading strokes more than 1.5 ms off 56 -> 54 of 446, median
+# |residual| 0.516 -> 0.496 ms; after a drum change 6 -> 5 of 55, mean -0.23 -> +0.03 ms.
+# A small gain: the generated scores' drum changes land only a little early under c0-c4
+# (-0.2 ms mean; few travel faster than 0.9 m/s, where the bench's do).  Tried and not
+# kept: the travel distance instead of its speed (held out 55 of 446, bench drum changes
+# moved 0.1-0.2 ms; all terms refitted), the horizontal speed and its square (57; it
+# extrapolates), the other hand's travel (the generated scores give it the opposite
+# sign of the bench's); all seven refitted at once (54 of 446 too, but rolls-dynamics'
+# p99 0.98 -> 1.06 ms; c0-c4 alone refitted on today's rows, (1.756, -2.418, -3.949,
+# -2.533, -0.835), also leave 56).  Applied, the bench's first pass: strokes > 1.5 ms 8 ->
+# 5 (the left's first reach, -4.1 ms, and four left 32" -> 29" ones), drum changes
+# left -1.89 / -0.34, right -0.94 / -0.57 ms mean; the default simulate still 3 passes,
+# re-simulated ticks 1.32 -> 1.29 one pass's, p99 1.40 -> 1.36 ms; every example the
+# same passes and timing as before (benchmarks/timing_check.py).
 LAG_MODEL_MS = {
-    # fitted as above, not applied: a waiting stroke's gesture keeps the thesis's velocity
-    # reference (control.VELOCITY_REFERENCE), which these rows were not simulated with
-    "waits": None,   # fitted: (1.238, -0.068, -6.486, -2.981, 0.0)
-    "fast": (1.439, -2.023, -3.311, -2.372, -0.570),
+    # not applied: refitted on the rows above (the current controller, waiting strokes
+    # with the thesis's velocity reference), (0.594, -1.800, -6.350, -0.974, 0.0, -1.827,
+    # -0.334) took held-out waiting strokes > 1.5 ms from 60 to 16 of 198, but on the
+    # examples it landed their waiting strokes ~0.5 ms late (median 0.16-0.56 -> 0.35-1.03
+    # ms, p99 up to 1.43, two-drums 1 -> 2 passes)
+    "waits": None,
+    "fast": (1.439, -2.023, -3.311, -2.372, -0.570, -0.451, -0.644),
 }
 LAG_MODEL_CONTROLS = ("hybrid",)
+# lag_terms' columns, in order (LAG_MODEL_MS's coefficients, ms per unit)
+LAG_TERMS = ("1", "1/v (s/m)", "(reach_x - LAG_HOME_X_M)^2 (m^2)", "reach_y (m)",
+             "log(min(gap_prev, LAG_GAP_REF_S) / LAG_GAP_REF_S)",
+             "travel_out / gap_prev inward (m/s)", "travel_out / gap_prev outward (m/s)")
 LAG_HOME_X_M = 0.3
 LAG_MIN_SPEED_MPS = 0.5
 LAG_GAP_REF_S = 0.6
@@ -122,6 +159,23 @@ def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.nda
     german = 1.0 if timeline.grip == "german" else 0.0
     out: dict[int, np.ndarray] = {}
     speed = np.linalg.norm(traj.vel, axis=2)   # (H, T)
+    order = {}
+    for row in range(len(traj.hands)):
+        sel = np.flatnonzero(traj.impact_hand == row)
+        order[row] = sel[np.argsort(traj.impact_t[sel])]
+
+    def other_travel(row: int, t0: float, t1: float) -> float:
+        out = 0.0
+        for r2, sel2 in order.items():
+            if r2 == row or not len(sel2):
+                continue
+            t2 = traj.impact_t[sel2]
+            a, b = np.searchsorted(t2, t0, side="right") - 1, np.searchsorted(t2, t1, side="right") - 1
+            if a >= 0 and b > a:
+                sx2 = 1.0 if traj.hands[r2] == "R" else -1.0
+                out += sx2 * float(traj.impact_point[sel2[b], 0] - traj.impact_point[sel2[a], 0])
+        return out
+
     for row, h in enumerate(traj.hands):
         sel = np.flatnonzero(traj.impact_hand == row)
         sel = sel[np.argsort(traj.impact_t[sel])]
@@ -147,6 +201,13 @@ def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.nda
             p = traj.impact_point[i]
             mode = s.mode if s else "legato"
             loc = s.location if s else "one-third"
+            if j:
+                i0 = sel[j - 1]
+                d = p - traj.impact_point[i0]
+                s0 = strokes.get(int(traj.impact_stroke[i0]))
+                change = 1.0 if (s and s0 and s.drum != s0.drum) else 0.0
+            else:
+                d, change = np.zeros(3), 0.0
             out[k] = np.array([
                 1.0, german, float(waits[j]), v_probe[j], v_probe[j] ** 2, v_imp,
                 math.log(max(prev[j], 1e-3)), math.log(max(nxt[j], 1e-3)),
@@ -156,6 +217,8 @@ def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.nda
                 float(s.intensity) if s else 0.5,
                 1.0 if mode == "staccato" else 0.0, 1.0 if mode == "vertical-accent" else 0.0,
                 1.0 if mode == "accent" else 0.0, 1.0 if mode == "tenuto" else 0.0,
+                math.hypot(float(d[0]), float(d[1])), sx * float(d[0]), float(d[1]), change,
+                other_travel(row, float(imps[j - 1]), float(imps[j])) if j else 0.0,
             ])
     return out
 
@@ -198,8 +261,22 @@ def predicted_lag(timeline: Timeline, traj: TipTrajectory) -> dict[int, float]:
         c = LAG_MODEL_MS["waits" if f[i["waits"]] else "fast"]
         if c is None:
             continue
-        v = max(float(f[i["v_probe"]]), LAG_MIN_SPEED_MPS)
-        g = min(float(f[i["log_gap_prev"]]), math.log(LAG_GAP_REF_S)) - math.log(LAG_GAP_REF_S)
-        ms = c[0] + c[1] / v + c[2] * (f[i["reach_x"]] - LAG_HOME_X_M) ** 2 + c[3] * f[i["reach_y"]] + c[4] * g
+        ms = float(np.dot(c, lag_terms(f[None, :])[0, :len(c)]))
         out[k] = float(np.clip(ms * 1e-3, -LAG_CLIP_S, LAG_CLIP_S))
     return out
+
+
+def lag_terms(features: np.ndarray) -> np.ndarray:
+    """(N, len(FEATURE_NAMES)) stroke features -> (N, len(LAG_TERMS)) the lag model's
+    terms (LAG_MODEL_MS's coefficients multiply the first len(c) of them; units: ms per
+    the term's unit, see LAG_TERMS)."""
+    i = {n: j for j, n in enumerate(FEATURE_NAMES)}
+    f = np.atleast_2d(np.asarray(features, dtype=float))
+    v = np.maximum(f[:, i["v_probe"]], LAG_MIN_SPEED_MPS)
+    g = np.minimum(f[:, i["log_gap_prev"]], math.log(LAG_GAP_REF_S)) - math.log(LAG_GAP_REF_S)
+    # the sideways travel's speed over the previous interval (m/s), inwards and outwards
+    out = f[:, i["travel_out"]] / np.exp(f[:, i["log_gap_prev"]])
+    return np.stack([
+        np.ones(len(f)), 1.0 / v, (f[:, i["reach_x"]] - LAG_HOME_X_M) ** 2, f[:, i["reach_y"]], g,
+        np.maximum(-out, 0.0), np.maximum(out, 0.0),
+    ], axis=1)

@@ -523,8 +523,9 @@ class Controller(abc.ABC):
         T, n = len(q), sl.stop - sl.start
         w = self.targets.thesis_rate
         if not self.PATH_RATE:
-            w = np.ones((T, 2))
-        w = w[sl] if w is not None else np.zeros((n, 2))
+            w = np.ones((n, 2))
+        else:
+            w = w[sl] if w is not None else np.zeros((n, 2))
         if (w >= 1.0).all():
             qd = np.zeros((n, 17))
         else:

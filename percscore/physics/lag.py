@@ -96,7 +96,7 @@ FAST_DIP_FULL_S = 0.15
 # and 88 -> 38 of 304 others, median |residual| 0.70 -> 0.37 and 0.90 -> 0.43 ms (the
 # linear-in-reach_x form: 2 and 40, 0.46 and 0.46 ms).
 #
-# Travel terms (issue 9, session 5), c5 max(-u, 0) + c6 max(u, 0) with u = travel_out /
+# Travel terms (issue 9, session 4), c5 max(-u, 0) + c6 max(u, 0) with u = travel_out /
 # gap_prev (m/s), the sideways speed of the hand's travel from its previous impact,
 # outward positive: the bench exercise's first stroke after a drum change landed early
 # (left 32" -> 29" -2.15 ms mean, 29" -> 32" -0.70; right 23" -> 26" -1.16, 26" -> 23"

@@ -80,7 +80,7 @@ FINE_TIMESTEP_S = 0.0001          # near a drum: the contact force series at 10 
 NEAR_MARGIN_M = 0.035
 # A tick is stepped fine when a reported pair may touch during it: closer than
 # FINE_FLOOR_M, or closer than FINE_LOOKAHEAD times what it closed over the last tick
-# (2x: the distance read is one step old and the stroke accelerates; on the bench exercise
+# (2x: the stroke accelerates, and after a fine tick the distance read is a step old; on the bench exercise
 # no coarse tick had to be rewound).  A membrane contact lasts longer than a tick, so one
 # that starts during a coarse tick anyway is still there at its end, and the tick is
 # rewound and redone fine (simulation.py).

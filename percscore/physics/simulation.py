@@ -504,7 +504,7 @@ class _Sim:
             old, changed = splice
             scratch = np.empty(states.shape[1])
         active = recorder.active
-        closing_soon = _ClosingPairs(m, drum_geoms)
+        closing_soon = _ClosingPairs(drum_geoms)
         restart = True
         try:
             for kk in range(k_start, K):
@@ -616,15 +616,15 @@ class _ClosingPairs:
 
     MuJoCo reports every mallet/drum geom pair closer than NEAR_MARGIN_M (their contact
     gap: detected, not enforced).  A pair is "closing soon" when its distance is below
-    FINE_FLOOR_M + FINE_LOOKAHEAD x how much it shrank over the last tick (a pair that was
-    not reported then was at least NEAR_MARGIN_M away).  Called once per tick with the
-    contacts of the tick's last step (MuJoCo detects them before integrating, so they are
-    one step old: the lookahead covers that); remembers each reported pair's distance.
-    One to four pairs are reported at a time, so this is plain Python on lists: a tick
-    with none costs one attribute read.
+    FINE_FLOOR_M, or below FINE_LOOKAHEAD x how much it shrank over the last tick (a pair
+    that was not reported then was at least NEAR_MARGIN_M away).  Called once per tick
+    with the contacts MuJoCo holds at the tick's start (after a coarse tick: detected on
+    its end state; after a fine one: by its last step, 0.1 ms earlier); remembers each
+    reported pair's distance.  One to four pairs are reported at a time, so this is plain
+    Python on lists: a tick with none costs one attribute read.
     """
 
-    def __init__(self, m: mujoco.MjModel, drum_geoms: np.ndarray) -> None:
+    def __init__(self, drum_geoms: np.ndarray) -> None:
         self.drum = set(np.flatnonzero(drum_geoms).tolist())
         self.last: dict[tuple[int, int], float] = {}
 

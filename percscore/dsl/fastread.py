@@ -184,7 +184,7 @@ class _Reader:
         out: list = []
         append = out.append
         text, n, file = self.text, self.n, self.file
-        STROKE, REST, WORD, SKIP = self.STROKE, self.REST, self.WORD, _SKIP.match
+        STROKE, REST, SKIP = self.STROKE, self.REST, _SKIP.match
         Span, StrokeTok = ast.Span, ast.StrokeTok
         new, setattr_ = object.__new__, object.__setattr__
         end_ok, blank = _END_OK, _BLANK

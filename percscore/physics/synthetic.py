@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from percscore import instrument
-from percscore.types import Timeline, TipTrajectory, dynamic_intensity
+from percscore.types import Timeline, TipTrajectory
 
 # Downstroke speed (m/s) from pp to ff (DESIGN.md §3: 1.5-6.5 m/s) and per-mode factors.
 SPEED_PP, SPEED_FF = 1.5, 5.0

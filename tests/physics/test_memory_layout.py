@@ -8,12 +8,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from percscore import pipeline
 from percscore.physics import control, simulation
 from percscore.physics.ik import full_pinv
 from percscore.physics.simulation import SimSettings, run_simulation
-
-from .conftest import DATA
 
 FIELDS = ("geom_pos", "geom_mat", "rest_pos", "rest_mat", "tip", "wrist", "elbow")
 

@@ -66,12 +66,16 @@ ARM_METRIC = (1.0, 1.0, 1.0, 1.0, 1.0, 1.2, 1.2)
 # along the shaft; where it passes there lower than the hoop's top plus the shaft's radius
 # plus t * HOOP_CLEARANCE_SLOPE, the posture step raises the shaft's direction by
 # PITCH_GAIN of the missing height / t (a Gauss-Newton step on its sine).  Elsewhere the
-# step is exactly zero.  The slope (a sine: 4.6 deg of extra rise) is the largest of
-# those tried that leaves every bundled example untouched (their closest approach:
-# two-drums, the right hand on the 26" drum, 0.086 = 11 mm over 16 cm; 0.10 changes it).
-# Exercise with / without the term: hoop contacts 26 -> 5 (one pass), 24 -> 2 (timing
-# corrected); see docs/physics.md.
-HOOP_CLEARANCE_SLOPE = 0.08
+# step is exactly zero.  The slope is a sine: 0.2 = 11.5 deg of extra rise.  0.08 (the
+# largest that left every bundled example bit-identical) cut the bench exercise's hoop
+# contacts 26 -> 5, but the left hand's first reach to the 32" drum still struck the hoop
+# in every pass: the term only acts once the felt is low, and on a first reach no earlier
+# stroke has raised the posture (its kinematic shaft at the impact: 3.6 deg the wrong
+# way).  0.2 lands it on the head (0.18 still left a stray hoop contact on a 2 s score,
+# 0.25 moved the outer drums' first-pass timing ~0.1 ms more); the examples keep their
+# passes and move <= 0.01 ms in median timing (benchmarks/timing_check.py); see
+# docs/physics.md.
+HOOP_CLEARANCE_SLOPE = 0.20
 PITCH_GAIN = 1.0
 # Elbow target relative to the shoulder, fraction of upper-arm length: a little out to
 # the side and forward, well below the shoulder (elbows "hang" in percussion playing).

@@ -37,26 +37,19 @@ def test_left_shaft_clears_the_32_inch_hoop(outer_pair, monkeypatch):
     perf = simulate(tl, traj, settings=one_pass)
     left_a = [s.index for s in tl.strokes if s.hand == "L" and s.drum == "A"]
     assert len(left_a) == 8
-    hits = _hoop_hits(perf)
-    # Every hoop contact is the left hand on A, and only around its first stroke (the
-    # arm's first reach from rest, see docs/physics.md): none after it.
-    assert all(im.hand == "L" and im.drum == "A" for im in hits)
-    first = next(s.time_s for s in tl.strokes if s.index == left_a[0])
-    assert [im for im in hits if im.time_s > first + 0.05] == []
-    # at most one strike there, and its rattle: the shaft may bounce back onto the hoop
-    # a few ms later (a chaotic detail: 0.3 ms at 43 N after a 387 N strike, measured)
-    assert len(hits) <= 2 and (not hits or hits[-1].time_s - hits[0].time_s < 0.010)
-    assert all(im.peak_force_n < 0.5 * hits[0].peak_force_n for im in hits[1:])
-    # every left-hand stroke on A but possibly the first lands on A's membrane
+    # No hoop contact at all, the arm's first reach from rest to A included (with
+    # HOOP_CLEARANCE_SLOPE 0.08 that one still struck it: docs/physics.md)
+    assert _hoop_hits(perf) == []
     on_head = {im.stroke for im in perf.impacts if im.surface == "membrane" and im.drum == "A"}
-    assert set(left_a[1:]) <= on_head
+    assert set(left_a) <= on_head
     assert perf.missing == ()
+    first = next(s.time_s for s in tl.strokes if s.index == left_a[0])
     # Without the term the same score strikes the hoop with the shaft on most strokes.
     monkeypatch.setattr(ik, "PITCH_GAIN", 0.0)
     bare = simulate(tl, traj, settings=one_pass)
     bare_hits = _hoop_hits(bare)
     assert len([im for im in bare_hits if im.time_s > first + 0.05]) >= 3
-    assert len(bare_hits) >= len(hits) + 4
+    assert len(bare_hits) >= 4
 
 
 def test_term_raises_only_a_shaft_that_would_meet_a_hoop():

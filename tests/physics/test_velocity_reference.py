@@ -67,16 +67,17 @@ def test_velocity_reference_is_the_rate_of_q_t_and_moves_the_tip_like_its_target
 def test_outer_drum_strokes_land_on_time_in_the_first_pass(exercise):
     """The first pass as run_simulation plays it (lag.first_pass) lands the outer pair's
     strokes within 1.5 ms (with the double-counted trunk: 2.5-4.8 ms early, the tip 7-9 mm
-    under its target), except the left hand's first reach to its outer drum."""
+    under its target), except the left hand's first reach to its outer drum; that one
+    lands on the head too (with ik.HOOP_CLEARANCE_SLOPE 0.08 its shaft met the hoop)."""
     tl, traj = exercise
     settings = _with_predicted_lag(SimSettings(correct_timing=False), tl, traj, "hybrid")
     perf, _ = run_simulation(tl, traj, settings=settings)
     first = {min(s.index for s in tl.strokes if s.hand == h) for h in "RL"}
-    # no stray contact; every stroke on its membrane but the left hand's first reach to
-    # the 32" drum, whose shaft still meets the hoop (docs/physics.md, hoop clearance)
+    # no stray contact; every stroke on its membrane, the left hand's first reach to the
+    # 32" drum included (docs/physics.md, hoop clearance)
     assert perf.missing == () and all(im.stroke is not None for im in perf.impacts)
     assert len(perf.impacts) == len(tl.strokes)
-    assert {im.stroke for im in perf.impacts if im.surface != "membrane"} <= first
+    assert all(im.surface == "membrane" for im in perf.impacts)
     err = {im.stroke: (im.time_s - im.score_time_s) * 1e3 for im in perf.impacts}
     outer = [err[s.index] for s in tl.strokes if s.drum in ("A", "D") and s.index not in first]
     assert len(outer) == 14

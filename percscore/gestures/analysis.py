@@ -55,6 +55,10 @@ section at the end and docs/gestures.md):
     (K-1, 23): the scale-normalised ±40 ms height profile without the contact samples, the
     normalised robust extrema, log inter-onset intervals before/after (TEMPO_FEATURE_NAMES).
 ``planned_mode_recognition(timeline, traj, classifier) -> (recognised, counted)`` on a plan.
+``training_timelines(library, grip, *, seed=0, scores, strokes) -> [Timeline]``: the seeded
+    synthetic scores both tempo-aware recognisers are trained on.  The evaluation's headline
+    recogniser (``percscore.evaluation.sim_training``) trains the same SVM on the rows of
+    these scores *simulated* (the physics stage is not this stage's to import).
 """
 
 from __future__ import annotations
@@ -497,29 +501,42 @@ def _training_hand(rng: np.random.Generator, modes: list[str], n: int) -> list[t
     return out[:n]
 
 
-def planned_training_set(library: GestureLibrary, grip: str, *, seed: int = 0,
-                         scores: int = TEMPO_TRAIN_SCORES,
-                         strokes: int = TEMPO_TRAIN_STROKES) -> tuple[np.ndarray, np.ndarray]:
-    """(X (N, 23) tempo_features, y (N,) modes) of strokes the planner makes from ``library``
-    for seeded synthetic scores (see ``_training_hand``; one drum, one location per score)."""
-    from percscore.gestures.plan import make_plan
+def training_timelines(library: GestureLibrary, grip: str, *, seed: int = 0,
+                       scores: int = TEMPO_TRAIN_SCORES, strokes: int = TEMPO_TRAIN_STROKES) -> list:
+    """The seeded synthetic scores the tempo-aware recognisers are trained on: ``scores``
+    Timelines of ``grip``, each with ``strokes`` strokes per hand (see ``_training_hand``;
+    one 29-inch drum, one location per score, cycling through LOCATIONS).  Pure function of
+    the library's modes for ``grip``, ``seed`` and the sizes."""
     from percscore.types import HANDS, LOCATIONS, Drum, Stroke, Timeline, intensity_dynamic
 
     modes = sorted({u.mode for u in library.units_for(grip=grip)}, key=MODES.index)
     if not modes:
         raise ValueError(f"the library has no {grip} units")
-    dur = _unit_duration(library, grip)
     drum = Drum(id="A", size_in=29, pitch="F2", frequency_hz=87.307)
     rng = np.random.default_rng([int(seed), GRIPS.index(grip)])
-    X, y = [], []
+    out = []
     for j in range(scores):
         loc = LOCATIONS[j % len(LOCATIONS)]
         events = sorted((t, h, m, i) for h in HANDS for (t, m, i) in _training_hand(rng, modes, strokes))
         ss = tuple(Stroke(index=k, time_s=t, bar=1, beat=1.0, hand=h, grip=grip, mode=m, location=loc, drum="A",
                           dynamic=intensity_dynamic(i), intensity=i, duration_s=0.5, tempo_bpm=120.0)
                    for k, (t, h, m, i) in enumerate(events))
-        tl = Timeline(title="", composer="", grip=grip, seed=int(rng.integers(2**31)), meter=(4, 4),
-                      tempo_bpm=120.0, drums=(drum,), strokes=ss, duration_s=ss[-1].time_s + 1.0)
+        out.append(Timeline(title=f"synthetic {grip} {int(seed)}/{j}", composer="", grip=grip,
+                            seed=int(rng.integers(2**31)), meter=(4, 4), tempo_bpm=120.0, drums=(drum,),
+                            strokes=ss, duration_s=ss[-1].time_s + 1.0))
+    return out
+
+
+def planned_training_set(library: GestureLibrary, grip: str, *, seed: int = 0,
+                         scores: int = TEMPO_TRAIN_SCORES,
+                         strokes: int = TEMPO_TRAIN_STROKES) -> tuple[np.ndarray, np.ndarray]:
+    """(X (N, 23) tempo_features, y (N,) modes) of strokes the planner makes from ``library``
+    for the seeded synthetic scores of ``training_timelines``."""
+    from percscore.gestures.plan import make_plan
+
+    dur = _unit_duration(library, grip)
+    X, y = [], []
+    for tl in training_timelines(library, grip, seed=seed, scores=scores, strokes=strokes):
         traj = make_plan(tl, library).trajectory
         Xs, ys = trajectory_tempo_rows(tl, traj, dur)
         X.extend(Xs)

@@ -112,20 +112,31 @@ def simulated_modes(perf: Performance, classifiers: dict) -> list[tuple[int, str
     return out
 
 
-def simulated_modes_tempo(perf: Performance, classifiers: dict) -> list[tuple[int, str, str]]:
-    """As ``simulated_modes`` with the gesture stage's tempo-aware recogniser
-    (``analysis.TempoModeClassifier``, trained on planned strokes over a grid of tempi and
-    dynamics): the simulated tip height around the simulated onsets, with the scored times
-    and dynamics of the same strokes as the context the planner's scaling depends on."""
+def simulated_tempo_rows(perf: Performance, unit_duration_s: float) -> list[tuple[object, np.ndarray]]:
+    """(scored Stroke, (23,) ``analysis.tempo_features`` row) per correct impact after each
+    hand's first: the *simulated* tip height around the simulated onsets (snapped to the
+    contact onset, ``refine=True``), with the scored times and dynamics of the same strokes
+    as the context the planner's scaling depends on.  Rows may hold NaN (window cut by the
+    series' ends).  The query rows of ``simulated_modes_tempo`` and the training rows of
+    ``percscore.evaluation.sim_training`` both come from here."""
     from percscore.gestures import analysis
 
-    clf = classifiers.get(perf.timeline.grip)
-    if clf is None:
-        return []
     out = []
     for h, ims, ss in _hands_with_strokes(perf):
         X = analysis.tempo_features(perf.tip[h, :, 2], [i.time_s for i in ims], [s.time_s for s in ss],
-                                    [s.intensity for s in ss], unit_duration_s=clf.unit_duration_s,
+                                    [s.intensity for s in ss], unit_duration_s=unit_duration_s,
                                     rate_hz=perf.frame_rate_hz, t0=float(perf.t[0]), refine=True)
-        out.extend(_recognised(X, ss, clf))
+        out.extend(zip(ss[1:], X))
     return out
+
+
+def simulated_modes_tempo(perf: Performance, classifiers: dict) -> list[tuple[int, str, str]]:
+    """As ``simulated_modes`` with a tempo-aware recogniser (an ``analysis.TempoModeClassifier``
+    per grip: trained on planned strokes, or on simulated ones, ``sim_training``) on the rows
+    of ``simulated_tempo_rows``."""
+    clf = classifiers.get(perf.timeline.grip)
+    if clf is None:
+        return []
+    rows = simulated_tempo_rows(perf, clf.unit_duration_s)
+    return [(s.index, s.mode, str(clf.predict(row)[0])) for s, row in rows
+            if np.isfinite(row).all() and s.mode in clf.classes]

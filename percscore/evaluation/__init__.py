@@ -9,13 +9,22 @@ Each score is compiled, planned and simulated with both controllers (``hybrid`` 
 ``hybrid``, ``id``, with their standard deviations over strokes — FIG 5.5),
 ``timing_error_ms`` (``median_abs``, ``p99_abs``, ``mean``), ``precision``, ``recall``
 (impacts on the right drum's membrane against the scored strokes), ``location_error_mm``
-(``median``) and ``location_in_zone``, ``simulated_mode_accuracy`` (TAB 5.1's protocol:
-an SVM per grip trained on the library, on the gesture stage's "robust" features), with
-the gesture stage's tempo-aware recogniser (``analysis.fit_tempo_mode_classifier``,
-trained on planned strokes over a grid of tempi and dynamics) beside it as
-``simulated_mode_accuracy_tempo`` and the library SVM on the thesis subsets as
-``simulated_mode_accuracy_thesis_features``) and per-score rows (with each recogniser's
-[recognised, strokes] per controller); the figures are ``fig5_4_heights.png``, ``fig5_5_rms.png`` and
+(``median``) and ``location_in_zone``, four simulated-mode recognisers, each an RBF-SVM
+per grip on the simulated tip height around each simulated impact (TAB 5.1's measurement):
+
+* ``simulated_mode_accuracy`` (the headline): ``sim_training.fit_simulated_mode_classifier``,
+  trained on the *simulated* strokes (both controllers) of seeded synthetic scores, with the
+  tempo-aware features (``analysis.tempo_features``); never on an example score.  Its
+  training set is described under ``simulated_mode_training`` (``sources_match`` false:
+  the shipped rows predate a change of the planner or simulator; regenerate them);
+* ``simulated_mode_accuracy_library_svm``: TAB 5.1's own protocol, trained on the library
+  (the capture tempo), on the gesture stage's "robust" features;
+* ``simulated_mode_accuracy_tempo``: ``analysis.fit_tempo_mode_classifier``, the same
+  features trained on the *planned* strokes of the same kind of synthetic scores;
+* ``simulated_mode_accuracy_thesis_features``: the library SVM on §4.3.4's subsets;
+
+and per-score rows (with each recogniser's [recognised, strokes] per controller); the
+figures are ``fig5_4_heights.png``, ``fig5_5_rms.png`` and
 ``fig6_7_locations.png``.  The headline figures are for the hybrid controller; the same
 numbers for ``id`` sit under ``by_control``.
 """
@@ -62,6 +71,7 @@ def _stats(x: Sequence[float]) -> dict:
 
 def metrics_document(runs: list[ScoreRun]) -> dict:
     """The metrics JSON (see the module docstring)."""
+    sim_classifiers = _sim_classifiers(runs)
     classifiers = _classifiers(runs, "robust")
     thesis_classifiers = _classifiers(runs, "thesis")
     tempo_classifiers = _tempo_classifiers(runs)
@@ -69,7 +79,7 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
     recognised = {}   # (score index, control) -> {recogniser: [recognised, strokes]}
     for c in CONTROLS:
         rms = {m: [] for m in MODES}
-        te, locs, modes, modes_thesis, modes_tempo = [], [], [], [], []
+        te, locs, modes, modes_thesis, modes_tempo, modes_sim = [], [], [], [], [], []
         good = total_impacts = strokes = 0
         for ri, r in enumerate(runs):
             p = r.perf[c]
@@ -81,11 +91,14 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
             locs.extend(metrics.location_records(p))
             lib_rows = metrics.simulated_modes(p, classifiers)
             tempo_rows = metrics.simulated_modes_tempo(p, tempo_classifiers)
+            sim_rows = metrics.simulated_modes_tempo(p, sim_classifiers)
+            modes_sim.extend(sim_rows)
             modes.extend(lib_rows)
             modes_thesis.extend(metrics.simulated_modes(p, thesis_classifiers))
             modes_tempo.extend(tempo_rows)
             recognised[ri, c] = {name: [sum(a == b for _, a, b in rows), len(rows)]
-                                 for name, rows in (("library_svm", lib_rows), ("tempo", tempo_rows))}
+                                 for name, rows in (("simulated", sim_rows), ("library_svm", lib_rows),
+                                                    ("tempo", tempo_rows))}
         te_a = np.abs(np.array(te)) if te else np.zeros(0)
         by_control[c] = {
             "tip_rms_mm": {m: _stats(v) for m, v in rms.items() if v},
@@ -99,17 +112,20 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
             "location_in_zone_by_class": {
                 loc: sum(x["in_zone"] for x in locs if x["location"] == loc) / max(1, sum(x["location"] == loc for x in locs))
                 for loc in sorted({x["location"] for x in locs})},
-            # headline: the library SVM on the robust features (TAB 5.1's protocol); the
-            # tempo-aware recogniser reads every planned target right but misreads simulated
-            # staccato and vertical accents (their shape just outside the contact differs),
-            # so it is reported beside it, not instead of it (docs/physics.md)
-            "simulated_mode_accuracy": (sum(a == b for _, a, b in modes) / len(modes)) if modes else None,
-            "simulated_mode_n": len(modes),
-            "simulated_mode_accuracy_tempo": (
-                sum(a == b for _, a, b in modes_tempo) / len(modes_tempo)) if modes_tempo else None,
+            # headline: the recogniser trained on simulated strokes of synthetic scores (the
+            # thesis trained on mocap and queried simulations of the captured exercises; our
+            # examples are played at other tempi and dynamics than the library, which the
+            # library SVM does not transfer to, and the simulator changes the tip's height
+            # around contact, which the planned-stroke recogniser does not transfer to:
+            # docs/physics.md).  The library SVM keeps its own key.
+            "simulated_mode_accuracy": _fraction(modes_sim),
+            "simulated_mode_n": len(modes_sim),
+            "simulated_mode_accuracy_library_svm": _fraction(modes),
+            "simulated_mode_library_svm_n": len(modes),
+            "simulated_mode_accuracy_tempo": _fraction(modes_tempo),
             "simulated_mode_tempo_n": len(modes_tempo),
-            "simulated_mode_accuracy_thesis_features": (
-                sum(a == b for _, a, b in modes_thesis) / len(modes_thesis)) if modes_thesis else None,
+            "simulated_mode_accuracy_thesis_features": _fraction(modes_thesis),
+            "simulated_mode_confusion": _confusion(modes_sim),
         }
     h, i = by_control["hybrid"], by_control["id"]
     tip = {m: {"hybrid": h["tip_rms_mm"][m]["mean"], "hybrid_sd": h["tip_rms_mm"][m]["sd"],
@@ -135,16 +151,60 @@ def metrics_document(runs: list[ScoreRun]) -> dict:
         "tip_rms_mm": tip, "timing_error_ms": h["timing_error_ms"], "precision": h["precision"],
         "recall": h["recall"], "location_error_mm": h["location_error_mm"],
         "location_in_zone": h["location_in_zone"], "simulated_mode_accuracy": h["simulated_mode_accuracy"],
-        "simulated_mode_features": "robust",
+        "simulated_mode_recogniser": "simulated-synthetic",
+        "simulated_mode_features": "tempo",
+        "simulated_mode_training": _training_summary(),
+        "simulated_mode_accuracy_library_svm": h["simulated_mode_accuracy_library_svm"],
         "simulated_mode_accuracy_tempo": h["simulated_mode_accuracy_tempo"],
         "simulated_mode_accuracy_thesis_features": h["simulated_mode_accuracy_thesis_features"],
         "by_control": by_control, "per_score": per_score,
     }
 
 
+def _fraction(rows) -> float | None:
+    """Share of (stroke, scored, recognised) rows recognised right; None when there are none."""
+    return (sum(a == b for _, a, b in rows) / len(rows)) if rows else None
+
+
+def _confusion(rows) -> dict:
+    """{scored mode: {recognised mode: count}} of (stroke, scored, recognised) rows."""
+    out: dict = {}
+    for _, a, b in rows:
+        out.setdefault(a, {}).setdefault(b, 0)
+        out[a][b] += 1
+    return out
+
+
+def _training_summary() -> dict:
+    """What the headline recogniser was trained on: the shipped file's provenance (version,
+    seed, synthetic scores per grip, controllers, library hash), its row count per grip,
+    and whether its sources hash matches the current tree."""
+    from percscore.evaluation import sim_training
+
+    d = sim_training.load()
+    prov = d["provenance"]
+    return {"version": prov["version"], "seed": prov["seed"], "scores": prov["scores"],
+            "strokes_per_hand": prov["strokes_per_hand"], "controls": prov["controls"],
+            "library_sha256": prov["library_sha256"],
+            "rows": {g: int((d["grip"] == g).sum()) for g in sorted(set(d["grip"].tolist()))},
+            "sources_match": prov.get("sources_sha256") == sim_training.sources_sha256()}
+
+
+def _sim_classifiers(runs: list[ScoreRun]) -> dict:
+    """The headline recogniser per grip (``sim_training.fit_simulated_mode_classifier``: an
+    SVM on the shipped rows of simulated strokes of seeded synthetic scores, both
+    controllers; never an example score).  A grip the file has no rows of is left out; a
+    file generated from another library raises."""
+    from percscore.evaluation import sim_training
+
+    have = set(sim_training.load()["grip"].tolist())
+    return {g: sim_training.fit_simulated_mode_classifier(g)
+            for g in sorted({r.timeline.grip for r in runs}) if g in have}
+
+
 def _classifiers(runs: list[ScoreRun], features: str) -> dict:
     """One SVM per grip trained on the library (the thesis's protocol, at the capture tempo).
-    ``features="robust"`` (the headline ``simulated_mode_accuracy``): the subset the gesture
+    ``features="robust"`` (``simulated_mode_accuracy_library_svm``): the subset the gesture
     stage found to survive the simulator's different accelerations around contact;
     ``"thesis"``: §4.3.4's subsets, ``simulated_mode_accuracy_thesis_features``."""
     from percscore.gestures import analysis, library
@@ -166,7 +226,8 @@ def _tempo_classifiers(runs: list[ScoreRun]) -> dict:
     ``simulated_mode_accuracy_tempo``.  It reads every planned target of the examples right
     where the library SVM (trained at the capture tempo) misreads fast strokes, but on
     *simulated* strokes it misreads staccato and vertical accents (0/11 each on the
-    validation exercises, where the library SVM reads 11/11), so it is not the headline."""
+    validation exercises, where the library SVM reads 11/11).  Trained on the planner's
+    strokes, it does not see what the simulator changes (docs/physics.md)."""
     from percscore.gestures import analysis, library
 
     lib = library.bundled()

@@ -32,20 +32,35 @@ def test_metrics_document_has_the_thesis_measurements(report):
     assert legato["n"] == 8 and 0 < legato["hybrid"] < legato["id"]
     assert set(doc["by_control"]) == {"hybrid", "id"}
     assert doc["by_control"]["id"]["recall"] == 1.0
-    acc = doc["simulated_mode_accuracy"]
-    assert acc is None or 0.0 <= acc <= 1.0
-    assert doc["simulated_mode_features"] == "robust"
-    tempo = doc["simulated_mode_accuracy_tempo"]
-    assert tempo is None or 0.0 <= tempo <= 1.0
-    thesis = doc["simulated_mode_accuracy_thesis_features"]
-    assert thesis is None or 0.0 <= thesis <= 1.0
+    # the headline recogniser is the one trained on simulated synthetic strokes; the
+    # library SVM (TAB 5.1's protocol) keeps its own key
+    assert doc["simulated_mode_recogniser"] == "simulated-synthetic"
+    assert doc["simulated_mode_features"] == "tempo"
+    training = doc["simulated_mode_training"]
+    assert training["controls"] == ["hybrid", "id"] and training["rows"]["french"] > 1000
+    assert isinstance(training["sources_match"], bool)
+    for key in ("simulated_mode_accuracy", "simulated_mode_accuracy_library_svm",
+                "simulated_mode_accuracy_tempo", "simulated_mode_accuracy_thesis_features"):
+        acc = doc[key]
+        assert acc is None or 0.0 <= acc <= 1.0, key
+    # short.pscore's six strokes with a row are legato at one tempo and dynamic: the
+    # headline recogniser reads most of them (measured 13 December: hybrid 5/6, id 6/6;
+    # the library SVM 5/6 and 5/6)
+    assert doc["simulated_mode_accuracy"] >= 4 / 6
     assert doc["per_score"][0]["score"] == "short.pscore"
-    # the per-score counts add up to the overall figure
+    # the per-score counts add up to the overall figures
     for c in ("hybrid", "id"):
-        ok, n = doc["per_score"][0][c]["simulated_modes_recognised"]["library_svm"]
-        assert n == doc["by_control"][c]["simulated_mode_n"]
-        if n:
-            assert abs(ok / n - doc["by_control"][c]["simulated_mode_accuracy"]) < 1e-6
+        b = doc["by_control"][c]
+        rec = doc["per_score"][0][c]["simulated_modes_recognised"]
+        for name, acc_key, n_key in (("simulated", "simulated_mode_accuracy", "simulated_mode_n"),
+                                     ("library_svm", "simulated_mode_accuracy_library_svm",
+                                      "simulated_mode_library_svm_n")):
+            ok, n = rec[name]
+            assert n == b[n_key] > 0
+            assert abs(ok / n - b[acc_key]) < 1e-6
+        conf = b["simulated_mode_confusion"]
+        assert sum(sum(r.values()) for r in conf.values()) == b["simulated_mode_n"]
+        assert sum(r.get(m, 0) for m, r in conf.items()) == rec["simulated"][0]
 
 
 def test_figures_are_written(report):

@@ -50,20 +50,25 @@ class FrameRecorder:
     in (R, L) order.
     """
 
-    def __init__(self, scene: Scene, T: int) -> None:
+    def __init__(self, scene: Scene, T: int, first: int = 0, count: int | None = None) -> None:
+        """``T`` frames in the performance; this recorder holds frames ``first`` ..
+        ``first + count - 1`` (default: all T), e.g. one segment of a segmented run
+        (simulation._Sim.run), whose frames are then copied with :meth:`copy_range`."""
         m = scene.model
         self.G = G = m.ngeom
         self.T = T
+        self.first = first
+        n = T - first if count is None else count
         self.moving = moving_geoms(m)
         self._static = np.setdiff1d(np.arange(G), self.moving)
         M = len(self.moving)
-        self.geom_pos = np.zeros((T, M, 3), dtype=np.float32)
-        self.geom_mat = np.zeros((T, M, 3, 3), dtype=np.float32)
+        self.geom_pos = np.zeros((n, M, 3), dtype=np.float32)
+        self.geom_mat = np.zeros((n, M, 3, 3), dtype=np.float32)
         self.rest_pos = np.zeros((G, 3), dtype=np.float32)
         self.rest_mat = np.zeros((G, 3, 3), dtype=np.float32)
-        self.tip = np.zeros((2, T, 3))
-        self.wrist = np.zeros((2, T, 3))
-        self.elbow = np.zeros((2, T, 3))
+        self.tip = np.zeros((2, n, 3))
+        self.wrist = np.zeros((2, n, 3))
+        self.elbow = np.zeros((2, n, 3))
         self._heads = [scene.hands[h].head_geom for h in ("R", "L")]
         self._wrists = [scene.hands[h].wrist_body for h in ("R", "L")]
         self._elbows = [scene.hands[h].elbow_body for h in ("R", "L")]
@@ -88,7 +93,7 @@ class FrameRecorder:
         if n and (k != self._st_k0 + n or n == STAGE_TICKS):
             self.flush()
             n = 0
-        if k == 0:
+        if k == self.first:   # frame 0's, or a segment's first (the static geoms' are the same)
             self.rest_pos[:] = d.geom_xpos
             self.rest_mat[:] = d.geom_xmat.reshape(self.G, 3, 3)
         elif k == self.T - 1:
@@ -111,7 +116,7 @@ class FrameRecorder:
         n = self._st_n
         if not n:
             return
-        sl = slice(self._st_k0, self._st_k0 + n)
+        sl = slice(self._st_k0 - self.first, self._st_k0 - self.first + n)
         M = len(self.moving)
         self.geom_pos[sl] = self._st_pos[:n, :M]
         self.geom_mat[sl] = self._st_mat[:n].reshape(n, M, 3, 3)
@@ -121,6 +126,22 @@ class FrameRecorder:
         self.wrist[:, sl] = self._st_body[:n, 0:2].transpose(1, 0, 2)
         self.elbow[:, sl] = self._st_body[:n, 2:4].transpose(1, 0, 2)
         self._st_n = 0
+
+    def copy_range(self, src: "FrameRecorder", k0: int, k1: int) -> None:
+        """Frames ``k0`` .. ``k1 - 1`` from another recorder of the same scene (flushed)
+        into this one; frame 0's rest pose comes along with frame 0."""
+        src.flush()
+        if k1 <= k0:
+            return
+        a, b = slice(k0 - self.first, k1 - self.first), slice(k0 - src.first, k1 - src.first)
+        self.geom_pos[a] = src.geom_pos[b]
+        self.geom_mat[a] = src.geom_mat[b]
+        self.tip[:, a] = src.tip[:, b]
+        self.wrist[:, a] = src.wrist[:, b]
+        self.elbow[:, a] = src.elbow[:, b]
+        if k0 == 0:
+            self.rest_pos[:] = src.rest_pos
+            self.rest_mat[:] = src.rest_mat
 
     def _check_static(self, d: mujoco.MjData) -> None:
         """The geoms stored once must still be where they were at frame 0 (bit for bit, as

@@ -49,6 +49,17 @@ from percscore.types import Performance, Timeline, TipTrajectory
 CONTROLS = ("hybrid", "id")
 
 
+# Segments: a piece at least two SEGMENT_S long is simulated in floor(duration /
+# SEGMENT_S) equal segments side by side, one thread each (_Sim._run_segments).  Each
+# segment after the first starts on the kinematic layer (q_t and its rate) and is joined
+# where it agrees with the segment before it within the splice tolerances; from the
+# kinematic state the simulation rejoins the tick-after-tick one within 0.9-1.4 s
+# (measured from 22 starting points on the bench exercise and 16 on the longer examples,
+# hybrid and ID), so each segment runs SEGMENT_OVERLAP_S past the next one's start.
+SEGMENT_S = 15.0
+SEGMENT_OVERLAP_S = 2.0
+
+
 @dataclass(frozen=True)
 class SimSettings:
     """Knobs for experiments and tests; the defaults are the tuned model.
@@ -73,6 +84,10 @@ class SimSettings:
     # correction passes only re-simulate around the few strokes that still fail.  False:
     # the first pass plays the plan as is and the first correction moves every stroke.
     predict_lag: bool = True
+    # Segmented runs (see SEGMENT_S; 0: always tick after tick) and the threads that run
+    # the segments (0: one per available CPU; the result does not depend on it).
+    segment_s: float = SEGMENT_S
+    jobs: int = 0
 
 
 def tick_steps(rate_hz: float, settings: SimSettings | None = None) -> tuple[tuple[int, float], tuple[int, float]]:
@@ -327,6 +342,7 @@ class _Pass:
     q0: np.ndarray
     resimulated_ticks: int = 0
     windows: tuple = ()   # (first, end) ticks re-simulated by rerun
+    base: int = 0         # the tick of row 0 of the per-tick arrays (a segment's first tick)
 
 
 class _Sim:
@@ -376,6 +392,17 @@ class _Sim:
         return ContactRecorder(self.m, sc.geom_drum, self.mallet_hand, {h: hi.head_geom for h, hi in sc.hands.items()})
 
     def run(self, progress: ProgressFn | None = None) -> _Pass:
+        """The whole performance: tick after tick, or for a long piece in segments
+        simulated side by side (:meth:`_run_segments`)."""
+        bounds = segment_bounds(self.K, float(self.trajectory.rate_hz), self.settings.segment_s)
+        if len(bounds) > 2:
+            try:
+                return self._run_segments(bounds, progress)
+            except _SegmentFailed:
+                pass   # a segment's warm-up went unstable: play it tick after tick
+        return self._run_sequential(progress)
+
+    def _run_sequential(self, progress: ProgressFn | None = None) -> _Pass:
         """The whole performance, tick after tick."""
         m = self.m
         d = mujoco.MjData(m)
@@ -393,6 +420,187 @@ class _Sim:
         rec.episodes = recorder.finish()
         rec.resimulated_ticks = K
         return rec
+
+    # --- segments -------------------------------------------------------------------
+    def _segment_sim(self) -> "_Sim":
+        """A shallow copy of this simulation that can run beside it in another thread:
+        its own MjModel (the loop switches the timestep, the contact flag and the
+        fulcrum stiffness on the model) and its own controller view (``apply`` keeps a
+        chunk of per-tick terms); the per-tick command arrays are shared, read only."""
+        from dataclasses import replace
+
+        sim = copy.copy(self)
+        sim.m = copy.deepcopy(self.m)
+        sim.scene = replace(self.scene, model=sim.m)
+        ctl = copy.copy(self.ctl)
+        ctl.scene = sim.scene
+        ctl._chunk0, ctl._chunk_w = 0, np.zeros((0, 6))
+        sim.ctl = ctl
+        return sim
+
+    def _kinematic_state(self, d: mujoco.MjData, k: int) -> None:
+        """Start ``d`` at tick ``k`` on the kinematic layer: the joints at q_t, moving at
+        its central-difference rate, the fulcrums at rest, no warm start.  The servos pull
+        the arms from there onto the path the tick-after-tick simulation follows within
+        ~1.4 s (SEGMENT_OVERLAP_S)."""
+        q, rate = self.ctl.q_t, float(self.trajectory.rate_hz)
+        d.qpos[:] = 0.0
+        d.qvel[:] = 0.0
+        d.qacc_warmstart[:] = 0.0
+        d.time = k / rate
+        d.qpos[self.ctl.layer.qadr] = q[k]
+        d.qvel[self.ctl.layer.dadr] = (q[min(k + 1, len(q) - 1)] - q[max(k - 1, 0)]) * rate / 2.0
+        mujoco.mj_forward(self.m, d)
+
+    def _segment(self, a: int, e: int) -> "_Segment":
+        """Ticks a .. e-1 simulated on their own (from the initial pose at tick 0, else
+        from the kinematic state at ``a``), in a simulation copy of their own."""
+        sim = self._segment_sim()
+        d = mujoco.MjData(sim.m)
+        if a == 0:
+            d.qpos[sim.ctl.layer.qadr] = self.q0
+            mujoco.mj_forward(sim.m, d)
+        else:
+            sim._kinematic_state(d, a)
+        seg = _Segment(a)
+        self._simulate_into(sim, d, seg, a, e)
+        return seg
+
+    def _simulate_into(self, sim: "_Sim", d: mujoco.MjData, seg: "_Segment", a: int, e: int) -> None:
+        """Simulate ticks a .. e-1 into ``seg`` (``d`` at tick a, no contact open there):
+        what ``seg`` held from tick a on is replaced."""
+        seg.grow(self, e)
+        recorder = sim._recorder()
+        try:
+            seg.e = sim._loop(d, seg.rec, recorder, a, None, None, stop=e)
+        except PercscoreError as err:
+            raise _SegmentFailed(str(err)) from err
+        finally:
+            sim._restore_grip()
+        t_a = float(seg.rec.states[a - seg.a, 0])
+        seg.episodes = [ep for ep in seg.episodes if ep.t_seen < t_a] + recorder.finish()
+        seg.rec.frames.flush()
+
+    def _extend(self, seg: "_Segment", e: int) -> int:
+        """Simulate ``seg`` on to tick e: restarted from its last saved state with no
+        contact open (so that the restart is the same wherever the segment was run);
+        returns that restart tick."""
+        a = seg.e - 1
+        while a > seg.a and seg.rec.open_[a - seg.a]:
+            a -= 1
+        sim = self._segment_sim()
+        d = mujoco.MjData(sim.m)
+        mujoco.mj_setState(sim.m, d, seg.rec.states[a - seg.a], self.spec)
+        mujoco.mj_forward(sim.m, d)
+        self._simulate_into(sim, d, seg, a, e)
+        return a
+
+    def _run_segments(self, bounds: list[int], progress: ProgressFn | None) -> _Pass:
+        """The whole performance in segments (``bounds``: their first ticks, then K), each
+        simulated on its own — in forked worker processes where the platform has fork
+        (the loop's Python holds the GIL for ~40 % of a tick), else in threads — and
+        joined: segment i runs SEGMENT_OVERLAP_S past the start of segment i+1, which
+        began on the kinematic layer, and is taken up to the first tick where both states
+        agree within SPLICE_QPOS_TOL / SPLICE_QVEL_TOL with no contact open in either (the
+        rule by which a correction pass rejoins the pass it corrects); segment i+1 is
+        taken from there.  Should they not agree within the overlap, segment i is
+        simulated on, another overlap at a time.  The segments and the joins depend on
+        the score only, not on how or how many workers run them: the same bytes on any
+        machine."""
+        K, rate = self.K, float(self.trajectory.rate_hz)
+        ov = int(round(SEGMENT_OVERLAP_S * rate))
+        n = len(bounds) - 1
+        spans = [(bounds[i], K if i == n - 1 else min(K, bounds[i + 1] + ov)) for i in range(n)]
+        total = float(sum(e - a for a, e in spans))
+        jobs = max(1, min(self.settings.jobs or _available_cpus(), n))
+        done = [0.0]
+
+        def finished(seg: "_Segment") -> "_Segment":
+            done[0] += seg.e - seg.a
+            if progress is not None:
+                progress(min(1.0, done[0] / total))
+            return seg
+
+        if jobs == 1:
+            segments = (finished(self._segment(a, e)) for a, e in spans)
+            return self._join_segments(segments)
+        import multiprocessing
+
+        if "fork" in multiprocessing.get_all_start_methods():
+            key = id(self)
+            _FORKED[key] = self
+            try:
+                with multiprocessing.get_context("fork").Pool(jobs) as pool:
+                    results = pool.imap(_forked_segment, [(key, a, e) for a, e in spans])
+                    return self._join_segments(finished(_unwrap(r)) for r in results)
+            finally:
+                _FORKED.pop(key, None)
+        import concurrent.futures as cf
+
+        with cf.ThreadPoolExecutor(max_workers=jobs) as pool:
+            futures = [pool.submit(self._segment, a, e) for a, e in spans]
+            try:
+                return self._join_segments(finished(f.result()) for f in futures)
+            finally:
+                for f in futures:
+                    f.cancel()
+
+    def _join_segments(self, segments) -> _Pass:
+        """Stitch the segments (an iterator of :meth:`_segment` results, in order) into
+        one pass, releasing each as soon as it is taken."""
+        K, nq = self.K, self.m.nq
+        nqv = nq + self.m.nv
+        ov = int(round(SEGMENT_OVERLAP_S * float(self.trajectory.rate_hz)))
+        final = _Pass(states=np.zeros((K, self.nstate)), heads=np.zeros((K, 6)), near=np.zeros(K, dtype=bool),
+                      open_=np.zeros(K, dtype=bool), rewound=np.zeros(K, dtype=bool), episodes=[],
+                      frames=FrameRecorder(self.scene, self.T), commands=self.ctl.commands(), q0=self.q0)
+        episodes: list = []
+        simulated = 0
+        it = iter(segments)
+        cur = next(it)
+        simulated += cur.e - cur.a
+        k_from, t_from = 0, -math.inf
+        for nxt in it:
+            simulated += nxt.e - nxt.a
+            lo = nxt.a
+            while True:
+                kk = _first_agreement(cur, nxt, max(lo, nxt.a), min(cur.e, nxt.e), nq, nqv)
+                if kk is not None or cur.e >= nxt.e:
+                    break
+                # no agreement yet: the earlier segment is simulated on
+                e0 = cur.e
+                lo = self._extend(cur, min(nxt.e, cur.e + ov))
+                simulated += cur.e - e0
+            if kk is None:
+                continue   # the earlier segment went all the way through the later one
+            t_kk = float(cur.rec.states[kk - cur.a, 0])
+            self._take(final, episodes, cur, k_from, kk, t_from, t_kk)
+            k_from, t_from = kk, float(nxt.rec.states[kk - nxt.a, 0])
+            cur = nxt
+        if cur.e < K:   # the last segment was gone through by an earlier one that ends before K
+            e0 = cur.e
+            self._extend(cur, K)
+            simulated += cur.e - e0
+        self._take(final, episodes, cur, k_from, K, t_from, math.inf)
+        final.episodes = sorted(episodes, key=lambda e: (e.t0, e.hand, e.drum))
+        final.resimulated_ticks = simulated
+        return final
+
+    def _take(self, final: _Pass, episodes: list, seg: "_Segment", k0: int, k1: int, t0: float, t1: float) -> None:
+        """Ticks k0 .. k1-1 of ``seg`` into ``final``, with its contact episodes first
+        recorded between t0 and t1 (sim time); ``seg``'s arrays are released."""
+        r = seg.rec
+        a, b = k0 - seg.a, k1 - seg.a
+        final.states[k0:k1] = r.states[a:b]
+        final.heads[k0:k1] = r.heads[a:b]
+        final.near[k0:k1] = r.near[a:b]
+        final.open_[k0:k1] = r.open_[a:b]
+        final.rewound[k0:k1] = r.rewound[a:b]
+        n_pre = self.n_pre
+        final.frames.copy_range(r.frames, max(0, k0 - n_pre), min(self.T, k1 - n_pre))
+        episodes.extend(e for e in seg.episodes if t0 <= e.t_seen < t1)
+        seg.rec = None
+        seg.episodes = []
 
     def rerun(self, old: _Pass, progress: ProgressFn | None = None, copy_frames: bool = True) -> _Pass:
         """This simulation, given that ``old`` (a pass of the same score whose commands
@@ -467,10 +675,13 @@ class _Sim:
         return rec
 
     def _loop(self, d: mujoco.MjData, rec: _Pass, recorder: ContactRecorder, k_start: int,
-              splice: tuple | None, progress: ProgressFn | None, fresh: bool = False) -> int:
+              splice: tuple | None, progress: ProgressFn | None, fresh: bool = False,
+              stop: int | None = None) -> int:
         """Simulate from tick ``k_start`` (``d`` holds the state at its start) into
-        ``rec``; with ``splice`` = (old pass, changed ticks), stop at the first tick where
-        the state is back on the old pass's (returned); else run to the end (K)."""
+        ``rec`` (its per-tick arrays start at tick ``rec.base``); with ``splice`` = (old
+        pass, changed ticks), stop at the first tick where the state is back on the old
+        pass's (returned); else run to the end (K), or with ``stop`` up to that tick (its
+        state is then in ``d``; returned)."""
         # Everything read at every tick is bound to a local first: MuJoCo's arrays (views
         # that stay valid for ``d``'s life), its option and warning structs (live
         # wrappers), the methods called; a binding's attribute builds a new wrapper per
@@ -479,6 +690,10 @@ class _Sim:
         m, ctl, settings = self.m, self.ctl, self.settings
         K, n_pre, n_coarse, n_fine, dt_c, dt_f = self.K, self.n_pre, self.n_coarse, self.n_fine, self.dt_c, self.dt_f
         frames, states, heads, near_f, open_f, rewound = rec.frames, rec.states, rec.heads, rec.near, rec.open_, rec.rewound
+        base = rec.base
+        if base and splice is not None:
+            raise ValueError("a splice needs the whole pass's arrays")
+        end = K if stop is None else min(stop, K)
         heads_idx, drum_geoms, spec = np.asarray(self.heads_idx), self.drum_geoms, self.spec
         arm_dofs = ctl.layer.dadr
         max_speed = settings.max_joint_speed
@@ -507,7 +722,8 @@ class _Sim:
         closing_soon = _ClosingPairs(drum_geoms)
         restart = True
         try:
-            for kk in range(k_start, K):
+            for kk in range(k_start, end):
+                r = kk - base
                 if old is not None and not restart and not changed[kk]:
                     # back on the old pass's commands: splice once the state has re-converged
                     if not active and not old.open_[kk]:
@@ -521,23 +737,23 @@ class _Sim:
                 if restart and splice is not None and not fresh:
                     # the restart tick: its frame, head positions and near flag are the old
                     # pass's (the derived quantities of d are not part of the saved state)
-                    x_sim = heads[kk]
-                    near = bool(near_f[kk])
+                    x_sim = heads[r]
+                    near = bool(near_f[r])
                 else:
                     if k >= 0:
                         record(k, d)   # frame k: the state at t_k
                     if kk == K - 1:
                         break
-                    get_state(m, d, states[kk], spec)
-                    x_sim = heads[kk]
+                    get_state(m, d, states[r], spec)
+                    x_sim = heads[r]
                     take_heads(heads_idx, axis=0, out=x_sim.reshape(2, 3))
                     near = closing_soon(d) or bool(active)
-                    near_f[kk] = near
-                open_f[kk] = bool(active)
+                    near_f[r] = near
+                open_f[r] = bool(active)
                 apply(d, kk, x_sim)
                 grip(kk, force=restart)
                 restart = False
-                rewound[kk] = False
+                rewound[r] = False
                 if not near:
                     if timestep != dt_c:
                         opt.timestep = timestep = dt_c
@@ -553,8 +769,8 @@ class _Sim:
                         con = d.contact
                         on = drum_geoms[con.geom[:ncon]].any(axis=1) & (con.dist[:ncon] < 0)
                         if on.any():
-                            rewound[kk] = True
-                            set_state(m, d, states[kk], spec)
+                            rewound[r] = True
+                            set_state(m, d, states[r], spec)
                             near = True
                 if near:
                     if timestep != dt_f:
@@ -587,7 +803,7 @@ class _Sim:
             frames.flush()
             opt.disableflags = flags
         m.opt.timestep = dt_c
-        return K
+        return end
 
     def performance(self, rec: _Pass) -> tuple[Performance, SimStats]:
         """The Performance and SimStats of a pass record."""
@@ -609,6 +825,95 @@ class _Sim:
             impacts=tuple(impacts), missing=missing, **rec.frames.arrays(hand_rows),
             frame_rate_hz=float(trajectory.rate_hz), sim_timestep_s=self.dt_f,
         ), stats
+
+
+class _SegmentFailed(Exception):
+    """A segment of a segmented run became unstable (perhaps only in its warm-up from the
+    kinematic layer): the run is played tick after tick instead, which reports it if real."""
+
+
+def _available_cpus() -> int:
+    import os
+
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:   # not on Linux
+        return os.cpu_count() or 1
+
+
+def segment_bounds(K: int, rate_hz: float, segment_s: float) -> list[int]:
+    """The first ticks of a run's segments, then K: floor(duration / segment_s) segments
+    of equal length (one, [0, K], for a piece shorter than two segments or with
+    segment_s 0)."""
+    if segment_s <= 0:
+        return [0, K]
+    n = int((K / rate_hz) // segment_s)
+    if n < 2:
+        return [0, K]
+    return [int(round(i * K / n)) for i in range(n + 1)]
+
+
+def _first_agreement(cur: "_Segment", nxt: "_Segment", lo: int, hi: int, nq: int, nqv: int) -> int | None:
+    """The first tick in lo .. hi-1 where both segments' states agree within the splice
+    tolerances with no contact open in either (``_Sim._loop``'s splice rule), or None."""
+    if hi <= lo:
+        return None
+    a = cur.rec.states[lo - cur.a:hi - cur.a, 1:1 + nqv]
+    b = nxt.rec.states[lo - nxt.a:hi - nxt.a, 1:1 + nqv]
+    dif = np.abs(a - b)
+    ok = ((dif[:, :nq].max(axis=1) <= SPLICE_QPOS_TOL) & (dif[:, nq:].max(axis=1) <= SPLICE_QVEL_TOL)
+          & ~cur.rec.open_[lo - cur.a:hi - cur.a] & ~nxt.rec.open_[lo - nxt.a:hi - nxt.a])
+    hit = np.flatnonzero(ok)
+    return lo + int(hit[0]) if len(hit) else None
+
+
+class _Segment:
+    """One segment of a segmented run: ticks ``a`` .. ``e``-1 in ``rec`` (its rows from
+    tick a) and the contact episodes recorded in them — plain arrays and records, so that
+    a worker process can send it back."""
+
+    def __init__(self, a: int) -> None:
+        self.a = self.e = a
+        self.rec: _Pass | None = None
+        self.episodes: list = []
+
+    def grow(self, sim: "_Sim", e: int) -> None:
+        """Room for ticks up to e-1 (the rows recorded so far are kept)."""
+        L = e - self.a
+        f0 = max(0, self.a - sim.n_pre)
+        fn = max(0, min(sim.T, e - sim.n_pre) - f0)
+        old = self.rec
+        if old is not None and len(old.states) >= L:
+            return
+        rec = _Pass(states=np.zeros((L, sim.nstate)), heads=np.zeros((L, 6)), near=np.zeros(L, dtype=bool),
+                    open_=np.zeros(L, dtype=bool), rewound=np.zeros(L, dtype=bool), episodes=[],
+                    frames=FrameRecorder(sim.scene, sim.T, first=f0, count=fn), commands={}, q0=sim.q0,
+                    base=self.a)
+        if old is not None:
+            n = self.e - self.a
+            for name in ("states", "heads", "near", "open_", "rewound"):
+                getattr(rec, name)[:n] = getattr(old, name)[:n]
+            rec.frames.copy_range(old.frames, f0, max(f0, min(sim.T, self.e - sim.n_pre)))
+        self.rec = rec
+
+
+# Simulations whose segments forked worker processes are running (id -> _Sim): the
+# workers inherit it, so nothing but the span and the results cross the pipe.
+_FORKED: dict = {}
+
+
+def _forked_segment(job: tuple[int, int, int]):
+    key, a, e = job
+    try:
+        return _FORKED[key]._segment(a, e)
+    except _SegmentFailed as err:
+        return err
+
+
+def _unwrap(result):
+    if isinstance(result, Exception):
+        raise result
+    return result
 
 
 class _ClosingPairs:

@@ -58,6 +58,8 @@ CONTROLS = ("hybrid", "id")
 # hybrid and ID), so each segment runs SEGMENT_OVERLAP_S past the next one's start.
 SEGMENT_S = 15.0
 SEGMENT_OVERLAP_S = 2.0
+# "processes": forked workers where the platform forks, else threads; "threads": threads.
+SEGMENT_WORKERS = "processes"
 
 
 @dataclass(frozen=True)
@@ -526,7 +528,7 @@ class _Sim:
             return self._join_segments(segments)
         import multiprocessing
 
-        if "fork" in multiprocessing.get_all_start_methods():
+        if SEGMENT_WORKERS == "processes" and "fork" in multiprocessing.get_all_start_methods():
             key = id(self)
             _FORKED[key] = self
             try:

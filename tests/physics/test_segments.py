@@ -61,14 +61,20 @@ def test_segmented_run_is_the_tick_after_tick_run(exercise, sequential):
     _assert_same_performance(seq, perf)
 
 
-def test_threads_do_not_change_a_byte(exercise):
-    tl, traj = exercise
-    one, _ = _one_pass(tl, traj, segment_s=4.0, jobs=1)
-    two, _ = _one_pass(tl, traj, segment_s=4.0, jobs=3)
-    for name in ("tip", "wrist", "elbow", "geom_pos", "geom_mat"):
+def _assert_same_bytes(one, two):
+    for name in ("tip", "wrist", "elbow", "geom_pos", "geom_mat", "rest_pos", "rest_mat"):
         assert np.array_equal(getattr(one, name), getattr(two, name)), name
     assert [i.time_s for i in one.impacts] == [i.time_s for i in two.impacts]
     assert all(np.array_equal(x.force_n, y.force_n) for x, y in zip(one.impacts, two.impacts))
+
+
+def test_workers_do_not_change_a_byte(exercise, monkeypatch):
+    """One worker (in process), three forked worker processes, two threads: the same."""
+    tl, traj = exercise
+    one, _ = _one_pass(tl, traj, segment_s=4.0, jobs=1)
+    _assert_same_bytes(one, _one_pass(tl, traj, segment_s=4.0, jobs=3)[0])
+    monkeypatch.setattr(S, "SEGMENT_WORKERS", "threads")
+    _assert_same_bytes(one, _one_pass(tl, traj, segment_s=4.0, jobs=2)[0])
 
 
 def test_segments_that_do_not_agree_within_the_overlap_are_followed_further(exercise, sequential, monkeypatch):

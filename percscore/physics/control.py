@@ -283,13 +283,16 @@ def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str,
         decay = max(decay, 2.0 * abs(A))   # keeps t + a(t) increasing
         tc = ti - early
         t0, t1, t2 = tc - rise / 2, tc + rise / 2, tc + rise / 2 + decay
-        up = (t >= t0) & (t < t1)
-        s = (t[up] - t0) / rise
-        a[up] += A * (3 * s**2 - 2 * s**3)
-        da[up] += A * (6 * s - 6 * s**2) / rise
-        down = (t >= t1) & (t < t2)
-        a[down] += A * (1 - (t[down] - t1) / decay)
-        da[down] += -A / decay
+        # only the ticks in [t0, t2) change (t rises): found by bisection
+        sl = slice(int(np.searchsorted(t, t0)), int(np.searchsorted(t, t2)))
+        tw, aw, daw = t[sl], a[sl], da[sl]
+        up = (tw >= t0) & (tw < t1)
+        s = (tw[up] - t0) / rise
+        aw[up] += A * (3 * s**2 - 2 * s**3)
+        daw[up] += A * (6 * s - 6 * s**2) / rise
+        down = (tw >= t1) & (tw < t2)
+        aw[down] += A * (1 - (tw[down] - t1) / decay)
+        daw[down] += -A / decay
     return a, da
 
 
@@ -376,20 +379,30 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                 for c in range(2):
                     sh = np.array([-shifts.get(int(k), (0.0, 0.0))[c] for k in imp_strokes])
                     p[:, c] += np.interp(tq if warp else traj.t, imps, sh)
+            # tq rises (the advances change slower than time): each dip's ticks are found by
+            # bisection and only they are computed, the same numbers as over all T ticks
+            rising = bool(np.all(np.diff(tq) > 0))
             for ti, stroke in zip(imps, imp_strokes):
                 # Slow, small strokes (soft tuplets, German rests) get a dip whatever the grip:
                 # their servo lag would leave them grazing the head.
-                k0 = int(np.clip(round((ti - SLOW_PROBE_S) * traj.rate_hz), 0, T - 1))
+                k0 = min(max(round((ti - SLOW_PROBE_S) * traj.rate_hz), 0), T - 1)
                 v_down = max(0.0, -float(traj.vel[row, k0, 2]))
-                dip_k = max(dip, SLOW_DIP_M[timeline.grip] * float(np.clip(1.0 - v_down / SLOW_SPEED_MPS, 0.0, 1.0)))
+                dip_k = max(dip, SLOW_DIP_M[timeline.grip] * min(max(1.0 - v_down / SLOW_SPEED_MPS, 0.0), 1.0))
                 dip_k += extra_dip.get(int(stroke), 0.0)
                 # cos² bump, slow in (IMPACT_DIP_HALF_WIDTH_S) and quick out (..._RELEASE_S):
                 # once the felt has hit, the arm must not press on and strike twice.
-                w = np.where(tq < ti, IMPACT_DIP_HALF_WIDTH_S, IMPACT_DIP_RELEASE_S)
-                u = (tq - ti) / w
+                if rising:
+                    sl = slice(max(0, int(np.searchsorted(tq, ti - IMPACT_DIP_HALF_WIDTH_S)) - 1),
+                               min(T, int(np.searchsorted(tq, ti + IMPACT_DIP_RELEASE_S)) + 1))
+                else:
+                    sl = slice(0, T)
+                tw = tq[sl]
+                w = np.where(tw < ti, IMPACT_DIP_HALF_WIDTH_S, IMPACT_DIP_RELEASE_S)
+                u = (tw - ti) / w
                 on = np.abs(u) < 1
-                p[on, 2] -= dip_k * np.cos(0.5 * math.pi * u[on]) ** 2
-                pv[on, 2] += rate[on] * dip_k * 0.5 * math.pi / w[on] * np.sin(math.pi * u[on])
+                ps, pvs = p[sl], pv[sl]
+                ps[on, 2] -= dip_k * np.cos(0.5 * math.pi * u[on]) ** 2
+                pvs[on, 2] += rate[sl][on] * dip_k * 0.5 * math.pi / w[on] * np.sin(math.pi * u[on])
             x[:, col], v[:, col] = p, pv
         out.append((x, v))
     # No Cartesian feedback around an impact: there the membrane, not the controller,
@@ -404,13 +417,21 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
         row = traj.hands.index(h)
         imps = np.sort(traj.impact_t[traj.impact_hand == row])
         waits = _waits(imps, timeline.grip, _arrival_speeds(traj, row, imps))
+        t = traj.t
+        # each impact's windows by bisection (t rises); outside them the terms leave the
+        # arrays as they are (the feedback's ramp is 1 there), so the same numbers as
+        # computing over all T ticks
+        reach = max(FEEDBACK_OFF_BEFORE_S, FEEDBACK_OFF_AFTER_S) + FEEDBACK_RAMP_S
+        reach = max(reach, GRIP_RELAX_BEFORE_S, GRIP_RELAX_AFTER_S, FF_OFF_BEFORE_S, FF_OFF_AFTER_S) + 2 * dt
         for ti, wait in zip(imps, waits):
+            sl = slice(int(np.searchsorted(t, ti - reach)), int(np.searchsorted(t, ti + reach)))
+            tw = t[sl]
             lo, hi = ti - FEEDBACK_OFF_BEFORE_S, ti + FEEDBACK_OFF_AFTER_S
-            dist = np.maximum(lo - traj.t, traj.t - hi)   # < 0 inside the window
-            fb[:, col] = np.minimum(fb[:, col], np.clip(dist / FEEDBACK_RAMP_S, 0.0, 1.0))
-            relax[:, col] |= (traj.t >= ti - GRIP_RELAX_BEFORE_S) & (traj.t <= ti + GRIP_RELAX_AFTER_S)
+            dist = np.maximum(lo - tw, tw - hi)   # < 0 inside the window
+            fb[sl, col] = np.minimum(fb[sl, col], np.clip(dist / FEEDBACK_RAMP_S, 0.0, 1.0))
+            relax[sl, col] |= (tw >= ti - GRIP_RELAX_BEFORE_S) & (tw <= ti + GRIP_RELAX_AFTER_S)
             if wait:
-                ffw[(traj.t >= ti - FF_OFF_BEFORE_S) & (traj.t <= ti + FF_OFF_AFTER_S), col] = 0.0
+                ffw[sl, col][(tw >= ti - FF_OFF_BEFORE_S) & (tw <= ti + FF_OFF_AFTER_S)] = 0.0
     ticks = np.unique(np.clip(np.round((np.asarray(traj.impact_t) - adv) * traj.rate_hz).astype(int), 0, T - 1))
     return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt, feedback=fb, relax=relax,
                    impact_ticks=ticks, ff=ffw, thesis_rate=thesis)

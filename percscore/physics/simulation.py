@@ -423,6 +423,68 @@ class _Sim:
         rec.resimulated_ticks = K
         return rec
 
+    def _rerun_forked(self, old: _Pass, rec: _Pass, changed: np.ndarray,
+                      progress: ProgressFn | None) -> list | None:
+        """:meth:`rerun`'s windows simulated side by side in forked worker processes, or
+        None where that is not worth it (one window, one CPU) or not possible (no fork).
+
+        A window starts at each maximal run of changed ticks (moved back while ``old``
+        had a contact open) and runs as in :meth:`rerun`, from ``old``'s state there to
+        where it rejoins ``old``; one that starts before the window before it has
+        rejoined was gone through by that window (which can only rejoin on an unchanged
+        tick, after the whole run) and is dropped.  So the windows kept are those the
+        tick-after-tick rerun simulates, from the same states: the same numbers.  Each
+        worker writes into its own copy-on-write view of the pass; the windows' ticks are
+        copied into ``rec`` here.  Returns [(start, end, episodes)] of the windows kept."""
+        import multiprocessing
+
+        K = self.K
+        c = changed[:K - 1]
+        starts = np.flatnonzero(c & ~np.r_[False, c[:-1]])
+        jobs = self.settings.jobs or _available_cpus()
+        if len(starts) < 2 or jobs < 2 or SEGMENT_WORKERS != "processes" \
+                or "fork" not in multiprocessing.get_all_start_methods():
+            return None
+        cand = []
+        for a in starts:
+            a = int(a)
+            while a > 0 and old.open_[a]:
+                a -= 1
+            cand.append(a)
+        key = id(self)
+        _FORKED[key] = (self, old, rec, changed)
+        kept = []
+        done = 0
+        try:
+            with multiprocessing.get_context("fork").Pool(min(jobs, len(cand))) as pool:
+                end_prev = 0
+                for a, res in zip(cand, pool.imap(_forked_window, [(key, a) for a in cand])):
+                    done += 1
+                    if progress is not None:
+                        progress(done / len(cand))
+                    res = _unwrap(res)
+                    if a < end_prev:
+                        continue   # gone through by the window before
+                    end, payload, eps = res
+                    _apply_window(rec, payload, a, end, self.n_pre, self.T)
+                    kept.append((a, end, eps))
+                    end_prev = end
+        finally:
+            _FORKED.pop(key, None)
+        return kept
+
+    def _window(self, old: _Pass, rec: _Pass, changed: np.ndarray, a: int):
+        """One window of :meth:`rerun` (in a forked worker): (end, its ticks, episodes)."""
+        m = self.m
+        d = mujoco.MjData(m)
+        mujoco.mj_setState(m, d, old.states[a], self.spec)
+        recorder = self._recorder()
+        try:
+            end = self._loop(d, rec, recorder, a, (old, changed), None, False)
+        finally:
+            self._restore_grip()
+        return end, _window_payload(rec, a, end, self.n_pre, self.T), recorder.finish()
+
     # --- segments -------------------------------------------------------------------
     def _segment_sim(self) -> "_Sim":
         """A shallow copy of this simulation that can run beside it in another thread:
@@ -640,6 +702,19 @@ class _Sim:
         kk = 0
         total = 0
         K = self.K
+        if not fresh:
+            forked = self._rerun_forked(old, rec, changed, progress)
+            if forked is not None:
+                for a, end, eps in forked:
+                    t_a = float(old_states[a, 0])
+                    t_end = float(old_states[end, 0]) if end < K else math.inf
+                    episodes = [e for e in episodes if e.t_seen < t_a or e.t_seen >= t_end] + eps
+                    windows.append((a, end))
+                    total += end - a
+                rec.episodes = sorted(episodes, key=lambda e: (e.t0, e.hand, e.drum))
+                rec.resimulated_ticks = total
+                rec.windows = tuple(windows)
+                return rec
         while True:
             nxt = np.flatnonzero(changed[kk:K - 1])
             if not len(nxt):
@@ -910,6 +985,43 @@ def _forked_segment(job: tuple[int, int, int]):
         return _FORKED[key]._segment(a, e)
     except _SegmentFailed as err:
         return err
+
+
+def _forked_window(job: tuple[int, int]):
+    key, a = job
+    sim, old, rec, changed = _FORKED[key]
+    try:
+        return sim._window(old, rec, changed, a)
+    except PercscoreError as err:
+        return err
+
+
+def _window_payload(rec: _Pass, a: int, end: int, n_pre: int, T: int) -> dict:
+    """Ticks a .. end-1 of a pass (and their frames): what a worker sends back."""
+    # frames a-n_pre .. end-n_pre-1 (the loop records frame kk - n_pre at tick kk; at the
+    # restart tick it keeps the old pass's, the same numbers)
+    f0 = max(0, a - n_pre)
+    f1 = max(f0, min(T, end - n_pre))
+    fr = rec.frames
+    fr.flush()
+    return dict(states=rec.states[a:end].copy(), heads=rec.heads[a:end].copy(), near=rec.near[a:end].copy(),
+                open_=rec.open_[a:end].copy(), rewound=rec.rewound[a:end].copy(), f0=f0,
+                geom_pos=fr.geom_pos[f0:f1].copy(), geom_mat=fr.geom_mat[f0:f1].copy(),
+                tip=fr.tip[:, f0:f1].copy(), wrist=fr.wrist[:, f0:f1].copy(), elbow=fr.elbow[:, f0:f1].copy())
+
+
+def _apply_window(rec: _Pass, p: dict, a: int, end: int, n_pre: int, T: int) -> None:
+    for name in ("states", "heads", "near", "open_", "rewound"):
+        getattr(rec, name)[a:end] = p[name]
+    fr = rec.frames
+    fr.flush()
+    f0 = p["f0"]
+    f1 = f0 + len(p["geom_pos"])
+    fr.geom_pos[f0:f1] = p["geom_pos"]
+    fr.geom_mat[f0:f1] = p["geom_mat"]
+    fr.tip[:, f0:f1] = p["tip"]
+    fr.wrist[:, f0:f1] = p["wrist"]
+    fr.elbow[:, f0:f1] = p["elbow"]
 
 
 def _unwrap(result):

@@ -112,3 +112,29 @@ def test_timing_correction_after_a_segmented_first_pass(exercise):
     b, sb = S.run_simulation(tl, traj, settings=S.SimSettings(segment_s=4.0))
     assert sa.passes == sb.passes
     _assert_same_performance(a, b, tol_s=1e-6, tol_m=1e-5)
+
+
+def test_correction_windows_side_by_side_are_the_windows_one_after_another(monkeypatch):
+    """A correction pass re-simulates its windows in forked workers where it can
+    (_Sim._rerun_forked): the same bytes as simulating them one after another
+    (location-study: its center strokes take a second pass)."""
+    from pathlib import Path
+
+    tl = pipeline.compile_file(Path(__file__).parents[2] / "examples" / "location-study.pscore")
+    _, traj = pipeline.plan(tl)
+    kept = []
+    real = S._Sim._rerun_forked
+
+    def spy(self, *a, **k):
+        r = real(self, *a, **k)
+        kept.append(r)
+        return r
+
+    monkeypatch.setattr(S._Sim, "_rerun_forked", spy)
+    one, s1 = S.run_simulation(tl, traj, settings=S.SimSettings(segment_s=0, jobs=1))
+    assert all(r is None for r in kept)   # one worker: one window after another
+    kept.clear()
+    two, s2 = S.run_simulation(tl, traj, settings=S.SimSettings(segment_s=0, jobs=2))
+    assert s1.passes == s2.passes >= 2
+    assert any(r is not None and len(r) >= 2 for r in kept)   # windows were forked
+    _assert_same_bytes(one, two)

@@ -22,10 +22,13 @@ T = TypeVar("T")
 @dataclass(frozen=True)
 class Timing:
     """Best, median and first wall time (s) over ``repeats`` runs, the CPU time (s, all
-    threads of this process, ``time.process_time``) of the best run, and the last result.
+    threads of this process, ``time.process_time``, plus the worker processes it started
+    and waited for during the run, e.g. the physics stage's segments) of the best run, and
+    the last result.
 
     On a shared machine the wall time includes waiting for a core; the CPU time does not
-    (but it adds up threads: a run using two cores fully shows twice its wall time)."""
+    (but it adds up threads and workers: a run using two cores fully shows twice its wall
+    time)."""
 
     best_s: float
     median_s: float
@@ -40,14 +43,20 @@ def timed(fn: Callable[[], T], *, repeats: int = 1) -> Timing:
     runs: list[tuple[float, float]] = []
     result = None
     for _ in range(max(1, repeats)):
-        c = time.process_time()
+        c = time.process_time() + _children_cpu_s()
         t = time.perf_counter()
         result = fn()
-        runs.append((time.perf_counter() - t, time.process_time() - c))
+        runs.append((time.perf_counter() - t, time.process_time() + _children_cpu_s() - c))
     first = runs[0][0]
     runs.sort()
     return Timing(best_s=runs[0][0], median_s=runs[len(runs) // 2][0], repeats=len(runs), result=result,
                   first_s=first, cpu_s=runs[0][1])
+
+
+def _children_cpu_s() -> float:
+    """User + system CPU seconds of this process's finished (waited-for) children."""
+    t = os.times()
+    return t.children_user + t.children_system
 
 
 def peak_rss_mb() -> float:

@@ -42,7 +42,7 @@ def simulate_exercise(text: str) -> tuple[Performance, dict]:
     from percscore import pipeline
     from percscore import dsl
 
-    from percscore.physics.simulation import SimSettings, run_simulation
+    from percscore.physics.simulation import SimSettings, _available_cpus, run_simulation, segment_bounds
 
     timeline = dsl.compile_text(text, "bench-exercise.pscore")
     tm_plan = timed(lambda: pipeline.plan(timeline))
@@ -61,7 +61,10 @@ def simulate_exercise(text: str) -> tuple[Performance, dict]:
                   "physics_impacts": len(perf.impacts), "physics_strokes": len(timeline.strokes),
                   "physics_timestep_s": perf.sim_timestep_s,
                   "physics_ticks": stats.ticks, "physics_fine_ticks": stats.fine_ticks,
-                  "physics_passes": stats.passes, "physics_resimulated_ticks": stats.resimulated_ticks}
+                  "physics_passes": stats.passes, "physics_resimulated_ticks": stats.resimulated_ticks,
+                  # segments simulated side by side, by this many worker processes (or threads)
+                  "physics_segments": len(segment_bounds(stats.ticks + 1, trajectory.rate_hz, SimSettings().segment_s)) - 1,
+                  "physics_workers": _available_cpus()}
 
 
 def bench_bare_physics(perf: Performance, *, block_steps: int = 1000) -> dict:

@@ -53,11 +53,14 @@ class Sizes:
     video_s: float
     sound_s: float
     end_to_end_s: float
-    # 20 s and 60 s: at 10 s and 30 s the video stage's line rose by 23 MiB over 20 s,
-    # mostly the allocator's noise, and extrapolated to 1 098 MiB where a real 600 s
-    # render peaked at 818 MiB; from 20 s and 60 s it gave 847 MiB (13 Dec, session 4)
-    memory_short_s: float = 20.0
-    memory_long_s: float = 60.0
+    # 30 s and 90 s: both long enough for the physics stage to run in segments, as a
+    # 10-minute piece does (a 20 s render runs tick after tick, so 20 s / 60 s mixed the
+    # two and extrapolated the physics stage to 1 188 MiB where a real 600 s render peaked
+    # at 757; all stages together: 30 s / 90 s 868 MiB against the real 843, 30 s / 60 s
+    # 1 029: the video stage's slope over short spans is mostly the allocator's noise, as
+    # 10 s / 30 s gave 1 098 against 818 in session 4) (13 Dec, session 5)
+    memory_short_s: float = 30.0
+    memory_long_s: float = 90.0
     width: int = 1280
     height: int = 720
     fps: int = 30

@@ -13,7 +13,7 @@ this process's own peak and ``tree_peak_mb``, the most it and its live worker pr
 (other stages, caches) is in the figure.  :func:`probe` runs it.
 
 The second (also with no SECONDS) runs only the memory part of ``percscore bench``: two
-such probes (20 s and 60 s unless given) and the 10-minute extrapolation, printed as one JSON line with the
+such probes (30 s and 90 s unless given) and the 10-minute extrapolation, printed as one JSON line with the
 same keys as the bench's ``memory_*`` figures.
 """
 

@@ -49,7 +49,9 @@ def simulate_exercise(text: str) -> tuple[Performance, dict]:
     _, trajectory = tm_plan.result
     # run_simulation is what pipeline.simulate runs (its first result); the stats say how
     # many task ticks ran fine and how many the timing correction's passes re-simulated
-    tm = timed(lambda: run_simulation(timeline, trajectory))
+    # best of two: on a shared machine noise only ever slows a run down (the default
+    # simulate of the 60 s exercise takes ~6 s; one repeat more keeps the bench short)
+    tm = timed(lambda: run_simulation(timeline, trajectory), repeats=2)
     perf, stats = tm.result
     sim_s = float(perf.t[-1] - perf.t[0])
     # the same exercise in one pass (no timing correction): what the correction passes cost

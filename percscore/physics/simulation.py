@@ -456,7 +456,7 @@ class _Sim:
         kept = []
         done = 0
         try:
-            with multiprocessing.get_context("fork").Pool(min(jobs, len(cand))) as pool:
+            with multiprocessing.get_context("fork").Pool(min(jobs, len(cand)), initializer=_worker_init) as pool:
                 end_prev = 0
                 for a, res in zip(cand, pool.imap(_forked_window, [(key, a) for a in cand])):
                     done += 1
@@ -594,7 +594,7 @@ class _Sim:
             key = id(self)
             _FORKED[key] = self
             try:
-                with multiprocessing.get_context("fork").Pool(jobs) as pool:
+                with multiprocessing.get_context("fork").Pool(jobs, initializer=_worker_init) as pool:
                     results = pool.imap(_forked_segment, [(key, a, e) for a, e in spans])
                     return self._join_segments(finished(_unwrap(r)) for r in results)
             finally:
@@ -985,6 +985,14 @@ def _forked_segment(job: tuple[int, int, int]):
         return _FORKED[key]._segment(a, e)
     except _SegmentFailed as err:
         return err
+
+
+def _worker_init() -> None:
+    """A forked worker leaves Ctrl-C to its parent, which stops the pool (and with it the
+    workers) and reports the interruption once, without a traceback per worker."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _forked_window(job: tuple[int, int]):

@@ -138,3 +138,27 @@ def test_correction_windows_side_by_side_are_the_windows_one_after_another(monke
     assert s1.passes == s2.passes >= 2
     assert any(r is not None and len(r) >= 2 for r in kept)   # windows were forked
     _assert_same_bytes(one, two)
+
+
+def test_a_segment_that_goes_unstable_sends_the_pass_back_to_tick_after_tick(exercise, sequential, monkeypatch):
+    """A segment whose warm-up from the kinematic layer fails (here: made to) does not
+    fail the run: the pass is simulated tick after tick instead, the same bytes."""
+    tl, traj = exercise
+    real = S._Sim._segment
+
+    def flaky(self, a, e):
+        if a > 0:
+            raise S._SegmentFailed("made to fail")
+        return real(self, a, e)
+
+    monkeypatch.setattr(S._Sim, "_segment", flaky)
+    perf, stats = _one_pass(tl, traj, segment_s=4.0)
+    assert stats.resimulated_ticks == sequential[1].resimulated_ticks   # one sequential pass
+    _assert_same_bytes(sequential[0], perf)
+
+
+def test_segmented_run_of_the_id_baseline(exercise):
+    tl, traj = exercise
+    seq, _ = S.run_simulation(tl, traj, control="id", settings=S.SimSettings(correct_timing=False, segment_s=0))
+    seg, _ = S.run_simulation(tl, traj, control="id", settings=S.SimSettings(correct_timing=False, segment_s=4.0))
+    _assert_same_performance(seq, seg)

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import copy
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import mujoco
@@ -346,6 +347,27 @@ class _Pass:
     windows: tuple = ()   # (first, end) ticks re-simulated by rerun
     base: int = 0         # the tick of row 0 of the per-tick arrays (a segment's first tick)
 
+    @classmethod
+    def empty(cls, n: int, nstate: int, frames: FrameRecorder, *, commands: dict, q0: np.ndarray,
+              base: int = 0) -> "_Pass":
+        """A record of ``n`` ticks from tick ``base``, all zero, its frames in ``frames``."""
+        return cls(states=np.zeros((n, nstate)), heads=np.zeros((n, 6)), near=np.zeros(n, dtype=bool),
+                   open_=np.zeros(n, dtype=bool), rewound=np.zeros(n, dtype=bool), episodes=[],
+                   frames=frames, commands=commands, q0=q0, base=base)
+
+
+# _Pass's per-tick arrays (what _copy_ticks copies besides the frames)
+_TICK_ARRAYS = ("states", "heads", "near", "open_", "rewound")
+
+
+def _copy_ticks(dst: _Pass, src: _Pass, k0: int, k1: int, n_pre: int, T: int) -> None:
+    """Ticks k0 .. k1-1 of ``src`` into ``dst`` (each indexed from its own base), with
+    their frames (frame k - n_pre of T at tick k)."""
+    for name in _TICK_ARRAYS:
+        getattr(dst, name)[k0 - dst.base:k1 - dst.base] = getattr(src, name)[k0 - src.base:k1 - src.base]
+    f0 = max(0, k0 - n_pre)
+    dst.frames.copy_range(src.frames, f0, max(f0, min(T, k1 - n_pre)))
+
 
 class _Sim:
     """The scene, controller and loop of one simulation of ``trajectory``; :meth:`run`
@@ -411,9 +433,7 @@ class _Sim:
         d.qpos[self.ctl.layer.qadr] = self.q0
         mujoco.mj_forward(m, d)
         K = self.K
-        rec = _Pass(states=np.zeros((K, self.nstate)), heads=np.zeros((K, 6)), near=np.zeros(K, dtype=bool),
-                    open_=np.zeros(K, dtype=bool), rewound=np.zeros(K, dtype=bool), episodes=[],
-                    frames=FrameRecorder(self.scene, self.T), commands=self.ctl.commands(), q0=self.q0)
+        rec = _Pass.empty(K, self.nstate, FrameRecorder(self.scene, self.T), commands=self.ctl.commands(), q0=self.q0)
         recorder = self._recorder()
         try:
             self._loop(d, rec, recorder, 0, None, progress)
@@ -436,14 +456,11 @@ class _Sim:
         tick-after-tick rerun simulates, from the same states: the same numbers.  Each
         worker writes into its own copy-on-write view of the pass; the windows' ticks are
         copied into ``rec`` here.  Returns [(start, end, episodes)] of the windows kept."""
-        import multiprocessing
-
         K = self.K
         c = changed[:K - 1]
         starts = np.flatnonzero(c & ~np.r_[False, c[:-1]])
         jobs = self.settings.jobs or _available_cpus()
-        if len(starts) < 2 or jobs < 2 or SEGMENT_WORKERS != "processes" \
-                or "fork" not in multiprocessing.get_all_start_methods():
+        if len(starts) < 2 or jobs < 2 or not _can_fork():
             return None
         cand = []
         for a in starts:
@@ -451,26 +468,19 @@ class _Sim:
             while a > 0 and old.open_[a]:
                 a -= 1
             cand.append(a)
-        key = id(self)
-        _FORKED[key] = (self, old, rec, changed)
         kept = []
-        done = 0
-        try:
-            with multiprocessing.get_context("fork").Pool(min(jobs, len(cand)), initializer=_worker_init) as pool:
-                end_prev = 0
-                for a, res in zip(cand, pool.imap(_forked_window, [(key, a) for a in cand])):
-                    done += 1
-                    if progress is not None:
-                        progress(done / len(cand))
-                    res = _unwrap(res)
-                    if a < end_prev:
-                        continue   # gone through by the window before
-                    end, payload, eps = res
-                    _apply_window(rec, payload, a, end, self.n_pre, self.T)
-                    kept.append((a, end, eps))
-                    end_prev = end
-        finally:
-            _FORKED.pop(key, None)
+        end_prev = 0
+        with _fork_pool((self, old, rec, changed), min(jobs, len(cand))) as (pool, key):
+            for done, (a, res) in enumerate(zip(cand, pool.imap(_forked_window, [(key, a) for a in cand])), 1):
+                if progress is not None:
+                    progress(done / len(cand))
+                res = _unwrap(res)
+                if a < end_prev:
+                    continue   # gone through by the window before
+                end, part, eps = res
+                _copy_ticks(rec, part, a, end, self.n_pre, self.T)
+                kept.append((a, end, eps))
+                end_prev = end
         return kept
 
     def _window(self, old: _Pass, rec: _Pass, changed: np.ndarray, a: int):
@@ -483,7 +493,13 @@ class _Sim:
             end = self._loop(d, rec, recorder, a, (old, changed), None, False)
         finally:
             self._restore_grip()
-        return end, _window_payload(rec, a, end, self.n_pre, self.T), recorder.finish()
+        # ticks a .. end-1 with their frames: what the worker sends back (at the restart
+        # tick the loop keeps the old pass's state and frame: the same numbers)
+        f0 = max(0, a - self.n_pre)
+        frames = FrameRecorder(self.scene, self.T, first=f0, count=max(0, min(self.T, end - self.n_pre) - f0))
+        part = _Pass.empty(end - a, self.nstate, frames, commands={}, q0=self.q0, base=a)
+        _copy_ticks(part, rec, a, end, self.n_pre, self.T)
+        return end, part, recorder.finish()
 
     # --- segments -------------------------------------------------------------------
     def _segment_sim(self) -> "_Sim":
@@ -588,17 +604,10 @@ class _Sim:
         if jobs == 1:
             segments = (finished(self._segment(a, e)) for a, e in spans)
             return self._join_segments(segments)
-        import multiprocessing
-
-        if SEGMENT_WORKERS == "processes" and "fork" in multiprocessing.get_all_start_methods():
-            key = id(self)
-            _FORKED[key] = self
-            try:
-                with multiprocessing.get_context("fork").Pool(jobs, initializer=_worker_init) as pool:
-                    results = pool.imap(_forked_segment, [(key, a, e) for a, e in spans])
-                    return self._join_segments(finished(_unwrap(r)) for r in results)
-            finally:
-                _FORKED.pop(key, None)
+        if _can_fork():
+            with _fork_pool(self, jobs) as (pool, key):
+                results = pool.imap(_forked_segment, [(key, a, e) for a, e in spans])
+                return self._join_segments(finished(_unwrap(r)) for r in results)
         import concurrent.futures as cf
 
         with cf.ThreadPoolExecutor(max_workers=jobs) as pool:
@@ -615,9 +624,8 @@ class _Sim:
         K, nq = self.K, self.m.nq
         nqv = nq + self.m.nv
         ov = int(round(SEGMENT_OVERLAP_S * float(self.trajectory.rate_hz)))
-        final = _Pass(states=np.zeros((K, self.nstate)), heads=np.zeros((K, 6)), near=np.zeros(K, dtype=bool),
-                      open_=np.zeros(K, dtype=bool), rewound=np.zeros(K, dtype=bool), episodes=[],
-                      frames=FrameRecorder(self.scene, self.T), commands=self.ctl.commands(), q0=self.q0)
+        final = _Pass.empty(K, self.nstate, FrameRecorder(self.scene, self.T), commands=self.ctl.commands(),
+                            q0=self.q0)
         episodes: list = []
         simulated = 0
         it = iter(segments)
@@ -653,15 +661,7 @@ class _Sim:
     def _take(self, final: _Pass, episodes: list, seg: "_Segment", k0: int, k1: int, t0: float, t1: float) -> None:
         """Ticks k0 .. k1-1 of ``seg`` into ``final``, with its contact episodes first
         recorded between t0 and t1 (sim time); ``seg``'s arrays are released."""
-        r = seg.rec
-        a, b = k0 - seg.a, k1 - seg.a
-        final.states[k0:k1] = r.states[a:b]
-        final.heads[k0:k1] = r.heads[a:b]
-        final.near[k0:k1] = r.near[a:b]
-        final.open_[k0:k1] = r.open_[a:b]
-        final.rewound[k0:k1] = r.rewound[a:b]
-        n_pre = self.n_pre
-        final.frames.copy_range(r.frames, max(0, k0 - n_pre), min(self.T, k1 - n_pre))
+        _copy_ticks(final, seg.rec, k0, k1, self.n_pre, self.T)
         episodes.extend(e for e in seg.episodes if t0 <= e.t_seen < t1)
         seg.rec = None
         seg.episodes = []
@@ -695,26 +695,31 @@ class _Sim:
         old_states = old.states
         # a different initial pose (the first target moved): the first window starts fresh
         fresh = not np.array_equal(self.q0, old.q0)
-        m = self.m
-        d = mujoco.MjData(m)
-        episodes = list(old.episodes)
-        windows = []
-        kk = 0
-        total = 0
         K = self.K
-        if not fresh:
-            forked = self._rerun_forked(old, rec, changed, progress)
-            if forked is not None:
-                for a, end, eps in forked:
-                    t_a = float(old_states[a, 0])
-                    t_end = float(old_states[end, 0]) if end < K else math.inf
-                    episodes = [e for e in episodes if e.t_seen < t_a or e.t_seen >= t_end] + eps
-                    windows.append((a, end))
-                    total += end - a
-                rec.episodes = sorted(episodes, key=lambda e: (e.t0, e.hand, e.drum))
-                rec.resimulated_ticks = total
-                rec.windows = tuple(windows)
-                return rec
+        done = None if fresh else self._rerun_forked(old, rec, changed, progress)
+        if done is None:
+            done = self._rerun_windows(old, rec, changed, progress, fresh)
+        # each window's episodes replace those the old pass first recorded in it (by the
+        # step that recorded them: an onset is back-dated into the step before); a window's
+        # first and splice ticks still hold old's states (the loop writes neither a
+        # restart tick's nor a splice tick's, and the windows do not overlap)
+        episodes = list(old.episodes)
+        for a, end, eps in done:
+            t_a = float(old_states[a, 0])
+            t_end = float(old_states[end, 0]) if end < K else math.inf
+            episodes = [e for e in episodes if e.t_seen < t_a or e.t_seen >= t_end] + eps
+        rec.episodes = sorted(episodes, key=lambda e: (e.t0, e.hand, e.drum))
+        rec.resimulated_ticks = sum(end - a for a, end, _ in done)
+        rec.windows = tuple((a, end) for a, end, _ in done)
+        return rec
+
+    def _rerun_windows(self, old: _Pass, rec: _Pass, changed: np.ndarray, progress: ProgressFn | None,
+                       fresh: bool) -> list:
+        """:meth:`rerun`'s windows one after another: [(start, end, episodes)]."""
+        m, K = self.m, self.K
+        d = mujoco.MjData(m)
+        done = []
+        kk = 0
         while True:
             nxt = np.flatnonzero(changed[kk:K - 1])
             if not len(nxt):
@@ -727,29 +732,18 @@ class _Sim:
                 d.qpos[self.ctl.layer.qadr] = self.q0
                 mujoco.mj_forward(m, d)
             else:
-                mujoco.mj_setState(m, d, old_states[a], self.spec)
-            t_a = float(old_states[a, 0])
+                mujoco.mj_setState(m, d, old.states[a], self.spec)
             recorder = self._recorder()
             try:
                 end = self._loop(d, rec, recorder, a, (old, changed), progress, fresh)
                 fresh = False
             finally:
                 self._restore_grip()
-            # (at a splice tick ``end`` the slot still holds old's state)
-            t_end = float(old_states[end, 0]) if end < K else math.inf
-            eps = recorder.finish()
-            # the window's episodes replace those the old pass first recorded in it (by the
-            # step that recorded them: an onset is back-dated into the step before)
-            episodes = [e for e in episodes if e.t_seen < t_a or e.t_seen >= t_end] + eps
-            total += end - a
-            windows.append((a, end))
+            done.append((a, end, recorder.finish()))
             if end >= K - 1:
                 break
             kk = end
-        rec.episodes = sorted(episodes, key=lambda e: (e.t0, e.hand, e.drum))
-        rec.resimulated_ticks = total
-        rec.windows = tuple(windows)
-        return rec
+        return done
 
     def _loop(self, d: mujoco.MjData, rec: _Pass, recorder: ContactRecorder, k_start: int,
               splice: tuple | None, progress: ProgressFn | None, fresh: bool = False,
@@ -962,15 +956,10 @@ class _Segment:
         old = self.rec
         if old is not None and len(old.states) >= L:
             return
-        rec = _Pass(states=np.zeros((L, sim.nstate)), heads=np.zeros((L, 6)), near=np.zeros(L, dtype=bool),
-                    open_=np.zeros(L, dtype=bool), rewound=np.zeros(L, dtype=bool), episodes=[],
-                    frames=FrameRecorder(sim.scene, sim.T, first=f0, count=fn), commands={}, q0=sim.q0,
-                    base=self.a)
+        rec = _Pass.empty(L, sim.nstate, FrameRecorder(sim.scene, sim.T, first=f0, count=fn), commands={},
+                          q0=sim.q0, base=self.a)
         if old is not None:
-            n = self.e - self.a
-            for name in ("states", "heads", "near", "open_", "rewound"):
-                getattr(rec, name)[:n] = getattr(old, name)[:n]
-            rec.frames.copy_range(old.frames, f0, max(f0, min(sim.T, self.e - sim.n_pre)))
+            _copy_ticks(rec, old, self.a, self.e, sim.n_pre, sim.T)
         self.rec = rec
 
 
@@ -985,6 +974,27 @@ def _forked_segment(job: tuple[int, int, int]):
         return _FORKED[key]._segment(a, e)
     except _SegmentFailed as err:
         return err
+
+
+def _can_fork() -> bool:
+    import multiprocessing
+
+    return SEGMENT_WORKERS == "processes" and "fork" in multiprocessing.get_all_start_methods()
+
+
+@contextmanager
+def _fork_pool(shared, processes: int):
+    """A pool of ``processes`` forked workers that find ``shared`` as _FORKED[key];
+    yields (pool, key)."""
+    import multiprocessing
+
+    key = id(shared)
+    _FORKED[key] = shared
+    try:
+        with multiprocessing.get_context("fork").Pool(processes, initializer=_worker_init) as pool:
+            yield pool, key
+    finally:
+        _FORKED.pop(key, None)
 
 
 def _worker_init() -> None:
@@ -1002,34 +1012,6 @@ def _forked_window(job: tuple[int, int]):
         return sim._window(old, rec, changed, a)
     except PercscoreError as err:
         return err
-
-
-def _window_payload(rec: _Pass, a: int, end: int, n_pre: int, T: int) -> dict:
-    """Ticks a .. end-1 of a pass (and their frames): what a worker sends back."""
-    # frames a-n_pre .. end-n_pre-1 (the loop records frame kk - n_pre at tick kk; at the
-    # restart tick it keeps the old pass's, the same numbers)
-    f0 = max(0, a - n_pre)
-    f1 = max(f0, min(T, end - n_pre))
-    fr = rec.frames
-    fr.flush()
-    return dict(states=rec.states[a:end].copy(), heads=rec.heads[a:end].copy(), near=rec.near[a:end].copy(),
-                open_=rec.open_[a:end].copy(), rewound=rec.rewound[a:end].copy(), f0=f0,
-                geom_pos=fr.geom_pos[f0:f1].copy(), geom_mat=fr.geom_mat[f0:f1].copy(),
-                tip=fr.tip[:, f0:f1].copy(), wrist=fr.wrist[:, f0:f1].copy(), elbow=fr.elbow[:, f0:f1].copy())
-
-
-def _apply_window(rec: _Pass, p: dict, a: int, end: int, n_pre: int, T: int) -> None:
-    for name in ("states", "heads", "near", "open_", "rewound"):
-        getattr(rec, name)[a:end] = p[name]
-    fr = rec.frames
-    fr.flush()
-    f0 = p["f0"]
-    f1 = f0 + len(p["geom_pos"])
-    fr.geom_pos[f0:f1] = p["geom_pos"]
-    fr.geom_mat[f0:f1] = p["geom_mat"]
-    fr.tip[:, f0:f1] = p["tip"]
-    fr.wrist[:, f0:f1] = p["wrist"]
-    fr.elbow[:, f0:f1] = p["elbow"]
 
 
 def _unwrap(result):

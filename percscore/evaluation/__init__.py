@@ -187,7 +187,7 @@ def _training_summary() -> dict:
             "strokes_per_hand": prov["strokes_per_hand"], "controls": prov["controls"],
             "library_sha256": prov["library_sha256"],
             "rows": {g: int((d["grip"] == g).sum()) for g in sorted(set(d["grip"].tolist()))},
-            "sources_match": prov.get("sources_sha256") == sim_training.sources_sha256()}
+            "sources_match": sim_training.sources_match()}
 
 
 def _sim_classifiers(runs: list[ScoreRun]) -> dict:

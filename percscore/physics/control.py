@@ -29,9 +29,10 @@ identically to both controllers.
 Landing on time and rebounding (the thesis's weak spots, §6.3.1.2):
 
 * time advance — the command at t is the target at t + ``TIME_ADVANCE_S`` (measured);
-* rebound wait — after each impact the command falls ``-REBOUND_ADVANCE_S`` behind the
-  target and makes the time up before the next approach: the hand waits for the felt to
-  leave the head instead of lifting at once (:func:`_rebound_advance`);
+* rebound — a French hand "waits": it adds no inertial push to the reversal and lets the
+  felt leave the head at the membrane's speed (its command keeps to the target); German and
+  fast strokes lead: after each impact the command jumps ``REBOUND_ADVANCE_S`` ahead of the
+  target and makes the time up before the next approach (:func:`_rebound_advance`);
 * no inertial feed-forward around impacts (``FF_OFF_BEFORE_S``/``FF_OFF_AFTER_S``): the
   target's velocity reversal is the membrane's, not a torque the arm should add to it;
 * grip relaxation — around each impact the finger fulcrum softens so the felt bounces off
@@ -80,32 +81,49 @@ SLOW_DIP_M = {"french": 0.006, "german": 0.012}
 SLOW_SPEED_MPS = 2.5
 SLOW_PROBE_S = 0.012
 IMPACT_DIP_RELEASE_S = 0.004
-# Rebound wait (see _rebound_advance): how far the command moves along the target at an
-# impact (s; negative = it falls behind), over how long, the longest time it takes to make
-# the difference up, and how far before the impact the change is centred (negative =
-# after).  The felt leaves the head at about the membrane's restitution times its arrival
-# speed (an accent: ~2.4 m/s after arriving at 5 m/s), while the target is already 5-10 mm
-# higher and rising at 2.9 m/s by the time the contact ends.  A command that jumped ahead
-# at the impact (the earlier +10 ms "rebound lead") or kept to the target made the servos
-# catch up on that lag and fling the felt upwards at 4-5 m/s, 40 mm above the target
-# (measured on the validation exercises: legato leave speed 4.2 m/s against the target's
-# 2.6, and the simulated strokes read as staccato / vertical accent).  Falling 8 ms behind
-# from the impact over 16 ms (the command nearly pauses while the felt is on the head) and
-# making it up over the next REBOUND_DECAY_S lets the felt leave at its own speed and the
-# hand follow it: leave speeds 3.0 / 3.3 m/s against 2.6 / 2.9 (legato / accent), contacts
-# still at most 6 ms.  German keeps the earlier 10 ms lead (jumping ahead over 6 ms
-# centred on the impact): with the French values its example's timing correction left one
-# of its 17 strokes 3.2 ms off (p99 2.2 -> 3.2 ms).  A stroke less than
+# Rebound (see _rebound_advance): how far the command moves along the target at an
+# impact (s; negative = it falls behind, positive = it jumps ahead), over how long, the
+# longest time it takes to make the difference up, and how far before the impact the
+# change is centred (negative = after).  The felt leaves the head at about the membrane's
+# restitution times its arrival speed (an accent: ~2.4 m/s after arriving at 5 m/s), while
+# the target is already 5-10 mm higher and rising at 2.9 m/s by the time the contact ends.
+# A command that jumped ahead at the impact (a +10 ms "rebound lead") with the inertial
+# feed-forward on made the servos catch up on that lag and fling the felt upwards at 4-5
+# m/s, 40 mm above the target (validation exercises: legato leave speed 4.2 m/s against the
+# target's 2.6; the strokes read as staccato / vertical accent).  The French grip's strokes
+# "wait" (WAITING_GRIPS, _waits): no inertial feed-forward around the impact
+# (FF_OFF_*), so the membrane, not the arm, reverses the felt; the command itself keeps to
+# the target (0 s; accents: REBOUND_WAIT_BY_MODE_S).  Until session 6 it also fell 8 ms
+# behind over the 16 ms after the impact and made that up over 150 ms; measured on the
+# twelve French examples with waiting strokes (mean per score, hybrid), dropping that
+# shift, with FF_OFF_AFTER_S 60 -> 20 ms and FEEDBACK_OFF_AFTER_S 30 -> 10 ms, took the
+# tip RMS from legato 7.2, tenuto 5.0,
+# accent 7.0, vertical accent 9.3, staccato 10.9 mm to 5.9 / 4.4 / 6.1 / 7.6 / 7.9 mm, with
+# every impact's onset unchanged (the change starts at the impact) and contacts at most
+# 6.1 ms (the shift alone: 6.3 / 4.8 / 6.5 / 7.5 / 8.1 mm; a 4 ms shift for the accents
+# only was worse for the vertical accents, 7.9).  German keeps the 10 ms lead (jumping
+# ahead over 6 ms centred on the impact) and the feed-forward: waiting, its example's
+# timing correction left strokes 3.9-4.3 ms off, and its tip RMS stayed at 18-32 mm
+# per mode either way (see docs/physics.md).  A French stroke less than
 # REBOUND_FAST_INTERVAL_S from the same hand's previous or next one (rolls, tuplets) has
 # no full preparation to wait in and keeps the lead and the feed-forward too ("fast"):
-# with the wait, the rolls example missed 8 of its 107 strokes, and the soft tuplet
-# strokes (arriving at 1.3-1.6 m/s) held the head 6-7.5 ms.  The examples' same-hand
-# intervals are either >= 0.62 s or <= 0.56 s.
-REBOUND_ADVANCE_S = {"french": -0.008, "german": 0.010, "fast": 0.010}
+# waiting, the rolls example missed 8 of its 107 strokes, and the soft tuplet strokes
+# (arriving at 1.3-1.6 m/s) held the head 6-7.5 ms; without the lead (0 or 5 ms) their
+# contacts grew to 6.0-6.7 ms.  The examples' same-hand intervals are either >= 0.62 s or
+# <= 0.56 s.
+WAITING_GRIPS = ("french",)
+REBOUND_ADVANCE_S = {"french": 0.0, "german": 0.010, "fast": 0.010}
 REBOUND_RISE_S = {"french": 0.016, "german": 0.006, "fast": 0.006}
 REBOUND_DECAY_S = 0.150
 REBOUND_EARLY_S = {"french": -0.008, "german": 0.0, "fast": 0.0}
 REBOUND_FAST_INTERVAL_S = 0.6
+# ...except an accent, whose hand still falls 8 ms behind after the impact (the French
+# REBOUND_RISE_S / REBOUND_EARLY_S / REBOUND_DECAY_S): without it the accents of
+# validation-accent, simulated, read as accents to the library SVM 1 time in 11 (10 with
+# the wait; 7 with the wait and the shorter FF_OFF_AFTER_S / FEEDBACK_OFF_AFTER_S), their
+# leave speed being that of a vertical accent; it costs them 0.3 mm of tip RMS (5.7
+# against 5.5 mm on that score).
+REBOUND_WAIT_BY_MODE_S: dict[str, float] = {"accent": -0.008}
 # Nor does a soft stroke, arriving slower than REBOUND_MIN_SPEED_MPS (the target's
 # downward speed SLOW_PROBE_S before the impact): its felt rebounds slowly, and waiting
 # held it on the head (a pp stroke of the sound stage's four-drum score arriving at 1.6
@@ -121,9 +139,13 @@ GRIP_RELAX_AFTER_S = 0.030
 # Where a hand without any stroke rests its mallet tip (lab frame, m; x mirrored for L).
 REST_TIP = (0.30, 0.30, 1.00)
 # Hybrid only: gain of the Cartesian feedback term, and the smoothing of q̈_t (0..1].
+# The feedback is off from FEEDBACK_OFF_BEFORE_S before to FEEDBACK_OFF_AFTER_S after each
+# impact (ramping back over FEEDBACK_RAMP_S): 30 ms after until session 6; 10 ms lowered
+# the tip RMS by 0.3-1.0 mm per mode on the French examples and the German one, onsets and
+# contacts unchanged (the felt is off the head by then).
 CARTESIAN_GAIN = 0.7
 FEEDBACK_OFF_BEFORE_S = 0.010
-FEEDBACK_OFF_AFTER_S = 0.030
+FEEDBACK_OFF_AFTER_S = 0.010
 FEEDBACK_RAMP_S = 0.020
 # French: only the vertical feedback is switched off around impacts (pressing down is what
 # would strike twice); the horizontal one stays on (measured on the examples: p99 timing
@@ -170,12 +192,14 @@ THESIS_RATE_RAMP_IN_S = 0.004   # a German window's ramp in (s)
 # arm, without the feed-forward there, follows under the PD (and the timing correction
 # absorbs the approach's small extra lag).  The window also covers the last 30 ms of the
 # approach: starting it 10 ms before the impact left half of the accents reading as
-# vertical accents (validation exercises, 10 ms wait: 49/55 against 52/55); ending it 60
-# rather than 100 ms after lowers the tip RMS by 0.4-1.5 mm per mode at the same accuracy.
+# vertical accents (validation exercises, 10 ms wait: 49/55 against 52/55).  It ends 20 ms
+# after the impact (60 until session 6; with the felt off the head after 4-6 ms the arm
+# needs its feed-forward back to catch up with the rising target: see REBOUND_ADVANCE_S
+# for the measurement; 8 ms was worse, staccato 8.8 against 7.9 mm).
 # Only for the strokes whose hand waits for the rebound (see _waits; German and fast
 # strokes keep the feed-forward throughout).
 FF_OFF_BEFORE_S = 0.030
-FF_OFF_AFTER_S = 0.060
+FF_OFF_AFTER_S = 0.020
 # The trunk follows a slow planned lean instead of taking part in each stroke: the full
 # IK is solved offline at every scheduled impact (where the reach is longest), the trunk
 # angles of those poses are joined by a shape-preserving cubic (held before the first and
@@ -246,7 +270,7 @@ def _waits(impacts: np.ndarray, grip: str, arrival_mps: np.ndarray) -> np.ndarra
     """(N,) bool per impact of one hand (``impacts`` sorted, s; ``arrival_mps`` the target's
     downward speed SLOW_PROBE_S before each, m/s): does the hand wait for the rebound (the
     grip's REBOUND_* values and no feed-forward around it) rather than lead ("fast")?"""
-    if REBOUND_ADVANCE_S[grip] >= 0.0 or not len(impacts):
+    if grip not in WAITING_GRIPS or not len(impacts):
         return np.zeros(len(impacts), dtype=bool)
     gaps = np.diff(impacts)
     prev = np.r_[np.inf, gaps]
@@ -261,7 +285,7 @@ def _arrival_speeds(traj: TipTrajectory, row: int, impacts: np.ndarray) -> np.nd
 
 
 def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str,
-                     waits: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                     waits: np.ndarray, modes=None) -> tuple[np.ndarray, np.ndarray]:
     """Extra time advance a(t) (s) and its derivative around each impact.
 
     At each impact the command moves REBOUND_ADVANCE_S along the target (negative: it
@@ -271,14 +295,19 @@ def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str,
     commanded with the plain advance.  |REBOUND_ADVANCE_S| < REBOUND_RISE_S / 1.5 keeps
     t + a(t) increasing through the change (the command slows down, never goes back).
     ``waits`` (N,) bool from :func:`_waits`: where False, a grip that waits uses the
-    "fast" values (the lead) instead.
+    "fast" values (the lead) instead.  ``modes`` (N,) the strokes' playing modes, for
+    REBOUND_WAIT_BY_MODE_S (None: the grip's value for every waiting stroke).
     """
     a = np.zeros_like(t)
     da = np.zeros_like(t)
     for k, ti in enumerate(impacts):
         nxt = impacts[k + 1] if k + 1 < len(impacts) else np.inf
-        kind = "fast" if REBOUND_ADVANCE_S[grip] < 0.0 and not waits[k] else grip
+        kind = "fast" if grip in WAITING_GRIPS and not waits[k] else grip
         A, rise, early = REBOUND_ADVANCE_S[kind], REBOUND_RISE_S[kind], REBOUND_EARLY_S[kind]
+        if kind in WAITING_GRIPS and modes is not None:
+            A = REBOUND_WAIT_BY_MODE_S.get(modes[k], A)
+        if A == 0.0:
+            continue
         decay = float(min(REBOUND_DECAY_S, 0.5 * (nxt - ti)))
         decay = max(decay, 2.0 * abs(A))   # keeps t + a(t) increasing
         tc = ti - early
@@ -345,7 +374,9 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
             imp_strokes = traj.impact_stroke[sel][order]
             if warp:
                 waits = _waits(imps, timeline.grip, _arrival_speeds(traj, row, imps))
-                a, da = _rebound_advance(traj.t, imps, timeline.grip, waits)
+                mode_of = {st.index: st.mode for st in timeline.strokes}
+                a, da = _rebound_advance(traj.t, imps, timeline.grip, waits,
+                                         [mode_of.get(int(k)) for k in imp_strokes])
                 lrn, dl = _learned_advance(traj.t, imps, imp_strokes, corrections)
                 tq, rate = traj.t + adv + dt / 2 + a + lrn, 1.0 + da + dl
                 # The thesis's velocity reference (see VELOCITY_REFERENCE, Controller._qd):

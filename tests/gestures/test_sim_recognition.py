@@ -87,8 +87,10 @@ def test_held_out_synthetic_score_is_recognised(lib):
 
 
 def test_simulated_staccato_example_is_recognised(lib):
-    """validation-staccato simulated (hybrid): the planned-stroke recogniser reads 0/11 of
-    its simulated strokes (the rebound differs from the plan's); this one all but one."""
+    """validation-staccato simulated (hybrid): this recogniser reads all its simulated
+    strokes but one.  So, since session 6, does the one trained on planned strokes (10/11):
+    the French hand no longer falls 8 ms behind the target after each impact, and the
+    simulated rebound is close enough to the plan's (it read 0/11 with that wait)."""
     tl = compile_file(ROOT / "examples" / "validation-staccato.pscore")
     perf = physics.simulate(tl, make_plan(tl, lib).trajectory, control="hybrid")
     sim = sim_training.fit_simulated_mode_classifier(tl.grip)
@@ -96,7 +98,7 @@ def test_simulated_staccato_example_is_recognised(lib):
     old = metrics.simulated_modes_tempo(perf, {tl.grip: analysis.fit_tempo_mode_classifier(lib, tl.grip)})
     assert len(rows) == len(old) >= 10
     assert sum(a == b for _, a, b in rows) >= len(rows) - 1
-    assert sum(a == b for _, a, b in old) <= len(old) // 2
+    assert sum(a == b for _, a, b in old) >= len(old) - 2
 
 
 def test_stale_library_is_refused(tmp_path, shipped):

@@ -45,6 +45,13 @@ from percscore.instrument import DrumPlacement, place_drums, strike_point
 from percscore.types import HANDS, LOCATIONS, GesturePlan, Stroke, Timeline, TipTrajectory, Unit
 
 MIN_BLEND_HALF_S = 0.02
+# The rest pose is held before a hand's first stroke only if its crossfade into the first
+# preparation can take at least this half-width (s); else the hand starts inside the
+# preparation, as when there is no time at all.  At 22 ms (a generated score whose first
+# preparation began 22 ms after the start) the crossfade dropped the tip 11 cm in 40 ms,
+# and the simulated arm, starting at rest, threw the felt 17 mm into the head (an
+# instability).  The bundled examples' lead-ins are >= 98 ms, unchanged by it.
+MIN_LEAD_IN_HALF_S = 0.06
 
 
 @dataclass(frozen=True)
@@ -350,7 +357,7 @@ def _plan_hand(hand, chosen, places, curve, rate, end_t):
     # Lead-in: hold the rest pose over the first drum, or start inside the first preparation.
     s0, u0, n0, _, _ = chosen[0]
     place0 = places[s0.drum]
-    first_hold = times[0] - u0.pre_s >= MIN_BLEND_HALF_S
+    first_hold = times[0] - u0.pre_s >= MIN_LEAD_IN_HALF_S
     if first_hold:
         c = times[0] - u0.pre_s
         h = min(C.REST_BLEND_S / 2, 0.9 * (u0.pre_s - C.PROFILE_HALF_S), c)

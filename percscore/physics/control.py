@@ -57,7 +57,7 @@ import mujoco
 import numpy as np
 
 from percscore.physics import model_constants as C
-from percscore.physics.ik import KinematicLayer, full_pinv
+from percscore.physics.ik import KinematicLayer, full_pinv, reversal_weight
 from percscore.physics.model import Scene
 from percscore.types import Timeline, TipTrajectory
 
@@ -143,7 +143,11 @@ REST_TIP = (0.30, 0.30, 1.00)
 # impact (ramping back over FEEDBACK_RAMP_S): 30 ms after until session 6; 10 ms lowered
 # the tip RMS by 0.3-1.0 mm per mode on the French examples and the German one, onsets and
 # contacts unchanged (the felt is off the head by then).
-CARTESIAN_GAIN = 0.7
+# 0.7 until session 6; 1.5 with the stiffer servos (model_constants.SERVO_FREQ_HZ): the
+# sideways error after each impact is what this term can still correct (measured with the
+# earlier servos: 1.5 lowered the validation exercises' tip RMS by 0.3-0.5 mm per mode;
+# 2.5 was worse again, validation-staccato 7.5 against 7.1 mm, and moved onsets more).
+CARTESIAN_GAIN = 1.5
 FEEDBACK_OFF_BEFORE_S = 0.010
 FEEDBACK_OFF_AFTER_S = 0.010
 FEEDBACK_RAMP_S = 0.020
@@ -234,6 +238,7 @@ class Targets:
     ff: np.ndarray | None = None  # (T, 2) weight of the inertial feed-forward (0 around impacts); None = 1
     impact_ticks: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))   # (N,) ticks of the scheduled impacts, sorted
     thesis_rate: np.ndarray | None = None   # (T, 2) weight of J#_t Ẋ_t in an arm's velocity reference (Controller._qd); None = 0
+    reversal: np.ndarray | None = None      # (T,) weight of the impacts' reversal windows (ik.reversal_weight); None = 0
 
 
 def _hermite(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -464,8 +469,12 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
             if wait:
                 ffw[sl, col][(tw >= ti - FF_OFF_BEFORE_S) & (tw <= ti + FF_OFF_AFTER_S)] = 0.0
     ticks = np.unique(np.clip(np.round((np.asarray(traj.impact_t) - adv) * traj.rate_hz).astype(int), 0, T - 1))
+    # Inside the reversal windows q_t's arm joints are not the tip's J# solution
+    # (ik.REVERSAL_METRIC): there the velocity reference is q_t's own rate.
+    reversal = reversal_weight(T, ticks, dt)
+    thesis *= (1.0 - reversal)[:, None]
     return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt, feedback=fb, relax=relax,
-                   impact_ticks=ticks, ff=ffw, thesis_rate=thesis)
+                   impact_ticks=ticks, ff=ffw, thesis_rate=thesis, reversal=reversal)
 
 
 # Ticks per chunk where a per-tick (17, 6) J# is formed from its blocks for many ticks
@@ -557,7 +566,17 @@ class Controller(abc.ABC):
         track = self.layer.track(q0, tg.x, self.trunk_ref, poses, pose_ticks,
                                  reuse=None if prev is None else (prev.targets.x, prev.track))
         self.track = track
-        self.q_t = track.q                                        # (T, 17)
+        # each impact's reversal handed to the forearm and wrist (ik.REVERSAL_METRIC)
+        # (a correction pass re-solves only the ticks whose inputs changed)
+        if tg.reversal is None:
+            self.q_t = track.q                                    # (T, 17)
+        else:
+            reuse = None
+            if prev is not None and prev.targets.reversal is not None and len(prev.q_t) == len(track.q):
+                changed = (np.any(track.q != prev.track.q, axis=1) | np.any(tg.x != prev.targets.x, axis=(1, 2))
+                           | (tg.reversal != prev.targets.reversal))
+                reuse = (changed, prev.q_t)
+            self.q_t = self.layer.hand_reversals_to_wrist(track.q, tg.x, tg.reversal, tg.dt, reuse=reuse)
         # J#_t as its two arm blocks (T, 2, 7, 3) (the trunk is held: ik.BatchIK);
         # pinv(k) rebuilds one tick's (17, 6) matrix
         self.pinv_arms = track.pinv_arms

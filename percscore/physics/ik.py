@@ -51,6 +51,44 @@ ELBOW_GAIN = 0.3         # fraction of the elbow-position error removed per iter
 # Joint-space metric: how "expensive" a radian of each joint is in the DLS solution.
 TRUNK_METRIC = 6.0
 ARM_METRIC = (1.0, 1.0, 1.0, 1.0, 1.0, 1.2, 1.2)
+# The reversal at each impact belongs to the forearm and wrist (session 6).  Solved tick
+# by tick for the tip alone, the layer puts much of each stroke's velocity reversal
+# (-3 -> +4 m/s at the tip within 4-8 ms) into the shoulder and elbow: their servos then
+# saturated at every impact (80 / 60 N m, model_constants.TORQUE_LIMIT_NM), lagged 4-6
+# deg, and the felt swung 20-60 mm sideways for 50-100 ms.  Measured with those two
+# joints' torque limits lifted, the tip RMS fell by a third (validation-staccato 6.2 ->
+# 4.6 mm, German staccato 19 -> 9.6 mm); a timpanist turns the stroke round with the
+# wrist and fingers.  So within a Gaussian window REVERSAL_WINDOW_S of each impact the
+# arm first follows its own path smoothed over REVERSAL_SMOOTH_S, and a weighted
+# least-norm correction (inverse weights REVERSAL_METRIC, ARM_JOINTS order: shoulder and
+# elbow 10-20x "dearer" than forearm and wrist) puts the tip back on the target
+# (KinematicLayer.hand_reversals_to_wrist; the tip error stays that of the tracked layer,
+# <= 0.12 mm).  Measured over all examples (hybrid, mean over strokes, with the stiffer
+# servos of model_constants.SERVO_FREQ_HZ): tip RMS legato 4.9 -> 4.4, tenuto 3.1 -> 2.9,
+# accent 7.0 -> 5.9, vertical accent 7.4 -> 5.6, staccato 10.4 -> 8.4 mm (the validation
+# five: 3.2 / 2.8 / 4.6 / 4.8 / 4.8 mm), German strokes 15-21 instead of 19-24 mm; onsets
+# 0.7 ms earlier on average, impact speeds as before.  Smoothing over 15 ms or a
+# hard split (shoulder and elbow only smoothed, the wrist solving the rest exactly) was
+# worse: the wrist's radial deviation then runs into its limit and German strokes miss.
+REVERSAL_SMOOTH_S = 0.010
+REVERSAL_WINDOW_S = 0.040
+REVERSAL_METRIC = (0.05, 0.05, 0.05, 0.1, 1.0, 1.0, 1.0)
+REVERSAL_DAMPING = 0.01
+REVERSAL_ITERATIONS = 2
+
+
+def reversal_weight(T: int, impact_ticks: np.ndarray, dt: float) -> np.ndarray:
+    """(T,) in [0, 1]: how much of each tick is inside an impact's reversal window
+    (a Gaussian of REVERSAL_WINDOW_S around each of ``impact_ticks``)."""
+    w = np.zeros(T)
+    reach = int(np.ceil(3.0 * REVERSAL_WINDOW_S / dt))
+    for k in np.asarray(impact_ticks, dtype=int):
+        sl = slice(max(0, k - reach), min(T, k + reach + 1))
+        u = (np.arange(sl.start, sl.stop) - k) * dt / REVERSAL_WINDOW_S
+        np.maximum(w[sl], np.exp(-u * u), out=w[sl])
+    return w
+
+
 # The shaft must clear the counterhoop.  The felt lands up to ~14 cm inside the hoop (a
 # one-third stroke on a 32" head, r/R 0.67); the hoop's top is 12 mm above the head
 # (instrument.HOOP_HEIGHT_ABOVE_HEAD_M) and the felt's centre 19 mm (MALLET_HEAD_RADIUS_M),
@@ -608,6 +646,56 @@ class KinematicLayer:
         """The two tips (2, 3) (felt's lowest point) of one pose ``q`` (17,)."""
         self._q = np.asarray(q, dtype=np.float64).copy()
         return self.kinematics(self._q[None])["tip"][0]
+
+    def hand_reversals_to_wrist(self, q: np.ndarray, x: np.ndarray, weight: np.ndarray, dt: float,
+                                reuse: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """The tracked layer q (T, 17) with each impact's reversal moved to the forearm and
+        wrist (see REVERSAL_METRIC): at the ticks where ``weight`` (T,) (from
+        :func:`reversal_weight`) is above 1e-3, the arm joints are blended towards their
+        path smoothed over REVERSAL_SMOOTH_S, then corrected back onto the tip targets
+        ``x`` (T, 2, 3) by REVERSAL_ITERATIONS weighted least-norm steps (a joint at a
+        limit is held).  Returns a new (T, 17) array; the trunk is left as it is.
+
+        ``reuse`` = (changed (T,) bool, previous result (T, 17)): a correction pass's
+        ticks whose inputs (q, x, weight) did not change within the smoothing's reach
+        keep the previous result, the same numbers (every tick is solved on its own)."""
+        from scipy.ndimage import gaussian_filter1d
+
+        out = np.array(q, dtype=np.float64, copy=True)
+        win = weight > 1e-3
+        sig = REVERSAL_SMOOTH_S / dt
+        if reuse is not None:
+            changed, previous = reuse
+            # gaussian_filter1d's reach (truncate 4): a changed tick moves the smoothed path there
+            r = int(4.0 * sig + 0.5) + 1
+            near = np.convolve(changed.astype(np.int8), np.ones(2 * r + 1, dtype=np.int8), mode="same") > 0
+            out[win & ~near] = previous[win & ~near]
+            win &= near
+        rows = np.flatnonzero(win)
+        if not len(rows):
+            return out
+        smooth = gaussian_filter1d(np.asarray(q, dtype=np.float64)[:, 3:], sig, axis=0, mode="nearest")
+        w = weight[rows, None]
+        qr = out[rows]
+        qr[:, 3:] = (1.0 - w) * qr[:, 3:] + w * smooth[rows]
+        lo, hi = self.lower, self.upper
+        winv = np.asarray(REVERSAL_METRIC, dtype=np.float64)
+        lam = REVERSAL_DAMPING ** 2 * np.eye(3)
+        xr = x[rows]
+        for _ in range(REVERSAL_ITERATIONS):
+            k = self.kinematics(qr)
+            J = self.tip_jacobian(k)
+            for h, arm in enumerate((slice(3, 10), slice(10, 17))):
+                e = xr[:, h] - k["tip"][:, h]                              # (n, 3)
+                Ja = J[:, 3 * h:3 * h + 3, arm]                            # (n, 3, 7)
+                qa = qr[:, arm]
+                held = (qa <= lo[arm] + 1e-4) | (qa >= hi[arm] - 1e-4)
+                JW = Ja * np.where(held, 0.0, winv)[:, None, :]
+                A = JW @ Ja.transpose(0, 2, 1) + lam
+                step = (JW.transpose(0, 2, 1) @ np.linalg.solve(A, e[..., None]))[..., 0]
+                qr[:, arm] = np.clip(qa + step, lo[arm], hi[arm])
+        out[rows] = qr
+        return out
 
     def joints(self, name: str) -> np.ndarray:
         """Centres (2, 3) of 'wrist' or 'elbow' in the pose of the last :meth:`forward`."""

@@ -95,7 +95,16 @@ MAX_PENETRATION_M = 0.015
 # --- controller ----------------------------------------------------------------------------
 # PD gains are set per joint from the joint-space inertia at the rest posture:
 # k_s = I w^2, k_d = 2 zeta I w  (a critically-ish damped servo of bandwidth w).
-SERVO_FREQ_HZ = {"trunk": 4.0, "shoulder": 9.0, "elbow": 10.0, "forearm": 12.0, "wrist": 12.0}
+# Session 6: shoulder 9 -> 12, elbow 10 -> 13, forearm and wrist 12 -> 20 Hz (with the
+# hybrid's CARTESIAN_GAIN 0.7 -> 1.5).  After an impact the arm catches up with a target
+# that already rises at 3-4.5 m/s, and the joints, each lagging at its own rate, swung the
+# felt 20-30 mm sideways (the French wrist's flexion, the German shoulder's abduction).
+# Measured over all examples (hybrid, mean over strokes): tip RMS legato 6.1 -> 4.9,
+# tenuto 4.4 -> 3.1, accent 8.3 -> 7.0, vertical accent 8.6 -> 7.4, staccato 12.1 -> 10.4
+# mm, onsets within the same 1.5 ms, contacts at most 6.2 ms.  Stiffer still (wrist 24 Hz,
+# shoulder 15) gained < 0.3 mm more and held rolls' strokes on the head 6.4-6.6 ms.  The
+# torque limits below, the human part of the model, are unchanged.
+SERVO_FREQ_HZ = {"trunk": 4.0, "shoulder": 12.0, "elbow": 13.0, "forearm": 20.0, "wrist": 20.0}
 SERVO_DAMPING_RATIO = 0.9
 # Peak joint torques (N m) a strong adult produces (Winter ch. 5; Kapandji): the PD output
 # is clipped here, which is also what keeps a wild target from launching the arm.

@@ -10,7 +10,10 @@ the same q_t, J#_t, τ_ff offsets and ctrl commands.  Do not regenerate it unles
 controller is meant to change.  The hybrid cases' ``offset`` and ``ctrl`` were rewritten
 (by this script, the other arrays kept) when the hybrid controller's velocity reference
 became the rate of q_t (control.VELOCITY_REFERENCE); every other array is still the
-numbers of the implementation before the restructuring.
+numbers of the implementation before the restructuring.  Session 6 regenerated the
+whole file on purpose: the commands changed (no French rebound wait but for accents,
+the stiffer servos, and each impact's reversal handed to the forearm and wrist,
+``ik.REVERSAL_METRIC``).
 """
 
 from __future__ import annotations

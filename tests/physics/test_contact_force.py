@@ -20,6 +20,12 @@ def test_recorded_forces_are_mj_contact_force():
     k = int(np.flatnonzero(rec.open_)[0])   # the first tick with a contact episode open
     d = mujoco.MjData(m)
     mujoco.mj_setState(m, d, rec.states[k - 1], sim.spec)
+    mujoco.mj_forward(m, d)
+    # the servos commanded as the simulation did at that tick (a state does not hold ctrl;
+    # left at 0, the stiff servos pulled the felt off the head within 2 ms)
+    x_sim = np.concatenate([d.geom_xpos[g] for g in sim.heads_idx])
+    sim.ctl.apply(d, k - 1, x_sim)
+    sim.ctl.grip(k - 1, force=True)
     m.opt.timestep = sim.dt_f
     recorder = sim._recorder()
     f6 = np.zeros(6)

@@ -69,10 +69,13 @@ def test_blocked_tracking_is_the_tick_after_tick_recursion():
         r = layer.solve(q, tg.x[k], trunk=ref[k])
         q = seq_q[k] = r.q
         seq_p[k] = r.pinv
-    assert np.abs(ctl.q_t - seq_q).max() < 1e-7
+    # the tracked layer (before each impact's reversal is handed to the wrist,
+    # ik.hand_reversals_to_wrist; test_reversal.py checks that step)
+    assert np.abs(ctl.track.q - seq_q).max() < 1e-7
     assert np.abs(np.stack([ctl.pinv(k) for k in range(T)]) - seq_p).max() < 1e-5
-    tips = layer.kinematics(ctl.q_t)["tip"]
-    assert np.linalg.norm(tips - tg.x, axis=2).max() < 1e-3   # < 0.4 mm measured
+    for q in (ctl.track.q, ctl.q_t):
+        tips = layer.kinematics(q)["tip"]
+        assert np.linalg.norm(tips - tg.x, axis=2).max() < 1e-3   # < 0.4 mm measured
     # smooth: no tick-to-tick jump beyond what the fastest target motion needs
     assert np.abs(np.diff(ctl.q_t, axis=0)).max() < 0.15
 
@@ -111,10 +114,11 @@ def test_correction_pass_spliced_into_the_first_equals_a_full_pass():
 
 
 def test_spliced_passes_keep_every_contact_once():
-    """patterns-tuplets, ID: the third pass re-simulates windows that restart on ticks where
-    a contact begins (its onset back-dated into the tick before); each contact must come
-    out once — every stroke one impact on its drum, no stray (a duplicated episode would
-    be a stray impact)."""
+    """patterns-tuplets, ID: the correction passes re-simulate windows that may restart on
+    ticks where a contact begins (its onset back-dated into the tick before; written for
+    the third pass this score needed until session 6, it now needs two); each contact must
+    come out once — every stroke one impact on its drum, no stray (a duplicated episode
+    would be a stray impact)."""
     from pathlib import Path
 
     from percscore.physics.simulation import run_simulation
@@ -122,7 +126,7 @@ def test_spliced_passes_keep_every_contact_once():
     tl = pipeline.compile_file(Path(__file__).parents[2] / "examples" / "patterns-tuplets.pscore")
     _, traj = pipeline.plan(tl)
     perf, stats = run_simulation(tl, traj, control="id")
-    assert stats.passes == 3 and stats.resimulated_ticks < 2.6 * (stats.ticks + 1)
+    assert stats.passes >= 2 and stats.resimulated_ticks < 2.6 * (stats.ticks + 1)
     drums = {s.index: s.drum for s in tl.strokes}
     assert perf.missing == ()
     assert [i for i in perf.impacts if i.stroke is None] == []

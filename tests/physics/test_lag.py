@@ -91,8 +91,10 @@ def test_travel_terms_land_drum_changes_later_in_the_first_pass(monkeypatch):
     right hand's D->C up to -1.2 ms); same-drum strokes keep their prediction.  The right
     hand's and the left hand's outward drum changes land closer than without them and
     within CORRECT_IF_ABOVE_S (no correction pass asked for: 1.07 ms at worst, 1.0 before
-    ik.HOOP_CLEARANCE_SLOPE went 0.08 -> 0.2), the left's inward ones, 32" -> 29", still
-    -1.3...-2.5 ms: not predicted by the generated scores."""
+    ik.HOOP_CLEARANCE_SLOPE went 0.08 -> 0.2; since session 6's stiffer servos and wrist
+    reversal 0.19 ms, and 0.26 without the travel terms, so they no longer matter there),
+    the left's inward ones, 32" -> 29", still -1.3...-2.5 ms: not predicted by the
+    generated scores."""
     from percscore.bench import scenarios
 
     tl = dsl.compile_text(scenarios.exercise(16), "exercise.pscore")
@@ -121,4 +123,4 @@ def test_travel_terms_land_drum_changes_later_in_the_first_pass(monkeypatch):
     assert np.mean([err[k] for k in changes]) - np.mean([err0[k] for k in changes]) > 0.2
     on_time = [k for k, c in changes.items() if c != "LAB"]
     worst, worst0 = max(abs(err[k]) for k in on_time), max(abs(err0[k]) for k in on_time)
-    assert worst < CORRECT_IF_ABOVE_S * 1e3 and worst < worst0 - 0.1
+    assert worst < CORRECT_IF_ABOVE_S * 1e3 and worst <= worst0

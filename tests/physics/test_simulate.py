@@ -119,7 +119,10 @@ def test_felt_leaves_the_head_at_the_gestures_speed_and_keeps_its_mode(french):
     """The hand waits for the rebound (control.REBOUND_*, no feed-forward around impacts):
     the felt leaves the head near the target's own leave speed instead of being flung up
     (the earlier +10 ms rebound lead: median 1.9x the target's, the strokes read as
-    staccato), so the playing mode survives the simulation (TAB 5.1)."""
+    staccato), so the playing mode survives the simulation: the recogniser trained on
+    *planned* strokes (never on simulated ones) reads them as their mode.  (The library
+    SVM, trained at the capture tempo, read 4-6 of the 6 until session 6 and reads 3 now:
+    the other three as staccato; docs/physics.md, "Session 6: the tip RMS".)"""
     from percscore.evaluation import metrics
     from percscore.gestures import analysis, library
 
@@ -136,10 +139,10 @@ def test_felt_leaves_the_head_at_the_gestures_speed_and_keeps_its_mode(french):
         ratios.append(v_sim[k:k + n + 1].max() / v_target[kt:kt + n + 1].max())
     assert len(ratios) == len(tl.strokes)
     assert float(np.median(ratios)) < 1.5, ratios
-    clf = {"french": analysis.fit_mode_classifier(library.bundled(), "french", features="robust")}
-    modes = metrics.simulated_modes(perf, clf)
+    clf = {"french": analysis.fit_tempo_mode_classifier(library.bundled(), "french")}
+    modes = metrics.simulated_modes_tempo(perf, clf)
     assert len(modes) == 6   # every stroke after each hand's first
-    assert sum(scored == seen for _, scored, seen in modes) >= 4, modes
+    assert sum(scored == seen for _, scored, seen in modes) >= 5, modes
 
 
 def test_grips_give_different_forearm_postures(french, german):

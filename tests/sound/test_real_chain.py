@@ -150,7 +150,15 @@ def test_onsets_of_simulated_impacts_within_1ms(chain, full):
         rest = dataclasses.replace(chain, impacts=chain.impacts[:k] + chain.impacts[k + 1:])
         other = synthesize(rest, sample_rate=RATE).samples
         own = helpers.own_contribution(full, other, imp.time_s, RATE)
-        onset = np.flatnonzero(own > 0.01 * own.max())[0] / RATE
+        # the onset against the stroke's own attack (its first 10 ms), not against the
+        # resonance it builds up later, and at 0.5 % of it, 5x what is left before the
+        # impact: the small d23 drum's own sound stays under 1 % of its attack for 1.7 ms
+        # after its impact (measured in session 6, when that stroke began landing 0.8 ms
+        # early and 1 % of the global peak put its onset 1.7 ms after the impact)
+        a0, i0, a1 = (int((imp.time_s + dt) * RATE) for dt in (-0.002, 0.0, 0.010))
+        attack = own[a0:a1]
+        assert own[a0:i0].max() < 0.002 * attack.max()
+        onset = (a0 + np.flatnonzero(attack > 0.005 * attack.max())[0]) / RATE
         assert abs(onset - imp.time_s) <= 0.001, (imp.stroke, onset, imp.time_s)
 
 

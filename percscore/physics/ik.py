@@ -75,6 +75,7 @@ REVERSAL_WINDOW_S = 0.040
 REVERSAL_METRIC = (0.05, 0.05, 0.05, 0.1, 1.0, 1.0, 1.0)
 REVERSAL_DAMPING = 0.01
 REVERSAL_ITERATIONS = 2
+REVERSAL_CHUNK = 1024   # ticks per block of the reversal solve (see hand_reversals_to_wrist)
 
 
 def reversal_weight(T: int, impact_ticks: np.ndarray, dt: float) -> np.ndarray:
@@ -675,26 +676,31 @@ class KinematicLayer:
         if not len(rows):
             return out
         smooth = gaussian_filter1d(np.asarray(q, dtype=np.float64)[:, 3:], sig, axis=0, mode="nearest")
-        w = weight[rows, None]
-        qr = out[rows]
-        qr[:, 3:] = (1.0 - w) * qr[:, 3:] + w * smooth[rows]
         lo, hi = self.lower, self.upper
         winv = np.asarray(REVERSAL_METRIC, dtype=np.float64)
         lam = REVERSAL_DAMPING ** 2 * np.eye(3)
-        xr = x[rows]
-        for _ in range(REVERSAL_ITERATIONS):
-            k = self.kinematics(qr)
-            J = self.tip_jacobian(k)
-            for h, arm in enumerate((slice(3, 10), slice(10, 17))):
-                e = xr[:, h] - k["tip"][:, h]                              # (n, 3)
-                Ja = J[:, 3 * h:3 * h + 3, arm]                            # (n, 3, 7)
-                qa = qr[:, arm]
-                held = (qa <= lo[arm] + 1e-4) | (qa >= hi[arm] - 1e-4)
-                JW = Ja * np.where(held, 0.0, winv)[:, None, :]
-                A = JW @ Ja.transpose(0, 2, 1) + lam
-                step = (JW.transpose(0, 2, 1) @ np.linalg.solve(A, e[..., None]))[..., 0]
-                qr[:, arm] = np.clip(qa + step, lo[arm], hi[arm])
-        out[rows] = qr
+        # REVERSAL_CHUNK ticks at a time: every tick is solved on its own, so the numbers
+        # are those of one whole-piece solve, and the kinematics' temporaries (~3 kB a
+        # tick) stay a few MB however long the piece
+        for c in range(0, len(rows), REVERSAL_CHUNK):
+            rc = rows[c:c + REVERSAL_CHUNK]
+            w = weight[rc, None]
+            qr = out[rc]
+            qr[:, 3:] = (1.0 - w) * qr[:, 3:] + w * smooth[rc]
+            xr = x[rc]
+            for _ in range(REVERSAL_ITERATIONS):
+                k = self.kinematics(qr)
+                J = self.tip_jacobian(k)
+                for h, arm in enumerate((slice(3, 10), slice(10, 17))):
+                    e = xr[:, h] - k["tip"][:, h]                              # (n, 3)
+                    Ja = J[:, 3 * h:3 * h + 3, arm]                            # (n, 3, 7)
+                    qa = qr[:, arm]
+                    held = (qa <= lo[arm] + 1e-4) | (qa >= hi[arm] - 1e-4)
+                    JW = Ja * np.where(held, 0.0, winv)[:, None, :]
+                    A = JW @ Ja.transpose(0, 2, 1) + lam
+                    step = (JW.transpose(0, 2, 1) @ np.linalg.solve(A, e[..., None]))[..., 0]
+                    qr[:, arm] = np.clip(qa + step, lo[arm], hi[arm])
+            out[rc] = qr
         return out
 
     def joints(self, name: str) -> np.ndarray:

@@ -361,6 +361,7 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
     shifts = {k: (dx, dy) for k, dx, dy in settings.shifts}
     adv = TIME_ADVANCE_S[control, timeline.grip] if settings.time_advance_s is None else settings.time_advance_s
     dip = IMPACT_DIP_M[timeline.grip] if settings.impact_dip_m is None else settings.impact_dip_m
+    mode_of = {st.index: st.mode for st in timeline.strokes}
     # ctrl is held for a whole tick: aim at the middle of it.
     out = []
     thesis = np.zeros((T, 2))
@@ -379,7 +380,6 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
             imp_strokes = traj.impact_stroke[sel][order]
             if warp:
                 waits = _waits(imps, timeline.grip, _arrival_speeds(traj, row, imps))
-                mode_of = {st.index: st.mode for st in timeline.strokes}
                 a, da = _rebound_advance(traj.t, imps, timeline.grip, waits,
                                          [mode_of.get(int(k)) for k in imp_strokes])
                 lrn, dl = _learned_advance(traj.t, imps, imp_strokes, corrections)

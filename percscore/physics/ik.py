@@ -66,8 +66,8 @@ ARM_METRIC = (1.0, 1.0, 1.0, 1.0, 1.0, 1.2, 1.2)
 # <= 0.12 mm).  Measured over all examples (hybrid, mean over strokes, with the stiffer
 # servos of model_constants.SERVO_FREQ_HZ): tip RMS legato 4.9 -> 4.4, tenuto 3.1 -> 2.9,
 # accent 7.0 -> 5.9, vertical accent 7.4 -> 5.6, staccato 10.4 -> 8.4 mm (the validation
-# five: 3.2 / 2.8 / 4.6 / 4.8 / 4.8 mm), German strokes 15-21 instead of 19-24 mm; onsets
-# 0.7 ms earlier on average, impact speeds as before.  Smoothing over 15 ms or a
+# five: 3.2 / 2.8 / 4.6 / 4.8 / 4.8 mm), German strokes 11-22 instead of 15-24 mm; onsets
+# 0.5 ms earlier on average, impact speeds as before.  Smoothing over 15 ms or a
 # hard split (shoulder and elbow only smoothed, the wrist solving the rest exactly) was
 # worse: the wrist's radial deviation then runs into its limit and German strokes miss.
 REVERSAL_SMOOTH_S = 0.010

@@ -235,10 +235,10 @@ class Targets:
     dt: float
     feedback: np.ndarray   # (T, 2) weight of the Cartesian feedback, 0 around impacts
     relax: np.ndarray      # (T, 2) bool: the fingers loosen the grip (around impacts)
+    reversal: np.ndarray   # (T,) weight of the impacts' reversal windows (ik.reversal_weight)
     ff: np.ndarray | None = None  # (T, 2) weight of the inertial feed-forward (0 around impacts); None = 1
     impact_ticks: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))   # (N,) ticks of the scheduled impacts, sorted
     thesis_rate: np.ndarray | None = None   # (T, 2) weight of J#_t Ẋ_t in an arm's velocity reference (Controller._qd); None = 0
-    reversal: np.ndarray | None = None      # (T,) weight of the impacts' reversal windows (ik.reversal_weight); None = 0
 
 
 def _hermite(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -290,7 +290,7 @@ def _arrival_speeds(traj: TipTrajectory, row: int, impacts: np.ndarray) -> np.nd
 
 
 def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str,
-                     waits: np.ndarray, modes=None) -> tuple[np.ndarray, np.ndarray]:
+                     waits: np.ndarray, modes: list) -> tuple[np.ndarray, np.ndarray]:
     """Extra time advance a(t) (s) and its derivative around each impact.
 
     At each impact the command moves REBOUND_ADVANCE_S along the target (negative: it
@@ -301,7 +301,7 @@ def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str,
     t + a(t) increasing through the change (the command slows down, never goes back).
     ``waits`` (N,) bool from :func:`_waits`: where False, a grip that waits uses the
     "fast" values (the lead) instead.  ``modes`` (N,) the strokes' playing modes, for
-    REBOUND_WAIT_BY_MODE_S (None: the grip's value for every waiting stroke).
+    REBOUND_WAIT_BY_MODE_S.
     """
     a = np.zeros_like(t)
     da = np.zeros_like(t)
@@ -309,7 +309,7 @@ def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str,
         nxt = impacts[k + 1] if k + 1 < len(impacts) else np.inf
         kind = "fast" if grip in WAITING_GRIPS and not waits[k] else grip
         A, rise, early = REBOUND_ADVANCE_S[kind], REBOUND_RISE_S[kind], REBOUND_EARLY_S[kind]
-        if kind in WAITING_GRIPS and modes is not None:
+        if kind in WAITING_GRIPS:
             A = REBOUND_WAIT_BY_MODE_S.get(modes[k], A)
         if A == 0.0:
             continue
@@ -568,15 +568,12 @@ class Controller(abc.ABC):
         self.track = track
         # each impact's reversal handed to the forearm and wrist (ik.REVERSAL_METRIC)
         # (a correction pass re-solves only the ticks whose inputs changed)
-        if tg.reversal is None:
-            self.q_t = track.q                                    # (T, 17)
-        else:
-            reuse = None
-            if prev is not None and prev.targets.reversal is not None and len(prev.q_t) == len(track.q):
-                changed = (np.any(track.q != prev.track.q, axis=1) | np.any(tg.x != prev.targets.x, axis=(1, 2))
-                           | (tg.reversal != prev.targets.reversal))
-                reuse = (changed, prev.q_t)
-            self.q_t = self.layer.hand_reversals_to_wrist(track.q, tg.x, tg.reversal, tg.dt, reuse=reuse)
+        reuse = None
+        if prev is not None:
+            changed = (np.any(track.q != prev.track.q, axis=1) | np.any(tg.x != prev.targets.x, axis=(1, 2))
+                       | (tg.reversal != prev.targets.reversal))
+            reuse = (changed, prev.q_t)
+        self.q_t = self.layer.hand_reversals_to_wrist(track.q, tg.x, tg.reversal, tg.dt, reuse=reuse)   # (T, 17)
         # J#_t as its two arm blocks (T, 2, 7, 3) (the trunk is held: ik.BatchIK);
         # pinv(k) rebuilds one tick's (17, 6) matrix
         self.pinv_arms = track.pinv_arms

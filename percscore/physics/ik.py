@@ -662,7 +662,8 @@ class KinematicLayer:
         keep the previous result, the same numbers (every tick is solved on its own)."""
         from scipy.ndimage import gaussian_filter1d
 
-        out = np.array(q, dtype=np.float64, copy=True)
+        q = np.asarray(q, dtype=np.float64)
+        out = q.copy()
         win = weight > 1e-3
         sig = REVERSAL_SMOOTH_S / dt
         if reuse is not None:
@@ -675,7 +676,7 @@ class KinematicLayer:
         rows = np.flatnonzero(win)
         if not len(rows):
             return out
-        smooth = gaussian_filter1d(np.asarray(q, dtype=np.float64)[:, 3:], sig, axis=0, mode="nearest")
+        smooth = gaussian_filter1d(q[:, 3:], sig, axis=0, mode="nearest")
         lo, hi = self.lower, self.upper
         winv = np.asarray(REVERSAL_METRIC, dtype=np.float64)
         lam = REVERSAL_DAMPING ** 2 * np.eye(3)

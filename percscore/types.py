@@ -175,6 +175,7 @@ class Timeline:
     warnings: tuple[Warning_, ...] = ()
     performer_height_m: float = 1.75
     performer_mass_kg: float = 70.0
+    performer_seat_m: float | None = None   # the stool's height (m) of a seated player; None: standing
     setup: str = "low-left"
     library: str | None = None
     source: str = ""

@@ -120,7 +120,8 @@ def timeline_document(timeline: Timeline) -> dict[str, Any]:
         "tempo_bpm": tl.tempo_bpm,
         "duration_s": tl.duration_s,
         "setup": tl.setup,
-        "performer": {"height_m": tl.performer_height_m, "mass_kg": tl.performer_mass_kg},
+        "performer": {"height_m": tl.performer_height_m, "mass_kg": tl.performer_mass_kg,
+                      "seat_m": tl.performer_seat_m},
         "library": tl.library,
         "source": tl.source,
         "drums": [{"id": d.id, "pitch": d.pitch, "frequency_hz": d.frequency_hz, "size_in": d.size_in}

@@ -85,11 +85,13 @@ class Seed:
 
 @dataclass(frozen=True)
 class Performer:
-    """``height`` in m and ``mass`` in kg, either may be None (keep the default)."""
+    """``height`` in m, ``mass`` in kg and ``seat`` (the stool's height, m: a seated
+    player), each may be None (keep the default: a standing player)."""
 
     height_m: float | None
     mass_kg: float | None
     span: Span
+    seat_m: float | None = None
 
 
 @dataclass(frozen=True)

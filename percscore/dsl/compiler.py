@@ -177,6 +177,7 @@ class Header:
     seed: int = C.DEFAULT_SEED
     height_m: float = C.DEFAULT_HEIGHT_M
     mass_kg: float = C.DEFAULT_MASS_KG
+    seat_m: float | None = None
     setup: str = "low-left"
     library: str | None = None
     drums: list[Drum] = field(default_factory=list)
@@ -225,6 +226,13 @@ def read_header(items: list[ast.Node], rep: Reporter, base_dir: Path, main_displ
                               hint="mass is in kilograms, e.g. performer mass 72")
                 else:
                     h.mass_kg = it.mass_kg
+            if it.seat_m is not None:
+                lo, hi = C.SEAT_RANGE_M
+                if not lo <= it.seat_m <= hi:
+                    rep.error(it.span, f"performer seat {it.seat_m:g} m is outside {lo:g}–{hi:g} m",
+                              hint="seat is the stool's height in metres, e.g. performer seat 0.55")
+                else:
+                    h.seat_m = it.seat_m
         elif isinstance(it, ast.Setup):
             if it.value not in SETUPS:
                 rep.error(it.span, f"unknown setup '{it.value}'{did_you_mean(it.value, SETUPS)}",
@@ -1001,5 +1009,6 @@ def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, b
         title=header.title, composer=header.composer, grip=sch.first_grip or sch.st.grip, seed=header.seed,
         meter=sch.bars[0][3] if sch.bars else sch.meter, tempo_bpm=tm.bpm_at(0), drums=drums,
         strokes=tuple(strokes), duration_s=tm.time_at(sch.q), bars=bars, tempo=tempo_pts, warnings=warnings,
-        performer_height_m=header.height_m, performer_mass_kg=header.mass_kg, setup=header.setup,
+        performer_height_m=header.height_m, performer_mass_kg=header.mass_kg,
+        performer_seat_m=header.seat_m, setup=header.setup,
         library=header.library, source=main_display)

@@ -60,6 +60,9 @@ MAX_REPEAT = 100_000
 # Performer body: plausible adult range (m, kg).
 HEIGHT_RANGE_M = (1.2, 2.3)
 MASS_RANGE_KG = (35.0, 200.0)
+# A seated player's stool (m): from a low drum throne's ~0.45 m to a tall timpani stool's
+# ~0.80 m (drum thrones adjust over about 44-69 cm: Making Music, "Drum Stool Survey", 1987).
+SEAT_RANGE_M = (0.40, 0.85)
 
 # Defaults -----------------------------------------------------------------------------
 DEFAULT_TEMPO_QBPM = 80.0  # quarter = 80 when the score gives no tempo

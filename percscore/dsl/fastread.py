@@ -311,17 +311,13 @@ class _Reader:
             s, ssp = self.expect("WORD")
             return ast.Setup(s, ssp)
         if kw == "performer":
-            height = mass = None
+            fields = {"height": None, "mass": None, "seat": None}
             key = self.expect("PERF_KEY")
             while True:
-                value = float(self.expect("NUMBER")[0])
-                if key[0] == "height":
-                    height = value
-                else:
-                    mass = value
+                fields[key[0]] = float(self.expect("NUMBER")[0])
                 key = self.try_terminal("PERF_KEY")
                 if key is None:
-                    return ast.Performer(height, mass, ksp)
+                    return ast.Performer(fields["height"], fields["mass"], ksp, fields["seat"])
         if kw == "roll":
             start, line = self.pos, self.line
             tok, ssp = self.expect("STROKE")

@@ -42,7 +42,7 @@ _TERMINAL_NAMES: dict[str, str] = {
     "CURVE": "'linear' or 'exp'",
     "RAMP": "'accel' or 'rit'",
     "HAIRPIN": "'cresc' or 'dim'",
-    "PERF_KEY": "'height' or 'mass'",
+    "PERF_KEY": "'height', 'mass' or 'seat'",
     "LBRACE": "'{'",
     "RBRACE": "'}'",
     "VBAR": "'|'",
@@ -201,13 +201,10 @@ class _Builder(Transformer):
         return ast.Seed(int(str(c[1])), self.tspan(c[1]))
 
     def performer(self, c):
-        height = mass = None
+        fields = {"height": None, "mass": None, "seat": None}
         for key, value in c[1:]:
-            if key == "height":
-                height = value
-            else:
-                mass = value
-        return ast.Performer(height, mass, self.tspan(c[0]))
+            fields[key] = value
+        return ast.Performer(fields["height"], fields["mass"], self.tspan(c[0]), fields["seat"])
 
     def perf_field(self, c):
         return (str(c[0]), float(str(c[1])))

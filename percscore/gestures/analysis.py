@@ -408,6 +408,10 @@ TEMPO_IOI_CAP_S = 3.0            # longer gaps are holds: the planner treats the
 TEMPO_PATTERN_FACTORS = (1.0, 0.5, 2.0, 1.5, 2.0 / 3.0)  # steady, halved, doubled, dotted runs
 TEMPO_TRAIN_SCORES = 24          # synthetic scores per grip (x 2 hands x TEMPO_TRAIN_STROKES)
 TEMPO_TRAIN_STROKES = 30
+# Every other German synthetic score is played seated, on a stool this high (m; the German
+# example's `performer seat`): a seated German player's strokes differ from a standing
+# one's once simulated (docs/physics.md, "Session 7").  The plans do not depend on it.
+TRAINING_SEAT_M = {"german": 0.54}
 TEMPO_FEATURE_NAMES = tuple(f"z{k:+d}" for k in TEMPO_PROFILE_OFFSETS) + (
     "E1_z_n", "E2_z_n", "E3_z_n", "vmin_n", "vmax_n", "log_ioi_prev", "log_ioi_next")
 
@@ -505,7 +509,8 @@ def training_timelines(library: GestureLibrary, grip: str, *, seed: int = 0,
                        scores: int = TEMPO_TRAIN_SCORES, strokes: int = TEMPO_TRAIN_STROKES) -> list:
     """The seeded synthetic scores the tempo-aware recognisers are trained on: ``scores``
     Timelines of ``grip``, each with ``strokes`` strokes per hand (see ``_training_hand``;
-    one 29-inch drum, one location per score, cycling through LOCATIONS).  Pure function of
+    one 29-inch drum, one location per score, cycling through LOCATIONS; the odd-numbered
+    scores of a grip in TRAINING_SEAT_M seated).  Pure function of
     the library's modes for ``grip``, ``seed`` and the sizes."""
     from percscore.types import HANDS, LOCATIONS, Drum, Stroke, Timeline, intensity_dynamic
 
@@ -523,7 +528,8 @@ def training_timelines(library: GestureLibrary, grip: str, *, seed: int = 0,
                    for k, (t, h, m, i) in enumerate(events))
         out.append(Timeline(title=f"synthetic {grip} {int(seed)}/{j}", composer="", grip=grip,
                             seed=int(rng.integers(2**31)), meter=(4, 4), tempo_bpm=120.0, drums=(drum,),
-                            strokes=ss, duration_s=ss[-1].time_s + 1.0))
+                            strokes=ss, duration_s=ss[-1].time_s + 1.0,
+                            performer_seat_m=TRAINING_SEAT_M.get(grip) if j % 2 else None))
     return out
 
 

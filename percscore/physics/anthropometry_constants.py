@@ -11,6 +11,9 @@ from __future__ import annotations
 
 # --- heights of landmarks above the floor, fraction of H (Winter Fig. 4.1) -------------
 HIP_HEIGHT = 0.530        # greater trochanter: the fixed pelvis of a standing player
+# A seated player's hip joints sit about half the thigh's depth above the seat: ~9 cm for
+# a 1.75 m adult (our estimate; the seat itself is the score's `performer seat`).
+SEATED_HIP_ABOVE_SEAT = 0.05
 SHOULDER_HEIGHT = 0.818   # acromion / glenohumeral centre
 CHIN_HEIGHT = 0.870
 HEAD_TOP = 1.000

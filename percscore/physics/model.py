@@ -192,6 +192,15 @@ def _drum_xml(p: instrument.DrumPlacement) -> str:
     return "\n    ".join(parts)
 
 
+def pelvis_height(timeline: Timeline) -> float:
+    """Height (m) of the fixed pelvis (the hip joints): a standing player's hip height, or
+    for a seated one (``performer seat``) the stool's height plus the hip's height above it."""
+    H = float(timeline.performer_height_m)
+    if timeline.performer_seat_m is None:
+        return A.HIP_HEIGHT * H
+    return float(timeline.performer_seat_m) + A.SEATED_HIP_ABOVE_SEAT * H
+
+
 def build_xml(timeline: Timeline, placements: tuple[instrument.DrumPlacement, ...]) -> str:
     H, M = float(timeline.performer_height_m), float(timeline.performer_mass_kg)
     trunk_len = (A.SHOULDER_HEIGHT - A.HIP_HEIGHT) * H
@@ -217,7 +226,7 @@ def build_xml(timeline: Timeline, placements: tuple[instrument.DrumPlacement, ..
   <default><geom contype="0" conaffinity="0" condim="3"/></default>
   <worldbody>
     <geom name="floor" type="plane" size="3 3 0.1" rgba="0.35 0.33 0.31 1" contype="1" conaffinity="2"/>
-    <body name="pelvis" pos="{_f(0, 0, A.HIP_HEIGHT * H)}">
+    <body name="pelvis" pos="{_f(0, 0, pelvis_height(timeline))}">
       <geom name="pelvis_g" type="capsule" fromto="{_f(-0.09 * H / 1.75, 0, 0, 0.09 * H / 1.75, 0, 0)}" size="{0.07 * H / 1.75:.4g}" rgba="{CLOTH}"/>
       <body name="thorax" gravcomp="1">
         {tj}

@@ -60,6 +60,8 @@ BAD = [
     ("roll-speed-note", "roll R1 at 5 |", 1, 12, "'5' is not a roll speed"),
     ("bad-setup", "setup low-middle\nR1 |", 1, 7, "unknown setup 'low-middle'"),
     ("bad-height", "performer height 180\nR1 |", 1, 1, "performer height 180 m is outside"),
+    ("bad-seat", "performer seat 55\nR1 |", 1, 1, "performer seat 55 m is outside"),
+    ("seat-word", "performer seated\nR1 |", 1, 11, "expected"),
     ("negative-seed", "seed -1\nR1 |", 1, 6, "seed -1 must be between"),
     ("title-in-block", "repeat 2 { title \"x\" R1 | }", 1, 12, "belongs in the header"),
     ("pattern-in-block", "repeat 2 { pattern p { R1 } R1 | }", 1, 12, "patterns are defined at the top level"),

@@ -90,7 +90,7 @@ ATOMS = [
     "repeat", "triplet", "tuplet", "3:2", "pattern", "roll", "at", "32", "14/s", "accel", "rit",
     "to", "over", "bars", "beats", "exp", "linear", "cresc", "dim", "mode", "location", "dynamic",
     "drum", "grip", "sticking", "tempo", "meter", "4/4", "6/8", "title", '"x"', "include",
-    "seed", "performer", "height", "mass", "setup", "low-left", "library", "A", "B", "29in",
+    "seed", "performer", "height", "mass", "seat", "setup", "low-left", "library", "A", "B", "29in",
     "F2", "F#3", "p", "mf", "ff", "staccato", "rim", "german", "0", "-1", "4.=60", "120", "1.5",
     "@A", "!ff", "R4@A!ff", "#", "\n", " ", "\t", "R5", "2", "8.", "...",
 ]

@@ -27,7 +27,7 @@ ATOMS = [
     "repeat", "triplet", "tuplet", "3:2", "pattern", "roll", "at", "32", "14/s", "accel", "rit",
     "to", "over", "bars", "beats", "exp", "linear", "cresc", "dim", "mode", "location", "dynamic",
     "drum", "grip", "sticking", "tempo", "meter", "4/4", "6/8", "title", '"x"', "include",
-    '"missing.pscore"', "seed", "performer", "height", "mass", "setup", "low-left", "library",
+    '"missing.pscore"', "seed", "performer", "height", "mass", "seat", "setup", "low-left", "library",
     "A", "B", "29in", "26in", "F2", "C3", "p", "mf", "ff", "staccato", "rim", "german", "0", "-1",
     "1000000", "4.=60", "120", "1.5", "@A", "!ff", "#", "\n", " ", "\t", "é", "\x00",
 ]

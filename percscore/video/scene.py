@@ -113,7 +113,8 @@ class Scene:
                 flip=np.array([x[4] for x in r], dtype=bool),
             )
         self._hip = self._find_hip()
-        self.max_instances = max([len(b.geom) for b in self.batches.values()] + [1]) + 4
+        # + the stand-in legs (a seated player's: 4 leg and 2 stool cylinders, 6 joints)
+        self.max_instances = max([len(b.geom) for b in self.batches.values()] + [1]) + 6
         self._prepare_markers()
 
     # --- time ------------------------------------------------------------------------
@@ -184,25 +185,37 @@ class Scene:
         return best if best is not None and best_z > C.LEGS_MIN_GAP_M else None
 
     def _legs(self, i: int) -> tuple[np.ndarray, np.ndarray]:
-        """Stand-in legs at frame i: cylinder rows (2, 19) and sphere rows (4, 19)."""
+        """Stand-in legs at frame i: cylinder rows and sphere rows (n, 19) — straight to the
+        floor for a standing player (2 cylinders, 4 spheres); for a seated one thighs along
+        the seat, shins to the floor and the stool (6 cylinders, 6 spheres)."""
         hip_c = self.performance.geom_track(self._hip)[0][i]
+        tl = self.performance.timeline
         r = C.LEG_RADIUS_M
         cyl, sph = [], []
+        seat = tl.performer_seat_m
         for side in (-1.0, 1.0):
             hip = hip_c + np.array([side * C.HIP_HALF_WIDTH_M, 0.0, 0.0])
-            foot = np.array([hip[0], hip[1], r])
-            half = max(1e-3, (hip[2] - foot[2]) / 2)
-            row = np.zeros(INSTANCE_FLOATS)
-            row[0:3] = (hip + foot) / 2
-            row[3:12] = (1, 0, 0, 0, 1, 0, 0, 0, 1)
-            row[12:15] = (r, r, half)
-            row[15:19] = (*C.LEG_COLOR_BODY, 1.0)
-            cyl.append(row)
-            for end in (hip, foot):
-                srow = row.copy()
-                srow[0:3] = end
+            if seat is None:
+                joints = [hip, np.array([hip[0], hip[1], r])]
+            else:
+                a = np.radians(C.SEATED_THIGH_SPLAY_DEG)
+                thigh = C.THIGH_LENGTH_FRACTION * float(tl.performer_height_m)
+                knee = hip + thigh * np.array([side * np.sin(a), np.cos(a), 0.0])
+                joints = [hip, knee, np.array([knee[0], knee[1], r])]
+            for p0, p1 in zip(joints, joints[1:]):
+                cyl.append(_cylinder_row(p0, p1, r, C.LEG_COLOR_BODY))
+            for j in joints:
+                srow = np.zeros(INSTANCE_FLOATS)
+                srow[0:3] = j
+                srow[3:12] = (1, 0, 0, 0, 1, 0, 0, 0, 1)
                 srow[12:15] = (r, r, r)
+                srow[15:19] = (*C.LEG_COLOR_BODY, 1.0)
                 sph.append(srow)
+        if seat is not None:
+            top = np.array([hip_c[0], hip_c[1], float(seat)])
+            below = top - np.array([0.0, 0.0, C.STOOL_SEAT_THICKNESS_M])
+            cyl.append(_cylinder_row(below, top, C.STOOL_SEAT_RADIUS_M, C.STOOL_COLOR))
+            cyl.append(_cylinder_row(np.array([top[0], top[1], 0.0]), below, C.STOOL_POST_RADIUS_M, C.STOOL_COLOR))
         return np.array(cyl, np.float32), np.array(sph, np.float32)
 
     # --- trails ----------------------------------------------------------------------
@@ -270,3 +283,23 @@ class Scene:
         sel = np.nonzero((age >= -1e-9) & (age < C.MARKER_FADE_S))[0]
         return Markers(pos=self._m_pos[sel], rgb=self._m_rgb[sel], age=np.maximum(age[sel], 0.0),
                        impact=self._m_idx[sel])
+
+
+def _cylinder_row(p0: np.ndarray, p1: np.ndarray, radius: float, rgb: tuple) -> np.ndarray:
+    """An instance row for a cylinder of ``radius`` (m) from point p0 to p1 (3,): centred
+    between them, its local z along p1 - p0 (the unit cylinder spans z in [-1, 1])."""
+    d = np.asarray(p1, float) - np.asarray(p0, float)
+    half = max(1e-3, float(np.linalg.norm(d)) / 2)
+    z = d / (2 * half)
+    if abs(z[0]) < 1e-12 and abs(z[1]) < 1e-12:   # vertical (a standing leg, the stool)
+        x, y, z = np.eye(3)
+    else:
+        x = np.cross([0.0, 0.0, 1.0], z)
+        x /= np.linalg.norm(x)
+        y = np.cross(z, x)
+    row = np.zeros(INSTANCE_FLOATS)
+    row[0:3] = (np.asarray(p0, float) + np.asarray(p1, float)) / 2
+    row[3:12] = (*x, *y, *z)
+    row[12:15] = (radius, radius, half)
+    row[15:19] = (*rgb, 1.0)
+    return row

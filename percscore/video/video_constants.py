@@ -43,6 +43,16 @@ LEGS_MIN_GAP_M = 0.3
 LEG_RADIUS_M = 0.07
 HIP_HALF_WIDTH_M = 0.09
 LEG_COLOR_BODY = (0.20, 0.21, 0.25)
+# A seated player (Timeline.performer_seat_m) gets thighs along the seat, splayed so the
+# knees pass beside the kettle (a timpanist sits with the drum between the knees), shins
+# to the floor and a stool.  Thigh length 0.245 H (Winter, *Biomechanics and Motor Control
+# of Human Movement*, segment lengths).
+THIGH_LENGTH_FRACTION = 0.245
+SEATED_THIGH_SPLAY_DEG = 45.0
+STOOL_SEAT_RADIUS_M = 0.17
+STOOL_SEAT_THICKNESS_M = 0.04
+STOOL_POST_RADIUS_M = 0.025
+STOOL_COLOR = (0.12, 0.12, 0.13)
 
 # --- camera ----------------------------------------------------------------------------
 

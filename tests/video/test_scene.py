@@ -177,3 +177,37 @@ def test_stand_in_legs_hang_from_a_static_pelvis():
     assert s._hip is not None and s._hip == full._hip
     assert p.geoms[s._hip].group == "body" and not lifted.geom_moves(s._hip)
     assert s.instances(0.5)["cylinder"].tobytes() == full.instances(0.5)["cylinder"].tobytes()
+
+
+def test_a_seated_player_gets_thighs_along_the_seat_and_a_stool():
+    """`performer seat`: from the hips the thighs run forward (splayed) at the hips' height,
+    the shins go down to the floor, and a stool's top lies at the seat's height under the
+    pelvis; a standing player's legs are straight."""
+    import dataclasses
+
+    p = make_performance()
+    names = [g.name for g in p.geoms]
+    rest = p.rest_pos.copy()
+    for n in ("torso", "head", "leg_r", "leg_l"):
+        rest[names.index(n), 2] += 0.6
+    standing = dataclasses.replace(p, rest_pos=rest)
+    seated = dataclasses.replace(standing, timeline=dataclasses.replace(p.timeline, performer_seat_m=0.5))
+    s_cyl = Scene(standing).instances(0.5)["cylinder"]
+    scene = Scene(seated)
+    cyl = scene.instances(0.5)["cylinder"]
+    extra = len(cyl) - (len(s_cyl) - 2)
+    assert extra == 6                                     # 2 thighs, 2 shins, seat, post
+    legs = cyl[-6:]
+    axes = legs[:, 9:12]                                  # each cylinder's local z, in the lab
+    thighs, shins = legs[[0, 2]], legs[[1, 3]]
+    assert np.allclose(np.abs(axes[[0, 2], 2]), 0.0, atol=1e-6)        # thighs horizontal
+    hip = p.geoms[scene._hip]
+    hip_y = scene.performance.geom_track(scene._hip)[0][0][1]
+    assert np.all(thighs[:, 1] > hip_y + 0.1)             # forward of the hips
+    assert np.allclose(np.abs(axes[[1, 3], 2]), 1.0, atol=1e-6)        # shins vertical
+    assert np.allclose(shins[:, 2] - shins[:, 14], C.LEG_RADIUS_M, atol=1e-5)   # on the floor
+    seat, post = legs[4], legs[5]
+    assert seat[2] + seat[14] == pytest.approx(0.5, abs=1e-6)           # the stool's top
+    assert post[2] - post[14] == pytest.approx(0.0, abs=1e-6)           # its post on the floor
+    assert hip.group == "body"
+    assert scene.max_instances >= len(cyl)

@@ -93,7 +93,7 @@ IMPACT_DIP_RELEASE_S = 0.004
 # target's 2.6; the strokes read as staccato / vertical accent).  The French grip's strokes
 # "wait" (WAITING_GRIPS, _waits): no inertial feed-forward around the impact
 # (FF_OFF_*), so the membrane, not the arm, reverses the felt; the command itself keeps to
-# the target (0 s; accents: REBOUND_WAIT_BY_MODE_S).  Until session 6 it also fell 8 ms
+# the target (0 s; accents, staccato and vertical accents: REBOUND_WAIT_BY_MODE_S).  Until session 6 it also fell 8 ms
 # behind over the 16 ms after the impact and made that up over 150 ms; measured on the
 # twelve French examples with waiting strokes (mean per score, hybrid), dropping that
 # shift, with FF_OFF_AFTER_S 60 -> 20 ms and FEEDBACK_OFF_AFTER_S 30 -> 10 ms, took the
@@ -122,8 +122,14 @@ REBOUND_FAST_INTERVAL_S = 0.6
 # validation-accent, simulated, read as accents to the library SVM 1 time in 11 (10 with
 # the wait; 7 with the wait and the shorter FF_OFF_AFTER_S / FEEDBACK_OFF_AFTER_S), their
 # leave speed being that of a vertical accent; it costs them 0.3 mm of tip RMS (5.7
-# against 5.5 mm on that score).
-REBOUND_WAIT_BY_MODE_S: dict[str, float] = {"accent": -0.008}
+# against 5.5 mm on that score).  Staccato strokes and vertical accents instead move a
+# little *ahead* (session 7): their target leaves the head fastest (staccato at ~4 m/s)
+# while the felt still rests on it 5 ms, and the arm caught up late.  Measured on the
+# examples (hybrid, mean per score): staccato +4 ms validation-staccato 4.77 -> 4.61,
+# mixed-modes 6.4a / 6.5a 5.61 -> 5.29 mm (+2, +5, +6, +8 ms: 4.62, 4.65, 4.71, 4.91 on
+# validation-staccato; -3 ms 5.32); vertical accents +2 ms 4.78 -> 4.69, 4.96-5.28 ->
+# 4.88-5.15 mm (+4 ms: less); onsets within 0.05 ms, contacts unchanged.
+REBOUND_WAIT_BY_MODE_S: dict[str, float] = {"accent": -0.008, "staccato": 0.004, "vertical-accent": 0.002}
 # Nor does a soft stroke, arriving slower than REBOUND_MIN_SPEED_MPS (the target's
 # downward speed SLOW_PROBE_S before the impact): its felt rebounds slowly, and waiting
 # held it on the head (a pp stroke of the sound stage's four-drum score arriving at 1.6

@@ -212,27 +212,21 @@ def read_header(items: list[ast.Node], rep: Reporter, base_dir: Path, main_displ
             else:
                 h.seed = it.value
         elif isinstance(it, ast.Performer):
-            if it.height_m is not None:
-                lo, hi = C.HEIGHT_RANGE_M
-                if not lo <= it.height_m <= hi:
-                    rep.error(it.span, f"performer height {it.height_m:g} m is outside {lo:g}–{hi:g} m",
-                              hint="height is in metres, e.g. performer height 1.80")
+            for attr, value, field_, unit, rng, hint in (
+                    ("height_m", it.height_m, "height", "m", C.HEIGHT_RANGE_M,
+                     "height is in metres, e.g. performer height 1.80"),
+                    ("mass_kg", it.mass_kg, "mass", "kg", C.MASS_RANGE_KG,
+                     "mass is in kilograms, e.g. performer mass 72"),
+                    ("seat_m", it.seat_m, "seat", "m", C.SEAT_RANGE_M,
+                     "seat is the stool's height in metres, e.g. performer seat 0.55")):
+                if value is None:
+                    continue
+                lo, hi = rng
+                if not lo <= value <= hi:
+                    rep.error(it.span, f"performer {field_} {value:g} {unit} is outside {lo:g}–{hi:g} {unit}",
+                              hint=hint)
                 else:
-                    h.height_m = it.height_m
-            if it.mass_kg is not None:
-                lo, hi = C.MASS_RANGE_KG
-                if not lo <= it.mass_kg <= hi:
-                    rep.error(it.span, f"performer mass {it.mass_kg:g} kg is outside {lo:g}–{hi:g} kg",
-                              hint="mass is in kilograms, e.g. performer mass 72")
-                else:
-                    h.mass_kg = it.mass_kg
-            if it.seat_m is not None:
-                lo, hi = C.SEAT_RANGE_M
-                if not lo <= it.seat_m <= hi:
-                    rep.error(it.span, f"performer seat {it.seat_m:g} m is outside {lo:g}–{hi:g} m",
-                              hint="seat is the stool's height in metres, e.g. performer seat 0.55")
-                else:
-                    h.seat_m = it.seat_m
+                    setattr(h, attr, value)
         elif isinstance(it, ast.Setup):
             if it.value not in SETUPS:
                 rep.error(it.span, f"unknown setup '{it.value}'{did_you_mean(it.value, SETUPS)}",

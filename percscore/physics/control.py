@@ -93,11 +93,11 @@ IMPACT_DIP_RELEASE_S = 0.004
 # target's 2.6; the strokes read as staccato / vertical accent).  The French grip's strokes
 # "wait" (WAITING_GRIPS, _waits): no inertial feed-forward around the impact
 # (FF_OFF_*), so the membrane, not the arm, reverses the felt; the command itself keeps to
-# the target (0 s; accents, staccato and vertical accents: REBOUND_WAIT_BY_MODE_S).  Until session 6 it also fell 8 ms
-# behind over the 16 ms after the impact and made that up over 150 ms; measured on the
-# twelve French examples with waiting strokes (mean per score, hybrid), dropping that
-# shift, with FF_OFF_AFTER_S 60 -> 20 ms and FEEDBACK_OFF_AFTER_S 30 -> 10 ms, took the
-# tip RMS from legato 7.2, tenuto 5.0,
+# the target (0 s; accents, staccato and vertical accents: REBOUND_SHIFT_BY_MODE_S).
+# Until session 6 it also fell 8 ms behind over the 16 ms after the impact and made that
+# up over 150 ms; measured on the twelve French examples with waiting strokes (mean per
+# score, hybrid), dropping that shift, with FF_OFF_AFTER_S 60 -> 20 ms and
+# FEEDBACK_OFF_AFTER_S 30 -> 10 ms, took the tip RMS from legato 7.2, tenuto 5.0,
 # accent 7.0, vertical accent 9.3, staccato 10.9 mm to 5.9 / 4.4 / 6.1 / 7.6 / 7.9 mm, with
 # every impact's onset unchanged (the change starts at the impact) and contacts at most
 # 6.1 ms (the shift alone: 6.3 / 4.8 / 6.5 / 7.5 / 8.1 mm; a 4 ms shift for the accents
@@ -129,7 +129,7 @@ REBOUND_FAST_INTERVAL_S = 0.6
 # mixed-modes 6.4a / 6.5a 5.61 -> 5.29 mm (+2, +5, +6, +8 ms: 4.62, 4.65, 4.71, 4.91 on
 # validation-staccato; -3 ms 5.32); vertical accents +2 ms 4.78 -> 4.69, 4.96-5.28 ->
 # 4.88-5.15 mm (+4 ms: less); onsets within 0.05 ms, contacts unchanged.
-REBOUND_WAIT_BY_MODE_S: dict[str, float] = {"accent": -0.008, "staccato": 0.004, "vertical-accent": 0.002}
+REBOUND_SHIFT_BY_MODE_S: dict[str, float] = {"accent": -0.008, "staccato": 0.004, "vertical-accent": 0.002}
 # Nor does a soft stroke, arriving slower than REBOUND_MIN_SPEED_MPS (the target's
 # downward speed SLOW_PROBE_S before the impact): its felt rebounds slowly, and waiting
 # held it on the head (a pp stroke of the sound stage's four-drum score arriving at 1.6
@@ -307,7 +307,7 @@ def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str,
     t + a(t) increasing through the change (the command slows down, never goes back).
     ``waits`` (N,) bool from :func:`_waits`: where False, a grip that waits uses the
     "fast" values (the lead) instead.  ``modes`` (N,) the strokes' playing modes, for
-    REBOUND_WAIT_BY_MODE_S.
+    REBOUND_SHIFT_BY_MODE_S.
     """
     a = np.zeros_like(t)
     da = np.zeros_like(t)
@@ -316,7 +316,7 @@ def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str,
         kind = "fast" if grip in WAITING_GRIPS and not waits[k] else grip
         A, rise, early = REBOUND_ADVANCE_S[kind], REBOUND_RISE_S[kind], REBOUND_EARLY_S[kind]
         if kind in WAITING_GRIPS:
-            A = REBOUND_WAIT_BY_MODE_S.get(modes[k], A)
+            A = REBOUND_SHIFT_BY_MODE_S.get(modes[k], A)
         if A == 0.0:
             continue
         decay = float(min(REBOUND_DECAY_S, 0.5 * (nxt - ti)))

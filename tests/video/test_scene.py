@@ -161,18 +161,23 @@ def test_static_geoms_stored_once_draw_the_same_instances_as_every_geom_per_fram
     assert moved[0, 2] == pytest.approx(a.instances(0.37)["box"][0, 2] + 0.1)
 
 
-def test_stand_in_legs_hang_from_a_static_pelvis():
-    """A body that stops above the floor gets legs from its lowest static body solid — also
-    when that solid is stored once (not per frame), as the simulator's fixed pelvis is."""
+def _floating_body():
+    """(the synthetic performance, the same with its static body — torso, head, legs —
+    lifted by 0.6 m, so that its legs end in the air)."""
     import dataclasses
 
     p = make_performance()
     names = [g.name for g in p.geoms]
-    # lift the whole scene's static body (torso, head, legs) by 0.6 m: the legs end in the air
     rest = p.rest_pos.copy()
     for n in ("torso", "head", "leg_r", "leg_l"):
         rest[names.index(n), 2] += 0.6
-    lifted = dataclasses.replace(p, rest_pos=rest)
+    return p, dataclasses.replace(p, rest_pos=rest)
+
+
+def test_stand_in_legs_hang_from_a_static_pelvis():
+    """A body that stops above the floor gets legs from its lowest static body solid — also
+    when that solid is stored once (not per frame), as the simulator's fixed pelvis is."""
+    p, lifted = _floating_body()
     s, full = Scene(lifted), Scene(every_geom_per_frame(lifted))
     assert s._hip is not None and s._hip == full._hip
     assert p.geoms[s._hip].group == "body" and not lifted.geom_moves(s._hip)
@@ -185,12 +190,7 @@ def test_a_seated_player_gets_thighs_along_the_seat_and_a_stool():
     pelvis; a standing player's legs are straight."""
     import dataclasses
 
-    p = make_performance()
-    names = [g.name for g in p.geoms]
-    rest = p.rest_pos.copy()
-    for n in ("torso", "head", "leg_r", "leg_l"):
-        rest[names.index(n), 2] += 0.6
-    standing = dataclasses.replace(p, rest_pos=rest)
+    p, standing = _floating_body()
     seated = dataclasses.replace(standing, timeline=dataclasses.replace(p.timeline, performer_seat_m=0.5))
     s_cyl = Scene(standing).instances(0.5)["cylinder"]
     scene = Scene(seated)

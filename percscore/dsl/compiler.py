@@ -178,6 +178,7 @@ class Header:
     height_m: float = C.DEFAULT_HEIGHT_M
     mass_kg: float = C.DEFAULT_MASS_KG
     seat_m: float | None = None
+    seat_span: ast.Span | None = None
     setup: str = "low-left"
     library: str | None = None
     drums: list[Drum] = field(default_factory=list)
@@ -227,6 +228,8 @@ def read_header(items: list[ast.Node], rep: Reporter, base_dir: Path, main_displ
                               hint=hint)
                 else:
                     setattr(h, attr, value)
+                    if attr == "seat_m":
+                        h.seat_span = it.span
         elif isinstance(it, ast.Setup):
             if it.value not in SETUPS:
                 rep.error(it.span, f"unknown setup '{it.value}'{did_you_mean(it.value, SETUPS)}",
@@ -997,6 +1000,15 @@ def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, b
         spans.append(span)
     drums = tuple(header.drums)
     _timing_warnings(strokes, drums, header.setup, rep, spans)
+    if header.seat_m is not None:
+        # Measured (docs/physics.md, "Session 7"): seated on a stool lower than ~0.8 m, the
+        # French player's hanging mallets cross the counterhoop (validation-staccato on a
+        # 0.66 m seat: every stroke on the hoop).  The seated player is the German one.
+        french = next((sp for s, sp in zip(strokes, spans) if s.grip == "french"), None)
+        if french is not None:
+            rep.error(header.seat_span, "a seated player is modelled for the German grip only",
+                      hint=f"the score plays French strokes (the first at {french.file}:{french.line}); "
+                           "add 'grip german' or remove 'performer seat'")
     tempo_pts = tuple(TempoPoint(time_s=t, beat=q, bpm=b) for t, q, b in tm.points(sch.q))
     warnings = tuple(Warning_(file=d.file, line=d.line, col=d.col, message=d.message) for d in rep.warnings)
     return Timeline(

@@ -178,7 +178,7 @@ def test_header_fields(tmp_path: Path, monkeypatch):
     assert (t.title, t.composer, t.seed, t.grip, t.setup) == ("T", "C", 42, "german", "low-right")
     assert (t.performer_height_m, t.performer_mass_kg, t.performer_seat_m) == (1.82, 77, None)
     assert t.library == "lib.json"
-    seated = dsl.compile_text("performer seat 0.6 height 1.7\nR1 |", "score.pscore")
+    seated = dsl.compile_text("performer seat 0.6 height 1.7 grip german\nR1 |", "score.pscore")
     assert (seated.performer_seat_m, seated.performer_height_m) == (0.6, 1.7)
     assert dsl.timeline_document(seated)["performer"] == {"height_m": 1.7, "mass_kg": 70.0, "seat_m": 0.6}
     assert t.strokes[0].grip == "german"

@@ -1002,8 +1002,8 @@ def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, b
     _timing_warnings(strokes, drums, header.setup, rep, spans)
     if header.seat_m is not None:
         # Measured (docs/physics.md, "Session 7"): seated on a stool lower than ~0.8 m, the
-        # French player's hanging mallets cross the counterhoop (validation-staccato on a
-        # 0.66 m seat: every stroke on the hoop).  The seated player is the German one.
+        # French player's hanging mallets strike the counterhoop (validation-staccato on a
+        # 0.72 m seat: every stroke on the hoop).  The seated player is the German one.
         french = next((sp for s, sp in zip(strokes, spans) if s.grip == "french"), None)
         if french is not None:
             rep.error(header.seat_span, "a seated player is modelled for the German grip only",

@@ -994,12 +994,14 @@ def _can_fork() -> bool:
     """Forked workers only from a single-threaded process: a child forked while another
     thread holds a lock (the preview renders in a worker thread beside its event loop and
     checker threads) can block forever in the fork itself — seen as a preview render that
-    never ended.  Other processes take the threads below, which give the same numbers."""
+    never ended.  Nor from a daemonic process (a worker of the caller's own
+    multiprocessing pool), which may not have children.  Other processes take the threads
+    below, which give the same numbers."""
     import multiprocessing
     import threading
 
     return (SEGMENT_WORKERS == "processes" and "fork" in multiprocessing.get_all_start_methods()
-            and threading.active_count() == 1)
+            and threading.active_count() == 1 and not multiprocessing.current_process().daemon)
 
 
 @contextmanager

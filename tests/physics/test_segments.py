@@ -127,3 +127,20 @@ def test_segmented_run_of_the_id_baseline(exercise):
     seq, _ = S.run_simulation(tl, traj, control="id", settings=S.SimSettings(correct_timing=False, segment_s=0))
     seg, _ = S.run_simulation(tl, traj, control="id", settings=S.SimSettings(correct_timing=False, segment_s=4.0))
     _assert_same_performance(seq, seg)
+
+
+def _segmented_in_a_worker(seconds: float):
+    """Run in a daemonic pool worker (which may not fork): the segmented simulation."""
+    tl = dsl.compile_text(scenarios.exercise(seconds), "exercise.pscore")
+    _, traj = pipeline.plan(tl)
+    return _one_pass(tl, traj, segment_s=4.0)[0]
+
+
+def test_a_caller_s_own_pool_worker_can_simulate_in_segments(sequential):
+    """A worker of the caller's multiprocessing pool is daemonic and may not have children:
+    there the segments run on threads, with the same figures as tick after tick."""
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        perf = pool.apply(_segmented_in_a_worker, (12.0,))
+    _assert_same_performance(sequential[0], perf)

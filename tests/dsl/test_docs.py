@@ -1,4 +1,5 @@
-"""Every notation example in docs/notation.md compiles, and every construct is documented."""
+"""Every notation example in docs/notation.md and docs/techniques.md compiles, and every
+construct is documented."""
 
 from __future__ import annotations
 
@@ -10,7 +11,9 @@ import pytest
 from percscore import dsl
 
 ROOT = Path(__file__).resolve().parents[2]
-DOC = (ROOT / "docs" / "notation.md").read_text(encoding="utf-8")
+# The notation reference is two pages: the core, and the techniques (flams, muta, damp, ...).
+DOC = "\n".join((ROOT / "docs" / page).read_text(encoding="utf-8")
+                for page in ("notation.md", "techniques.md"))
 BLOCKS = re.findall(r"```pscore\n(.*?)```", DOC, re.S)
 
 

@@ -90,7 +90,7 @@ MODE_FEATURES = {"french": VELOCITY + ACCELERATION, "german": POSITION + ACCELER
 # accelerations, which come from the simulated mallet-membrane contact rather than from the
 # gesture.  Measured: 93.8 % (French) / 97.0 % (German) on the bundled library with the
 # thesis's 1/4 protocol, and 96 % on the simulated French validation exercises, where the
-# thesis subset transfers at under 10 % (docs/gestures.md).
+# thesis subset transfers at under 10 % (docs/decisions/0016-simulated-mode-recognition.md).
 ROBUST_MODE_FEATURES = (1, 3, 5, 7, 9)
 FEATURE_SETS = ("thesis", "robust")
 BOUNCE_HALF_S = 0.008

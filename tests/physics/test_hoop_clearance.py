@@ -38,7 +38,7 @@ def test_left_shaft_clears_the_32_inch_hoop(outer_pair):
     left_a = [s.index for s in tl.strokes if s.hand == "L" and s.drum == "A"]
     assert len(left_a) == 8
     # No hoop contact at all, the arm's first reach from rest to A included (with
-    # HOOP_CLEARANCE_SLOPE 0.08 that one still struck it: docs/physics.md)
+    # HOOP_CLEARANCE_SLOPE 0.08 that one still struck it: docs/decisions/0004-hoop-clearance.md)
     assert _hoop_hits(perf) == []
     on_head = {im.stroke for im in perf.impacts if im.surface == "membrane" and im.drum == "A"}
     assert set(left_a) <= on_head

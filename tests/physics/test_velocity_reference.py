@@ -36,7 +36,7 @@ def test_outer_drum_strokes_land_on_time_in_the_first_pass(exercise):
     perf, _ = run_simulation(tl, traj, settings=settings)
     first = {min(s.index for s in tl.strokes if s.hand == h) for h in "RL"}
     # no stray contact; every stroke on its membrane, the left hand's first reach to the
-    # 32" drum included (docs/physics.md, hoop clearance)
+    # 32" drum included (docs/decisions/0004-hoop-clearance.md)
     assert perf.missing == () and all(im.stroke is not None for im in perf.impacts)
     assert len(perf.impacts) == len(tl.strokes)
     assert all(im.surface == "membrane" for im in perf.impacts)

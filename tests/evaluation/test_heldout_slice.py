@@ -23,6 +23,8 @@ import pytest
 from percscore.cli.main import main
 from tests import targets
 
+pytestmark = pytest.mark.slow   # about 20 s of simulation (decision 0165)
+
 SEED = 5150
 N = 6
 

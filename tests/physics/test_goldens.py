@@ -25,6 +25,8 @@ from percscore import pipeline
 from percscore.cli.main import main
 from percscore.evaluation.heldout import control_row
 
+pytestmark = pytest.mark.slow   # about 20 s of simulation (decision 0165)
+
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 GOLDENS = ROOT / "tests" / "goldens" / "physics"

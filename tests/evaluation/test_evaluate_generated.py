@@ -1,8 +1,8 @@
 """``percscore evaluate --generated N --seed S --json`` end to end: the report's structure,
 and its figures recomputed from the impacts files and compiled scores it wrote.
 
-No physics target is asserted here (the held-out scores do not meet them yet); only that
-the instrument measures what it says it measures.
+No physics target is asserted here (test_heldout_slice.py asserts them on the CI slice);
+only that the instrument measures what it says it measures.
 """
 
 from __future__ import annotations

@@ -73,10 +73,10 @@ def _evaluate(out) -> None:
 
 
 @pytest.fixture(scope="session")
-def heldout(tmp_path_factory, worker_id) -> dict:
+def heldout(tmp_path_factory, request) -> dict:
     """The slice's report, evaluated once per test run: under xdist the first worker to get
     here evaluates into the run's shared temporary folder while the others wait for it."""
-    if worker_id == "master":
+    if not hasattr(request.config, "workerinput"):   # not an xdist worker
         out = tmp_path_factory.mktemp(f"heldout-{SEED}")
         _evaluate(out)
     else:

@@ -48,7 +48,7 @@ from scipy.interpolate import CubicSpline
 from percscore.errors import Diagnostic, PercscoreError
 from percscore.gestures import constants as C
 from percscore.gestures import dynamics as dyn
-from percscore.gestures import muffle, playability
+from percscore.gestures import clearance, muffle, playability
 from percscore.gestures.blend import HandPath, HoldSource, Placement, Ramp, Side, UnitSource, Warp, Window
 from percscore.gestures.library import GestureLibrary, GestureUnit, bundled
 from percscore.instrument import DrumPlacement, place_drums, strike_point
@@ -336,6 +336,9 @@ def make_plan(timeline: Timeline, library: GestureLibrary | str | Path | None = 
     vel = np.zeros((len(HANDS), n_samples, 3))
     for i, hand in enumerate(HANDS):
         tip[i], vel[i] = paths[hand].evaluate(t)
+    # clear of the hoops and heads between impacts (gestures/clearance.py), before a hand damps
+    clearance.lift_clear({h: sorted(d.t_impact for d in details if d.hand == h) for h in HANDS},
+                              places, t, tip, vel, HANDS)
     muffle.apply(timeline, places, t, tip, vel, HANDS)  # a free hand damps (gestures/muffle.py)
     details.sort(key=lambda d: d.stroke)
     order = sorted(details, key=lambda d: (d.t_impact, d.stroke))

@@ -1,0 +1,42 @@
+"""Soft strokes carried between drums clear the hoops: ``percscore simulate``'s impacts JSON
+counts no hoop contact and no stray (the physics target: every impact on the written drum's
+membrane, none on a hoop unless the score writes the rim)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from percscore.cli.main import main
+
+# pp tenuto 8ths, the right hand carried to the neighbouring drum and back every half bar,
+# the left hand on the low drum: a pp stroke's arc alone keeps the felt 5-8 mm above the
+# heads, lower than the hoop it crosses.
+CARRY = """grip {grip}
+tempo {tempo}
+meter 4/4
+drum lo {lo}
+drum hi {hi}
+setup low-left
+pp
+mode tenuto
+R8@lo L@lo R@hi L@lo R@lo L@lo R@hi L@lo | R8@lo L@lo R@hi L@lo R@lo L@lo R@hi L@lo |
+"""
+
+
+@pytest.mark.parametrize("grip, tempo, lo, hi", [
+    ("french", 100, "26in F3", "23in Eb3"),
+    ("french", 150, "26in F3", "23in Eb3"),
+    ("german", 100, "29in F2", "26in C3"),
+])
+def test_a_soft_stroke_carried_to_the_next_drum_clears_the_hoops(tmp_path, capsys, grip, tempo, lo, hi):
+    score = tmp_path / "carry.pscore"
+    score.write_text(CARRY.format(grip=grip, tempo=tempo, lo=lo, hi=hi))
+    js = tmp_path / "i.json"
+    assert main(["simulate", str(score), "--impacts", str(js)]) == 0
+    assert "16/16 strokes struck, 0 stray, 0 missing" in capsys.readouterr().err
+    doc = json.loads(js.read_text())
+    assert sum(i["surface"] == "hoop" for i in doc["impacts"]) == 0
+    assert sum(i["surface"] == "bowl" for i in doc["impacts"]) == 0
+    assert [i["drum"] for i in doc["impacts"]] == ["lo", "lo", "hi", "lo"] * 4

@@ -75,19 +75,26 @@ def hoop_shortfall(tip: np.ndarray, places) -> np.ndarray:
     """(n,) m: how much higher the felt whose bottom is at ``tip`` (n, 3) must be to keep
     HOOP_CLEARANCE_M off every drum's hoop (0 where it already does).
 
-    The hoop is a torus (axis radius R + HOOP_RADIUS_M, at the hoop's top minus its
-    radius); the felt's centre must stay FELT_RADIUS_M + HOOP_RADIUS_M + HOOP_CLEARANCE_M
-    from its axis."""
+    The hoop is a ring of radius R + HOOP_RADIUS_M at the hoop's top minus its radius;
+    over a head, the felt's centre keeps FELT_RADIUS_M + HOOP_RADIUS_M + HOOP_CLEARANCE_M
+    from it (a torus), and outside every head -- over a hoop or between two drums, where
+    the bowls stand 4 cm apart (instrument.BOWL_GAP_M) -- that much above it: a carry from
+    one drum to the next goes over the hoops, not between them at head height."""
     c = tip + np.array([0.0, 0.0, FELT_RADIUS_M])
     keep = FELT_RADIUS_M + HOOP_RADIUS_M + HOOP_CLEARANCE_M
-    out = np.zeros(len(tip))
+    ds, hzs = [], []
     for p in places:
-        ring = p.radius_m + HOOP_RADIUS_M
-        hz = p.center[2] + instrument.HOOP_HEIGHT_ABOVE_HEAD_M - HOOP_RADIUS_M
-        d = np.hypot(c[:, 0] - p.center[0], c[:, 1] - p.center[1]) - ring
-        near = np.abs(d) < keep
+        ds.append(np.hypot(c[:, 0] - p.center[0], c[:, 1] - p.center[1]) - (p.radius_m + HOOP_RADIUS_M))
+        hzs.append(p.center[2] + instrument.HOOP_HEIGHT_ABOVE_HEAD_M - HOOP_RADIUS_M)
+    out = np.zeros(len(tip))
+    if not ds:
+        return out
+    over_a_head = np.any(np.array(ds) <= -keep, axis=0)
+    for d, hz in zip(ds, hzs):
+        near = (d > -keep) & ((d < keep) | ~over_a_head)
         if near.any():
-            z_need = hz + np.sqrt(np.maximum(keep * keep - d[near] ** 2, 0.0))
+            dd = np.minimum(d[near], 0.0)
+            z_need = hz + np.sqrt(np.maximum(keep * keep - dd * dd, 0.0))
             out[near] = np.maximum(out[near], z_need - c[near, 2])
     return out
 

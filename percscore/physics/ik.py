@@ -579,8 +579,10 @@ class KinematicLayer:
         from :meth:`_arms`.
 
         For the drum under the felt (the tip horizontally inside its hoop ring), t (m) is
-        the distance along the shaft from the felt's centre to the ring and ``need`` (m)
-        how much higher the axis must pass there; the shaft's direction is raised by
+        the distance along the shaft from the felt's centre to the ring, and for any other
+        drum whose ring the shaft runs over before its butt, to where it crosses that ring
+        last; ``need`` (m) is how much higher the axis must pass there (the largest rise
+        over the drums counts); the shaft's direction is raised by
         PITCH_GAIN * need / t, with d(shaft_z)/dq_j = (axis_j x shaft)_z for a hinge
         turning the shaft."""
         M = shaft.shape[1]
@@ -596,28 +598,35 @@ class KinematicLayer:
         s, p = shaft[:, low], tip[:, low]
         h2 = s[0] ** 2 + s[1] ** 2 + self._k_eps12                 # (m,)
         # every drum at once, (D, m): the same operations per drum and problem as one drum
-        # at a time; where several drums' rings held a felt, the last one's rise counts
+        # at a time; where several drums' hoops are in the way, the largest rise counts
         cx, cy, zmin, _, rest = self._hoop_cols
         ring2 = self._hoop_ring2
         dx, dy = p[0] - cx, p[1] - cy
         d2 = dx * dx + dy * dy
         inside = d2 < ring2
-        if not inside.any():
-            return step
+        b = dx * s[0] + dy * s[1]
+        disc = b * b + h2 * (ring2 - d2)
+        root = np.sqrt(np.maximum(disc, _ZERO))
+        # The drum under the felt: where the shaft's line leaves its ring (|d + t s_xy| = ring).
+        # Any other drum whose ring the shaft's line runs into (the hand and the butt over
+        # a neighbour's hoop, as a soft stroke's low hand does beside a drum change): where
+        # it leaves that ring again if the butt gets that far, else where it enters it
+        # (the butt over that head), measured the same way.
+        t_out = (root - b) / h2
+        t_in = (-b - root) / h2
+        t = np.where(inside, t_out, np.where(t_out < _SHAFT_L, t_out, t_in))
+        crosses = inside | ((disc > _ZERO) & (b < _ZERO))
         # the felt's centre, no lower than where it rests on the head: a stroke's
         # target lies below the head (the felt is stopped there, not the target)
         fz = np.maximum(p[2] + _HEAD_R, rest)
-        b = dx * s[0] + dy * s[1]
-        t = (np.sqrt(np.maximum(b * b + h2 * (ring2 - d2), _ZERO)) - b) / h2   # |d + t s_xy| = ring
         need = zmin + t * self._k_slope - (fz + t * s[2])
         # a ring closer to the felt's centre than the felt's and the hoop's radii is
         # where the hoop would meet the felt, not the shaft (a stroke at the rim); one
         # beyond the butt is not met at all
-        hit = inside & (need > _ZERO) & (t > self._k_reach) & (t < _SHAFT_L)
-        D = len(hit)
-        last = (D - 1) - np.argmax(hit[::-1], axis=0)              # the last drum hit, (m,)
-        m = np.arange(len(low))
-        rise = np.where(hit[last, m], np.maximum(need[last, m], _ZERO) / np.maximum(t[last, m], self._k_eps3), _ZERO)
+        hit = crosses & (need > _ZERO) & (t > self._k_reach) & (t < _SHAFT_L)
+        if not hit.any():
+            return step
+        rise = np.where(hit, np.maximum(need, _ZERO) / np.maximum(t, self._k_eps3), _ZERO).max(axis=0)
         on = rise.nonzero()[0]
         if len(on):
             j = low[on]

@@ -11,7 +11,10 @@ commit); a failure of that test otherwise means the numbers moved.
 It was last regenerated when the IK's hoop-clearance step began to raise the shaft inside
 the tip tasks' null space (docs/decisions/0086-hoop-clearance-in-the-null-space.md):
 short.pscore's q_t moved up to 0.047 rad where a shaft passes near a hoop, and every array
-computed from it with it; the planned targets did not change.
+computed from it with it; the planned targets did not change.  Then again when the step
+began to raise a shaft that runs over a neighbouring drum's hoop too, not only the hoop of
+the drum under the felt (docs/decisions/0170-clearance-between-drums.md): q_t moved up to
+0.0032 rad.
 """
 
 from __future__ import annotations

@@ -96,3 +96,32 @@ def test_term_raises_only_a_shaft_that_would_meet_a_hoop():
     # high above the drums: nothing
     tip[2] += 0.5
     assert np.all(layer.hoop_clearance_step(axis, shaft, tip) == 0.0)
+
+
+def test_term_raises_a_shaft_that_runs_over_a_neighbouring_drums_hoop():
+    """A felt beside a drum, not over any head, its shaft held flat towards the player over
+    that drum (the butt and the hand low over the next drum, as a soft stroke's carry
+    holds them): the step raises the shaft by PITCH_GAIN * the missing height / t at the
+    hoop it runs into; the same shaft pointing away from every drum gets none."""
+    tl = dsl.compile_text(SCORE, "outer.pscore")
+    scene = build_scene(tl)
+    layer = ik.KinematicLayer(scene)
+    pa = next(p for p in scene.placements if p.drum.id == "A")
+    # beyond A's far side (away from the player), 5 cm outside its hoop ring, the shaft
+    # pointing back at A's centre (felt -> hand), flat; then the same shaft reversed
+    out = np.array(pa.center[:2]) / np.hypot(*pa.center[:2])
+    ring = pa.radius_m + 0.01
+    tip = np.empty((3, 2))
+    tip[:2] = (np.array(pa.center[:2]) + (ring + 0.05) * out)[:, None]
+    tip[2] = pa.center[2] + 0.005
+    shaft = np.zeros((3, 2))
+    shaft[:2, 0], shaft[:2, 1] = -out, out
+    rng = np.random.default_rng(3)
+    axis = rng.normal(size=(3, 10, 2))
+    axis /= np.linalg.norm(axis, axis=0, keepdims=True)
+    step = layer.hoop_clearance_step(axis, shaft, tip)
+    assert np.abs(step[:, 0]).sum() > 0.0 and np.all(step[:, 1] == 0.0)
+    dz = sum(step[j, 0] * (axis[0, j, 0] * shaft[1, 0] - axis[1, j, 0] * shaft[0, 0]) for j in range(7))
+    t = 0.05   # to the hoop ring along the flat shaft
+    need = 0.012 + 0.0055 + t * ik.HOOP_CLEARANCE_SLOPE - (0.005 + 0.019)
+    assert dz == pytest.approx(ik.PITCH_GAIN * need / t, rel=1e-6)

@@ -100,8 +100,10 @@ def test_spliced_passes_keep_every_contact_once():
 
 
 def _step_drum_by_drum(layer: KinematicLayer, axis: np.ndarray, shaft: np.ndarray, tip: np.ndarray) -> np.ndarray:
-    """The hoop-clearance step as first written: one drum at a time, the later drum's rise
-    replacing the earlier one's where both would act (see ik.KinematicLayer.hoop_clearance_step)."""
+    """The hoop-clearance step one drum at a time: for the drum under the felt, where the
+    shaft's line leaves its ring; for any other drum whose ring that line runs into, where
+    it leaves it again if the butt gets that far, else where it enters it; the largest
+    rise over the drums (see ik.KinematicLayer.hoop_clearance_step)."""
     from percscore.physics import ik
 
     M = shaft.shape[1]
@@ -114,18 +116,21 @@ def _step_drum_by_drum(layer: KinematicLayer, axis: np.ndarray, shaft: np.ndarra
     s, p = shaft[:, low], tip[:, low]
     h2 = s[0] ** 2 + s[1] ** 2 + 1e-12
     rise = np.zeros(len(low))
+    L = C.MALLET_SHAFT_LENGTH_M
     for cx, cy, zmin, ring, rest in layer.hoops:
         dx, dy = p[0] - cx, p[1] - cy
         d2 = dx * dx + dy * dy
         inside = d2 < ring * ring
-        if not inside.any():
-            continue
         fz = np.maximum(p[2] + C.MALLET_HEAD_RADIUS_M, rest)
         b = dx * s[0] + dy * s[1]
-        t = (np.sqrt(np.maximum(b * b + h2 * (ring * ring - d2), 0.0)) - b) / h2
+        disc = b * b + h2 * (ring * ring - d2)
+        root = np.sqrt(np.maximum(disc, 0.0))
+        t_out, t_in = (root - b) / h2, (-b - root) / h2
+        t = np.where(inside, t_out, np.where(t_out < L, t_out, t_in))
+        crosses = inside | ((disc > 0.0) & (b < 0.0))
         need = zmin + t * ik.HOOP_CLEARANCE_SLOPE - (fz + t * s[2])
-        hit = inside & (need > 0.0) & (t > layer.shaft_reach) & (t < C.MALLET_SHAFT_LENGTH_M)
-        rise = np.where(hit, np.maximum(need, 0.0) / np.maximum(t, 1e-3), rise)
+        hit = crosses & (need > 0.0) & (t > layer.shaft_reach) & (t < L)
+        rise = np.maximum(rise, np.where(hit, np.maximum(need, 0.0) / np.maximum(t, 1e-3), 0.0))
     on = np.flatnonzero(rise)
     if len(on):
         j = low[on]

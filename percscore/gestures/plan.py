@@ -28,6 +28,10 @@ For each hand, in time order:
    apply too) refuses a move or a repeat one hand cannot make: a PercscoreError pointing at
    the stroke.
 5. **Join** consecutive pieces with C1 crossfades (``blend.HandPath``).
+6. **Clear** the hoops and the heads: between two impacts of a hand, wherever the felt
+   would pass within ``clearance.HOOP_CLEARANCE_M`` of a hoop (or below it outside every
+   head) or within ``clearance.MEMBRANE_CLEARANCE_M`` of the head under it, that stretch is
+   lifted by the largest shortfall, ramping to zero at both impacts (``clearance.lift_clear``).
 
 Impacts land on the 250 Hz grid: each stroke's time is rounded to the nearest sample (the
 rounding, at most 2 ms, shows as ``Unit.t_impact`` versus ``Stroke.time_s``); at that

@@ -40,3 +40,13 @@ def test_a_soft_stroke_carried_to_the_next_drum_clears_the_hoops(tmp_path, capsy
     assert sum(i["surface"] == "hoop" for i in doc["impacts"]) == 0
     assert sum(i["surface"] == "bowl" for i in doc["impacts"]) == 0
     assert [i["drum"] for i in doc["impacts"]] == ["lo", "lo", "hi", "lo"] * 4
+
+
+def test_the_planners_felt_and_hoop_are_the_models():
+    """The clearance the planner keeps is measured on the mallet and hoop the physics builds."""
+    from percscore import instrument
+    from percscore.gestures import clearance
+    from percscore.physics import model_constants
+
+    assert clearance.FELT_RADIUS_M == model_constants.MALLET_HEAD_RADIUS_M
+    assert 2 * clearance.HOOP_RADIUS_M == instrument.HOOP_WIDTH_M

@@ -28,6 +28,10 @@ For each hand, in time order:
    apply too) refuses a move or a repeat one hand cannot make: a PercscoreError pointing at
    the stroke.
 5. **Join** consecutive pieces with C1 crossfades (``blend.HandPath``).
+6. **Clear** the hoops and the heads: between two impacts of a hand, wherever the felt
+   would pass within ``clearance.HOOP_CLEARANCE_M`` of a hoop (or below it outside every
+   head) or within ``clearance.MEMBRANE_CLEARANCE_M`` of the head under it, that stretch is
+   lifted by the largest shortfall, ramping to zero at both impacts (``clearance.lift_clear``).
 
 Impacts land on the 250 Hz grid: each stroke's time is rounded to the nearest sample (the
 rounding, at most 2 ms, shows as ``Unit.t_impact`` versus ``Stroke.time_s``); at that
@@ -48,7 +52,7 @@ from scipy.interpolate import CubicSpline
 from percscore.errors import Diagnostic, PercscoreError
 from percscore.gestures import constants as C
 from percscore.gestures import dynamics as dyn
-from percscore.gestures import muffle, playability
+from percscore.gestures import clearance, muffle, playability
 from percscore.gestures.blend import HandPath, HoldSource, Placement, Ramp, Side, UnitSource, Warp, Window
 from percscore.gestures.library import GestureLibrary, GestureUnit, bundled
 from percscore.instrument import DrumPlacement, place_drums, strike_point
@@ -336,6 +340,9 @@ def make_plan(timeline: Timeline, library: GestureLibrary | str | Path | None = 
     vel = np.zeros((len(HANDS), n_samples, 3))
     for i, hand in enumerate(HANDS):
         tip[i], vel[i] = paths[hand].evaluate(t)
+    # clear of the hoops and heads between impacts (gestures/clearance.py), before a hand damps
+    clearance.lift_clear({h: sorted(d.t_impact for d in details if d.hand == h) for h in HANDS},
+                              places, t, tip, vel, HANDS)
     muffle.apply(timeline, places, t, tip, vel, HANDS)  # a free hand damps (gestures/muffle.py)
     details.sort(key=lambda d: d.stroke)
     order = sorted(details, key=lambda d: (d.t_impact, d.stroke))

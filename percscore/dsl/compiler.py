@@ -228,7 +228,6 @@ class Header:
     height_m: float = C.DEFAULT_HEIGHT_M
     mass_kg: float = C.DEFAULT_MASS_KG
     seat_m: float | None = None
-    seat_span: ast.Span | None = None
     setup: str = "low-left"
     library: str | None = None
     drums: list[Drum] = field(default_factory=list)
@@ -279,8 +278,6 @@ def read_header(items: list[ast.Node], rep: Reporter, base_dir: Path, main_displ
                               hint=hint)
                 else:
                     setattr(h, attr, value)
-                    if attr == "seat_m":
-                        h.seat_span = it.span
         elif isinstance(it, ast.Setup):
             if it.value not in SETUPS:
                 rep.error(it.span, f"unknown setup '{it.value}'{did_you_mean(it.value, SETUPS)}",
@@ -1292,15 +1289,6 @@ def build_timeline(items: list[ast.Node], rep: Reporter, *, main_display: str, b
     for i, message, hint in unreachable_dynamics(strokes):
         if i not in refused and i not in busy:
             rep.diag(spans[i], message, hint=hint, severity="warning", topic="unreachable-dynamic")
-    if header.seat_m is not None:
-        # Measured (docs/decisions/0009-seated-german-player.md): seated on a stool lower than ~0.8 m, the
-        # French player's hanging mallets strike the counterhoop (validation-staccato on a
-        # 0.72 m seat: every stroke on the hoop).  The seated player is the German one.
-        french = next((sp for s, sp in zip(strokes, spans) if s.grip == "french"), None)
-        if french is not None:
-            rep.error(header.seat_span, "a seated player is modelled for the German grip only",
-                      hint=f"the score plays French strokes (the first at {french.file}:{french.line}); "
-                           "add 'grip german' or remove 'performer seat'")
     muffles, mallet_changes = muffling.finish(sch, strokes, spans, rep, tm, shift)
     pitch_changes = _pitch_changes(sch, tm, strokes, drums, rep, shift)
     tempo_pts = tuple(TempoPoint(time_s=t + shift(q * S), beat=q, bpm=b) for t, q, b in tm.points(sch.q))

@@ -34,6 +34,7 @@ import numpy as np
 from percscore import instrument
 from percscore.physics import anthropometry_constants as A
 from percscore.physics import model_constants as C
+from percscore.physics import posture
 from percscore.physics.model import Scene
 
 # Preferred joint angles per grip (deg, ARM_JOINTS order).  French: forearm neutral
@@ -324,9 +325,8 @@ class KinematicLayer:
         self.p_w_arms = self.p_w.copy()
         self.p_w_arms[:3] = 0.0
         self._lam6 = C.IK_DAMPING ** 2 * np.eye(6)
-        side = (1.0, -1.0)
-        self._elbow_offset = self.lua * np.array([[s * ELBOW_OFFSET[0], ELBOW_OFFSET[1], ELBOW_OFFSET[2]]
-                                                  for s in side])
+        # standing (or seated German): ELBOW_OFFSET; a seated French player's is raised (posture.py)
+        self._elbow_offset = posture.elbow_offsets(scene, self.lua, ELBOW_OFFSET)
         self._consts: dict[int, dict[str, np.ndarray]] = {}   # per-problem constants by M
         self._build_chain(scene)
         self._q = self.seed()   # the pose of the last forward(), for joints()

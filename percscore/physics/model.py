@@ -80,6 +80,7 @@ class Scene:
     height_m: float
     mass_kg: float
     grip: str
+    seat_m: float | None = None   # the stool's height (``performer seat``), None standing
 
 
 _LIMITED = mujoco.mjtLimited.mjLIMITED_TRUE
@@ -388,7 +389,8 @@ def build_scene(timeline: Timeline) -> Scene:
                  trunk_lower=np.array([m.jnt_range[i][0] for i in tj]),
                  trunk_upper=np.array([m.jnt_range[i][1] for i in tj]),
                  geoms=tuple(geoms), geom_drum=geom_drum, height_m=float(timeline.performer_height_m),
-                 mass_kg=float(timeline.performer_mass_kg), grip=timeline.grip)
+                 mass_kg=float(timeline.performer_mass_kg), grip=timeline.grip,
+                 seat_m=None if timeline.performer_seat_m is None else float(timeline.performer_seat_m))
 
 
 # A typical playing posture (arm forward, elbow bent) at which the servo inertias are read.

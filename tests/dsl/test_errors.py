@@ -61,8 +61,6 @@ BAD = [
     ("bad-setup", "setup low-middle\nR1 |", 1, 7, "unknown setup 'low-middle'"),
     ("bad-height", "performer height 180\nR1 |", 1, 1, "performer height 180 m is outside"),
     ("bad-seat", "performer seat 55\nR1 |", 1, 1, "performer seat 55 m is outside"),
-    ("seat-french", "performer seat 0.6\nR1 |", 1, 1, "modelled for the German grip only"),
-    ("seat-french-later", "performer seat 0.6 grip german\nR1 | grip french L1 |", 1, 1, "German grip only"),
     ("seat-word", "performer seated\nR1 |", 1, 11, "expected"),
     ("negative-seed", "seed -1\nR1 |", 1, 6, "seed -1 must be between"),
     ("title-in-block", "repeat 2 { title \"x\" R1 | }", 1, 12, "belongs in the header"),
@@ -192,11 +190,3 @@ def test_check_text_never_raises_and_lists_warnings():
     # faster than a hand can repeat (37.5 ms apart): an error, as compile and the planner say
     diags = dsl.check_text("tempo 200 meter 1/4\nR32 R R R R R R R |", "fast.pscore")
     assert [d.severity for d in diags] == ["error"] and "strikes again 38 ms" in diags[0].message
-
-
-def test_a_seated_french_score_names_its_first_french_stroke(write_score):
-    path = write_score("performer seat 0.6 grip german\nR1 |\ngrip french L1 |", "seat-french.pscore")
-    (d,) = [d for d in _errors(path) if "seated" in d.message]
-    assert (d.line, d.col) == (1, 1)
-    assert d.hint.endswith("add 'grip german' or remove 'performer seat'")
-    assert f"{path.name}:3)" in d.hint          # the French stroke's line, not the header's

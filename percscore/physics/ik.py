@@ -314,7 +314,8 @@ class KinematicLayer:
         self.lower = np.concatenate([scene.trunk_lower, hr.lower, hl.lower])
         self.upper = np.concatenate([scene.trunk_upper, hr.upper, hl.upper])
         self.lua = A.UPPER_ARM_LENGTH * scene.height_m
-        pref = np.radians(POSTURE_DEG[scene.grip])
+        # the grip's preference; a seated French player's raised with its elbows (posture.py)
+        pref = np.radians(posture.preferred_deg(scene, self.lua, ELBOW_OFFSET[2], POSTURE_DEG[scene.grip]))
         self.q_pref = np.concatenate([np.zeros(3), pref, pref])
         self.p_w = np.concatenate([[TRUNK_POSTURE_WEIGHT] * 3, POSTURE_WEIGHT, POSTURE_WEIGHT])
         self.winv = 1.0 / np.concatenate([[TRUNK_METRIC] * 3, ARM_METRIC, ARM_METRIC])

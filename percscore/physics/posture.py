@@ -40,12 +40,34 @@ from percscore.physics.model import Scene
 SEATED_ELBOW_BELOW_SHOULDER_MIN = -0.2
 
 
+# Preferred arm angles of a seated French player whose elbow target is at its highest
+# (deg, ARM_JOINTS order: sh_flex, sh_abd, sh_rot, elbow, then the forearm and wrist as
+# the French standing preference).  The shoulder and elbow angles are those the kinematic
+# layer itself reaches with the elbow at that target and the felt on the head's one-third
+# spot (measured on 0.50-0.62 m stools, mixed-modes-6.4a and validation-staccato: sh_flex
+# 44-46, sh_abd 34-39, sh_rot 69-74, elbow 41-49 deg), so the posture term no longer pulls
+# the upper arm down against the elbow target (the standing preference, 25 / 15 / 10 / 80,
+# held the elbow 0.16 m under it and the wrist 7 cm above the head between strokes, where
+# the mallet's butt end then dragged over a big drum's hoop; decision 0190).
+SEATED_FRENCH_ARM_DEG = (45.0, 35.0, 70.0, 45.0)
+
+
 def shoulder_drop_m(scene: Scene) -> float:
     """How much lower (m) the shoulders sit than a standing player's: 0 standing."""
     if scene.seat_m is None:
         return 0.0
     H = scene.height_m
     return A.HIP_HEIGHT * H - (float(scene.seat_m) + A.SEATED_HIP_ABOVE_SEAT * H)
+
+
+def _rise(scene: Scene, upper_arm_m: float, z: float) -> float:
+    """The seated French elbow target's z (upper-arm lengths), or ``z`` when the player
+    stands, is German, or sits so high that the shoulders do not drop."""
+    drop = shoulder_drop_m(scene)
+    if scene.grip != "french" or drop <= 0.0:
+        return z
+    # the standing target's height above the floor is z + drop in upper-arm lengths
+    return max(z, min(z + drop / upper_arm_m, SEATED_ELBOW_BELOW_SHOULDER_MIN))
 
 
 def elbow_offsets(scene: Scene, upper_arm_m: float, standing: tuple[float, float, float]) -> np.ndarray:
@@ -57,11 +79,24 @@ def elbow_offsets(scene: Scene, upper_arm_m: float, standing: tuple[float, float
     SEATED_ELBOW_BELOW_SHOULDER_MIN, and y lengthened so the target stays as far from the
     shoulder (an upper arm's length: the target is one the elbow can reach)."""
     x, y, z = standing
-    drop = shoulder_drop_m(scene)
-    if scene.grip == "french" and drop > 0.0:
-        # the standing target's height above the floor: z + drop in upper-arm lengths
-        z_seated = min(z + drop / upper_arm_m, SEATED_ELBOW_BELOW_SHOULDER_MIN)
-        if z_seated > z:
-            y = math.sqrt(max(y * y + z * z - z_seated * z_seated, 0.0))
-            z = z_seated
+    z_seated = _rise(scene, upper_arm_m, z)
+    if z_seated > z:
+        y = math.sqrt(max(y * y + z * z - z_seated * z_seated, 0.0))
+        z = z_seated
     return upper_arm_m * np.array([[s * x, y, z] for s in (1.0, -1.0)])
+
+
+def preferred_deg(scene: Scene, upper_arm_m: float, standing_elbow_z: float,
+                  standing: tuple[float, ...]) -> tuple[float, ...]:
+    """The arm's preferred joint angles (deg, ARM_JOINTS order) for the posture term:
+    ``standing`` (the grip's standing preference) unless the elbow target is raised
+    (:func:`elbow_offsets`, from ``standing_elbow_z``); then the shoulder and elbow angles
+    move towards SEATED_FRENCH_ARM_DEG in proportion to how far the target rose towards
+    its cap (all the way on stools up to ~0.62 m; none where the shoulders do not drop),
+    so the preference changes continuously with the stool's height."""
+    z_seated = _rise(scene, upper_arm_m, standing_elbow_z)
+    if z_seated <= standing_elbow_z:
+        return tuple(standing)
+    w = (z_seated - standing_elbow_z) / (SEATED_ELBOW_BELOW_SHOULDER_MIN - standing_elbow_z)
+    head = [a + w * (b - a) for a, b in zip(standing, SEATED_FRENCH_ARM_DEG)]
+    return (*head, *standing[len(SEATED_FRENCH_ARM_DEG):])

@@ -7,14 +7,14 @@ Entry points::
 
 Each score is a few bars (about 5–15 s of music) for one to four drums: tempo 40–208 (a
 metronome's marks, of the meter's beat), 4/4, 3/4 or 6/8, French or German grip, a
-standing player or (German grip only: the compiler refuses a seated French player) a
-seated one, every playing mode and impact location, dynamics pp–ff with hairpins, rolls,
+standing player or a seated one (German: every other pair of scores; French: one pair in
+five), every playing mode and impact location, dynamics pp–ff with hairpins, rolls,
 drum changes and cross-sticking (the right hand on a drum to the left of the one the left
 hand plays next, or the reverse order).
 
 What is *stratified* by the score's number ``i`` (so that a few dozen scores cover it
 whatever the seed): the number of drums (``1 + i % 4``), the grip, the meter, the seated
-German player and the tempo (a golden-ratio sequence over 40–208, offset by the seed).
+player and the tempo (a golden-ratio sequence over 40–208, offset by the seed).
 Everything else is drawn from score ``i``'s own random stream (NumPy's PCG64 seeded with
 ``[seed, i]``), so the first ``k`` scores of ``generate(n, seed)`` do not depend on ``n``.
 
@@ -61,6 +61,10 @@ SIZES = (32, 29, 26, 23)
 HEIGHT_RANGE_M = (1.60, 1.90)
 BMI_RANGE = (20.0, 26.0)
 SEAT_RANGE_M = (0.50, 0.62)
+# A seated French player's stool is drawn from a stream of its own ([seed, i, this]), not
+# from score i's, so that seating French players left every other draw of those scores
+# (their music, drums, performer) as it was: only their performer line gains the seat.
+FRENCH_SEAT_STREAM = 0x5EA7
 # The golden ratio's fractional part: i * PHI mod 1 spreads the tempi of any prefix evenly.
 PHI_FRAC = (math.sqrt(5.0) - 1.0) / 2.0
 MAX_ATTEMPTS = 200
@@ -105,7 +109,18 @@ def stratum(index: int, seed: int) -> _Stratum:
     u = (offset + index * PHI_FRAC) % 1.0
     tempo = int(round(TEMPO_RANGE[0] + (TEMPO_RANGE[1] - TEMPO_RANGE[0]) * u))
     return _Stratum(index=index, n_drums=1 + index % 4, grip=grip, meter=METERS[(index // 8) % 3],
-                    seated=grip == "german" and (index // 2) % 2 == 0, tempo=tempo)
+                    seated=seated(index, grip), tempo=tempo)
+
+
+def seated(index: int, grip: str) -> bool:
+    """Whether score ``index`` of this grip is played seated: German scores in pairs, every
+    other pair; French ones in every fifth pair from the fourth (scores 7, 16, 26, 37, ...:
+    four in 40, on 4, 1, 3 and 2 drums, as the pairs' period of 5 runs across the drum
+    count's of 4), so the first seven scores of every seed are those of a generator that
+    seated German players only."""
+    if grip == "german":
+        return (index // 2) % 2 == 0
+    return (index // 2) % 5 == 3
 
 
 def _pitches(size: int) -> list[str]:
@@ -168,7 +183,8 @@ class _Writer:
         tempo = f"4.={st.tempo}" if den == 8 else f"{st.tempo}"
         perf = f"performer height {height:.2f} mass {mass:.0f}"
         if st.seated:
-            perf += f" seat {float(rng.uniform(*SEAT_RANGE_M)):.2f}"
+            seat_rng = rng if st.grip == "german" else np.random.default_rng([self.seed, st.index, FRENCH_SEAT_STREAM])
+            perf += f" seat {float(seat_rng.uniform(*SEAT_RANGE_M)):.2f}"
         name = self.name()
         self.lines += [f"# Held-out score {st.index} of seed {self.seed} (percscore.evaluation.generate).",
                        f'title "{name}"', f"grip {st.grip}", f"tempo {tempo}", f"meter {st.meter}"]

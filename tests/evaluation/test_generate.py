@@ -71,7 +71,11 @@ def test_covers_modes_grips_seats_drums_meters_tempi(timelines, scores):
     assert {tl.grip for tl in timelines} == {"french", "german"}
     seated = Counter((tl.grip, tl.performer_seat_m is not None) for tl in timelines)
     assert seated[("german", True)] >= 5 and seated[("german", False)] >= 5 and seated[("french", False)] >= 10
-    assert seated[("french", True)] == 0   # the compiler models a seated player for the German grip only
+    assert seated[("french", True)] >= 3
+    # the seated French scores are on several drum counts, not one
+    assert len({len(tl.drums) for tl in timelines if tl.grip == "french" and tl.performer_seat_m}) >= 3
+    # the first seven scores of a seed seat German players only
+    assert all(tl.performer_seat_m is None for tl in timelines[:7] if tl.grip == "french")
     assert Counter(len(tl.drums) for tl in timelines).keys() == {1, 2, 3, 4}
     assert {tl.meter for tl in timelines} == {(4, 4), (3, 4), (6, 8)}
     assert {tl.setup for tl in timelines} == {"low-left", "low-right"}

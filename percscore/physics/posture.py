@@ -19,8 +19,8 @@ stool), while the drum heads stay where they are.
   standing player of the same size holds them (the standing target's height above the
   floor), raising the upper arm forward instead of letting the elbow sink; no higher than
   SEATED_ELBOW_BELOW_SHOULDER_MIN below the shoulder.  The forearm, hand and mallet then
-  hang from the standing height above the heads and the shaft meets the head at 10-17 deg
-  as standing (11 deg): docs/decisions/0190-seated-french-player.md.
+  hang from the standing height above the heads and the shaft rises from the felt at
+  11-22 deg at the impacts (standing: 11 deg): docs/decisions/0190-seated-french-player.md.
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ stool), while the drum heads stay where they are.
 * French grip: the mallet leaves the thumb-up hand MALLET_HAND_ANGLE_DEG forward of the
   hand's axis, so the shaft comes down onto the head steeply only while the forearm hangs
   steeply from an elbow well above the head.  Sunk with the shoulders, the elbow sits only
-  ~0.19 m above the head (0.40 m standing), the forearm levels off (-15 deg against -58),
+  ~0.19 m above the head (0.37 m standing), the forearm levels off (-15 deg against -58),
   the wrist sits 7-9 cm above the head and the shaft meets the head nearly flat: it
   strikes the counterhoop.  So a seated French player holds the elbows at the height a
   standing player of the same size holds them (the standing target's height above the
@@ -35,8 +35,10 @@ from percscore.physics.model import Scene
 # Highest seated French elbow target, in upper-arm lengths below the shoulder (the sine of
 # the upper arm's angle below horizontal): -0.2 = 11.5 deg below horizontal, the elbow
 # 6.5 cm under the shoulder of a 1.75 m player — an arm raised forward, not lifted to the
-# shoulder's level.  It binds on stools up to ~0.62 m; measured insensitive: -0.1 to -0.4
-# all put every stroke of the seated French examples on the membrane (decision 0190).
+# shoulder's level.  It binds on stools up to ~0.62 m.  Measured on 0.50 and 0.55 m
+# stools (decision 0190): -0.1 to -0.4 all put every stroke of four French examples on
+# the membrane; -0.4 let the test score's center strokes strike the hoop twice at 0.50 m;
+# the tip RMS falls from ~5.3 (-0.1) to ~4.2 mm (-0.4): -0.2 keeps the margin to the hoop.
 SEATED_ELBOW_BELOW_SHOULDER_MIN = -0.2
 
 

@@ -36,21 +36,25 @@ class Timing:
     result: Any
     first_s: float = 0.0
     cpu_s: float = 0.0
+    children_cpu_s: float = 0.0
 
 
 def timed(fn: Callable[[], T], *, repeats: int = 1) -> Timing:
     """Run ``fn`` ``repeats`` times; best and median wall time."""
-    runs: list[tuple[float, float]] = []
+    runs: list[tuple[float, float, float]] = []
     result = None
     for _ in range(max(1, repeats)):
-        c = time.process_time() + _children_cpu_s()
+        w = _children_cpu_s()
+        c = time.process_time()
         t = time.perf_counter()
         result = fn()
-        runs.append((time.perf_counter() - t, time.process_time() + _children_cpu_s() - c))
+        wall = time.perf_counter() - t
+        own, workers = time.process_time() - c, _children_cpu_s() - w
+        runs.append((wall, own + workers, workers))
     first = runs[0][0]
     runs.sort()
     return Timing(best_s=runs[0][0], median_s=runs[len(runs) // 2][0], repeats=len(runs), result=result,
-                  first_s=first, cpu_s=runs[0][1])
+                  first_s=first, cpu_s=runs[0][1], children_cpu_s=runs[0][2])
 
 
 def _children_cpu_s() -> float:

@@ -139,11 +139,22 @@ def simulate_exercise(text: str) -> tuple[Performance, dict]:
     tm = timed(lambda: run_simulation(timeline, trajectory), repeats=2)
     perf, stats = tm.result
     sim_s = float(perf.t[-1] - perf.t[0])
+    # The run's CPU split: this process's (the serial part: the kinematic layer of each
+    # pass, splicing, matching) and its workers' (the segments and correction windows,
+    # side by side).  With the workers evenly loaded on an idle machine the wall time is
+    # the serial part plus the workers' share per CPU: what the wall figure would read
+    # there (measured beside it in a quiet stretch: within 2 %; on a loaded machine the
+    # wall figure falls below it).
+    workers = _available_cpus()
+    serial_s = tm.cpu_s - tm.children_cpu_s
+    idle_s = serial_s + tm.children_cpu_s / workers
     # the same exercise in one pass (no timing correction): what the correction passes cost
     tm_one = timed(lambda: run_simulation(timeline, trajectory, settings=SimSettings(correct_timing=False)))
     return perf, {"physics_simulated_s": sim_s, "physics_wall_s": tm.best_s,
                   "physics_one_pass_wall_s": tm_one.best_s, "physics_one_pass_realtime_factor": sim_s / tm_one.best_s,
                   "physics_realtime_factor": sim_s / tm.best_s, "physics_cpu_s": tm.cpu_s,
+                  "physics_parent_cpu_s": serial_s, "physics_workers_cpu_s": tm.children_cpu_s,
+                  "physics_idle_estimate_realtime_factor": sim_s / idle_s if idle_s > 0 else None,
                   "plan_wall_s": tm_plan.best_s,
                   "physics_impacts": len(perf.impacts), "physics_strokes": len(timeline.strokes),
                   "physics_timestep_s": perf.sim_timestep_s,
@@ -151,7 +162,7 @@ def simulate_exercise(text: str) -> tuple[Performance, dict]:
                   "physics_passes": stats.passes, "physics_resimulated_ticks": stats.resimulated_ticks,
                   # segments simulated side by side, by this many worker processes (or threads)
                   "physics_segments": len(segment_bounds(stats.ticks + 1, trajectory.rate_hz, SimSettings().segment_s)) - 1,
-                  "physics_workers": _available_cpus()}
+                  "physics_workers": workers}
 
 
 def bench_bare_physics(perf: Performance, *, block_steps: int = 1000) -> dict:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 
 import numpy as np
 
@@ -52,6 +54,14 @@ def test_cpu_time_counts_work_not_waiting():
     idle = timed(lambda: time.sleep(0.2))
     assert busy.cpu_s > 0
     assert idle.best_s >= 0.2 and idle.cpu_s < 0.1
+
+
+def test_cpu_time_of_the_workers_a_run_waited_for_is_counted_apart():
+    child = [sys.executable, "-c", "sum(i * i for i in range(3_000_000))"]
+    tm = timed(lambda: subprocess.run(child, check=True, timeout=120))
+    own = timed(lambda: sum(i * i for i in range(300_000)))
+    assert tm.children_cpu_s > 0.05 and tm.cpu_s >= tm.children_cpu_s   # the child's busy loop
+    assert own.children_cpu_s == 0.0 and own.cpu_s > 0
 
 
 def test_resetting_the_peak_forgets_a_freed_allocation():

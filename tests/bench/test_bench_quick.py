@@ -83,6 +83,13 @@ def test_figures_follow_from_the_raw_times(quick):
     assert doc["memory_10min_peak_stage"] in stages
     assert doc["peak_memory_mb"] >= max(doc["rss_mb"].values()) - 1.0
     assert doc["physics_cpu_realtime_factor"] == pytest.approx(doc["physics_simulated_s"] / doc["physics_cpu_s"], rel=1e-4)
+    # the CPU split: this process's serial part and its workers' (none for a piece this
+    # short, played tick after tick), and the idle-machine estimate made from it
+    assert doc["physics_parent_cpu_s"] > 0 and doc["physics_workers_cpu_s"] >= 0
+    assert doc["physics_parent_cpu_s"] + doc["physics_workers_cpu_s"] == pytest.approx(doc["physics_cpu_s"], rel=1e-9)
+    assert doc["physics_idle_estimate_realtime_factor"] == pytest.approx(
+        doc["physics_simulated_s"] / (doc["physics_parent_cpu_s"] + doc["physics_workers_cpu_s"] / doc["physics_workers"]),
+        rel=1e-4)
     for key in ("compile_cpu_s", "physics_cpu_s", "bare_mj_step_cpu_s", "sound_cpu_s", "video_cpu_s",
                 "bare_video_cpu_s", "end_to_end_cpu_s"):
         assert doc[key] > 0
@@ -100,7 +107,7 @@ def test_targets_and_machine(quick):
 def test_table_names_every_figure(quick):
     _, doc = quick
     table = format_table(doc)
-    for label in ("check", "preview: edit to problems", "compile", "physics / bare mj_step", "sound / bare filter bank", "video / bare loop",
+    for label in ("check", "preview: edit to problems", "compile", "physics / bare mj_step", "idle-machine estimate", "sound / bare filter bank", "video / bare loop",
                   "end to end", "peak memory", "10-min piece"):
         assert label in table
     assert "(--quick)" in table

@@ -35,6 +35,7 @@ _ROWS = (
     ("preview_edit_to_timeline_s", "preview: edit to timeline", "{:.3f} s", None, None),
     ("compile_strokes_per_s", "compile", "{:,.0f} strokes/s", "compile_cpu_strokes_per_s", "{:,.0f}"),
     ("physics_realtime_factor", "physics", "{:.2f}x real time", "physics_cpu_realtime_factor", "{:.2f}x"),
+    ("physics_idle_estimate_realtime_factor", "physics, idle-machine estimate", "{:.2f}x real time", None, None),
     ("physics_one_pass_realtime_factor", "physics, one pass", "{:.2f}x real time", None, None),
     ("physics_vs_bare_ratio", "physics / bare mj_step", "{:.3f}", None, None),
     ("physics_vs_bare_schedule_ratio", "physics / bare, our steps", "{:.3f}", None, None),

@@ -37,8 +37,10 @@ KEY_FIGURES = ("check_best_s", "preview_edit_to_diagnostics_s", "compile_strokes
 # a 2 000-stroke score — not by raw compile throughput, which is still reported.
 TARGETS = {
     "preview_edit_to_diagnostics_s": ("<=", 0.150),
-    "physics_realtime_factor": (">=", 10.0),
-    "physics_vs_bare_ratio": (">=", 1.0 / 3.0),  # "within 3x of bare stepping"
+    # the default simulation (timing correction included) at least 20x real time and at
+    # least half as fast as bare mj_step on the same model
+    "physics_realtime_factor": (">=", 20.0),
+    "physics_vs_bare_ratio": (">=", 0.5),
     "sound_realtime_factor": (">=", 200.0),
     "video_fps": (">=", 45.0),
     "end_to_end_realtime_factor": (">=", 1.0),

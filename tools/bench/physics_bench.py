@@ -16,7 +16,7 @@ For each score (default: a two-drum and a French one-drum example) and each cont
   corrects), and ``rt_1`` — simulated seconds per wall second of one pass
   (``correct_timing=False``);
 * ``vs_bare`` — bare wall time / our wall time (``percscore bench``'s ``physics_vs_bare_ratio``: 1 =
-  the engine's own limit; the target is >= 0.333), with ``vs_bare_1`` for one pass.
+  the engine's own limit; the target is >= 0.5), with ``vs_bare_1`` for one pass.
 
 ``--exercise`` adds the bench's 60 s two-arm exercise (percscore.bench.scenarios).
 ``--cpu`` measures process CPU time instead of wall time (steadier on a shared machine).

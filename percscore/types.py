@@ -319,6 +319,100 @@ class TipTrajectory:
 SURFACES: tuple[str, ...] = ("membrane", "hoop", "bowl")
 
 
+# --- the stroke model: what the controllers read of each planned stroke -------------
+
+REBOUND_POLICIES: tuple[str, ...] = ("wait", "lead")
+
+
+@dataclass(frozen=True)
+class StrokePhases:
+    """One planned stroke as the physics stage's controllers see it (``StrokeModel``).
+
+    Times are on the trajectory's clock (s; the simulation's, pre-roll included, or the
+    plan's), the phases absolute ``(start, end)`` pairs in time order:
+
+    * ``approach``: from the top of the target's arc (its highest point since the hand's
+      previous ``rebound`` ended) to the impact;
+    * ``contact``: the felt on the head, from the impact for the felt's contact time;
+    * ``rebound``: from the contact's end until the fingers close on the mallet again;
+    * ``recovery``: from the rebound's end to the next stroke's approach (or as long as
+      the rebound when the hand plays no other stroke).
+
+    ``arrival_mps`` is the target's downward speed a probe interval before the impact
+    (the speed the stroke must deliver), ``impact_mps`` the same at the impact tick;
+    ``point`` the strike location aimed at; ``free_s`` the hand's free time (previous
+    impact to this one; inf for its first stroke).  ``rebound`` is the stroke's rebound
+    policy: "wait" (the hand lets the membrane reverse the felt: no inertial push around
+    the impact) or "lead" (the command leads the rebound).  The remaining fields are the
+    stroke's control windows, as offsets from the impact (s) or depths (m), that the
+    controllers apply where the stroke model says (percscore.physics.strokes).
+    """
+
+    stroke: int
+    hand: str
+    grip: str
+    mode: str | None
+    drum: str | None
+    impact_s: float
+    point: tuple[float, float, float]
+    arrival_mps: float
+    impact_mps: float
+    previous_s: float
+    next_s: float
+    free_s: float
+    rebound: str
+    approach: tuple[float, float]
+    contact: tuple[float, float]
+    rebound_phase: tuple[float, float]
+    recovery: tuple[float, float]
+    # the command's rebound shift: how far it moves along the target (s), over how long
+    # (rise), centred how long before the impact (early), made up over (decay)
+    rebound_shift_s: float
+    rebound_rise_s: float
+    rebound_early_s: float
+    rebound_decay_s: float
+    # the impact dip below the head (m): the grip's and the slow stroke's
+    dip_m: float
+    slow_dip_m: float
+    # no Cartesian feedback from feedback_off_s[0] before to feedback_off_s[1] after the impact
+    feedback_off_s: tuple[float, float]
+    # the fingers loosen from grip_relax_s[0] before to grip_relax_s[1] after the impact
+    grip_relax_s: tuple[float, float]
+    # no inertial feed-forward from ff_off_s[0] before to ff_off_s[1] after (None: none off)
+    ff_off_s: tuple[float, float] | None
+    # the thesis's velocity reference J#_t X'_t: (before, ramp in, after) the impact (None: not used)
+    thesis_rate_s: tuple[float, float, float] | None
+
+    def __post_init__(self) -> None:
+        if self.hand not in HANDS:
+            raise ValueError(f"bad hand {self.hand!r}")
+        if self.rebound not in REBOUND_POLICIES:
+            raise ValueError(f"bad rebound policy {self.rebound!r}")
+        a, c, r, v = self.approach, self.contact, self.rebound_phase, self.recovery
+        if not (a[0] <= a[1] == self.impact_s == c[0] <= c[1] == r[0] <= r[1] == v[0] <= v[1]):
+            raise ValueError(f"stroke {self.stroke}: phases out of order")
+
+
+@dataclass(frozen=True)
+class StrokeModel:
+    """Every planned stroke's phases and control windows (``StrokePhases``), computed once
+    from a compiled plan (``percscore.physics.strokes.stroke_model``); ``strokes`` sorted
+    by hand (R, L) and then impact time."""
+
+    strokes: tuple[StrokePhases, ...]
+    rate_hz: float
+
+    def of_hand(self, hand: str) -> tuple[StrokePhases, ...]:
+        """The strokes of ``hand`` in impact order."""
+        return tuple(s for s in self.strokes if s.hand == hand)
+
+    def impacts(self, hand: str) -> np.ndarray:
+        """(N,) s: the impacts of ``hand``, in order."""
+        return np.array([s.impact_s for s in self.strokes if s.hand == hand], dtype=float)
+
+
+
+
 @dataclass(frozen=True)
 class Impact:
     """One mallet/drum contact episode, as simulated.

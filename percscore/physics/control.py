@@ -57,195 +57,12 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from percscore.physics import model_constants as C
+from percscore.physics import control_constants as K, model_constants as C
 from percscore.physics.ik import KinematicLayer, full_pinv, reversal_weight
 from percscore.physics.model import Scene
-from percscore.types import Timeline, TipTrajectory
+from percscore.physics.strokes import stroke_model
+from percscore.types import StrokeModel, Timeline, TipTrajectory
 
-# Lag compensation per controller (s), and the impact dip (m) and its half-width (s).
-# Measured on the examples (docs/decisions/0011-timing-correction-passes.md): with the rebound lead and grip relaxation
-# below, the servos arrive ~2 ms early, hence a small *delay*; a dip below the head
-# (tried at 3-6 mm) made French strokes land early and distorted their impact profile
-# enough to break playing-mode recognition of the simulated strokes, so it is off for
-# French; German strokes start from a rest just above the head and are small and slow,
-# and without a 6 mm dip the servo sag leaves some of them grazing or missing the head.
-TIME_ADVANCE_S = {("hybrid", "french"): -0.0004, ("id", "french"): -0.0004,
-                  ("hybrid", "german"): 0.001, ("id", "german"): 0.001}
-IMPACT_DIP_M = {"french": 0.0, "german": 0.010}
-IMPACT_DIP_HALF_WIDTH_S = 0.015
-# Extra dip for slow strokes: up to SLOW_DIP_M[grip] when the target's downward speed
-# SLOW_PROBE_S before the impact is 0, none above SLOW_SPEED_MPS.  French: 6 mm (12 mm
-# made a pp stroke arrive at 2.1 m/s instead of its target's 1.6-1.9 and flattened the
-# dynamics; the timing correction's extra dip catches a stroke that then grazes);
-# German strokes start from a rest just above the head and need the 12 mm.
-SLOW_DIP_M = {"french": 0.006, "german": 0.012}
-# The dip is a command to move down faster at the end: a depth d over the half-width w
-# adds up to d * pi / (2 w) to the arrival (6 mm over 15 ms: 0.63 m/s, more than a pp
-# stroke's whole 0.47 m/s, so every pp stroke arrived at 0.7-1.3 m/s).  A French slow dip
-# adds at most this fraction of the target's own arrival speed (0.8 dB of level).
-SLOW_DIP_SPEED_FRACTION = {"french": 0.1, "german": math.inf}
-SLOW_SPEED_MPS = 2.5
-SLOW_PROBE_S = 0.012
-IMPACT_DIP_RELEASE_S = 0.004
-# Rebound (see _rebound_advance): how far the command moves along the target at an
-# impact (s; negative = it falls behind, positive = it jumps ahead), over how long, the
-# longest time it takes to make the difference up, and how far before the impact the
-# change is centred (negative = after).  The felt leaves the head at about the membrane's
-# restitution times its arrival speed (an accent: ~2.4 m/s after arriving at 5 m/s), while
-# the target is already 5-10 mm higher and rising at 2.9 m/s by the time the contact ends.
-# A command that jumped ahead at the impact (a +10 ms "rebound lead") with the inertial
-# feed-forward on made the servos catch up on that lag and fling the felt upwards at 4-5
-# m/s, 40 mm above the target (validation exercises: legato leave speed 4.2 m/s against the
-# target's 2.6; the strokes read as staccato / vertical accent).  The French grip's strokes
-# "wait" (WAITING_GRIPS, _waits): no inertial feed-forward around the impact
-# (FF_OFF_*), so the membrane, not the arm, reverses the felt; the command itself keeps to
-# the target (0 s; accents, staccato and vertical accents: REBOUND_SHIFT_BY_MODE_S).
-# Earlier it also fell 8 ms behind over the 16 ms after the impact and made that
-# up over 150 ms; measured on the twelve French examples with waiting strokes (mean per
-# score, hybrid), dropping that shift, with FF_OFF_AFTER_S 60 -> 20 ms and
-# FEEDBACK_OFF_AFTER_S 30 -> 10 ms, took the tip RMS from legato 7.2, tenuto 5.0,
-# accent 7.0, vertical accent 9.3, staccato 10.9 mm to 5.9 / 4.4 / 6.1 / 7.6 / 7.9 mm, with
-# every impact's onset unchanged (the change starts at the impact) and contacts at most
-# 6.1 ms (the shift alone: 6.3 / 4.8 / 6.5 / 7.5 / 8.1 mm; a 4 ms shift for the accents
-# only was worse for the vertical accents, 7.9).  German keeps the 10 ms lead (jumping
-# ahead over 6 ms centred on the impact) and the feed-forward: waiting, its example's
-# timing correction left strokes 3.9-4.3 ms off, and its tip RMS stayed at 18-32 mm
-# per mode either way (docs/decisions/0006-french-rebound-wait.md).  A French stroke less than
-# REBOUND_FAST_INTERVAL_S from the same hand's previous or next one (rolls, tuplets) has
-# no full preparation to wait in and keeps the lead and the feed-forward too ("fast"):
-# waiting, the rolls example missed 8 of its 107 strokes, and the soft tuplet strokes
-# (arriving at 1.3-1.6 m/s) held the head 6-7.5 ms; without the lead (0 or 5 ms) their
-# contacts grew to 6.0-6.7 ms.  The examples' same-hand intervals are either >= 0.62 s or
-# <= 0.56 s.
-WAITING_GRIPS = ("french",)
-REBOUND_ADVANCE_S = {"french": 0.0, "german": 0.010, "fast": 0.010}
-REBOUND_RISE_S = {"french": 0.016, "german": 0.006, "fast": 0.006}
-REBOUND_DECAY_S = 0.150
-# A fast French stroke's lead starts at its impact (centred half its rise after it), not
-# half its rise before: begun 3 ms early, the command turned upwards while the felt was
-# still coming down and braked it.  Measured, hybrid: a pp -> ff roll at quarter = 60
-# (each hand every 0.25 s, its strokes rebound arcs) delivered 0.6-1.0 of its last
-# strokes' 4.5-5.7 m/s, 0.9-1.0 with the lead from the impact; the bench exercise's first
-# pass (eighths at 120, each hand every 0.5 s) left 23 of 64 strokes off the head, now 3.
-REBOUND_EARLY_S = {"french": -0.008, "german": 0.0, "fast": -0.003}
-REBOUND_FAST_INTERVAL_S = 0.6
-# ...except an accent, whose hand still falls 8 ms behind after the impact (the French
-# REBOUND_RISE_S / REBOUND_EARLY_S / REBOUND_DECAY_S): without it the accents of
-# validation-accent, simulated, read as accents to the library SVM 1 time in 11 (10 with
-# the wait; 7 with the wait and the shorter FF_OFF_AFTER_S / FEEDBACK_OFF_AFTER_S), their
-# leave speed being that of a vertical accent; it costs them 0.3 mm of tip RMS (5.7
-# against 5.5 mm on that score).  Staccato strokes and vertical accents instead move a
-# little *ahead* (docs/decisions/0017-staccato-rebound-lead.md): their target leaves the head fastest (staccato at ~4 m/s)
-# while the felt still rests on it 5 ms, and the arm caught up late.  Measured on the
-# examples (hybrid, mean per score): staccato +4 ms validation-staccato 4.77 -> 4.61,
-# mixed-modes 6.4a / 6.5a 5.61 -> 5.29 mm (+2, +5, +6, +8 ms: 4.62, 4.65, 4.71, 4.91 on
-# validation-staccato; -3 ms 5.32); vertical accents +2 ms 4.78 -> 4.69, 4.96-5.28 ->
-# 4.88-5.15 mm (+4 ms: less); onsets within 0.05 ms, contacts unchanged.
-REBOUND_SHIFT_BY_MODE_S: dict[str, float] = {"accent": -0.008, "staccato": 0.004, "vertical-accent": 0.002}
-# Nor does a soft stroke, arriving slower than REBOUND_MIN_SPEED_MPS (the target's
-# downward speed SLOW_PROBE_S before the impact): its felt rebounds slowly, and waiting
-# held it on the head (a pp stroke of the sound stage's four-drum score arriving at 1.6
-# m/s: 6.1 ms).  Every waiting stroke of the examples probes at >= 2.5 m/s (a pre-roll
-# arrives at 1.9).
-REBOUND_MIN_SPEED_MPS = 1.8
-# Around each impact the fingers loosen (the "let it bounce" of timpani technique): the
-# fulcrum spring drops to this fraction of its stiffness, so the felt rebounds off the
-# head instead of being pressed on by a hand that is still coming down.
-GRIP_RELAX_STIFFNESS = 0.15
-GRIP_RELAX_BEFORE_S = 0.004
-GRIP_RELAX_AFTER_S = 0.030
-# Where a hand without any stroke rests its mallet tip (lab frame, m; x mirrored for L).
-REST_TIP = (0.30, 0.30, 1.00)
-# Hybrid only: gain of the Cartesian feedback term, and the smoothing of q̈_t (0..1].
-# The feedback is off from FEEDBACK_OFF_BEFORE_S before to FEEDBACK_OFF_AFTER_S after each
-# impact (ramping back over FEEDBACK_RAMP_S): formerly 30 ms after; 10 ms lowered
-# the tip RMS by 0.3-1.0 mm per mode on the French examples and the German one, onsets and
-# contacts unchanged (the felt is off the head by then).
-# Formerly 0.7; 1.5 with the stiffer servos (docs/decisions/0008-servo-gains.md) (model_constants.SERVO_FREQ_HZ): the
-# sideways error after each impact is what this term can still correct (measured with the
-# earlier servos: 1.5 lowered the validation exercises' tip RMS by 0.3-0.5 mm per mode;
-# 2.5 was worse again, validation-staccato 7.5 against 7.1 mm, and moved onsets more).
-CARTESIAN_GAIN = 1.5
-FEEDBACK_OFF_BEFORE_S = 0.010
-FEEDBACK_OFF_AFTER_S = 0.010
-FEEDBACK_RAMP_S = 0.020
-# The grips whose feedback reference moves with a stroke's timing correction (see
-# prepare_targets; docs/decisions/0088-feedback-follows-the-timing-correction.md).  Not
-# German: its approach rests just above the head, and on a held-out score at 195 bpm
-# (seed 2468, #006) each correction pass moved that way lost a pp stroke (graze), so the
-# uncorrected first pass (7.5 ms median error) was kept; with the plan's reference the
-# correction lands it (0.66 ms).
-FEEDBACK_FOLLOWS_CORRECTION_GRIPS = ("french",)
-# French: only the vertical feedback is switched off around impacts (pressing down is what
-# would strike twice); the horizontal one stays on (measured on the examples: p99 timing
-# 2.1 -> 1.4 ms, median location error 5.4 -> 5.1 mm, tip RMS 0.1-0.9 mm lower per mode).
-# German: off in all directions — kept on, it upset the timing correction of that grip's
-# small, grazing strokes (2 of the example's 17 missed).
-FEEDBACK_KEEP_XY = {"french": True, "german": False}
-FF_SMOOTHING = 0.5
-# VELOCITY_REFERENCE — for the strokes that lead (control._waits False: fast French
-# strokes, German ones) the PD's velocity reference q̇_t is the rate of its position
-# reference q_t (Controller._qd), not the thesis's J#_t Ẋ_t.  With the trunk on its plan,
-# J#_t's arm blocks solve the whole tip velocity Ẋ_t while the trunk's planned rates,
-# sent as the trunk's q̇_t, move the tip as well: J q̇_t counted the trunk's motion twice
-# (measured on the bench exercise, whose trunk sways +-6 deg at 2 Hz between the hands'
-# outer drums: 1.3-1.4 m/s too fast downwards 100 ms before an outer stroke), and the
-# null-space drift of q_t (posture, elbow, hoop terms) and a joint held at its limit (the
-# elbow, fully extended at a four-drum set's outer drums) were missing from it.  The PD
-# then holds q a steady (k_d / k_s)(dq_t/dt - q̇_t) off q_t: outer strokes landed 2.5-4.8
-# ms early with the tip 7-9 mm under its target, inner ones 0.5-1.9 ms, and rolls needed
-# an 18 mm dip to reach the head.
-# A stroke whose hand waits for the rebound keeps J#_t Ẋ_t over its whole gesture, from
-# THESIS_RATE_AFTER_S after its hand's previous impact (ramping in over THESIS_RATE_RAMP_S)
-# to THESIS_RATE_AFTER_S after its own (ramping out): the wait (command falling behind, no
-# feed-forward, grip relaxation) and the lag compensation of those strokes were tuned
-# with it, and with the rate (every stroke, evaluate of the examples) the simulated-mode
-# recognition fell from 51.2 to 47.3 % (two-drums 9 -> 4 of 16, the validation five 54 ->
-# 52 of 55; with the rate also after their impacts short.pscore's legato strokes read as
-# staccato), though the tip RMS fell for every mode.  A German stroke keeps it from the
-# tick whose central difference spans its impact (THESIS_RATE_BEFORE_S) to
-# THESIS_RATE_AFTER_S after: without that its example needed 3 passes (2.30 x one pass's
-# ticks, p99 2.26 ms), with it 2 (1.93, 0.77).  Fast French strokes take the rate
-# throughout: with the window after their impacts too, rolls-dynamics needed 3 passes
-# (1.95) instead of 2 (1.07).
-THESIS_RATE_AFTER_S = 0.060
-THESIS_RATE_RAMP_S = 0.040
-THESIS_RATE_BEFORE_S = 0.0
-THESIS_RATE_GRIPS = ("german",)
-THESIS_RATE_RAMP_IN_S = 0.004   # a German window's ramp in (s)
-# No inertial feed-forward (q̈_t = 0 in τ_ff) from FF_OFF_BEFORE_S before to FF_OFF_AFTER_S
-# after each impact.  The target reverses the tip's velocity within a tick (-5 -> +3 m/s
-# for an accent); fed forward, that reversal asked the shoulder for ~185 N m at the impact
-# (saturating its 80 N m) and drove the arm upwards on top of the membrane's own rebound,
-# the main cause of the 4-5 m/s leave speeds above.  The membrane reverses the felt; the
-# arm, without the feed-forward there, follows under the PD (and the timing correction
-# absorbs the approach's small extra lag).  The window also covers the last 30 ms of the
-# approach: starting it 10 ms before the impact left half of the accents reading as
-# vertical accents (validation exercises, 10 ms wait: 49/55 against 52/55).  It ends 20 ms
-# after the impact (formerly 60; with the felt off the head after 4-6 ms the arm
-# needs its feed-forward back to catch up with the rising target: see REBOUND_ADVANCE_S
-# for the measurement; 8 ms was worse, staccato 8.8 against 7.9 mm).
-# Only for the strokes whose hand waits for the rebound (see _waits; German and fast
-# strokes keep the feed-forward throughout).
-FF_OFF_BEFORE_S = 0.030
-FF_OFF_AFTER_S = 0.020
-# The trunk follows a slow planned lean instead of taking part in each stroke: the full
-# IK is solved offline at every scheduled impact (where the reach is longest), the trunk
-# angles of those poses are joined by a shape-preserving cubic (held before the first and
-# after the last) and smoothed over TRUNK_SMOOTH_S, and the tracked IK then moves only
-# the arms.  Solved jointly at every tick, the
-# IK put part of each stroke's reversal into the trunk, whose feed-forward asked for
-# thousands of N m at an impact; saturated at its 250 N m the trunk then bent on for tens
-# of ms, the hands kept sinking after the impact and the felt struck again (double
-# bounces), and the strokes needing a lean (outer drums) landed 8-10 ms early.
-TRUNK_SMOOTH_S = 0.04
-# The full IK at the impacts: TRUNK_PLAN_ITERATIONS per impact, each warm-started from the
-# previous impact's pose, a recursion that forgets its start within a few impacts (8
-# iterations at 0.92 each), so it is solved in blocks of TRUNK_PLAN_BLOCK impacts side by
-# side, each but the first starting TRUNK_PLAN_WARMUP impacts early (ik.KinematicLayer.track).
-TRUNK_PLAN_ITERATIONS = 8
-TRUNK_PLAN_WARMUP = 48
-TRUNK_PLAN_BLOCK = 32
 
 
 @dataclass(frozen=True)
@@ -265,6 +82,7 @@ class Targets:
     impact_ticks: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))   # (N,) ticks of the scheduled impacts, sorted
     thesis_rate: np.ndarray | None = None   # (T, 2) weight of J#_t Ẋ_t in an arm's velocity reference (Controller._qd); None = 0
     contact: "MalletContacts | None" = None   # the felt's contact per tick (mallet kinds, dead strokes); None: as built
+    strokes: StrokeModel | None = None   # the stroke model the windows above were made from
 
 
 def _hermite(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -297,50 +115,25 @@ def _hermite_part(t: np.ndarray, p: np.ndarray, v: np.ndarray, tq: np.ndarray) -
     return x, xd
 
 
-def _waits(impacts: np.ndarray, grip: str, arrival_mps: np.ndarray) -> np.ndarray:
-    """(N,) bool per impact of one hand (``impacts`` sorted, s; ``arrival_mps`` the target's
-    downward speed SLOW_PROBE_S before each, m/s): does the hand wait for the rebound (the
-    grip's REBOUND_* values and no feed-forward around it) rather than lead ("fast")?"""
-    if grip not in WAITING_GRIPS or not len(impacts):
-        return np.zeros(len(impacts), dtype=bool)
-    gaps = np.diff(impacts)
-    prev = np.r_[np.inf, gaps]
-    nxt = np.r_[gaps, np.inf]
-    return (np.minimum(prev, nxt) >= REBOUND_FAST_INTERVAL_S) & (arrival_mps >= REBOUND_MIN_SPEED_MPS)
+def _rebound_advance(t: np.ndarray, strokes) -> tuple[np.ndarray, np.ndarray]:
+    """Extra time advance a(t) (s) and its derivative around each impact of one hand
+    (``strokes``: its StrokePhases, in impact order).
 
-
-def _arrival_speeds(traj: TipTrajectory, row: int, impacts: np.ndarray) -> np.ndarray:
-    """(N,) m/s: the target's downward speed SLOW_PROBE_S before each impact of hand ``row``."""
-    k0 = np.clip(np.round((impacts - SLOW_PROBE_S) * traj.rate_hz).astype(int), 0, len(traj.t) - 1)
-    return np.maximum(0.0, -traj.vel[row, k0, 2])
-
-
-def _rebound_advance(t: np.ndarray, impacts: np.ndarray, grip: str,
-                     waits: np.ndarray, modes: list) -> tuple[np.ndarray, np.ndarray]:
-    """Extra time advance a(t) (s) and its derivative around each impact.
-
-    At each impact the command moves REBOUND_ADVANCE_S along the target (negative: it
-    falls behind, the hand waiting for the felt to leave the head) over REBOUND_RISE_S,
-    centred REBOUND_EARLY_S before the impact, and then makes the difference up linearly
-    before the next stroke's approach, so the approaches, which set the timing, are
-    commanded with the plain advance.  |REBOUND_ADVANCE_S| < REBOUND_RISE_S / 1.5 keeps
-    t + a(t) increasing through the change (the command slows down, never goes back).
-    ``waits`` (N,) bool from :func:`_waits`: where False, a grip that waits uses the
-    "fast" values (the lead) instead.  ``modes`` (N,) the strokes' playing modes, for
-    REBOUND_SHIFT_BY_MODE_S.
+    At each impact the command moves the stroke's ``rebound_shift_s`` along the target
+    (negative: it falls behind, the hand waiting for the felt to leave the head) over its
+    ``rebound_rise_s``, centred ``rebound_early_s`` before the impact, and then makes the
+    difference up linearly over ``rebound_decay_s``, before the next stroke's approach, so
+    the approaches, which set the timing, are commanded with the plain advance.
+    |shift| < rise / 1.5 keeps t + a(t) increasing through the change (the command slows
+    down, never goes back); the decay is at least 2 |shift| for the same reason.
     """
     a = np.zeros_like(t)
     da = np.zeros_like(t)
-    for k, ti in enumerate(impacts):
-        nxt = impacts[k + 1] if k + 1 < len(impacts) else np.inf
-        kind = "fast" if grip in WAITING_GRIPS and not waits[k] else grip
-        A, rise, early = REBOUND_ADVANCE_S[kind], REBOUND_RISE_S[kind], REBOUND_EARLY_S[kind]
-        if kind in WAITING_GRIPS:
-            A = REBOUND_SHIFT_BY_MODE_S.get(modes[k], A)
+    for st in strokes:
+        A = st.rebound_shift_s
         if A == 0.0:
             continue
-        decay = float(min(REBOUND_DECAY_S, 0.5 * (nxt - ti)))
-        decay = max(decay, 2.0 * abs(A))   # keeps t + a(t) increasing
+        ti, rise, early, decay = st.impact_s, st.rebound_rise_s, st.rebound_early_s, st.rebound_decay_s
         tc = ti - early
         t0, t1, t2 = tc - rise / 2, tc + rise / 2, tc + rise / 2 + decay
         # only the ticks in [t0, t2) change (t rises): found by bisection
@@ -373,21 +166,25 @@ def _learned_advance(t: np.ndarray, impacts: np.ndarray, strokes: np.ndarray,
     return L, np.gradient(L, t) if len(t) > 1 else np.zeros_like(t)
 
 
-def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, control: str, settings) -> Targets:
+def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, control: str, settings,
+                    strokes: StrokeModel | None = None) -> Targets:
     """The commanded targets: advanced in time, with the impact dips, at the task rate.
 
+    ``strokes``: the stroke model of ``traj`` (percscore.physics.strokes; made here when
+    None), whose per-stroke windows every impact-relative term below reads.
     ``settings.corrections`` (stroke -> s) and ``settings.extra_dip`` (stroke -> m) come
     from a first pass (simulation.py's timing correction): how late each stroke landed,
     and a deeper dip for strokes that did not reach the head.
     """
+    if strokes is None:
+        strokes = stroke_model(timeline, traj)
     T = len(traj.t)
     dt = 1.0 / traj.rate_hz
     corrections = dict(settings.corrections)
     extra_dip = dict(settings.extra_dip)
     shifts = {k: (dx, dy) for k, dx, dy in settings.shifts}
-    adv = TIME_ADVANCE_S[control, timeline.grip] if settings.time_advance_s is None else settings.time_advance_s
-    dip = IMPACT_DIP_M[timeline.grip] if settings.impact_dip_m is None else settings.impact_dip_m
-    mode_of = {st.index: st.mode for st in timeline.strokes}
+    adv = K.TIME_ADVANCE_S[control, timeline.grip] if settings.time_advance_s is None else settings.time_advance_s
+    dip_override = settings.impact_dip_m
     # ctrl is held for a whole tick: aim at the middle of it.
     out = []
     thesis = np.zeros((T, 2))
@@ -397,17 +194,14 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
         for col, h in enumerate(("R", "L")):
             if h not in traj.hands:
                 s = 1.0 if h == "R" else -1.0
-                x[:, col] = (s * REST_TIP[0], REST_TIP[1], REST_TIP[2])
+                x[:, col] = (s * K.REST_TIP[0], K.REST_TIP[1], K.REST_TIP[2])
                 continue
             row = traj.hands.index(h)
-            sel = traj.impact_hand == row
-            order = np.argsort(traj.impact_t[sel])
-            imps = traj.impact_t[sel][order]
-            imp_strokes = traj.impact_stroke[sel][order]
+            hand = strokes.of_hand(h)
+            imps = strokes.impacts(h)
+            imp_strokes = np.array([st.stroke for st in hand], dtype=np.int64)
             if warp:
-                waits = _waits(imps, timeline.grip, _arrival_speeds(traj, row, imps))
-                a, da = _rebound_advance(traj.t, imps, timeline.grip, waits,
-                                         [mode_of.get(int(k)) for k in imp_strokes])
+                a, da = _rebound_advance(traj.t, hand)
                 lrn, dl = _learned_advance(traj.t, imps, imp_strokes, corrections)
                 tq, rate = traj.t + adv + dt / 2 + a + lrn, 1.0 + da + dl
                 # The thesis's velocity reference (see VELOCITY_REFERENCE, Controller._qd):
@@ -417,20 +211,17 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                 # only (THESIS_RATE_BEFORE_S); back to the rate of q_t over
                 # THESIS_RATE_RAMP_S.  Always the two ticks whose central difference
                 # spans the impact (tq rises: tq[i-1] < impact <= tq[i]).
-                for j, (ti, i, wait) in enumerate(zip(imps, np.searchsorted(tq, imps), waits)):
-                    if not (wait or timeline.grip in THESIS_RATE_GRIPS) or not 0 < i < T:
+                for st, i in zip(hand, np.searchsorted(tq, imps)):
+                    if st.thesis_rate_s is None or not 0 < i < T:
                         continue
-                    if wait:
-                        before = np.inf if j == 0 else ti - imps[j - 1] - THESIS_RATE_AFTER_S - THESIS_RATE_RAMP_S
-                        ramp_in = THESIS_RATE_RAMP_S
-                    else:
-                        before, ramp_in = THESIS_RATE_BEFORE_S, THESIS_RATE_RAMP_IN_S
+                    ti = st.impact_s
+                    before, ramp_in, after = st.thesis_rate_s
                     j0 = min(i - 1, int(np.searchsorted(tq, ti - before - ramp_in)))
-                    n = int(np.searchsorted(tq[j0:] - ti, THESIS_RATE_AFTER_S + THESIS_RATE_RAMP_S))
+                    n = int(np.searchsorted(tq[j0:] - ti, after + K.THESIS_RATE_RAMP_S))
                     rel = tq[j0:j0 + n] - ti
                     w = np.clip(np.minimum((rel + before + ramp_in) / ramp_in,
-                                           1.0 - (rel - THESIS_RATE_AFTER_S) / THESIS_RATE_RAMP_S), 0.0, 1.0)
-                    w[(np.arange(n) >= i - 1 - j0) & (rel <= THESIS_RATE_AFTER_S)] = 1.0
+                                           1.0 - (rel - after) / K.THESIS_RATE_RAMP_S), 0.0, 1.0)
+                    w[(np.arange(n) >= i - 1 - j0) & (rel <= after)] = 1.0
                     thesis[j0:j0 + n, col] = np.maximum(thesis[j0:j0 + n, col], w)
             else:
                 # where the tip should be at the tick itself: the plan, moved by the same
@@ -443,9 +234,9 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                 # contact), and followed in full (a training score's 43 ms) it drove the felt
                 # 15 mm into the head; beyond it the feedback keeps to the plan.  French only
                 # (FEEDBACK_FOLLOWS_CORRECTION_GRIPS)
-                if timeline.grip in FEEDBACK_FOLLOWS_CORRECTION_GRIPS:
+                if timeline.grip in K.FEEDBACK_FOLLOWS_CORRECTION_GRIPS:
                     lrn, dl = _learned_advance(traj.t, imps, imp_strokes, {
-                        k: min(max(c, -FEEDBACK_OFF_BEFORE_S), FEEDBACK_OFF_BEFORE_S) for k, c in corrections.items()})
+                        k: min(max(c, -K.FEEDBACK_OFF_BEFORE_S), K.FEEDBACK_OFF_BEFORE_S) for k, c in corrections.items()})
                     tq, rate = traj.t + lrn, 1.0 + dl
                 else:
                     tq, rate = traj.t, np.ones(T)
@@ -459,27 +250,21 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
             # tq rises (the advances change slower than time): each dip's ticks are found by
             # bisection and only they are computed, the same numbers as over all T ticks
             rising = bool(np.all(np.diff(tq) > 0))
-            for ti, stroke in zip(imps, imp_strokes):
-                # Slow, small strokes (soft tuplets, German rests) get a dip whatever the grip:
-                # their servo lag would leave them grazing the head.
-                k0 = min(max(round((ti - SLOW_PROBE_S) * traj.rate_hz), 0), T - 1)
-                v_down = max(0.0, -float(traj.vel[row, k0, 2]))
-                slow = SLOW_DIP_M[timeline.grip] * min(max(1.0 - v_down / SLOW_SPEED_MPS, 0.0), 1.0)
-                ki = min(max(round(ti * traj.rate_hz), 0), T - 1)
-                v_impact = max(0.0, -float(traj.vel[row, ki, 2]))
-                slow = min(slow, SLOW_DIP_SPEED_FRACTION[timeline.grip] * v_impact
-                           * 2.0 * IMPACT_DIP_HALF_WIDTH_S / math.pi)
-                dip_k = max(dip, slow)
-                dip_k += extra_dip.get(int(stroke), 0.0)
+            for st in hand:
+                # the grip's dip, or a slow, small stroke's (soft tuplets, German rests),
+                # whichever is deeper: their servo lag would leave them grazing the head
+                ti = st.impact_s
+                dip_k = max(st.dip_m if dip_override is None else dip_override, st.slow_dip_m)
+                dip_k += extra_dip.get(st.stroke, 0.0)
                 # cos² bump, slow in (IMPACT_DIP_HALF_WIDTH_S) and quick out (..._RELEASE_S):
                 # once the felt has hit, the arm must not press on and strike twice.
                 if rising:
-                    sl = slice(max(0, int(np.searchsorted(tq, ti - IMPACT_DIP_HALF_WIDTH_S)) - 1),
-                               min(T, int(np.searchsorted(tq, ti + IMPACT_DIP_RELEASE_S)) + 1))
+                    sl = slice(max(0, int(np.searchsorted(tq, ti - K.IMPACT_DIP_HALF_WIDTH_S)) - 1),
+                               min(T, int(np.searchsorted(tq, ti + K.IMPACT_DIP_RELEASE_S)) + 1))
                 else:
                     sl = slice(0, T)
                 tw = tq[sl]
-                w = np.where(tw < ti, IMPACT_DIP_HALF_WIDTH_S, IMPACT_DIP_RELEASE_S)
+                w = np.where(tw < ti, K.IMPACT_DIP_HALF_WIDTH_S, K.IMPACT_DIP_RELEASE_S)
                 u = (tw - ti) / w
                 on = np.abs(u) < 1
                 ps, pvs = p[sl], pv[sl]
@@ -496,24 +281,23 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
     for col, h in enumerate(("R", "L")):
         if h not in traj.hands:
             continue
-        row = traj.hands.index(h)
-        imps = np.sort(traj.impact_t[traj.impact_hand == row])
-        waits = _waits(imps, timeline.grip, _arrival_speeds(traj, row, imps))
         t = traj.t
         # each impact's windows by bisection (t rises); outside them the terms leave the
         # arrays as they are (the feedback's ramp is 1 there), so the same numbers as
         # computing over all T ticks
-        reach = max(FEEDBACK_OFF_BEFORE_S, FEEDBACK_OFF_AFTER_S) + FEEDBACK_RAMP_S
-        reach = max(reach, GRIP_RELAX_BEFORE_S, GRIP_RELAX_AFTER_S, FF_OFF_BEFORE_S, FF_OFF_AFTER_S) + 2 * dt
-        for ti, wait in zip(imps, waits):
+        for st in strokes.of_hand(h):
+            ti = st.impact_s
+            (fb0, fb1), (gr0, gr1) = st.feedback_off_s, st.grip_relax_s
+            reach = max(max(fb0, fb1) + K.FEEDBACK_RAMP_S, gr0, gr1, *(st.ff_off_s or ())) + 2 * dt
             sl = slice(int(np.searchsorted(t, ti - reach)), int(np.searchsorted(t, ti + reach)))
             tw = t[sl]
-            lo, hi = ti - FEEDBACK_OFF_BEFORE_S, ti + FEEDBACK_OFF_AFTER_S
+            lo, hi = ti - fb0, ti + fb1
             dist = np.maximum(lo - tw, tw - hi)   # < 0 inside the window
-            fb[sl, col] = np.minimum(fb[sl, col], np.clip(dist / FEEDBACK_RAMP_S, 0.0, 1.0))
-            relax[sl, col] |= (tw >= ti - GRIP_RELAX_BEFORE_S) & (tw <= ti + GRIP_RELAX_AFTER_S)
-            if wait:
-                ffw[sl, col][(tw >= ti - FF_OFF_BEFORE_S) & (tw <= ti + FF_OFF_AFTER_S)] = 0.0
+            fb[sl, col] = np.minimum(fb[sl, col], np.clip(dist / K.FEEDBACK_RAMP_S, 0.0, 1.0))
+            relax[sl, col] |= (tw >= ti - gr0) & (tw <= ti + gr1)
+            if st.ff_off_s is not None:
+                f0, f1 = st.ff_off_s
+                ffw[sl, col][(tw >= ti - f0) & (tw <= ti + f1)] = 0.0
     contact = mallet_contacts(scene, timeline, traj)
     if contact is not None:
         # A dead stroke's hold: the fingers close on the mallet (no grip relaxation) and
@@ -529,7 +313,8 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
     reversal = reversal_weight(T, ticks, dt)
     thesis *= (1.0 - reversal)[:, None]
     return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt, feedback=fb, relax=relax,
-                   impact_ticks=ticks, ff=ffw, thesis_rate=thesis, reversal=reversal, contact=contact)
+                   impact_ticks=ticks, ff=ffw, thesis_rate=thesis, reversal=reversal, contact=contact,
+                   strokes=strokes)
 
 
 # Ticks per chunk where a per-tick (17, 6) J# is formed from its blocks for many ticks
@@ -589,7 +374,7 @@ class Controller(abc.ABC):
         self.fulcrum_jnt = [int(m.dof_jntid[scene.hands[h].fulcrum_dof]) for h in ("R", "L")]
         self.k_grip = m.jnt_stiffness[self.fulcrum_jnt].copy()
         # fulcrum stiffness per tick, and the ticks where it changes (written only there)
-        self.grip_k = np.where(targets.relax, GRIP_RELAX_STIFFNESS, 1.0) * self.k_grip   # (T, 2)
+        self.grip_k = np.where(targets.relax, K.GRIP_RELAX_STIFFNESS, 1.0) * self.k_grip   # (T, 2)
         self.grip_change = np.r_[True, np.any(self.grip_k[1:] != self.grip_k[:-1], axis=1)]
         # the felt's contact (mallet kinds, dead strokes), None when as built; a dead
         # stroke's closed fingers damp the fulcrum (its damping per tick, grip_c)
@@ -698,12 +483,12 @@ class Controller(abc.ABC):
         ks = np.unique(np.r_[0, tg.impact_ticks, T - 1])
         # q_j = solve(q_{j-1}, x at impact j, 8 iterations, trunk free), in blocks side by side
         samples = self.layer.track(q0, tg.x[ks], None, q0[None], np.zeros(1, dtype=int),
-                                   iterations=TRUNK_PLAN_ITERATIONS, warmup=TRUNK_PLAN_WARMUP,
-                                   block=TRUNK_PLAN_BLOCK).q
+                                   iterations=K.TRUNK_PLAN_ITERATIONS, warmup=K.TRUNK_PLAN_WARMUP,
+                                   block=K.TRUNK_PLAN_BLOCK).q
         t = np.arange(T)
         trunk = samples[:, :3]
         raw = PchipInterpolator(ks, trunk, axis=0)(t) if len(ks) > 1 else np.repeat(trunk, T, axis=0)
-        w = max(1, int(round(TRUNK_SMOOTH_S / tg.dt)) | 1)
+        w = max(1, int(round(K.TRUNK_SMOOTH_S / tg.dt)) | 1)
         pad = np.pad(raw, ((w // 2, w // 2), (0, 0)), mode="edge")
         ker = np.ones(w) / w
         ref = np.stack([np.convolve(pad[:, c], ker, mode="valid") for c in range(3)], axis=1)
@@ -793,7 +578,7 @@ class HybridController(Controller):
         # Cartesian feedback: the gain times J#_t, the target where the tip should be now
         # and the weight per axis are formed per tick in apply (kept for every tick they
         # were 1 kB per tick per controller, two controllers alive at a correction pass)
-        self.keep_xy = FEEDBACK_KEEP_XY[self.scene.grip]
+        self.keep_xy = K.FEEDBACK_KEEP_XY[self.scene.grip]
         self._chunk0, self._chunk_w = 0, np.zeros((0, 6))   # apply's chunk of per-tick terms: none yet
         self.lower, self.upper = self.layer.lower, self.layer.upper
         self.previous = None   # no chain of passes kept alive
@@ -824,7 +609,7 @@ class HybridController(Controller):
             # the low-pass y_i = y_(i-1) + FF_SMOOTHING (raw_i - y_(i-1)), column by column in
             # Python floats: the same IEEE operations as on (17,) rows tick by tick, so the
             # same numbers, at 2x less cost than three NumPy calls per tick
-            a = FF_SMOOTHING
+            a = K.FF_SMOOTHING
             cols = raw.T.tolist()
             for col, y in zip(cols, prev):
                 for i, r in enumerate(col):
@@ -837,7 +622,7 @@ class HybridController(Controller):
 
     def _gain_pinv(self, sl: slice) -> np.ndarray:
         """CARTESIAN_GAIN J#_t (n, 17, 6) for ticks ``sl``."""
-        return CARTESIAN_GAIN * full_pinv(self.pinv_arms[sl])
+        return K.CARTESIAN_GAIN * full_pinv(self.pinv_arms[sl])
 
     def _x_now(self, sl: slice) -> np.ndarray:
         """(n, 6) m: the felt centres (R, L) where the tips should be at ticks ``sl``."""
@@ -918,12 +703,6 @@ def make_controller(control: str, scene: Scene, targets: Targets, previous: Cont
 # hold, a contact that does not spring back on that drum (model_constants.DEAD_DAMPRATIO)
 # with the fingers closed (no grip relaxation).  Written into the model at the ticks
 # where they change (Controller.grip); a score with neither keeps the model as built.
-# A dead stroke's contact starts this long before its scheduled impact (the timing
-# correction's tolerance is a few ms; the contact must be the damped one from its onset)
-# and ends when the hand is back on its path; never within DEAD_OTHER_S of the other
-# hand's stroke on that drum (which must rebound as usual).
-DEAD_CONTACT_BEFORE_S = 0.010
-DEAD_OTHER_S = 0.020
 
 
 @dataclass(frozen=True)
@@ -970,10 +749,10 @@ def mallet_contacts(scene: Scene, timeline: Timeline, traj: TipTrajectory) -> Ma
     press = np.zeros((T, 2))
     for m, (a, b, c, d) in holds:
         s = timeline.strokes[m.stroke]
-        lo, hi = a - DEAD_CONTACT_BEFORE_S, d
+        lo, hi = a - K.DEAD_CONTACT_BEFORE_S, d
         for o in timeline.strokes:   # the other hand's strokes on that drum rebound as usual
-            if o.drum == s.drum and o.hand != s.hand and lo - DEAD_OTHER_S < o.time_s < hi + DEAD_OTHER_S:
-                hi = min(hi, o.time_s - DEAD_OTHER_S)
+            if o.drum == s.drum and o.hand != s.hand and lo - K.DEAD_OTHER_S < o.time_s < hi + K.DEAD_OTHER_S:
+                hi = min(hi, o.time_s - K.DEAD_OTHER_S)
         k0, k1 = np.searchsorted(traj.t, [lo + pre_s, hi + pre_s])
         dead[k0:k1, drum_ids.index(s.drum)] = True
         # held from the impact to the let-go, then let go of over the way back (the

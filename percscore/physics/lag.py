@@ -25,7 +25,7 @@ from percscore.physics.preroll import PREROLL_IF_IMPACT_BEFORE_S
 from percscore.types import Timeline, TipTrajectory
 
 # What a stroke's lag is fitted on (tools/lag_training.py).  Speeds are the target's downward tip
-# speed (m/s) control.SLOW_PROBE_S before the impact and just before it; gaps the same
+# speed (m/s) control.ARRIVAL_PROBE_S before the impact and just before it; gaps the same
 # hand's inter-impact intervals (s, log, capped at GAP_CAP_S: beyond a second the hand is
 # at rest either way); reach the impact point relative to the hand's side of the body (m, x mirrored for
 # the left hand); the other hand's largest target speed within OTHER_WINDOW_S of the
@@ -78,10 +78,10 @@ FAST_DIP_M = {"hybrid": 0.0, "id": 0.0}
 FAST_DIP_FULL_S = 0.15
 
 # The servos' own lag of French hybrid strokes (ms; positive = late), predicted before
-# simulating from what is known of each stroke, per rebound policy (control._waits):
+# simulating from what is known of each stroke, per rebound policy (the stroke model's ``rebound``):
 #     lag = c0 + c1 / v + c2 (reach_x - LAG_HOME_X_M)^2 + c3 reach_y + c4 log(min(gap_prev, 0.6 s) / 0.6 s)
 #           + c5 max(-u, 0) + c6 max(u, 0)        (u: the travel's sideways speed, below)
-# v the target's downward speed control.SLOW_PROBE_S before the impact (m/s, at least
+# v the target's downward speed control.ARRIVAL_PROBE_S before the impact (m/s, at least
 # LAG_MIN_SPEED_MPS: a lag that falls with the arrival speed is a position offset, the
 # tip running c1 mm ahead of or behind its target), reach the impact point (m; x towards
 # the hand's own side, y forward), gap_prev the same hand's previous interval (s).  The
@@ -160,8 +160,9 @@ def schedule_offsets(timeline: Timeline, traj: TipTrajectory) -> dict[int, float
 
 def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.ndarray]:
     """stroke index -> (len(FEATURE_NAMES),) features, for every scheduled impact."""
-    from percscore.physics import control
+    from percscore.physics.strokes import stroke_model
 
+    model = stroke_model(timeline, traj)
     strokes = {s.index: s for s in timeline.strokes}
     rate = float(traj.rate_hz)
     T = len(traj.t)
@@ -191,8 +192,9 @@ def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.nda
         imps = traj.impact_t[sel]
         if not len(imps):
             continue
-        v_probe = control._arrival_speeds(traj, row, imps)
-        waits = control._waits(imps, timeline.grip, v_probe)
+        planned = model.of_hand(h)
+        v_probe = np.array([st.arrival_mps for st in planned])
+        waits = np.array([st.rebound == "wait" for st in planned], dtype=bool)
         gaps = np.diff(imps)
         prev = np.minimum(np.r_[GAP_CAP_S, gaps], GAP_CAP_S)
         nxt = np.minimum(np.r_[gaps, GAP_CAP_S], GAP_CAP_S)

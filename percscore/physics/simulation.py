@@ -45,6 +45,7 @@ from percscore.physics.control import Controller, make_controller, prepare_targe
 from percscore.physics.impacts import MATCH_WINDOW_S, ContactRecorder, episodes_to_impacts, match_impacts
 from percscore.physics.model import Scene, build_scene
 from percscore.physics.preroll import with_preroll
+from percscore.physics.strokes import stroke_model
 from percscore.progress import ProgressFn
 from percscore.types import Performance, Timeline, TipTrajectory
 
@@ -392,7 +393,10 @@ class _Sim:
         traj_run, self.n_pre = with_preroll(trajectory)
         self.pre_s = self.n_pre / rate
         self.K = T + self.n_pre
-        targets = prepare_targets(scene, timeline, traj_run, control, settings)
+        # the stroke model, made once per score: a correction pass reads its first pass's
+        strokes = previous.targets.strokes if previous is not None else None
+        targets = prepare_targets(scene, timeline, traj_run, control, settings,
+                                  strokes=strokes if strokes is not None else stroke_model(timeline, traj_run))
         self.ctl: Controller = make_controller(control, scene, targets, previous)
         self.q0 = self.ctl.initial_posture()
         (self.n_coarse, self.dt_c), (self.n_fine, self.dt_f) = tick_steps(rate, settings)

@@ -12,7 +12,7 @@ set, and French or German grip.  Each score is simulated once per controller wit
 tick-alignment correction (:func:`lag.schedule_offsets`) and no other.  The report gives
 
 * how often French strokes miss the head, by the same hand's previous interval (the
-  measurement behind ``lag.FAST_DIP_GAP_S``);
+  measurement behind the former fast-stroke dip, now none: docs/decisions/0012-predicted-first-pass.md);
 * a ridge regression of the residual timing error on :func:`lag.stroke_features`, fitted
   on four scores in five and scored on the fifth (held out): how much of the residual a
   static per-stroke model explains (docs/decisions/0012-predicted-first-pass.md).

@@ -183,7 +183,7 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
     corrections = dict(settings.corrections)
     extra_dip = dict(settings.extra_dip)
     shifts = {k: (dx, dy) for k, dx, dy in settings.shifts}
-    adv = K.TIME_ADVANCE_S[control, timeline.grip] if settings.time_advance_s is None else settings.time_advance_s
+    adv = K.TIME_ADVANCE_S[timeline.grip] if settings.time_advance_s is None else settings.time_advance_s
     dip_override = settings.impact_dip_m
     # ctrl is held for a whole tick: aim at the middle of it.
     out = []

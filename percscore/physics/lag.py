@@ -7,7 +7,6 @@ that still fail (docs/decisions/0012-predicted-first-pass.md):
 * the tick alignment (:func:`schedule_offsets`), exact: the gesture stage plans each
   impact on a task tick, up to half a tick (2 ms) off its scored time, and the servos
   land it there;
-* fast French strokes (rolls) were dipped deeper from the start (``FAST_DIP_*``, now 0);
 * the servos' lag of the hybrid controller's leading French strokes, predicted by a
   model fitted on generated scores (:func:`predicted_lag`, ``LAG_MODEL_MS``): from the
   arrival speed, the reach, the interval and the hand's sideways travel since its
@@ -52,30 +51,9 @@ OTHER_WINDOW_S = 0.05
 # correction of every stroke, which lands all 17.
 PREDICTED_GRIPS = ("french",)
 
-# Fast strokes (rolls): a French stroke less than FAST_DIP_GAP_S after its hand's previous
-# impact is dipped deeper from the first pass on (what the correction passes' 6 mm per miss
-# added after the fact), linearly from 0 at FAST_DIP_GAP_S to FAST_DIP_M[control] at
-# FAST_DIP_FULL_S and below.  Measured on the first pass (tick alignment only) of
-# generated French scores (python tools/lag_training.py --scores 48 --seed 1),
-# hybrid strokes missed by previous same-hand interval: < 0.13 s 189 of 196, 0.13-0.16 s
-# 221/241, 0.16-0.19 s 35/73, 0.19-0.22 s 9/92, 0.22-0.3 s 5/88, >= 0.3 s 7/1376; on two
-# generated 14-16/s roll scores (seeds 1004, 1011) a 6 mm dip still missed 131 of 199 roll
-# strokes, 12 mm 34, 18 mm none (landing -0.1 +- 1.2 / -0.1 +- 1.9 ms off).  The full depth on the paradiddles' doubles (0.19 s)
-# landed them 2-5 ms early, hence the grading.  The ID-only controller hardly misses a
-# fast stroke (the same scores: 3 of 437 below 0.16 s, 9 of 73 at 0.16-0.19 s) and the dip
-# held its roll strokes on the head 6.3-6.5 ms, so it gets none.
-#
-# Since the hybrid controller's velocity reference is the rate of its position reference
-# (control.Controller._qd; before, J#_t Ẋ_t counted the trunk's planned motion a second
-# time), its fast strokes reach the head without a dip: the same generated scores'
-# first pass (tick alignment only, seed 3, 30 scores) missed 1 of 53 strokes below 0.13 s
-# and none of 198 at 0.13-0.19 s (before: 189 of 196 and 221 of 241), so no fast dip.
-# Not settled: the two 14-16/s roll scores above miss some in the first pass without
-# one (9 of 94 / 81 of 177 strokes; a 6 mm dip: none, but rolls-dynamics then needed
-# 1.22 passes' worth of ticks instead of 1.07); their correction passes land them all.
-FAST_DIP_GAP_S = 0.2
-FAST_DIP_M = {"hybrid": 0.0, "id": 0.0}
-FAST_DIP_FULL_S = 0.15
+# (A deeper first-pass dip for fast French strokes, once needed for rolls, is gone: since
+# the velocity reference is the rate of q_t, fast strokes reach the head without one;
+# docs/decisions/0012-predicted-first-pass.md.)
 
 # The servos' own lag of French hybrid strokes (ms; positive = late), predicted before
 # simulating from what is known of each stroke, per rebound policy (the stroke model's ``rebound``):
@@ -241,17 +219,7 @@ def first_pass(timeline: Timeline, traj: TipTrajectory, control: str) -> tuple[d
     if timeline.grip in PREDICTED_GRIPS and control in LAG_MODEL_CONTROLS:
         for k, lag_s in predicted_lag(timeline, traj).items():
             corr[k] = corr.get(k, 0.0) + lag_s
-    dips = {}
-    if timeline.grip == "french" and FAST_DIP_M.get(control, 0.0) > 0.0:
-        for row in range(len(traj.hands)):
-            sel = np.flatnonzero(traj.impact_hand == row)
-            sel = sel[np.argsort(traj.impact_t[sel])]
-            prev = np.r_[np.inf, np.diff(traj.impact_t[sel])]
-            depth = FAST_DIP_M[control] * np.clip((FAST_DIP_GAP_S - prev) / (FAST_DIP_GAP_S - FAST_DIP_FULL_S),
-                                                        0.0, 1.0)
-            for i, dk in zip(sel, depth):
-                if dk > 0.0:
-                    dips[int(traj.impact_stroke[i])] = float(dk)
+    dips: dict[int, float] = {}
     return corr, dips
 
 

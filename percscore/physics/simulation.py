@@ -39,7 +39,7 @@ import mujoco
 import numpy as np
 
 from percscore.errors import Diagnostic, PercscoreError
-from percscore.physics import lag, model_constants as C
+from percscore.physics import control_constants as K, lag, model_constants as C
 from percscore.physics.frames import FrameRecorder
 from percscore.physics.control import Controller, make_controller, prepare_targets
 from percscore.physics.impacts import MATCH_WINDOW_S, ContactRecorder, episodes_to_impacts, match_impacts
@@ -183,33 +183,17 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
     return run_simulation(timeline, trajectory, control=control, progress=progress, settings=settings)[0]
 
 
-# Timing correction: a second pass is run when a first one left a stroke more than
-# CORRECT_IF_ABOVE_S off its scored time, or missing.  Each stroke's command is then
-# shifted by CORRECTION_GAIN times its measured error, and a missed stroke gets
-# MISSED_EXTRA_DIP_M more dip (an iterative-learning step, as a player adjusts in
-# rehearsal).  The servo lag differs per stroke (its speed, the posture, the other arm):
-# one constant advance leaves a 3-6 ms tail on fast rolls and soft strokes.
-CORRECT_IF_ABOVE_S = 0.0015
-CORRECTION_GAIN = 1.0
-MISSED_EXTRA_DIP_M = 0.006
-# Which strokes a correction pass corrects: only the strokes that still fail (more than
-# CORRECT_IF_ABOVE_S off, missing, or a center stroke more than CENTER_TOLERANCE_M off
-# the axis), the others keeping the commands they landed with — except for the first
+# Timing correction (control_constants.CORRECT_IF_ABOVE_S ... MAX_PASSES): a correction
+# pass corrects only the strokes that still fail (late or early, missing, a center stroke
+# off the axis), the others keeping the commands they landed with, except the first
 # correction after a first pass without the predicted lag (German scores, or
-# SimSettings.predict_lag=False), which moves every stroke more than
-# CORRECT_STROKE_ABOVE_S off (0: all of them, as tuned) and every center stroke.  With
-# the prediction (percscore.physics.lag) most French examples need no correction pass.  A stroke's correction moves its hand's command between its
-# neighbouring impacts, so a pass re-simulates from the first corrected stroke's previous
-# impact to where the state has re-joined the previous pass (see _Sim.rerun).
-CORRECT_STROKE_ABOVE_S = 0.0
-MAX_PASSES = 3   # the best pass (fewest missed strokes, then smallest worst error) is kept
-# A center stroke must land on the axis (5 cm off it the (1,1) mode is only 14 dB down,
-# instrument.py): one farther than CENTER_TOLERANCE_M from its strike point also asks
-# for another pass, and every correction pass also moves each center stroke's target by
-# its landing error (the felt slides a few mm on the head as the arm recoils).  Only
-# center strokes: elsewhere a few mm do not matter, and moving the other strokes' targets
-# upset the timing correction of the German example's grazing strokes.
-CENTER_TOLERANCE_M = 0.002
+# SimSettings.predict_lag=False), which moves every stroke and every center stroke.  A
+# stroke's correction moves its hand's command between its neighbouring impacts, so a
+# pass re-simulates from the first corrected stroke's previous impact to where the state
+# has re-joined the previous pass (see _Sim.rerun).  Every correction pass also moves each
+# center stroke's target by its landing error (the felt slides a few mm on the head as
+# the arm recoils); only center strokes: moving the others' targets upset the German
+# example's grazing strokes' timing correction.
 
 
 def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
@@ -242,9 +226,9 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     sim = rec = None
     resimulated = 0
     last_is_best = False
-    for p in range(MAX_PASSES):
+    for p in range(K.MAX_PASSES):
         passes += 1
-        part = None if progress is None else (lambda f, p=p: progress((p + f) / MAX_PASSES))
+        part = None if progress is None else (lambda f, p=p: progress((p + f) / K.MAX_PASSES))
         if sim is None:
             sim = _Sim(timeline, trajectory, control, settings, scene=scene)
             rec = sim.run(part)
@@ -267,11 +251,11 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         # the first correction moves every stroke by its error (as tuned); later ones only
         # the strokes that still fail (so they re-simulate only around those)
         every = p == 0 and not predicted
-        late = {k for k, e in errs.items() if abs(e) > (CORRECT_STROKE_ABOVE_S if every else CORRECT_IF_ABOVE_S)}
-        recenter = {k for k, o in off_center.items() if every or o > CENTER_TOLERANCE_M}
-        if not perf.missing and worst <= CORRECT_IF_ABOVE_S and max(off_center.values(), default=0.0) <= CENTER_TOLERANCE_M:
+        late = {k for k, e in errs.items() if abs(e) > (0.0 if every else K.CORRECT_IF_ABOVE_S)}
+        recenter = {k for k, o in off_center.items() if every or o > K.CENTER_TOLERANCE_M}
+        if not perf.missing and worst <= K.CORRECT_IF_ABOVE_S and max(off_center.values(), default=0.0) <= K.CENTER_TOLERANCE_M:
             break
-        if p == MAX_PASSES - 1:
+        if p == K.MAX_PASSES - 1:
             break
         sh = {k: (dx, dy) for k, dx, dy in settings.shifts}
         for k in recenter:
@@ -280,10 +264,10 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
             sh[k] = (ox + dx, oy + dy)
         corr = dict(settings.corrections)
         for k in late:
-            corr[k] = corr.get(k, 0.0) + CORRECTION_GAIN * errs[k]
+            corr[k] = corr.get(k, 0.0) + errs[k]
         dips = dict(settings.extra_dip)
         for k in perf.missing:
-            dips[k] = dips.get(k, 0.0) + MISSED_EXTRA_DIP_M
+            dips[k] = dips.get(k, 0.0) + K.MISSED_EXTRA_DIP_M
         settings = replace(settings, corrections=tuple(sorted(corr.items())), extra_dip=tuple(sorted(dips.items())),
                            shifts=tuple(sorted((k, dx, dy) for k, (dx, dy) in sh.items())))
     if progress is not None:

@@ -83,10 +83,11 @@ def stroke_model(timeline: Timeline, traj: TipTrajectory) -> StrokeModel:
             prev_t = float(imps[j - 1]) if j else -math.inf
             next_t = float(nexts[j])
             wait = bool(waits[j])
-            # the command's rebound shift (control._rebound_advance)
-            kind = "fast" if grip in K.WAITING_GRIPS and not wait else grip
-            A, rise, early = K.REBOUND_ADVANCE_S[kind], K.REBOUND_RISE_S[kind], K.REBOUND_EARLY_S[kind]
-            if kind in K.WAITING_GRIPS:
+            # the command's rebound shift (control._rebound_advance), by rebound policy
+            policy = "wait" if wait else "lead"
+            A, rise = K.REBOUND_ADVANCE_S[policy], K.REBOUND_RISE_S[policy]
+            early = K.REBOUND_EARLY_S["wait"] if wait else K.REBOUND_EARLY_S["lead"][grip]
+            if wait:
                 A = K.REBOUND_SHIFT_BY_MODE_S.get(mode, A)
             nxt = imps[j + 1] if j + 1 < n else np.inf
             decay = float(min(K.REBOUND_DECAY_S, 0.5 * (nxt - ti)))
@@ -115,7 +116,7 @@ def stroke_model(timeline: Timeline, traj: TipTrajectory) -> StrokeModel:
                 impact_s=float(ti), point=tuple(float(c) for c in points[j]),
                 arrival_mps=float(arrival[j]), impact_mps=v_impact,
                 previous_s=prev_t, next_s=next_t, free_s=float(ti) - prev_t,
-                rebound="wait" if wait else "lead",
+                rebound=policy,
                 approach=(approach0[j], float(ti)), contact=(float(ti), contact_end[j]),
                 rebound_phase=(contact_end[j], rebound_end[j]), recovery=(rec0, max(rec0, rec1)),
                 rebound_shift_s=float(A), rebound_rise_s=float(rise), rebound_early_s=float(early),

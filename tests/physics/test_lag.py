@@ -7,7 +7,8 @@ import pytest
 
 from percscore import dsl, pipeline
 from percscore.physics import lag
-from percscore.physics.simulation import CORRECT_IF_ABOVE_S, SimSettings, run_simulation
+from percscore.physics.control_constants import CORRECT_IF_ABOVE_S
+from percscore.physics.simulation import SimSettings, run_simulation
 from tests.targets import TIMING_MEDIAN_MS, TIMING_P99_MS
 
 from .conftest import DATA

@@ -11,7 +11,8 @@ import pytest
 from percscore import dsl, pipeline
 from percscore.bench import scenarios
 from percscore.physics import lag
-from percscore.physics.simulation import CORRECT_IF_ABOVE_S, SimSettings, run_simulation
+from percscore.physics.control_constants import CORRECT_IF_ABOVE_S
+from percscore.physics.simulation import SimSettings, run_simulation
 from tests.targets import TIMING_MEDIAN_MS
 
 

@@ -75,7 +75,7 @@ class Targets:
     v: np.ndarray
     x_now: np.ndarray
     dt: float
-    feedback: np.ndarray   # (T, 2) weight of the Cartesian feedback, 0 around impacts
+    feedback: np.ndarray   # (T, 2) weight of the Cartesian feedback, 0 around impacts (above 1 in a dead stroke's hold)
     relax: np.ndarray      # (T, 2) bool: the fingers loosen the grip (around impacts)
     reversal: np.ndarray   # (T,) weight of the impacts' reversal windows (ik.reversal_weight)
     ff: np.ndarray | None = None  # (T, 2) weight of the inertial feed-forward (0 around impacts); None = 1
@@ -304,7 +304,7 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
         # the Cartesian feedback keeps pressing the felt towards its target in the head
         # (off around other impacts lest it strike twice: here the felt must stay down).
         relax &= contact.firm == 0.0
-        fb[contact.firm > 0] = 1.0
+        fb[contact.firm > 0] = K.DEAD_HOLD_FEEDBACK_GAIN / K.CARTESIAN_GAIN
         for x in (out[0][0], out[1][0]):   # the arm presses the felt into the head
             x[:, :, 2] -= C.DEAD_PRESS_M * contact.press
     ticks = np.unique(np.clip(np.round((np.asarray(traj.impact_t) - adv) * traj.rate_hz).astype(int), 0, T - 1))
@@ -634,7 +634,7 @@ class HybridController(Controller):
         """(n, 6): the feedback's weight per axis at ticks ``sl`` (0 around impacts)."""
         w = np.repeat(self.targets.feedback[sl][:, :, None], 3, axis=2)
         if self.keep_xy:
-            w[:, :, :2] = 1.0
+            np.maximum(w[:, :, :2], 1.0, out=w[:, :, :2])
         return w.reshape(len(w), 6)
 
     def commands(self) -> dict[str, np.ndarray]:

@@ -12,6 +12,8 @@ says how fast each mode's target leaves the head.
 
 import math
 
+from percscore.physics import model_constants as C
+
 # ----- timing -------------------------------------------------------------------------
 # The command at t is the target at t + TIME_ADVANCE_S[grip] (plus half a tick: ctrl is
 # held for a tick, aim at its middle).  Measured residual servo lag of the first pass on
@@ -79,11 +81,14 @@ GRIP_RELAX_BEFORE_S = 0.004
 GRIP_RELAX_AFTER_S = 0.030
 
 # ----- the hybrid controller's Cartesian feedback --------------------------------------
-# q_cmd = q_t + CARTESIAN_GAIN J#_t (X_t - X_sim) (thesis EQU 5.2).  The term is read at
-# the task rate and closes a loop around the joint servos (model_constants.SERVO_FREQ_HZ,
-# damping ratio SERVO_DAMPING_RATIO 0.9): its gain raises their stiffness to (1 + gain)
-# k_s with the same damping, so the damping ratio falls to 0.9 / sqrt(1 + gain).
-CARTESIAN_GAIN = 1.5
+# q_cmd = q_t + CARTESIAN_GAIN J#_t (X_t - X_sim) (thesis EQU 5.2).  The term closes a
+# loop around the joint servos (model_constants.SERVO_FREQ_HZ, damping ratio
+# SERVO_DAMPING_RATIO 0.9): it raises their stiffness to (1 + gain) k_s with the same
+# damping, so the damping ratio falls to 0.9 / sqrt(1 + gain); the gain that keeps it at
+# 1/sqrt(2) (no resonant peak; 4 % overshoot) is 2 (0.9)^2 - 1 = 0.62.  (Formerly
+# 1.5, ratio 0.57, tuned on the examples: after each fast rebound the catch-up overshot
+# the target by 30-60 mm; 2.5 went unstable on generated scores; decision 0180.)
+CARTESIAN_GAIN = 2.0 * C.SERVO_DAMPING_RATIO ** 2 - 1.0
 # Off from FEEDBACK_OFF_BEFORE_S before to FEEDBACK_OFF_AFTER_S after each impact (there
 # the membrane, not the controller, reverses the felt), back over FEEDBACK_RAMP_S (0005).
 FEEDBACK_OFF_BEFORE_S = 0.010
@@ -143,6 +148,11 @@ REST_TIP = (0.30, 0.30, 1.00)
 # on that drum, which rebounds as usual (0132).
 DEAD_CONTACT_BEFORE_S = 0.010
 DEAD_OTHER_S = 0.020
+# While a dead stroke holds the felt on the head, the Cartesian feedback presses it there
+# with the gain its hold was measured with (0087): a quasi-static press, with no
+# motion to overshoot, so the damping argument for CARTESIAN_GAIN does not apply (at
+# 0.62 the felt of a dead stroke left the head and was laid back).
+DEAD_HOLD_FEEDBACK_GAIN = 1.5
 
 # ----- the timing correction (simulation.run_simulation) -------------------------------
 # Another pass is run while a stroke lands more than CORRECT_IF_ABOVE_S off its scored

@@ -44,8 +44,9 @@ Landing on time and rebounding (the thesis's weak spots, §6.3.1.2):
 * per-stroke corrections from a previous pass (``settings.corrections``, ``extra_dip``,
   ``shifts``; see ``simulation.run_simulation``).
 
-The values were tuned on the bundled examples; the measurements behind them are in
-docs/decisions/ (0005-0008, 0011, 0012, 0017).
+Every number lives in :mod:`percscore.physics.control_constants` with its source; each
+stroke's windows come from the stroke model (:mod:`percscore.physics.strokes`), made once
+per score (docs/decisions/0180-stroke-model-and-control-constants.md).
 """
 
 from __future__ import annotations

@@ -75,7 +75,7 @@ REBOUND_SHIFT_BY_MODE_S: dict[str, float] = {"accent": -0.008, "staccato": 0.004
 # after (the felt's contact and its rebound off the head) the fulcrum spring drops to
 # this fraction of its stiffness (model_constants.FULCRUM_FREQ_HZ 30 Hz -> 30 sqrt(0.15)
 # = 12 Hz: the "let it bounce" of timpani technique, so a hand still coming down does
-# not press the felt on and strike twice).
+# not press the felt on and strike twice; 0006).
 GRIP_RELAX_STIFFNESS = 0.15
 GRIP_RELAX_BEFORE_S = 0.004
 GRIP_RELAX_AFTER_S = 0.030
@@ -90,7 +90,8 @@ GRIP_RELAX_AFTER_S = 0.030
 # the target by 30-60 mm; 2.5 went unstable on generated scores; decision 0180.)
 CARTESIAN_GAIN = 2.0 * C.SERVO_DAMPING_RATIO ** 2 - 1.0
 # Off from FEEDBACK_OFF_BEFORE_S before to FEEDBACK_OFF_AFTER_S after each impact (there
-# the membrane, not the controller, reverses the felt), back over FEEDBACK_RAMP_S (0005).
+# the membrane, not the controller, reverses the felt), back over FEEDBACK_RAMP_S (0006,
+# 0008: 30 -> 10 ms after lowered the tip RMS 0.3-1.0 mm per mode on the examples).
 FEEDBACK_OFF_BEFORE_S = 0.010
 FEEDBACK_OFF_AFTER_S = 0.010
 FEEDBACK_RAMP_S = 0.020

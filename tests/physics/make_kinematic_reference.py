@@ -14,7 +14,9 @@ short.pscore's q_t moved up to 0.047 rad where a shaft passes near a hoop, and e
 computed from it with it; the planned targets did not change.  Then again when the step
 began to raise a shaft that runs over a neighbouring drum's hoop too, not only the hoop of
 the drum under the felt (docs/decisions/0170-clearance-between-drums.md): q_t moved up to
-0.0032 rad.
+0.0032 rad.  And when the Cartesian feedback gain became 2 zeta^2 - 1 = 0.62
+(docs/decisions/0180-stroke-model-and-control-constants.md): the ctrl commands moved, the
+kinematic layer did not.
 """
 
 from __future__ import annotations

@@ -1,0 +1,168 @@
+"""Every number the controllers use: control.py, the stroke model (strokes.py), the
+correction passes (simulation.py).  The fitted lag model's coefficients stay with it
+(lag.py), the body's and the drums' numbers in model_constants.py.
+
+Each constant states its source or a one-line derivation; "measured" names the decision
+record with the measurement (docs/decisions/).  The impact-relative windows are applied
+per stroke by the stroke model (percscore.physics.strokes), which also says which of the
+two rebound policies a stroke follows ("wait" or "lead", below): that policy, not a mode
+name, selects the rebound numbers; the one table keyed by mode (REBOUND_SHIFT_BY_MODE_S)
+says how fast each mode's target leaves the head.
+"""
+
+import math
+
+from percscore.physics import model_constants as C
+
+# ----- timing -------------------------------------------------------------------------
+# The command at t is the target at t + TIME_ADVANCE_S[grip] (plus half a tick: ctrl is
+# held for a tick, aim at its middle).  Measured residual servo lag of the first pass on
+# the examples once the rebound policies below are in force (0011): French strokes land
+# ~0.4 ms early, German ~1 ms late; the same for both controllers.
+TIME_ADVANCE_S = {"french": -0.0004, "german": 0.001}
+# The stroke's arrival speed is read this long before its impact (three task ticks: the
+# approach's last full tick before the contact window opens, 0005).
+ARRIVAL_PROBE_S = 0.012
+# The felt's contact with the head, from the impact: at most 6 ms (DESIGN.md §3: 3-6 ms
+# for felt mallets; model_constants.MEMBRANE_SOLREF gives a mf stroke 4-5.5 ms).
+FELT_CONTACT_S = 0.006
+
+# ----- the impact dip: the target goes a little below the head --------------------------
+# A cos^2 bump of depth d, IMPACT_DIP_HALF_WIDTH_S in and IMPACT_DIP_RELEASE_S out (the
+# felt must not be pressed on once it has hit).  German strokes start from rest just
+# above the head and the servo sag k_s^-1 G leaves them grazing without 10 mm (0011);
+# French ones land and rebound without one (3-6 mm made them land early, 0011).
+IMPACT_DIP_M = {"french": 0.0, "german": 0.010}
+IMPACT_DIP_HALF_WIDTH_S = 0.015
+IMPACT_DIP_RELEASE_S = 0.004    # one task tick
+# A slow stroke (arrival below SLOW_SPEED_MPS) dips up to SLOW_DIP_M[grip] (at rest),
+# linearly less up to SLOW_SPEED_MPS: the servo lag of a small stroke is a larger part of
+# its travel (0011).  A dip d over the half-width w adds up to d pi / (2 w) to the arrival
+# speed, so a French slow dip is capped at SLOW_DIP_SPEED_FRACTION of the target's own
+# arrival (0.1: +0.8 dB of level, 0080); German rests need the whole 12 mm.
+SLOW_DIP_M = {"french": 0.006, "german": 0.012}
+SLOW_DIP_SPEED_FRACTION = {"french": 0.1, "german": math.inf}
+SLOW_SPEED_MPS = 2.5
+
+# ----- the rebound: two policies (the stroke model's StrokePhases.rebound) ---------------
+# "wait": the hand lets the membrane reverse the felt: no inertial feed-forward around the
+# impact (FF_OFF_*) and the command keeps to the target (0006).  Only a French stroke with
+# a whole preparation to wait in (REBOUND_FAST_INTERVAL_S to its hand's neighbouring
+# impacts: the examples' same-hand intervals are >= 0.62 or <= 0.56 s) that arrives fast
+# enough to rebound on its own (REBOUND_MIN_SPEED_MPS; slower, waiting held a pp stroke on
+# the head 6.1 ms, 0006).
+# "lead": every other stroke: at the impact the command jumps REBOUND_ADVANCE_S["lead"]
+# ahead along the target over REBOUND_RISE_S and makes it up over REBOUND_DECAY_S (or half
+# the interval to the next impact): the servo lag after the contact, which held the felt
+# while the target already rose (0006).  A French lead starts at the impact (centred half
+# its rise after: -rise / 2), lest the command brake the felt's arrival (0081).
+WAITING_GRIPS = ("french",)
+REBOUND_FAST_INTERVAL_S = 0.6
+REBOUND_MIN_SPEED_MPS = 1.8
+REBOUND_ADVANCE_S = {"wait": 0.0, "lead": 0.010}
+REBOUND_RISE_S = {"wait": 0.016, "lead": 0.006}
+REBOUND_EARLY_S = {"wait": -0.008, "lead": {"french": -0.003, "german": 0.0}}
+REBOUND_DECAY_S = 0.150
+# A waiting stroke's shift by how fast its mode's target leaves the head (the gesture
+# library's strokes): a staccato's target leaves fastest (~4 m/s) while the felt still
+# rests 5 ms, so its command moves 4 ms ahead, a vertical accent's 2 ms; an accent's
+# hand falls 8 ms behind (its leave speed otherwise read as a vertical accent's).
+# Measured on the examples (0006, 0017); |shift| < rise / 1.5 keeps the command monotonic.
+REBOUND_SHIFT_BY_MODE_S: dict[str, float] = {"accent": -0.008, "staccato": 0.004, "vertical-accent": 0.002}
+
+# ----- the fingers: grip relaxation ----------------------------------------------------
+# From GRIP_RELAX_BEFORE_S (one task tick) before each impact to GRIP_RELAX_AFTER_S
+# after (the felt's contact and its rebound off the head) the fulcrum spring drops to
+# this fraction of its stiffness (model_constants.FULCRUM_FREQ_HZ 30 Hz -> 30 sqrt(0.15)
+# = 12 Hz: the "let it bounce" of timpani technique, so a hand still coming down does
+# not press the felt on and strike twice; 0006).
+GRIP_RELAX_STIFFNESS = 0.15
+GRIP_RELAX_BEFORE_S = 0.004
+GRIP_RELAX_AFTER_S = 0.030
+
+# ----- the hybrid controller's Cartesian feedback --------------------------------------
+# q_cmd = q_t + CARTESIAN_GAIN J#_t (X_t - X_sim) (thesis EQU 5.2).  The term closes a
+# loop around the joint servos (model_constants.SERVO_FREQ_HZ, damping ratio
+# SERVO_DAMPING_RATIO 0.9): it raises their stiffness to (1 + gain) k_s with the same
+# damping, so the damping ratio falls to 0.9 / sqrt(1 + gain); the gain that keeps it at
+# 1/sqrt(2) (no resonant peak; 4 % overshoot) is 2 (0.9)^2 - 1 = 0.62.  (Formerly
+# 1.5, ratio 0.57, tuned on the examples: after each fast rebound the catch-up overshot
+# the target by 30-60 mm; 2.5 went unstable on generated scores; decision 0180.)
+CARTESIAN_GAIN = 2.0 * C.SERVO_DAMPING_RATIO ** 2 - 1.0
+# Off from FEEDBACK_OFF_BEFORE_S before to FEEDBACK_OFF_AFTER_S after each impact (there
+# the membrane, not the controller, reverses the felt), back over FEEDBACK_RAMP_S (0006,
+# 0008: 30 -> 10 ms after lowered the tip RMS 0.3-1.0 mm per mode on the examples).
+FEEDBACK_OFF_BEFORE_S = 0.010
+FEEDBACK_OFF_AFTER_S = 0.010
+FEEDBACK_RAMP_S = 0.020
+# Off around impacts: French only the vertical part (pressing down is what would strike
+# twice; the horizontal part keeps the strokes on their point), German every part (kept
+# on, it upset that grip's small grazing strokes' timing correction).  The French
+# feedback reference follows a stroke's timing correction (up to FEEDBACK_OFF_BEFORE_S);
+# the German one keeps to the plan (0088).
+FEEDBACK_KEEP_XY = {"french": True, "german": False}
+FEEDBACK_FOLLOWS_CORRECTION_GRIPS = ("french",)
+
+# ----- the inverse-dynamics feed-forward ----------------------------------------------
+# q''_t by finite difference, low-passed y += FF_SMOOTHING (x - y) per task tick (a
+# one-tick time constant: the target's velocity reversal at an impact is the membrane's,
+# not a torque spike, 0005).  Off (q''_t = 0) from FF_OFF_BEFORE_S before to FF_OFF_AFTER_S
+# after a waiting stroke's impact: fed forward, that reversal asked the shoulder for ~185
+# N m (its limit is 80) and flung the felt up at 4-5 m/s (0006).
+FF_SMOOTHING = 0.5
+FF_OFF_BEFORE_S = 0.030
+FF_OFF_AFTER_S = 0.020
+
+# ----- the velocity reference ---------------------------------------------------------
+# A leading stroke's q'_t is the rate of q_t (0005: J#_t X'_t counted the trunk's planned
+# motion twice and missed the null-space drift).  A waiting stroke keeps the thesis's
+# J#_t X'_t over its whole gesture, from THESIS_RATE_AFTER_S after its hand's previous
+# impact (ramping in over THESIS_RATE_RAMP_S) to THESIS_RATE_AFTER_S after its own
+# (ramping out); a German stroke from its impact (ramping in over one task tick) to the
+# same end (0005: its example needed 3 passes without, 2 with).
+THESIS_RATE_AFTER_S = 0.060
+THESIS_RATE_RAMP_S = 0.040
+THESIS_RATE_BEFORE_S = 0.0
+THESIS_RATE_RAMP_IN_S = 0.004
+THESIS_RATE_GRIPS = ("german",)
+
+# ----- the trunk -----------------------------------------------------------------------
+# The trunk follows a slow planned lean: the full IK at every scheduled impact, joined by
+# a shape-preserving cubic and smoothed over TRUNK_SMOOTH_S (one trunk servo period at
+# model_constants.SERVO_FREQ_HZ["trunk"] 4 Hz is 0.25 s; 40 ms removes the cubic's
+# corners only); solved TRUNK_PLAN_ITERATIONS times per impact (a warm-started recursion
+# whose start is forgotten within a few impacts: 0.92^8), in blocks of TRUNK_PLAN_BLOCK
+# impacts side by side, each started TRUNK_PLAN_WARMUP impacts early (0003).
+TRUNK_SMOOTH_S = 0.04
+TRUNK_PLAN_ITERATIONS = 8
+TRUNK_PLAN_WARMUP = 48
+TRUNK_PLAN_BLOCK = 32
+
+# Where a hand without any stroke rests its mallet tip (lab frame, m; x mirrored for L):
+# beside the body at hip height of a 1.75 m player.
+REST_TIP = (0.30, 0.30, 1.00)
+
+# ----- dead strokes --------------------------------------------------------------------
+# A dead stroke's damped contact starts this long before its scheduled impact (the
+# correction tolerance is a few ms: it must be in force from the contact's onset), and
+# never within DEAD_OTHER_S (a stroke's contact and rebound) of the other hand's stroke
+# on that drum, which rebounds as usual (0132).
+DEAD_CONTACT_BEFORE_S = 0.010
+DEAD_OTHER_S = 0.020
+# While a dead stroke holds the felt on the head, the Cartesian feedback presses it there
+# with the gain its hold was measured with (0087): a quasi-static press, with no
+# motion to overshoot, so the damping argument for CARTESIAN_GAIN does not apply (at
+# 0.62 the felt of a dead stroke left the head and was laid back).
+DEAD_HOLD_FEEDBACK_GAIN = 1.5
+
+# ----- the timing correction (simulation.run_simulation) -------------------------------
+# Another pass is run while a stroke lands more than CORRECT_IF_ABOVE_S off its scored
+# time (the timing target's median, 1 ms, plus the tick alignment's rounding), or is
+# missing (MISSED_EXTRA_DIP_M more dip: a mf stroke's servo sag), or a center stroke lands
+# more than CENTER_TOLERANCE_M off the axis (5 cm off it the (1,1) mode is only 14 dB
+# down; instrument.py); each corrected stroke's command moves by its whole measured error
+# (an iterative-learning step), up to MAX_PASSES passes; the best is kept (0011, 0012).
+CORRECT_IF_ABOVE_S = 0.0015
+MISSED_EXTRA_DIP_M = 0.006
+CENTER_TOLERANCE_M = 0.002
+MAX_PASSES = 3

@@ -120,7 +120,8 @@ def test_distribution_and_worst_score(report):
         vals = [r["figures"][k] for r in doc["scores"] if r["figures"][k] is not None]
         assert d["n"] == len(vals)
         if vals:
-            assert d["median"] == pytest.approx(float(np.median(vals)))
+            # the report rounds figures to 6 decimals (the median of two: up to 5e-7 off)
+            assert d["median"] == pytest.approx(float(np.median(vals)), abs=1e-6)
             assert d["worst"] == (min(vals) if k in ("precision", "recall") else max(vals))
             assert d["worst_score"] in names
         if k in TARGETS:

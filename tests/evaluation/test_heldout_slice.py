@@ -9,7 +9,9 @@ One test case per score and target.  A target a score does not meet today is in
 ``NOT_MET_TODAY`` with its measured figure and runs as a strict xfail: CI passes, the
 figure shows in the test report, and a change that makes the score meet the target turns
 the case into a failure until its line is removed from the table.  Never loosen a bound
-here to pass; fix the performance or keep the line.
+here to pass; fix the performance or keep the line.  After a physics change that moves the
+slice, ``python tools/heldout_not_met.py heldout.json`` prints the table from a fresh
+report (read its diff: a line gone is a target met, a line come a target lost).
 """
 
 from __future__ import annotations

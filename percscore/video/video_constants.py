@@ -169,12 +169,16 @@ X264_CRF = "20"
 # ms per frame) for the same luma PSNR (47.22 dB against the rendered frames) and a 6.6 %
 # larger file; the scene's motion is a few small solids over a still background.
 X264_PARAMS = "subme=1"
-# x264's threads: a fixed number, not 0 (x264's choice, ~1.5 per core), because x264's
-# output depends on how many frame threads encode it (its decisions see fewer finished
-# frames with more threads), so with 0 the same render gave different MP4 bytes on
-# machines with different core counts.  3 is what 0 picked on the reference 2-core machine,
-# so its files and speed are unchanged; more cores then do not speed the encoder up.
-X264_THREADS = 3
+# x264's threads: one.  x264's output depends on how many frame threads encode it (its
+# decisions see fewer finished frames with more threads), so 0 (x264's choice, ~1.5 per
+# core) gave different MP4 bytes on machines with different core counts; and even a fixed
+# number is not repeatable on a loaded machine: the same 60 frames (160x90) encoded 80
+# times beside three busy processes gave 2 different files with 3 frame threads, 5 with 3
+# sliced threads, none with 1 (a whole-suite run had shown it: two renders of one
+# performance differing in the last macroblock).  One thread encodes a 720p frame in
+# ~6.7 ms of CPU (see X264_PARAMS), beside the renderer, which draws meanwhile: a 720p
+# render_video went 109 -> 100 fps (180 frames, best of 3) from 3 threads to 1.
+X264_THREADS = 1
 GOP_S = 2.0
 AAC_BITRATE = 192_000
 AAC_FRAME = 1024  # samples per AAC frame

@@ -89,14 +89,11 @@ def stroke_model(timeline: Timeline, traj: TipTrajectory) -> StrokeModel:
             early = K.REBOUND_EARLY_S["wait"] if wait else K.REBOUND_EARLY_S["lead"][grip]
             if wait:
                 A = K.REBOUND_SHIFT_BY_MODE_S.get(mode, A)
-            nxt = imps[j + 1] if j + 1 < n else np.inf
-            decay = float(min(K.REBOUND_DECAY_S, 0.5 * (nxt - ti)))
+            decay = float(min(K.REBOUND_DECAY_S, 0.5 * (next_t - ti)))
             decay = max(decay, 2.0 * abs(A))   # keeps t + a(t) increasing
             # the slow stroke's dip: up to SLOW_DIP_M at rest, none from SLOW_SPEED_MPS on,
             # at most SLOW_DIP_SPEED_FRACTION of the target's own arrival speed
-            k0 = min(max(round((ti - K.ARRIVAL_PROBE_S) * traj.rate_hz), 0), T - 1)
-            v_down = max(0.0, -float(traj.vel[row, k0, 2]))
-            slow = K.SLOW_DIP_M[grip] * min(max(1.0 - v_down / K.SLOW_SPEED_MPS, 0.0), 1.0)
+            slow = K.SLOW_DIP_M[grip] * min(max(1.0 - float(arrival[j]) / K.SLOW_SPEED_MPS, 0.0), 1.0)
             ki = min(max(round(ti * traj.rate_hz), 0), T - 1)
             v_impact = max(0.0, -float(traj.vel[row, ki, 2]))
             slow = min(slow, K.SLOW_DIP_SPEED_FRACTION[grip] * v_impact * 2.0 * K.IMPACT_DIP_HALF_WIDTH_S / math.pi)

@@ -24,7 +24,7 @@ from percscore.physics.preroll import PREROLL_IF_IMPACT_BEFORE_S
 from percscore.types import Timeline, TipTrajectory
 
 # What a stroke's lag is fitted on (tools/lag_training.py).  Speeds are the target's downward tip
-# speed (m/s) control.ARRIVAL_PROBE_S before the impact and just before it; gaps the same
+# speed (m/s) control_constants.ARRIVAL_PROBE_S before the impact and just before it; gaps the same
 # hand's inter-impact intervals (s, log, capped at GAP_CAP_S: beyond a second the hand is
 # at rest either way); reach the impact point relative to the hand's side of the body (m, x mirrored for
 # the left hand); the other hand's largest target speed within OTHER_WINDOW_S of the
@@ -59,7 +59,7 @@ PREDICTED_GRIPS = ("french",)
 # simulating from what is known of each stroke, per rebound policy (the stroke model's ``rebound``):
 #     lag = c0 + c1 / v + c2 (reach_x - LAG_HOME_X_M)^2 + c3 reach_y + c4 log(min(gap_prev, 0.6 s) / 0.6 s)
 #           + c5 max(-u, 0) + c6 max(u, 0)        (u: the travel's sideways speed, below)
-# v the target's downward speed control.ARRIVAL_PROBE_S before the impact (m/s, at least
+# v the target's downward speed control_constants.ARRIVAL_PROBE_S before the impact (m/s, at least
 # LAG_MIN_SPEED_MPS: a lag that falls with the arrival speed is a position offset, the
 # tip running c1 mm ahead of or behind its target), reach the impact point (m; x towards
 # the hand's own side, y forward), gap_prev the same hand's previous interval (s).  The

@@ -6,8 +6,7 @@ Each constant states its source or a one-line derivation; "measured" names the d
 record with the measurement (docs/decisions/).  The impact-relative windows are applied
 per stroke by the stroke model (percscore.physics.strokes), which also says which of the
 two rebound policies a stroke follows ("wait" or "lead", below): that policy, not a mode
-name, selects the rebound numbers; the one table keyed by mode (REBOUND_SHIFT_BY_MODE_S)
-says how fast each mode's target leaves the head.
+name, selects the rebound numbers; no number here is keyed by a playing mode.
 """
 
 import math
@@ -46,29 +45,26 @@ SLOW_SPEED_MPS = 2.5
 
 # ----- the rebound: two policies (the stroke model's StrokePhases.rebound) ---------------
 # "wait": the hand lets the membrane reverse the felt: no inertial feed-forward around the
-# impact (FF_OFF_*) and the command keeps to the target (0006).  Only a French stroke with
-# a whole preparation to wait in (REBOUND_FAST_INTERVAL_S to its hand's neighbouring
-# impacts: the examples' same-hand intervals are >= 0.62 or <= 0.56 s) that arrives fast
-# enough to rebound on its own (REBOUND_MIN_SPEED_MPS; slower, waiting held a pp stroke on
-# the head 6.1 ms, 0006).
+# impact (FF_OFF_*) and the command keeps to the target, unshifted (0006, 0200).  Only a
+# French stroke with a whole preparation to wait in (REBOUND_FAST_INTERVAL_S to its hand's
+# neighbouring impacts: the examples' same-hand intervals are >= 0.62 or <= 0.56 s) that
+# arrives fast enough to rebound on its own (REBOUND_MIN_SPEED_MPS; slower, waiting held a
+# pp stroke on the head 6.1 ms, 0006).
 # "lead": every other stroke: at the impact the command jumps REBOUND_ADVANCE_S["lead"]
 # ahead along the target over REBOUND_RISE_S and makes it up over REBOUND_DECAY_S (or half
 # the interval to the next impact): the servo lag after the contact, which held the felt
 # while the target already rose (0006).  A French lead starts at the impact (centred half
-# its rise after: -rise / 2), lest the command brake the felt's arrival (0081).
+# its rise after: -rise / 2, REBOUND_EARLY_S), lest the command brake the felt's arrival
+# (0081).  (A waiting stroke's shift keyed by its mode, from -8 ms for accents to +4 ms
+# for staccato, is gone: with the feedback gain of CARTESIAN_GAIN it cost the examples'
+# accents 1.7 mm of tip RMS and gained the other modes < 0.05 mm, 0200.)
 WAITING_GRIPS = ("french",)
 REBOUND_FAST_INTERVAL_S = 0.6
 REBOUND_MIN_SPEED_MPS = 1.8
 REBOUND_ADVANCE_S = {"wait": 0.0, "lead": 0.010}
-REBOUND_RISE_S = {"wait": 0.016, "lead": 0.006}
-REBOUND_EARLY_S = {"wait": -0.008, "lead": {"french": -0.003, "german": 0.0}}
+REBOUND_RISE_S = 0.006
+REBOUND_EARLY_S = {"french": -0.003, "german": 0.0}
 REBOUND_DECAY_S = 0.150
-# A waiting stroke's shift by how fast its mode's target leaves the head (the gesture
-# library's strokes): a staccato's target leaves fastest (~4 m/s) while the felt still
-# rests 5 ms, so its command moves 4 ms ahead, a vertical accent's 2 ms; an accent's
-# hand falls 8 ms behind (its leave speed otherwise read as a vertical accent's).
-# Measured on the examples (0006, 0017); |shift| < rise / 1.5 keeps the command monotonic.
-REBOUND_SHIFT_BY_MODE_S: dict[str, float] = {"accent": -0.008, "staccato": 0.004, "vertical-accent": 0.002}
 
 # ----- the fingers: grip relaxation ----------------------------------------------------
 # From GRIP_RELAX_BEFORE_S (one task tick) before each impact to GRIP_RELAX_AFTER_S

@@ -85,10 +85,10 @@ def stroke_model(timeline: Timeline, traj: TipTrajectory) -> StrokeModel:
             wait = bool(waits[j])
             # the command's rebound shift (control._rebound_advance), by rebound policy
             policy = "wait" if wait else "lead"
-            A, rise = K.REBOUND_ADVANCE_S[policy], K.REBOUND_RISE_S[policy]
-            early = K.REBOUND_EARLY_S["wait"] if wait else K.REBOUND_EARLY_S["lead"][grip]
-            if wait:
-                A = K.REBOUND_SHIFT_BY_MODE_S.get(mode, A)
+            # (a waiting hand's command keeps to the target: no shift, so no rise either)
+            A = K.REBOUND_ADVANCE_S[policy]
+            rise = 0.0 if wait else K.REBOUND_RISE_S
+            early = 0.0 if wait else K.REBOUND_EARLY_S[grip]
             decay = float(min(K.REBOUND_DECAY_S, 0.5 * (next_t - ti)))
             decay = max(decay, 2.0 * abs(A))   # keeps t + a(t) increasing
             # the slow stroke's dip: up to SLOW_DIP_M at rest, none from SLOW_SPEED_MPS on,

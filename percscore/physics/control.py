@@ -121,10 +121,11 @@ def _rebound_advance(t: np.ndarray, strokes) -> tuple[np.ndarray, np.ndarray]:
     (``strokes``: its StrokePhases, in impact order).
 
     At each impact the command moves the stroke's ``rebound_shift_s`` along the target
-    (negative: it falls behind, the hand waiting for the felt to leave the head) over its
-    ``rebound_rise_s``, centred ``rebound_early_s`` before the impact, and then makes the
-    difference up linearly over ``rebound_decay_s``, before the next stroke's approach, so
-    the approaches, which set the timing, are commanded with the plain advance.
+    (a leading stroke's REBOUND_ADVANCE_S ahead; a waiting stroke's is 0, so it keeps to
+    the target) over its ``rebound_rise_s``, centred ``rebound_early_s`` before the
+    impact, and then makes the difference up linearly over ``rebound_decay_s``, before the
+    next stroke's approach, so the approaches, which set the timing, are commanded with the
+    plain advance.
     |shift| < rise / 1.5 keeps t + a(t) increasing through the change (the command slows
     down, never goes back); the decay is at least 2 |shift| for the same reason.
     """

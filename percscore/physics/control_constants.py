@@ -104,9 +104,12 @@ FEEDBACK_FOLLOWS_CORRECTION_GRIPS = ("french",)
 # one-tick time constant: the target's velocity reversal at an impact is the membrane's,
 # not a torque spike, 0005).  Off (q''_t = 0) from FF_OFF_BEFORE_S before to FF_OFF_AFTER_S
 # after a waiting stroke's impact: fed forward, that reversal asked the shoulder for ~185
-# N m (its limit is 80) and flung the felt up at 4-5 m/s (0006).
+# N m (its limit is 80) and flung the felt up at 4-5 m/s (0006).  The low-pass is causal,
+# so the reversal's spike reaches q''_t only from the impact on: before it the feed-forward
+# is the planned approach's (its braking included, ik.REVERSAL_SMOOTH_S).  (Off from 30 ms before, the arm came down without its planned braking
+# and waiting strokes struck 8.7 % faster than written, ff at 6.7 m/s for 6.1; 0203.)
 FF_SMOOTHING = 0.5
-FF_OFF_BEFORE_S = 0.030
+FF_OFF_BEFORE_S = 0.0
 FF_OFF_AFTER_S = 0.020
 
 # ----- the velocity reference ---------------------------------------------------------

@@ -38,13 +38,17 @@ def test_arm_blocks_rebuild_the_full_pseudo_inverse(french):
 def test_small_chunks_give_the_same_performance(control_name, french, french_id, monkeypatch):
     """short.pscore fits one chunk (the whole-piece evaluation); with chunks of 97 and 101
     ticks every chunk boundary is crossed: the passes, frames and impacts must not change
-    by a bit."""
-    tl, _, traj, perf = french if control_name == "hybrid" else french_id
-    assert len(traj.t) + 100 < control.PINV_CHUNK   # the fixture ran in one chunk
+    by a bit.  The first pass is commanded 5 ms early (``time_advance_s``), so its strokes
+    land early and a correction pass (the spliced path) runs."""
+    tl, _, traj, _ = french if control_name == "hybrid" else french_id
+    assert len(traj.t) + 100 < control.PINV_CHUNK   # the whole piece is one chunk
+    settings = SimSettings(time_advance_s=0.005)
+    perf, first = run_simulation(tl, traj, control=control_name, settings=settings)
+    assert first.passes >= 2   # a correction pass ran (the spliced path)
     monkeypatch.setattr(control, "PINV_CHUNK", 97)
     monkeypatch.setattr(simulation, "COMMAND_CHUNK", 101)
-    again, stats = run_simulation(tl, traj, control=control_name, settings=SimSettings())
-    assert stats.passes >= 2   # a correction pass ran (the spliced path)
+    again, stats = run_simulation(tl, traj, control=control_name, settings=settings)
+    assert stats.passes == first.passes
     for f in FIELDS:
         assert np.array_equal(getattr(again, f), getattr(perf, f)), f
     assert [i.to_json_dict() for i in again.impacts] == [i.to_json_dict() for i in perf.impacts]

@@ -43,7 +43,7 @@ NOT_MET_TODAY: dict[int, dict[str, str]] = {
         "hybrid_below_id": "legato hybrid 18.87 vs ID 14.81 mm, staccato hybrid 22.76 vs ID 21.18 mm on s5150-003"},
     4: {"tip_rms": "tip RMS piston 8.24, accent 7.49 mm on s5150-004",
         "hybrid_below_id": "accent hybrid 7.49 vs ID 6.82 mm on s5150-004"},
-    5: {"tip_rms": "tip RMS piston 11.01 mm on s5150-005"},
+    5: {"tip_rms": "tip RMS piston 11.02 mm on s5150-005"},
 }
 TARGET_NAMES = ("precision", "recall", "off_membrane", "timing_median", "timing_p99", "tip_rms",
                 "hybrid_below_id")

@@ -44,8 +44,8 @@ SLOW_DIP_SPEED_FRACTION = {"french": 0.1, "german": math.inf}
 SLOW_SPEED_MPS = 2.5
 
 # ----- the rebound: two policies (the stroke model's StrokePhases.rebound) ---------------
-# "wait": the hand lets the membrane reverse the felt: no inertial feed-forward around the
-# impact (FF_OFF_*) and the command keeps to the target, unshifted (0006, 0200).  Only a
+# "wait": the hand lets the membrane reverse the felt: no inertial feed-forward from the
+# impact on (FF_OFF_*) and the command keeps to the target, unshifted (0006, 0200).  Only a
 # French stroke with a whole preparation to wait in (REBOUND_FAST_INTERVAL_S to its hand's
 # neighbouring impacts: the examples' same-hand intervals are >= 0.62 or <= 0.56 s) that
 # arrives fast enough to rebound on its own (REBOUND_MIN_SPEED_MPS; slower, waiting held a
@@ -106,8 +106,9 @@ FEEDBACK_FOLLOWS_CORRECTION_GRIPS = ("french",)
 # after a waiting stroke's impact: fed forward, that reversal asked the shoulder for ~185
 # N m (its limit is 80) and flung the felt up at 4-5 m/s (0006).  The low-pass is causal,
 # so the reversal's spike reaches q''_t only from the impact on: before it the feed-forward
-# is the planned approach's (its braking included, ik.REVERSAL_SMOOTH_S).  (Off from 30 ms before, the arm came down without its planned braking
-# and waiting strokes struck 8.7 % faster than written, ff at 6.7 m/s for 6.1; 0203.)
+# is the planned approach's, its braking included (ik.REVERSAL_SMOOTH_S).  (Off from 30 ms
+# before, the arm came down without that braking and waiting strokes struck 8.7 % faster
+# than written, ff at 6.7 m/s for 6.1; 0203.)
 FF_SMOOTHING = 0.5
 FF_OFF_BEFORE_S = 0.0
 FF_OFF_AFTER_S = 0.020

@@ -33,8 +33,8 @@ Landing on time and rebounding (the thesis's weak spots, §6.3.1.2):
   felt leave the head at the membrane's speed (its command keeps to the target); German and
   fast strokes lead: after each impact the command jumps ``REBOUND_ADVANCE_S`` ahead of the
   target and makes the time up before the next approach (:func:`_rebound_advance`);
-* no inertial feed-forward around impacts (``FF_OFF_BEFORE_S``/``FF_OFF_AFTER_S``): the
-  target's velocity reversal is the membrane's, not a torque the arm should add to it;
+* no inertial feed-forward from a waiting stroke's impact to ``FF_OFF_AFTER_S`` after it:
+  the target's velocity reversal is the membrane's, not a torque the arm should add to it;
 * grip relaxation — around each impact the finger fulcrum softens so the felt bounces off
   the head instead of being pressed on by a hand still coming down (no double strokes);
 * no (vertical) Cartesian feedback around impacts — there the membrane reverses the mallet;

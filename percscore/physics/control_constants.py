@@ -50,7 +50,7 @@ SLOW_SPEED_MPS = 2.5
 # neighbouring impacts: the examples' same-hand intervals are >= 0.62 or <= 0.56 s) that
 # arrives fast enough to rebound on its own (REBOUND_MIN_SPEED_MPS; slower, waiting held a
 # pp stroke on the head 6.1 ms, 0006).
-# "lead": every other stroke: at the impact the command jumps REBOUND_ADVANCE_S["lead"]
+# "lead": every other stroke: at the impact the command jumps REBOUND_ADVANCE_S
 # ahead along the target over REBOUND_RISE_S and makes it up over REBOUND_DECAY_S (or half
 # the interval to the next impact): the servo lag after the contact, which held the felt
 # while the target already rose (0006).  A French lead starts at the impact (centred half
@@ -61,7 +61,7 @@ SLOW_SPEED_MPS = 2.5
 WAITING_GRIPS = ("french",)
 REBOUND_FAST_INTERVAL_S = 0.6
 REBOUND_MIN_SPEED_MPS = 1.8
-REBOUND_ADVANCE_S = {"wait": 0.0, "lead": 0.010}
+REBOUND_ADVANCE_S = 0.010
 REBOUND_RISE_S = 0.006
 REBOUND_EARLY_S = {"french": -0.003, "german": 0.0}
 REBOUND_DECAY_S = 0.150

@@ -83,10 +83,10 @@ def stroke_model(timeline: Timeline, traj: TipTrajectory) -> StrokeModel:
             prev_t = float(imps[j - 1]) if j else -math.inf
             next_t = float(nexts[j])
             wait = bool(waits[j])
-            # the command's rebound shift (control._rebound_advance), by rebound policy
+            # the command's rebound shift (control._rebound_advance), by rebound policy: a
+            # waiting hand's command keeps to the target (no shift, so no rise either)
             policy = "wait" if wait else "lead"
-            # (a waiting hand's command keeps to the target: no shift, so no rise either)
-            A = K.REBOUND_ADVANCE_S[policy]
+            A = 0.0 if wait else K.REBOUND_ADVANCE_S
             rise = 0.0 if wait else K.REBOUND_RISE_S
             early = 0.0 if wait else K.REBOUND_EARLY_S[grip]
             decay = float(min(K.REBOUND_DECAY_S, 0.5 * (next_t - ti)))

@@ -33,12 +33,18 @@ FELT_RADIUS_M = 0.019
 # The hoop's section: the model's counterhoop is a ring of capsules of radius half its
 # width, whose top is HOOP_HEIGHT_ABOVE_HEAD_M above the head (physics/model.py).
 HOOP_RADIUS_M = instrument.HOOP_WIDTH_M / 2
-# How far (m) the planned felt keeps off a hoop, surface to surface: twice the physics
-# target for the simulated tip's RMS error (5 mm, docs/physics.md), so a tip tracked at
-# the target stays clear at two standard deviations.  Not more: a rim stroke's spot
-# (r/R 0.9, HAND_SPREAD_M to the side) is 34-45 mm from the hoop's axis on 23-32" drums,
-# and its felt must still get there.
-HOOP_CLEARANCE_M = 0.010
+# How far (m) the planned felt keeps off a hoop, surface to surface: what the simulated
+# felt falls below its target near a hoop, measured on generated scores (tuning seed 3100,
+# 12 scores, hybrid, ticks of free time more than 60 ms from the hand's impacts where the
+# planned felt passes within 40 mm of a hoop, 3 042 of them): median 0, p99 10.6 mm, p99.9
+# 27 mm; 1.05 % of those ticks fell more than 10 mm short, 0.26 % more than 20 mm.  At 10 mm
+# (twice the 5 mm tip-RMS target) the felt struck a hoop in 3 of those 12 scores while
+# carried to the next drum; at 20 mm (the 99.7th percentile) the same 12 scores' hoop
+# contacts went 9 -> 3 (by the felt 5 -> 1, by the shaft 4 -> 2); seed 3400, 20 scores:
+# 3 -> 4, in one German score that fails every target
+# (docs/decisions/0205-hoop-clearance-from-the-tracking-error.md).  Of the bundled
+# examples' plans two change (fermata-a-tempo, flams-drags); the rim strokes' do not.
+HOOP_CLEARANCE_M = 0.020
 # How far (m) the planned felt keeps above a head between the strokes (away from the
 # impacts, where the ramps below bring it down): the same two standard deviations of the
 # tracked tip.  A pp stroke's arc, scaled to its 0.4-0.5 m/s arrival, otherwise hovers

@@ -42,6 +42,35 @@ def test_a_soft_stroke_carried_to_the_next_drum_clears_the_hoops(tmp_path, capsy
     assert [i["drum"] for i in doc["impacts"]] == ["lo", "lo", "hi", "lo"] * 4
 
 
+# Soft vertical accents on the 26" drum, then the right hand carried over a bar to the
+# 32" drum: the carry passes that drum's hoop, where the simulated felt falls more than
+# 10 mm below its target (two right-hand hoop contacts with the former 10 mm clearance).
+LONG_CARRY = """grip french
+tempo 117
+meter 4/4
+drum lo 32in D2
+drum hi 26in Bb2
+setup low-right
+performer height 1.67 mass 67
+pp
+mode piston
+drum hi
+^R4c ^R L2 |
+drum lo .R8 R R4 L@hi R |
+"""
+
+
+def test_a_soft_stroke_carried_over_a_bar_to_the_big_drum_clears_its_hoop(tmp_path, capsys):
+    score = tmp_path / "long-carry.pscore"
+    score.write_text(LONG_CARRY)
+    js = tmp_path / "i.json"
+    assert main(["simulate", str(score), "--impacts", str(js)]) == 0
+    assert "8/8 strokes struck, 0 stray, 0 missing" in capsys.readouterr().err
+    doc = json.loads(js.read_text())
+    assert [i["surface"] for i in doc["impacts"]] == ["membrane"] * 8
+    assert [i["drum"] for i in doc["impacts"]] == ["hi", "hi", "hi", "lo", "lo", "lo", "hi", "lo"]
+
+
 def test_the_planners_felt_and_hoop_are_the_models():
     """The clearance the planner keeps is measured on the mallet and hoop the physics builds."""
     from percscore import instrument

@@ -32,15 +32,14 @@ N = 6
 
 # score index -> {target: what is measured today}; remove a line when its case passes.
 NOT_MET_TODAY: dict[int, dict[str, str]] = {
-    1: {"tip_rms": "tip RMS accent 6.27 mm on s5150-001",
-        "hybrid_below_id": "accent hybrid 6.27 vs ID 5.77 mm on s5150-001"},
+    1: {"tip_rms": "tip RMS accent 6.93 mm on s5150-001"},
     2: {"timing_p99": "timing p99 3.94 ms on s5150-002",
-        "hybrid_below_id": "piston hybrid 3.54 vs ID 3.09 mm on s5150-002"},
+        "hybrid_below_id": "piston hybrid 3.54 vs ID 3.10 mm on s5150-002"},
     3: {"precision": "precision 0.972 on s5150-003 (1 stray in 36 impacts)",
-        "timing_median": "timing median 4.73 ms on s5150-003",
-        "timing_p99": "timing p99 9.58 ms on s5150-003",
-        "tip_rms": "tip RMS staccato 22.76, legato 18.87, vertical-accent 15.08 mm on s5150-003",
-        "hybrid_below_id": "legato hybrid 18.87 vs ID 14.81 mm, staccato hybrid 22.76 vs ID 21.18 mm on s5150-003"},
+        "timing_median": "timing median 4.78 ms on s5150-003",
+        "timing_p99": "timing p99 9.60 ms on s5150-003",
+        "tip_rms": "tip RMS staccato 22.76, legato 19.43, vertical-accent 15.54 mm on s5150-003",
+        "hybrid_below_id": "legato hybrid 19.43 vs ID 15.11 mm, staccato hybrid 22.76 vs ID 18.73 mm on s5150-003"},
     4: {"tip_rms": "tip RMS piston 8.24, accent 7.49 mm on s5150-004",
         "hybrid_below_id": "accent hybrid 7.49 vs ID 6.82 mm on s5150-004"},
     5: {"tip_rms": "tip RMS piston 11.02 mm on s5150-005"},

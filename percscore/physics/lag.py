@@ -21,7 +21,8 @@ import math
 import numpy as np
 
 from percscore.physics.preroll import PREROLL_IF_IMPACT_BEFORE_S
-from percscore.types import Timeline, TipTrajectory
+from percscore.physics.strokes import stroke_model
+from percscore.types import StrokeModel, Timeline, TipTrajectory
 
 # What a stroke's lag is fitted on (tools/lag_training.py).  Speeds are the target's downward tip
 # speed (m/s) control_constants.ARRIVAL_PROBE_S before the impact and just before it; gaps the same
@@ -136,11 +137,16 @@ def schedule_offsets(timeline: Timeline, traj: TipTrajectory) -> dict[int, float
     return {int(k): float(t) - score[int(k)] for t, k in zip(traj.impact_t, traj.impact_stroke) if int(k) in score}
 
 
-def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.ndarray]:
-    """stroke index -> (len(FEATURE_NAMES),) features, for every scheduled impact."""
-    from percscore.physics.strokes import stroke_model
+def stroke_features(timeline: Timeline, traj: TipTrajectory,
+                    strokes: StrokeModel | None = None) -> dict[int, np.ndarray]:
+    """stroke index -> (len(FEATURE_NAMES),) features, for every scheduled impact.
 
-    model = stroke_model(timeline, traj)
+    ``strokes``: the run's stroke model (made from ``traj`` when None); it gives each
+    stroke's arrival speed and rebound policy, on any clock (the simulator's, with its
+    pre-roll, or the plan's): the features read no time from it."""
+    if strokes is None:
+        strokes = stroke_model(timeline, traj)
+    model = {st.stroke: st for st in strokes.strokes}
     strokes = {s.index: s for s in timeline.strokes}
     rate = float(traj.rate_hz)
     T = len(traj.t)
@@ -170,7 +176,7 @@ def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.nda
         imps = traj.impact_t[sel]
         if not len(imps):
             continue
-        planned = model.of_hand(h)
+        planned = [model[int(traj.impact_stroke[i])] for i in sel]
         v_probe = np.array([st.arrival_mps for st in planned])
         waits = np.array([st.rebound == "wait" for st in planned], dtype=bool)
         gaps = np.diff(imps)
@@ -212,27 +218,30 @@ def stroke_features(timeline: Timeline, traj: TipTrajectory) -> dict[int, np.nda
     return out
 
 
-def first_pass(timeline: Timeline, traj: TipTrajectory, control: str) -> tuple[dict[int, float], dict[int, float]]:
+def first_pass(timeline: Timeline, traj: TipTrajectory, control: str,
+               strokes: StrokeModel | None = None) -> tuple[dict[int, float], dict[int, float]]:
     """The first pass's per-stroke corrections (stroke -> s, how late it is expected to
-    land: ``SimSettings.corrections``) and extra dips (stroke -> m)."""
+    land: ``SimSettings.corrections``) and extra dips (stroke -> m); ``strokes`` as for
+    :func:`stroke_features`."""
     corr = schedule_offsets(timeline, traj)
     if timeline.grip in PREDICTED_GRIPS and control in LAG_MODEL_CONTROLS:
-        for k, lag_s in predicted_lag(timeline, traj).items():
+        for k, lag_s in predicted_lag(timeline, traj, strokes).items():
             corr[k] = corr.get(k, 0.0) + lag_s
     dips: dict[int, float] = {}
     return corr, dips
 
 
-def predicted_lag(timeline: Timeline, traj: TipTrajectory) -> dict[int, float]:
+def predicted_lag(timeline: Timeline, traj: TipTrajectory,
+                  strokes: StrokeModel | None = None) -> dict[int, float]:
     """stroke -> s: the servos' lag LAG_MODEL_MS predicts for each scheduled impact
-    (clipped to +-LAG_CLIP_S), from :func:`stroke_features`."""
+    (clipped to +-LAG_CLIP_S), from :func:`stroke_features` (``strokes`` as there)."""
     i = {n: j for j, n in enumerate(FEATURE_NAMES)}
     # a stroke the simulation pre-rolls (its approach is the pre-roll's lowering, not a
     # gesture unit) keeps the tick alignment alone: with the model its felt stayed on
     # the head 6.0-6.2 ms instead of 5.7-5.9 (validation-legato, short.pscore)
     prerolled = {int(k) for t, k in zip(traj.impact_t, traj.impact_stroke) if t < PREROLL_IF_IMPACT_BEFORE_S}
     out = {}
-    for k, f in stroke_features(timeline, traj).items():
+    for k, f in stroke_features(timeline, traj, strokes).items():
         if k in prerolled:
             continue
         c = LAG_MODEL_MS["waits" if f[i["waits"]] else "fast"]

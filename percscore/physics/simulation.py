@@ -47,7 +47,7 @@ from percscore.physics.model import Scene, build_scene
 from percscore.physics.preroll import with_preroll
 from percscore.physics.strokes import stroke_model
 from percscore.progress import ProgressFn
-from percscore.types import Performance, Timeline, TipTrajectory
+from percscore.types import Performance, StrokeModel, Timeline, TipTrajectory
 
 CONTROLS = ("hybrid", "id")
 
@@ -216,9 +216,12 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     settings = settings or SimSettings()
     if not settings.correct_timing:
         return _run_once(timeline, trajectory, control=control, progress=progress, settings=settings)
+    # the stroke model, made once: the first pass's lag prediction and every pass's
+    # controller read it (on the clock the simulator plays, its pre-roll included)
+    strokes = stroke_model(timeline, with_preroll(trajectory)[0])
     predicted = settings.predict_lag and timeline.grip in lag.PREDICTED_GRIPS
     if predicted:
-        settings = _with_predicted_lag(settings, timeline, trajectory, control)
+        settings = _with_predicted_lag(settings, timeline, trajectory, control, strokes)
     best = None
     passes = 0
     centers = {s.index for s in timeline.strokes if s.location == "center"}
@@ -230,10 +233,10 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         passes += 1
         part = None if progress is None else (lambda f, p=p: progress((p + f) / K.MAX_PASSES))
         if sim is None:
-            sim = _Sim(timeline, trajectory, control, settings, scene=scene)
+            sim = _Sim(timeline, trajectory, control, settings, scene=scene, strokes=strokes)
             rec = sim.run(part)
         else:
-            sim = _Sim(timeline, trajectory, control, settings, scene=scene, previous=sim.ctl)
+            sim = _Sim(timeline, trajectory, control, settings, scene=scene, previous=sim.ctl, strokes=strokes)
             # the last pass's frames are copied only while they are the best pass's (kept
             # in ``best``); otherwise nothing reads them again and this pass takes them over
             perf = None
@@ -276,12 +279,12 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
 
 
 def _with_predicted_lag(settings: SimSettings, timeline: Timeline, trajectory: TipTrajectory,
-                        control: str) -> SimSettings:
+                        control: str, strokes: StrokeModel) -> SimSettings:
     """``settings`` with the lag model's first-pass corrections and dips added to its own
-    (see :func:`percscore.physics.lag.first_pass`)."""
+    (see :func:`percscore.physics.lag.first_pass`; ``strokes``: the run's stroke model)."""
     from dataclasses import replace
 
-    corr, dips = lag.first_pass(timeline, trajectory, control)
+    corr, dips = lag.first_pass(timeline, trajectory, control, strokes)
     c = dict(corr)
     for k, v in settings.corrections:
         c[k] = c.get(k, 0.0) + v
@@ -363,7 +366,8 @@ class _Sim:
     plays it all, :meth:`rerun` only where another pass's commands differ."""
 
     def __init__(self, timeline: Timeline, trajectory: TipTrajectory, control: str, settings: SimSettings,
-                 scene: Scene | None = None, previous: Controller | None = None) -> None:
+                 scene: Scene | None = None, previous: Controller | None = None,
+                 strokes: StrokeModel | None = None) -> None:
         if control not in CONTROLS:
             raise ValueError(f"control must be one of {CONTROLS}, not {control!r}")
         self.timeline, self.trajectory, self.control, self.settings = timeline, trajectory, control, settings
@@ -377,10 +381,10 @@ class _Sim:
         traj_run, self.n_pre = with_preroll(trajectory)
         self.pre_s = self.n_pre / rate
         self.K = T + self.n_pre
-        # the stroke model, made once per score: a correction pass reads its first pass's
-        strokes = previous.targets.strokes if previous is not None else None
-        targets = prepare_targets(scene, timeline, traj_run, control, settings,
-                                  strokes=strokes if strokes is not None else stroke_model(timeline, traj_run))
+        # the stroke model, made once per score (``strokes``, or the corrected pass's)
+        if strokes is None:
+            strokes = previous.targets.strokes if previous is not None else stroke_model(timeline, traj_run)
+        targets = prepare_targets(scene, timeline, traj_run, control, settings, strokes=strokes)
         self.ctl: Controller = make_controller(control, scene, targets, previous)
         self.q0 = self.ctl.initial_posture()
         (self.n_coarse, self.dt_c), (self.n_fine, self.dt_f) = tick_steps(rate, settings)

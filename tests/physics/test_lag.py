@@ -34,6 +34,26 @@ def test_schedule_offsets_are_the_tick_alignment_of_each_impact():
     assert all(abs(off[s.index]) < 1e-9 for s in tl.strokes if s.bar == 2)
 
 
+def test_the_prediction_reads_the_runs_stroke_model_on_either_clock():
+    """The first pass's prediction is the same from the stroke model the simulator plays
+    (its pre-roll prepended: a downbeat stroke) as from the plan's own: the lag model reads
+    each stroke's arrival speed and rebound policy there, not its times."""
+    from percscore.physics.preroll import with_preroll
+    from percscore.physics.strokes import stroke_model
+
+    text = 'grip french\ntempo 96\nmeter 4/4\ndrum A 29in F2\nf R8 L R L mf R4 L | p R8 L R L R L R L |\n'
+    tl = dsl.compile_text(text, "clock.pscore")
+    _, traj = pipeline.plan(tl)
+    run, n_pre = with_preroll(traj)
+    assert n_pre > 0   # the first stroke is on the downbeat: the run's clock is shifted
+    played = stroke_model(tl, run)
+    assert played.strokes[0].impact_s > traj.impact_t.min()
+    mine = lag.first_pass(tl, traj, "hybrid")
+    theirs = lag.first_pass(tl, traj, "hybrid", played)
+    assert mine == theirs
+    assert len(mine[0]) == len(tl.strokes) and any(abs(v) > 1e-4 for v in mine[0].values())
+
+
 def test_validation_exercise_lands_on_time_in_one_pass():
     """validation-legato: a stroke every 1.33 s (333.3 ticks), so two of every three are
     planned 1.3 ms off the beat; the tick alignment and the fitted lag, fed to the first

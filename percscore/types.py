@@ -371,11 +371,17 @@ class StrokePhases:
     rebound_rise_s: float
     rebound_early_s: float
     rebound_decay_s: float
-    # the impact dip below the head (m): the grip's and the slow stroke's
+    # the impact dip below the head (m): the grip's and the slow stroke's, a cos² bump from
+    # dip_window_s[0] before the impact to dip_window_s[1] after it
     dip_m: float
     slow_dip_m: float
-    # no Cartesian feedback from feedback_off_s[0] before to feedback_off_s[1] after the impact
+    dip_window_s: tuple[float, float]
+    # no Cartesian feedback from feedback_off_s[0] before to feedback_off_s[1] after the
+    # impact, back over feedback_ramp_s
     feedback_off_s: tuple[float, float]
+    feedback_ramp_s: float
+    # the impact's reversal handed to the forearm and wrist: a Gaussian of this width (s)
+    reversal_s: float
     # the fingers loosen from grip_relax_s[0] before to grip_relax_s[1] after the impact
     grip_relax_s: tuple[float, float]
     # no inertial feed-forward from ff_off_s[0] before to ff_off_s[1] after (None: none off)

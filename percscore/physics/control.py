@@ -258,15 +258,16 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                 ti = st.impact_s
                 dip_k = max(st.dip_m if dip_override is None else dip_override, st.slow_dip_m)
                 dip_k += extra_dip.get(st.stroke, 0.0)
-                # cos² bump, slow in (IMPACT_DIP_HALF_WIDTH_S) and quick out (..._RELEASE_S):
+                # cos² bump, slow in and quick out (the stroke's dip_window_s):
                 # once the felt has hit, the arm must not press on and strike twice.
+                dip_in, dip_out = st.dip_window_s
                 if rising:
-                    sl = slice(max(0, int(np.searchsorted(tq, ti - K.IMPACT_DIP_HALF_WIDTH_S)) - 1),
-                               min(T, int(np.searchsorted(tq, ti + K.IMPACT_DIP_RELEASE_S)) + 1))
+                    sl = slice(max(0, int(np.searchsorted(tq, ti - dip_in)) - 1),
+                               min(T, int(np.searchsorted(tq, ti + dip_out)) + 1))
                 else:
                     sl = slice(0, T)
                 tw = tq[sl]
-                w = np.where(tw < ti, K.IMPACT_DIP_HALF_WIDTH_S, K.IMPACT_DIP_RELEASE_S)
+                w = np.where(tw < ti, dip_in, dip_out)
                 u = (tw - ti) / w
                 on = np.abs(u) < 1
                 ps, pvs = p[sl], pv[sl]
@@ -290,12 +291,13 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
         for st in strokes.of_hand(h):
             ti = st.impact_s
             (fb0, fb1), (gr0, gr1) = st.feedback_off_s, st.grip_relax_s
-            reach = max(max(fb0, fb1) + K.FEEDBACK_RAMP_S, gr0, gr1, *(st.ff_off_s or ())) + 2 * dt
+            ramp = st.feedback_ramp_s
+            reach = max(max(fb0, fb1) + ramp, gr0, gr1, *(st.ff_off_s or ())) + 2 * dt
             sl = slice(int(np.searchsorted(t, ti - reach)), int(np.searchsorted(t, ti + reach)))
             tw = t[sl]
             lo, hi = ti - fb0, ti + fb1
             dist = np.maximum(lo - tw, tw - hi)   # < 0 inside the window
-            fb[sl, col] = np.minimum(fb[sl, col], np.clip(dist / K.FEEDBACK_RAMP_S, 0.0, 1.0))
+            fb[sl, col] = np.minimum(fb[sl, col], np.clip(dist / ramp, 0.0, 1.0))
             relax[sl, col] |= (tw >= ti - gr0) & (tw <= ti + gr1)
             if st.ff_off_s is not None:
                 f0, f1 = st.ff_off_s
@@ -309,10 +311,16 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
         fb[contact.firm > 0] = K.DEAD_HOLD_FEEDBACK_GAIN / K.CARTESIAN_GAIN
         for x in (out[0][0], out[1][0]):   # the arm presses the felt into the head
             x[:, :, 2] -= C.DEAD_PRESS_M * contact.press
-    ticks = np.unique(np.clip(np.round((np.asarray(traj.impact_t) - adv) * traj.rate_hz).astype(int), 0, T - 1))
+    # the impacts' ticks on the command's clock, and each one's reversal window (the widest
+    # where both hands strike on one tick)
+    width: dict[int, float] = {}
+    for st in strokes.strokes:
+        k = min(max(int(np.round((st.impact_s - adv) * traj.rate_hz)), 0), T - 1)
+        width[k] = max(width.get(k, 0.0), st.reversal_s)
+    ticks = np.array(sorted(width), dtype=int)
     # Inside the reversal windows q_t's arm joints are not the tip's J# solution
     # (ik.REVERSAL_METRIC): there the velocity reference is q_t's own rate.
-    reversal = reversal_weight(T, ticks, dt)
+    reversal = reversal_weight(T, ticks, dt, np.array([width[k] for k in ticks]))
     thesis *= (1.0 - reversal)[:, None]
     return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt, feedback=fb, relax=relax,
                    impact_ticks=ticks, ff=ffw, thesis_rate=thesis, reversal=reversal, contact=contact,

@@ -5,8 +5,8 @@ simulator plays) and returns a :class:`percscore.types.StrokeModel`: per stroke 
 grip, mode, the arrival speed and strike point it must deliver, the hand's free time
 (previous impact to this one), its phases (approach, contact, rebound, recovery) and the
 windows around its impact in which the controllers change what they do (no Cartesian
-feedback, loose fingers, no inertial feed-forward, the thesis's velocity reference, the
-impact dip, the command's rebound shift).  The controllers (:mod:`percscore.physics.control`)
+feedback and its ramp back, loose fingers, no inertial feed-forward, the thesis's velocity
+reference, the impact dip, the command's rebound shift, the reversal handed to the wrist).  The controllers (:mod:`percscore.physics.control`)
 and the first pass's lag prediction (:mod:`percscore.physics.lag`) read it instead of
 recomputing those windows; the numbers come from :mod:`percscore.physics.control_constants`.
 """
@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from percscore.physics import control_constants as K
+from percscore.physics.ik import REVERSAL_WINDOW_S
 from percscore.types import StrokeModel, StrokePhases, Timeline, TipTrajectory
 
 
@@ -119,7 +120,9 @@ def stroke_model(timeline: Timeline, traj: TipTrajectory) -> StrokeModel:
                 rebound_shift_s=float(A), rebound_rise_s=float(rise), rebound_early_s=float(early),
                 rebound_decay_s=float(decay),
                 dip_m=float(K.IMPACT_DIP_M[grip]), slow_dip_m=float(slow),
+                dip_window_s=(K.IMPACT_DIP_HALF_WIDTH_S, K.IMPACT_DIP_RELEASE_S),
                 feedback_off_s=(K.FEEDBACK_OFF_BEFORE_S, K.FEEDBACK_OFF_AFTER_S),
+                feedback_ramp_s=K.FEEDBACK_RAMP_S, reversal_s=REVERSAL_WINDOW_S,
                 grip_relax_s=(K.GRIP_RELAX_BEFORE_S, K.GRIP_RELAX_AFTER_S),
                 ff_off_s=(K.FF_OFF_BEFORE_S, K.FF_OFF_AFTER_S) if wait else None,
                 thesis_rate_s=thesis,

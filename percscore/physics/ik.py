@@ -80,14 +80,12 @@ REVERSAL_ITERATIONS = 2
 REVERSAL_CHUNK = 1024   # ticks per block of the reversal solve (see hand_reversals_to_wrist)
 
 
-def reversal_weight(T: int, impact_ticks: np.ndarray, dt: float, widths: np.ndarray | None = None) -> np.ndarray:
+def reversal_weight(T: int, impact_ticks: np.ndarray, dt: float, widths: np.ndarray) -> np.ndarray:
     """(T,) in [0, 1]: how much of each tick is inside an impact's reversal window
-    (a Gaussian of ``widths`` (s, one per impact; REVERSAL_WINDOW_S when None) around each
-    of ``impact_ticks``)."""
+    (a Gaussian of ``widths`` (s, one per impact: the stroke model's ``reversal_s``,
+    REVERSAL_WINDOW_S) around each of ``impact_ticks``)."""
     w = np.zeros(T)
-    ticks = np.asarray(impact_ticks, dtype=int)
-    widths = np.full(len(ticks), REVERSAL_WINDOW_S) if widths is None else np.asarray(widths, dtype=float)
-    for k, width in zip(ticks, widths):
+    for k, width in zip(np.asarray(impact_ticks, dtype=int), np.asarray(widths, dtype=float)):
         reach = int(np.ceil(3.0 * width / dt))
         sl = slice(max(0, k - reach), min(T, k + reach + 1))
         u = (np.arange(sl.start, sl.stop) - k) * dt / width

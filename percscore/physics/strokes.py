@@ -6,9 +6,11 @@ grip, mode, the arrival speed and strike point it must deliver, the hand's free 
 (previous impact to this one), its phases (approach, contact, rebound, recovery) and the
 windows around its impact in which the controllers change what they do (no Cartesian
 feedback and its ramp back, loose fingers, no inertial feed-forward, the thesis's velocity
-reference, the impact dip, the command's rebound shift, the reversal handed to the wrist).  The controllers (:mod:`percscore.physics.control`)
-and the first pass's lag prediction (:mod:`percscore.physics.lag`) read it instead of
-recomputing those windows; the numbers come from :mod:`percscore.physics.control_constants`.
+reference, the impact dip, the command's rebound shift, the reversal handed to the wrist).
+The controllers (:mod:`percscore.physics.control`) and the first pass's lag prediction
+(:mod:`percscore.physics.lag`) read it, made once per run, instead of recomputing those
+windows; the numbers come from :mod:`percscore.physics.control_constants` (the reversal's
+width from :mod:`percscore.physics.ik`, whose hand-off it shapes).
 """
 
 from __future__ import annotations

@@ -434,6 +434,15 @@ class Controller(abc.ABC):
         prev = self.previous
         track = self.layer.track(q0, tg.x, self.trunk_ref, poses, pose_ticks,
                                  reuse=None if prev is None else (prev.targets.x, prev.track))
+        lean = self._reach_lean(track) if prev is None else None
+        if lean is not None:
+            # where the arms alone, the trunk on its plan, do not reach the target, the
+            # trunk leans there as the full IK does, within its own bandwidth; a correction
+            # pass keeps this plan (self.trunk_plan)
+            self.trunk_ref = self.trunk_ref + lean
+            self.trunk_vel = np.gradient(self.trunk_ref, tg.dt, axis=0)
+            self.trunk_plan = (self.trunk_ref, self.trunk_vel, poses, pose_ticks)
+            track = self.layer.track(q0, tg.x, self.trunk_ref, poses, pose_ticks)
         self.track = track
         # each impact's reversal handed to the forearm and wrist (ik.REVERSAL_METRIC)
         # (a correction pass re-solves only the ticks whose inputs changed)
@@ -481,6 +490,39 @@ class Controller(abc.ABC):
     def pinv(self, k: int) -> np.ndarray:
         """J#_t (17, 6) at task tick ``k`` (see ik.full_pinv)."""
         return full_pinv(self.pinv_arms[k])
+
+    def _reach_lean(self, track) -> np.ndarray | None:
+        """(T, 3) rad to add to the trunk plan, or None where the arms reach every target.
+
+        Out of reach: a target farther from its shoulder than the tracked arm got, by more
+        than REACH_TOLERANCE_M.  At the worst tick of each run of such ticks, the trunk of
+        the full IK (trunk free, TRUNK_PLAN_ITERATIONS from the tracked pose) minus the
+        plan's, spread as a cos² bump of half-width REACH_LEAN_HALF_WIDTH_S (where bumps
+        overlap, their weighted mean), kept within the trunk's joint limits."""
+        tg = self.targets
+        T = len(tg.x)
+        kin = self.layer.kinematics(track.q)
+        # out of reach: the target farther from the shoulder than the arm got
+        miss = (np.linalg.norm(tg.x - kin["shoulder"], axis=2)
+                - np.linalg.norm(kin["tip"] - kin["shoulder"], axis=2)).max(axis=1)
+        bad = np.flatnonzero(miss > K.REACH_TOLERANCE_M)
+        if not len(bad):
+            return None
+        runs = np.split(bad, np.flatnonzero(np.diff(bad) > 1) + 1)
+        half = K.REACH_LEAN_HALF_WIDTH_S / tg.dt
+        num, den = np.zeros((T, 3)), np.zeros(T)
+        for r in runs:
+            k = int(r[np.argmax(miss[r])])
+            q = self.layer.settle(track.q[k], tg.x[k], iterations=K.TRUNK_PLAN_ITERATIONS).q
+            d = q[:3] - self.trunk_ref[k]
+            lo, hi = max(0, int(k - half)), min(T, int(k + half) + 1)
+            u = (np.arange(lo, hi) - k) / half
+            w = np.cos(0.5 * math.pi * u) ** 2
+            num[lo:hi] += w[:, None] * d
+            den[lo:hi] += w
+        lean = num / np.maximum(den, 1.0)[:, None]
+        lo_t, hi_t = self.layer.lower[:3], self.layer.upper[:3]
+        return np.clip(self.trunk_ref + lean, lo_t, hi_t) - self.trunk_ref
 
     def _plan_trunk(self, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Trunk angles (T, 3) rad and their rates (T, 3) rad/s: the full IK's trunk at

@@ -134,6 +134,16 @@ THESIS_RATE_GRIPS = ("german",)
 # whose start is forgotten within a few impacts: 0.92^8), in blocks of TRUNK_PLAN_BLOCK
 # impacts side by side, each started TRUNK_PLAN_WARMUP impacts early (0003).
 TRUNK_SMOOTH_S = 0.04
+# Where a target lies farther from its shoulder than the tracked arm (the trunk on its
+# plan) gets, by more than REACH_TOLERANCE_M (half the 5 mm tip-RMS target, docs/physics.md:
+# a kinematic layer off by more spends it before the dynamics add their own error), the
+# trunk leans as the full IK does at the worst tick of each such run, spread over
+# +-REACH_LEAN_HALF_WIDTH_S: one trunk servo period (model_constants.SERVO_FREQ_HZ["trunk"]
+# 4 Hz), a lean the trunk can follow.  The tracked arms miss by up to 107 mm on a third of
+# the tuning seeds' scores (standing, 3-4 drums); the lean gives those strokes back
+# (decisions 0206, 0207).  The bundled examples' arms reach within 1.2 mm: no lean.
+REACH_TOLERANCE_M = 0.0025
+REACH_LEAN_HALF_WIDTH_S = 1.0 / C.SERVO_FREQ_HZ["trunk"]
 TRUNK_PLAN_ITERATIONS = 8
 TRUNK_PLAN_WARMUP = 48
 TRUNK_PLAN_BLOCK = 32

@@ -142,7 +142,12 @@ def _instability_hint(timeline: Timeline, s) -> str:
             "its drum nearer the hand (the drum order, `setup`); report it if the passage is playable")
 
 
-def _instability(timeline: Timeline, t: float, reason: str, hand: str | None = None) -> PercscoreError:
+class Unstable(PercscoreError):
+    """The simulated percussionist became unstable (NaN, a runaway joint, a mallet sunk
+    into a drum): an error at the stroke being played, with a hint (:func:`_instability`)."""
+
+
+def _instability(timeline: Timeline, t: float, reason: str, hand: str | None = None) -> Unstable:
     """An error at the stroke that ``hand`` (the hand whose joint or mallet failed; None:
     the trunk, or not known) is playing or moving to, naming its time, bar and beat, with
     a hint of what to change there."""
@@ -159,7 +164,7 @@ def _instability(timeline: Timeline, t: float, reason: str, hand: str | None = N
     else:
         diag = Diagnostic(file=timeline.source, line=0, col=0,
                           message=f"the simulated percussionist became unstable at {t:.3f} s: {reason}")
-    err = PercscoreError(diag)
+    err = Unstable(diag)
     err.stroke = s.index if strokes else None  # the pipeline names the stroke's gesture unit from it
     return err
 
@@ -204,7 +209,9 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     alignment of every planned impact and deeper dips for fast strokes; French scores,
     ``settings.predict_lag``); while a pass lands a stroke more than CORRECT_IF_ABOVE_S off
     (or misses one, or puts a center stroke off the axis), another pass corrects those
-    strokes, up to MAX_PASSES; the best pass is returned.
+    strokes, up to MAX_PASSES; the best pass is returned.  A correction pass that becomes
+    unstable ends the correction: the best pass before it is returned (only the first pass's
+    instability is an error).
 
     A correction pass changes the commands only around the strokes it corrects (between
     the hand's neighbouring impacts), so it is not simulated from the start: it restarts
@@ -240,7 +247,12 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
             # the last pass's frames are copied only while they are the best pass's (kept
             # in ``best``); otherwise nothing reads them again and this pass takes them over
             perf = None
-            rec = sim.rerun(rec, part, copy_frames=last_is_best)
+            try:
+                rec = sim.rerun(rec, part, copy_frames=last_is_best)
+            except Unstable:
+                # the corrected commands are not playable: the best pass so far stands (it
+                # was played without them, and ``rerun`` left its frames alone)
+                break
         resimulated += rec.resimulated_ticks
         perf, stats = sim.performance(rec)
         errs = {im.stroke: im.time_s - im.score_time_s for im in perf.impacts if im.stroke is not None}

@@ -203,9 +203,14 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
             imps = strokes.impacts(h)
             imp_strokes = np.array([st.stroke for st in hand], dtype=np.int64)
             if warp:
-                a, da = _rebound_advance(traj.t, hand)
                 lrn, dl = _learned_advance(traj.t, imps, imp_strokes, corrections)
-                tq, rate = traj.t + adv + dt / 2 + a + lrn, 1.0 + da + dl
+                # the rebound's lead on the corrected clock: a correction reschedules its
+                # stroke, and the lead keeps its place at the commanded impact (on the
+                # plan's clock a stroke commanded 5 ms later had its lead start before its
+                # dip's bottom, which the command then crossed 3x as fast: the felt stopped
+                # short of the head; German first passes 68 -> 212 strokes missing)
+                a, da = _rebound_advance(traj.t + lrn, hand)
+                tq, rate = traj.t + adv + dt / 2 + a + lrn, (1.0 + da) * (1.0 + dl)
                 # The thesis's velocity reference (see VELOCITY_REFERENCE, Controller._qd):
                 # a waiting stroke's whole gesture, from its hand's previous impact
                 # THESIS_RATE_AFTER_S on (ramping in over THESIS_RATE_RAMP_S) to

@@ -11,7 +11,10 @@ that still fail (docs/decisions/0012-predicted-first-pass.md):
   model fitted on generated scores (:func:`predicted_lag`, ``LAG_MODEL_MS``): from the
   arrival speed, the reach, the interval and the hand's sideways travel since its
   previous impact (:func:`lag_terms`, of :func:`stroke_features`; fitted by
-  ``fit_lag_model`` of tools/lag_training.py; numbers in docs/decisions/0012-predicted-first-pass.md).
+  ``fit_lag_model`` of tools/lag_training.py; numbers in docs/decisions/0012-predicted-first-pass.md);
+* and, for a correction pass, how early a missed stroke's deeper dip will land it
+  (:func:`rescue_lag`, from :func:`dip_lead_s`: how early the dip brings the target to the
+  head; docs/decisions/0208-corrections-reschedule-the-whole-stroke.md).
 """
 
 from __future__ import annotations
@@ -49,7 +52,9 @@ OTHER_WINDOW_S = 0.05
 # from a rest just above the head and graze it, and any change of their commands moves
 # which of them miss (aligned, 2 of its 17 strokes still missed after three passes; with
 # 6 mm more dip as well, 1 missed and 11 landed 2-4 ms off) — it keeps the first
-# correction of every stroke, which lands all 17.
+# correction of every stroke, which lands all 17.  (A German first pass predicted from its
+# dip lead, lag = -1.35 - 0.565 u ms with u of dip_lead_s, was measured and not adopted:
+# docs/decisions/0208-corrections-reschedule-the-whole-stroke.md.)
 PREDICTED_GRIPS = ("french",)
 
 # (A deeper first-pass dip for fast French strokes, once needed for rolls, is gone: since
@@ -250,6 +255,44 @@ def predicted_lag(timeline: Timeline, traj: TipTrajectory,
         ms = float(np.dot(c, lag_terms(f[None, :])[0, :len(c)]))
         out[k] = float(np.clip(ms * 1e-3, -LAG_CLIP_S, LAG_CLIP_S))
     return out
+
+
+def dip_lead_s(speed_mps: float, dip_m: float, half_width_s: float) -> float:
+    """s: how long before its impact a target descending at ``speed_mps`` with a cos^2 dip
+    of ``dip_m`` over ``half_width_s`` reaches the head: the root in [0, w] of
+    v u = d cos^2(pi u / 2 w) (bisection; 0 without a dip, w for a target at rest)."""
+    if dip_m <= 0.0:
+        return 0.0
+    lo, hi = 0.0, half_width_s
+    for _ in range(50):
+        u = 0.5 * (lo + hi)
+        if speed_mps * u < dip_m * math.cos(math.pi * u / (2.0 * half_width_s)) ** 2:
+            lo = u
+        else:
+            hi = u
+    return 0.5 * (lo + hi)
+
+
+# A stroke the previous pass missed gets control_constants.MISSED_EXTRA_DIP_M more dip
+# (simulation.run_simulation); where the first pass leaves French soft strokes short of the head, the
+# rescued stroke lands early by about its dip lead u (dip_lead_s with the extra dip): lag = c0 + c1 u
+# (ms; u in ms): the felt follows the deeper target's crossing of the head (c1 ~ -1), from a stroke
+# that was running late (c0).  Least squares on the rescued French strokes of the tuning seeds
+# 3100-3400 (164 strokes in 24 scores; four scores in five, the fifth held out): held out, strokes more
+# than 1.5 ms off 73 % -> 3 % of 33.  German rescued strokes follow no such line (18 in 9 scores,
+# +1.8 ms median; a fit of their own leaves 67 % of them more than 1.5 ms off, the French one 72 %):
+# None, no prediction.
+RESCUE_LAG_MS = {"french": (3.793, -1.058), "german": None}
+
+
+def rescue_lag(stroke, extra_dip_m: float, grip: str) -> float:
+    """s: how late a missed stroke (``stroke``: its StrokePhases) is expected to land with
+    ``extra_dip_m`` more dip (RESCUE_LAG_MS; 0 where the grip has no model)."""
+    c = RESCUE_LAG_MS.get(grip)
+    if c is None:
+        return 0.0
+    u_ms = 1e3 * dip_lead_s(stroke.impact_mps, stroke.dip_m + stroke.slow_dip_m + extra_dip_m, stroke.dip_window_s[0])
+    return (c[0] + c[1] * u_ms) * 1e-3
 
 
 def lag_terms(features: np.ndarray) -> np.ndarray:

@@ -191,8 +191,10 @@ def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "h
 # Timing correction (control_constants.CORRECT_IF_ABOVE_S ... MAX_PASSES): a correction
 # pass corrects only the strokes that still fail (late or early, missing, a center stroke
 # off the axis), the others keeping the commands they landed with, except the first
-# correction after a first pass without the predicted lag (German scores, or
-# SimSettings.predict_lag=False), which moves every stroke and every center stroke.  A
+# correction after a first pass without the predicted lag (SimSettings.predict_lag=False),
+# which moves every stroke and every center stroke.  A missed stroke gets more dip
+# (MISSED_EXTRA_DIP_M), and the first time also the command shift of the lag that dip is
+# expected to give it (lag.rescue_lag).  A
 # stroke's correction moves its hand's command between its neighbouring impacts, so a
 # pass re-simulates from the first corrected stroke's previous impact to where the state
 # has re-joined the previous pass (see _Sim.rerun).  Every correction pass also moves each
@@ -232,6 +234,7 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     best = None
     passes = 0
     centers = {s.index for s in timeline.strokes if s.location == "center"}
+    by_stroke = {st.stroke: st for st in strokes.strokes}
     scene = build_scene(timeline)
     sim = rec = None
     resimulated = 0
@@ -282,6 +285,9 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
             corr[k] = corr.get(k, 0.0) + errs[k]
         dips = dict(settings.extra_dip)
         for k in perf.missing:
+            if k not in dips and k in by_stroke:
+                # a first rescue: its command moves by how early the deeper dip lands it
+                corr[k] = corr.get(k, 0.0) + lag.rescue_lag(by_stroke[k], K.MISSED_EXTRA_DIP_M, timeline.grip)
             dips[k] = dips.get(k, 0.0) + K.MISSED_EXTRA_DIP_M
         settings = replace(settings, corrections=tuple(sorted(corr.items())), extra_dip=tuple(sorted(dips.items())),
                            shifts=tuple(sorted((k, dx, dy) for k, (dx, dy) in sh.items())))

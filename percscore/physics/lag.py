@@ -25,7 +25,7 @@ import numpy as np
 
 from percscore.physics.preroll import PREROLL_IF_IMPACT_BEFORE_S
 from percscore.physics.strokes import stroke_model
-from percscore.types import StrokeModel, Timeline, TipTrajectory
+from percscore.types import StrokeModel, StrokePhases, Timeline, TipTrajectory
 
 # What a stroke's lag is fitted on (tools/lag_training.py).  Speeds are the target's downward tip
 # speed (m/s) control_constants.ARRIVAL_PROBE_S before the impact and just before it; gaps the same
@@ -285,7 +285,7 @@ def dip_lead_s(speed_mps: float, dip_m: float, half_width_s: float) -> float:
 RESCUE_LAG_MS = {"french": (3.793, -1.058), "german": None}
 
 
-def rescue_lag(stroke, extra_dip_m: float, grip: str) -> float:
+def rescue_lag(stroke: StrokePhases, extra_dip_m: float, grip: str) -> float:
     """s: how late a missed stroke (``stroke``: its StrokePhases) is expected to land with
     ``extra_dip_m`` more dip (RESCUE_LAG_MS; 0 where the grip has no model)."""
     c = RESCUE_LAG_MS.get(grip)

@@ -116,11 +116,15 @@ def render_one(job: Job, bar) -> None:
     result = pipeline.perform(job.score, control=job.control, sample_rate=job.rate, room=job.room, bar=bar,
                               listener=job.listener)
     from percscore import sound
-
-    audio = listening_audio(result.audio, job.loudness, job.score)
     from percscore.sound import listen
 
-    lead = listen.pre_roll_s(result.performance, job.rate)
+    # only the listening copy of the audio is kept: each copy of a 10-minute stereo file
+    # is 230 MB, and the raw one held through the video stage put a real 600 s render's
+    # peak above 1 GiB
+    timeline, performance, audio = result.timeline, result.performance, result.audio
+    del result
+    audio = listening_audio(audio, job.loudness, job.score)
+    lead = listen.pre_roll_s(performance, job.rate)
     audio = listen.with_pre_roll(audio, lead)
 
     if ext in AUDIO_EXT:
@@ -129,18 +133,18 @@ def render_one(job: Job, bar) -> None:
         from percscore import video
 
         w, h = job.size
-        video.render_video(result.performance, out, audio=audio, width=w, height=h, fps=job.fps,
+        video.render_video(performance, out, audio=audio, width=w, height=h, fps=job.fps,
                            camera=job.camera, progress=bar("video"), lead_s=lead)
     if job.audio:
         sound.write_audio(job.audio, audio, pre_roll_s=lead)
     if job.impacts:
-        atomic_write_text(job.impacts, canonical_json(result.performance.impacts_json()))
+        atomic_write_text(job.impacts, canonical_json(performance.impacts_json()))
     if job.perf:
-        result.performance.save(job.perf)
+        performance.save(job.perf)
     if job.midi:
         from percscore import sheets
 
-        sheets.write_midi(result.timeline, job.midi, impacts=result.performance.impacts)
+        sheets.write_midi(timeline, job.midi, impacts=performance.impacts)
 
 
 def _batch_worker(job: Job) -> str | None:

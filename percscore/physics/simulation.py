@@ -211,7 +211,8 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     alignment of every planned impact and deeper dips for fast strokes; French scores,
     ``settings.predict_lag``); while a pass lands a stroke more than CORRECT_IF_ABOVE_S off
     (or misses one, or puts a center stroke off the axis), another pass corrects those
-    strokes, up to MAX_PASSES; the best pass is returned.  A correction pass that becomes
+    strokes, up to MAX_PASSES; the best pass is returned (the fewest missing strokes and stray
+    contacts, then the smallest worst error).  A correction pass that becomes
     unstable ends the correction: the best pass before it is returned (only the first pass's
     instability is an error).
 
@@ -262,7 +263,10 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         worst = max((abs(e) for e in errs.values()), default=0.0)
         offs = _landing_errors(perf, trajectory)
         off_center = {k: math.hypot(*offs[k]) for k in centers if k in offs}
-        score = (len(perf.missing), max(worst, 0.75 * max(off_center.values(), default=0.0)))
+        # a pass is judged by its failed strokes first, missed or struck twice (a stray
+        # contact of a mallet), then by its worst timing or centering error
+        failed = len(perf.missing) + sum(1 for im in perf.impacts if im.stroke is None and not im.muffle)
+        score = (failed, max(worst, 0.75 * max(off_center.values(), default=0.0)))
         last_is_best = best is None or score < best[0]
         if last_is_best:
             best = (score, perf, stats)

@@ -32,17 +32,16 @@ N = 6
 
 # score index -> {target: what is measured today}; remove a line when its case passes.
 NOT_MET_TODAY: dict[int, dict[str, str]] = {
-    1: {"precision": "precision 0.982 on s5150-001 (1 stray in 56 impacts)",
-        "tip_rms": "tip RMS accent 7.06 mm on s5150-001",
-        "hybrid_below_id": "accent hybrid 7.06 vs ID 5.72 mm, tenuto hybrid 3.45 vs ID 3.06 mm, vertical-accent hybrid 4.54 vs ID 4.42 mm on s5150-001"},
+    1: {"timing_p99": "timing p99 3.68 ms on s5150-001",
+        "hybrid_below_id": "tenuto hybrid 3.45 vs ID 3.06 mm, vertical-accent hybrid 4.52 vs ID 4.42 mm on s5150-001"},
     2: {"tip_rms": "tip RMS piston 5.33 mm on s5150-002",
         "hybrid_below_id": "piston hybrid 5.33 vs ID 3.09 mm on s5150-002"},
     3: {"precision": "precision 0.972 on s5150-003 (1 stray in 36 impacts)",
         "tip_rms": "tip RMS staccato 24.06, legato 18.66, vertical-accent 15.55 mm on s5150-003",
         "hybrid_below_id": "legato hybrid 18.66 vs ID 17.07 mm, staccato hybrid 24.06 vs ID 22.75 mm on s5150-003"},
-    4: {"precision": "precision 0.950 on s5150-004 (2 stray in 40 impacts)",
-        "tip_rms": "tip RMS piston 8.54, accent 7.65 mm on s5150-004",
-        "hybrid_below_id": "accent hybrid 7.65 vs ID 6.82 mm on s5150-004"},
+    4: {"timing_median": "timing median 3.23 ms on s5150-004",
+        "timing_p99": "timing p99 11.74 ms on s5150-004",
+        "tip_rms": "tip RMS piston 8.33 mm on s5150-004"},
     5: {"tip_rms": "tip RMS piston 10.88 mm on s5150-005"},
 }
 TARGET_NAMES = ("precision", "recall", "off_membrane", "timing_median", "timing_p99", "tip_rms",

@@ -416,6 +416,10 @@ class StrokeModel:
         """(N,) s: the impacts of ``hand``, in order."""
         return np.array([s.impact_s for s in self.strokes if s.hand == hand], dtype=float)
 
+    def by_stroke(self) -> dict[int, StrokePhases]:
+        """stroke index -> its phases."""
+        return {s.stroke: s for s in self.strokes}
+
 
 
 
@@ -588,12 +592,16 @@ class Performance:
         F = len(self.t)
         return (np.broadcast_to(self.rest_pos[gi], (F, 3)), np.broadcast_to(self.rest_mat[gi], (F, 3, 3)))
 
+    def strays(self) -> tuple["Impact", ...]:
+        """The impacts no scored stroke took (a damping hand's contacts are not strays)."""
+        return tuple(i for i in self.impacts if i.stroke is None and not i.muffle)
+
     def impacts_json(self) -> dict[str, Any]:
         """The ``percscore.impacts/1`` document of DESIGN.md §4."""
         return {
             "schema": "percscore.impacts/1",
             "impacts": [i.to_json_dict() for i in self.impacts],
-            "unmatched": [i.to_json_dict() for i in self.impacts if i.stroke is None and not i.muffle],
+            "unmatched": [i.to_json_dict() for i in self.strays()],
             "missing": list(self.missing),
         }
 

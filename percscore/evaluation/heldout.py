@@ -82,7 +82,7 @@ def control_row(perf: Performance, plan) -> dict:
         rms.setdefault(mode, []).append(v)
     return {
         "strokes": n_str, "impacts": n_imp, "correct": good, "missing": len(perf.missing),
-        "stray": sum(i.stroke is None and not i.muffle for i in perf.impacts),
+        "stray": len(perf.strays()),
         "hoop": hoop, "hoop_on_rim_strokes": hoop_rim, "bowl": bowl, "wrong_drum": wrong_drum,
         "off_membrane": hoop - hoop_rim + bowl,
         "precision": good / n_imp if n_imp else None,

@@ -151,7 +151,7 @@ def stroke_features(timeline: Timeline, traj: TipTrajectory,
     pre-roll, or the plan's): the features read no time from it."""
     if strokes is None:
         strokes = stroke_model(timeline, traj)
-    model = {st.stroke: st for st in strokes.strokes}
+    model = strokes.by_stroke()
     strokes = {s.index: s for s in timeline.strokes}
     rate = float(traj.rate_hz)
     T = len(traj.t)

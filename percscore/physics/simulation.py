@@ -235,7 +235,7 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     best = None
     passes = 0
     centers = {s.index for s in timeline.strokes if s.location == "center"}
-    by_stroke = {st.stroke: st for st in strokes.strokes}
+    by_stroke = strokes.by_stroke()
     scene = build_scene(timeline)
     sim = rec = None
     resimulated = 0
@@ -265,7 +265,7 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         off_center = {k: math.hypot(*offs[k]) for k in centers if k in offs}
         # a pass is judged by its failed strokes first, missed or struck twice (a stray
         # contact of a mallet), then by its worst timing or centering error
-        failed = len(perf.missing) + sum(1 for im in perf.impacts if im.stroke is None and not im.muffle)
+        failed = len(perf.missing) + len(perf.strays())
         score = (failed, max(worst, 0.75 * max(off_center.values(), default=0.0)))
         last_is_best = best is None or score < best[0]
         if last_is_best:

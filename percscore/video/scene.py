@@ -382,7 +382,7 @@ class Scene:
         self._m_rgb = np.array(rgb, dtype=np.float64).reshape(-1, 3)
         self._m_t = np.array(times, dtype=np.float64)
         self._m_idx = np.array(keep, dtype=np.int64)
-        self.has_stray = any(i.stroke is None and not i.muffle for i in p.impacts)
+        self.has_stray = bool(p.strays())
         self.has_damp = any(i.muffle for i in p.impacts)
         modes = []
         for s in p.timeline.strokes:

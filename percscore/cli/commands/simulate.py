@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     if args.impacts:
         atomic_write_text(args.impacts, canonical_json(perf.impacts_json()))
     n = sum(1 for i in perf.impacts if i.stroke is not None)
-    stray = sum(1 for i in perf.impacts if i.stroke is None and not i.muffle)  # a damping hand is no stray
+    stray = len(perf.strays())
     print(f"{args.file}: {n}/{len(timeline.strokes)} strokes struck, "
           f"{stray} stray, {len(perf.missing)} missing", file=sys.stderr)
     return 0

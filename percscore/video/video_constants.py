@@ -160,22 +160,29 @@ TEXT_RGBA = (25, 25, 30, 255)
 
 # --- encoding --------------------------------------------------------------------------
 
-# libx264 "veryfast" is ~2x faster than "medium" for a few percent more bits; CRF 20 is
-# visually clean for flat-shaded scenes.  Keyframe every 2 s lets players seek.
+# libx264 "veryfast" is ~2x faster than "medium" for a few percent more bits.  Keyframe
+# every 2 s lets players seek.  CRF 24 without the macroblock tree (X264_PARAMS) gives at
+# least the PSNR that CRF 20 gave with it, on two 720p examples against their rendered
+# frames (41.05 vs 40.84 dB, 41.04 vs 40.92 dB), for files 24-28 % larger.
 X264_PRESET = "veryfast"
-X264_CRF = "20"
+X264_CRF = "24"
 # Sub-pixel motion refinement at its cheapest (x264's "superfast" level, one step below
 # veryfast's 2): on a real 720p exercise it cuts x264's CPU time by a quarter (9.2 -> 6.7
 # ms per frame) for the same luma PSNR (47.22 dB against the rendered frames) and a 6.6 %
 # larger file; the scene's motion is a few small solids over a still background.
-X264_PARAMS = "subme=1"
+# mbtree=0: x264's macroblock tree (its lookahead's estimate of how much each block is
+# referenced) is not repeatable on CPUs with AVX-512: it reads memory it never wrote, so
+# the same frames gave different files depending on what an earlier allocation had left
+# there (25 noisy 160x90 frames: 6 of 100 encodes differed, with psy=0 80 of 80; 0 of 150
+# with mbtree=0, 0 of 100 with x264's asm limited to AVX2; 320x180 likewise, 1280x720
+# not seen).  Without it x264 spends bits by CRF alone (see X264_CRF).
+X264_PARAMS = "subme=1:mbtree=0"
 # x264's threads: one.  x264's output depends on how many frame threads encode it (its
 # decisions see fewer finished frames with more threads), so 0 (x264's choice, ~1.5 per
 # core) gave different MP4 bytes on machines with different core counts; and even a fixed
 # number is not repeatable on a loaded machine: the same 60 frames (160x90) encoded 80
 # times beside three busy processes gave 2 different files with 3 frame threads, 5 with 3
-# sliced threads, none with 1 (a whole-suite run had shown it: two renders of one
-# performance differing in the last macroblock).  One thread encodes a 720p frame in
+# sliced threads, none with 1.  One thread encodes a 720p frame in
 # ~6.7 ms of CPU (see X264_PARAMS), beside the renderer, which draws meanwhile: a 720p
 # render_video went 109 -> 100 fps (180 frames, best of 3) from 3 threads to 1.
 X264_THREADS = 1

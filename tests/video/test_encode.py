@@ -209,3 +209,29 @@ def test_a_failed_render_with_sound_stops_its_threads(perf, audio, tmp_path):
         video.render_video(perf, out, audio=audio, width=160, height=90, fps=10, progress=progress)
     assert list(tmp_path.iterdir()) == []
     assert not [t for t in threading.enumerate() if t.name in ("percscore-aac", "percscore-encode")]
+
+
+def test_the_same_frames_encoded_again_and_again_give_one_file(tmp_path):
+    """x264 is repeatable only without its macroblock tree: with it, on a CPU with
+    AVX-512, the same 25 noisy 160x90 frames gave another file in about 2 encodes of 5
+    (it reads memory it never wrote, and what was left there differs from encode to encode); 20 encodes then all but
+    surely show one.  On other CPUs this passes either way."""
+    from fractions import Fraction
+
+    from percscore.video.encode import Mp4Writer
+
+    rng = np.random.default_rng(0)
+    frames = [rng.integers(0, 256, (90, 160, 3), dtype=np.uint8) for _ in range(25)]
+    first = tmp_path / "first.mp4"
+    for k in range(20):
+        out = first if k == 0 else tmp_path / f"again{k}.mp4"
+        leftovers = np.full(1 << 22, k, dtype=np.uint8)  # memory the encoder may be given next
+        del leftovers
+        w = Mp4Writer(out, 160, 90, Fraction(10), n_frames=len(frames))
+        for f in frames:
+            w.add(f)
+        w.close()
+        assert len(decode(out)[0]) == len(frames)
+        if k:
+            assert mp4_difference(first, out) is None, f"encode {k}"
+            out.unlink()

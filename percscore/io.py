@@ -14,6 +14,7 @@ interrupted or failed render never leaves a half file behind.
 from __future__ import annotations
 
 import contextlib
+import errno
 import io
 import json
 import math
@@ -107,29 +108,112 @@ def read_stream(f: BinaryIO, *, limit: int, name: str, what: str = "file") -> by
     return data
 
 
+class OutputFileError(PercscoreError, OSError):
+    """An output that cannot be written: ``FILE: error: cannot write here: why``.  Also an
+    OSError (``strerror`` = why, ``filename`` = FILE), for callers that report failed
+    writes themselves (the preview's save)."""
+
+    def __init__(self, name: str, why: str, hint: str | None = None) -> None:
+        super().__init__(Diagnostic(file=name, line=0, col=0, message=f"cannot write here: {why}", hint=hint))
+        self.strerror, self.filename = why, name
+
+
+def _existing_folder(path: Path, name: str) -> Path:
+    """The folder a new ``path`` goes into, or the nearest one above it that exists (the
+    missing ones are created on writing)."""
+    p = path.parent
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    if not p.is_dir():
+        raise OutputFileError(name, f"{p} is a file, not a folder")
+    return p
+
+
+def _target_stat(path: Path, name: str, *, folder: bool) -> os.stat_result | None:
+    """``os.stat(path)``, None where nothing is there yet; refuses what cannot be the
+    target (writing is a rename over it, which would replace a device node, not write to it)."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return None
+    except NotADirectoryError:
+        _existing_folder(path, name)
+        raise OutputFileError(name, "a folder on its path is a file") from None
+    except OSError as e:
+        raise OutputFileError(name, e.strerror or str(e)) from None
+    wanted = stat.S_ISDIR(st.st_mode) if folder else stat.S_ISREG(st.st_mode)
+    if not wanted:
+        kind = next((k for test, k in _KINDS if test(st.st_mode)), "not a file")
+        kind = "a file" if folder and stat.S_ISREG(st.st_mode) else kind
+        raise OutputFileError(name, f"it is {kind}", hint="give a folder" if folder else "give the name of a file")
+    return st
+
+
+def check_output(path: str | Path, *, folder: bool = False) -> None:
+    """Raise :class:`OutputFileError` unless an output can be written at ``path`` (with
+    ``folder``: a folder of outputs): checked before a long job, so a render that cannot
+    be saved fails at once, not after its work.
+
+    ``path`` must be a regular file or nothing yet (``folder``: a folder or nothing); its
+    folder, or the nearest one above that exists, must take a new file: one is made there
+    and removed, which is what tells a read-only or virtual file system (/proc, /sys) from
+    a writable one, whatever the permissions say."""
+    path = Path(path)
+    name = str(path)
+    st = _target_stat(path, name, folder=folder)
+    where = path if folder and st is not None else _existing_folder(path, name)
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".percscore-probe.", dir=where)
+    except OSError as e:
+        raise OutputFileError(name, f"no file can be made in {where} ({e.strerror or e})") from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(probe)
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success rename it to ``path``.
 
     The temporary file keeps the target's suffix, so libraries that choose a format by
-    extension (soundfile, PyAV, PIL) still do.  On any exception it is removed.
+    extension (soundfile, PyAV, PIL) still do.  On any exception it is removed.  A target
+    that cannot be written (see :func:`check_output`), or a full disk, raises
+    :class:`OutputFileError`.
     """
     path = Path(path)
-    if path.parent and not path.parent.exists():
-        path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".part{path.suffix}", dir=path.parent or ".")
+    _target_stat(path, str(path), folder=False)
+    try:
+        if path.parent and not path.parent.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".part{path.suffix}", dir=path.parent or ".")
+    except OSError as e:
+        raise OutputFileError(str(path), e.strerror or str(e)) from None
     os.close(fd)
     tmp_path = Path(tmp)
     try:
-        yield tmp_path
-        # mkstemp creates the file private (0600); an output should get the ordinary
-        # permissions the user's umask gives a new file.
-        os.chmod(tmp_path, 0o666 & ~_umask())
-        os.replace(tmp_path, path)
+        try:
+            yield tmp_path
+            # mkstemp creates the file private (0600); an output should get the ordinary
+            # permissions the user's umask gives a new file.
+            os.chmod(tmp_path, 0o666 & ~_umask())
+            os.replace(tmp_path, path)
+        except OutputFileError:
+            raise
+        except OSError as e:
+            # the writing itself failed (a full disk, a quota, the folder gone): the
+            # user's to fix, not a bug -- unless it is about another file than this one
+            if e.filename not in (None, str(tmp_path), tmp_path) and e.errno not in _WRITE_ERRNOS:
+                raise
+            raise OutputFileError(str(path), e.strerror or str(e)) from None
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             tmp_path.unlink()
         raise
+
+
+# errors of writing a file that say nothing about percscore: no space, quota, too large,
+# I/O error, read-only file system
+_WRITE_ERRNOS = {getattr(errno, n) for n in ("ENOSPC", "EDQUOT", "EFBIG", "EIO", "EROFS") if hasattr(errno, n)}
 
 
 def _umask() -> int:

@@ -43,3 +43,39 @@ def input_access(args: argparse.Namespace) -> Iterator[None]:
 
     with reading_access(include_path=args.include_path, allow_outside=args.allow_outside):
         yield
+
+
+PERFORMANCE_HINT = "save one with 'percscore render FILE -o x.wav --perf perf.npz' or 'percscore simulate FILE -o perf.npz'"
+
+
+def load_performance(path: str):
+    """The :class:`~percscore.types.Performance` saved at ``path`` (an .npz from ``render
+    --perf`` or ``simulate -o``), or a PercscoreError that says what the file is instead.
+
+    Only a regular file is opened (percscore.io.check_regular_file); anything but a zip
+    archive is refused from its first bytes, before numpy reads it (numpy takes other
+    files for pickles, and says so)."""
+    import zipfile
+
+    from percscore.errors import Diagnostic, PercscoreError
+    from percscore.io import InputFileError, check_regular_file
+    from percscore.types import Performance
+
+    try:
+        check_regular_file(path)
+    except InputFileError as e:
+        raise InputFileError(e.message.replace("no such file", "no such performance file"), PERFORMANCE_HINT,
+                             file=path) from None
+    with open(path, "rb") as f:
+        zip_magic = f.read(4) == b"PK\x03\x04"
+    if not zip_magic:
+        score = path.lower().endswith(".pscore")
+        raise PercscoreError(Diagnostic(path, 0, 0, "a score, not a saved performance" if score
+                                        else "not a readable percscore performance: not an .npz archive",
+                                        hint=("render a score directly with 'percscore render FILE -o out.mp4'; "
+                                              if score else "") + PERFORMANCE_HINT))
+    try:
+        return Performance.load(path)
+    except (ValueError, KeyError, TypeError, OSError, zipfile.BadZipFile) as e:
+        raise PercscoreError(Diagnostic(path, 0, 0, f"not a readable percscore performance ({e})",
+                                        hint=PERFORMANCE_HINT)) from None

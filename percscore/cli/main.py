@@ -5,7 +5,10 @@ Subcommands are discovered from ``percscore.cli.commands``: each module there de
 * ``NAME`` (the subcommand), ``HELP`` (one line), optionally ``DESCRIPTION``/``EPILOG``
   (shown by ``--help``; put examples in the epilog) and ``ORDER`` (position in the list);
 * ``add_arguments(parser)``;
-* ``run(args) -> int`` (the exit status).
+* ``run(args) -> int`` (the exit status);
+* optionally ``OUTPUT_FOLDER = True`` where its ``-o`` names a folder, not a file.
+
+The files a command is told to write (OUTPUT_OPTIONS) are checked before it runs.
 
 So adding a command is adding one file.  Exit statuses: 0 success, 1 bad input (a
 :class:`~percscore.errors.PercscoreError`, printed as positioned diagnostics), 2 bad usage
@@ -27,6 +30,7 @@ from percscore import __version__
 from percscore.cli.inputs import input_access
 from percscore.errors import PercscoreError
 from percscore.interrupt import Terminated, signals_interrupt
+from percscore.io import check_output
 
 
 def _commands() -> list[ModuleType]:
@@ -60,8 +64,21 @@ def build_parser() -> argparse.ArgumentParser:
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
         mod.add_arguments(p)
-        p.set_defaults(_run=mod.run)
+        p.set_defaults(_run=mod.run, _output_folder=getattr(mod, "OUTPUT_FOLDER", False))
     return parser
+
+
+# The options that name a file a command writes (``output``: a folder of them where the
+# command's module sets OUTPUT_FOLDER).  Checked before the command runs, so a render
+# that could not be saved fails at once, not after minutes of simulation.
+OUTPUT_OPTIONS = ("output", "impacts", "perf", "report")
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    for dest in OUTPUT_OPTIONS:
+        value = getattr(args, dest, None)
+        if isinstance(value, str) and value:
+            check_output(value, folder=dest == "output" and args._output_folder)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -71,6 +88,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
+        _check_outputs(args)
         with signals_interrupt(), input_access(args):
             return int(args._run(args) or 0)
     except PercscoreError as e:

@@ -97,7 +97,7 @@ def test_play_missing_or_bad_file(tmp_path):
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"not a zip file")
     r = _percscore("play", str(bad), "--no-audio")
-    assert r.returncode == 1 and "not a percscore performance file" in r.stderr and "Traceback" not in r.stderr
+    assert r.returncode == 1 and "not a readable percscore performance" in r.stderr and "Traceback" not in r.stderr
 
 
 TINY = """title "tiny live"

@@ -30,6 +30,7 @@ EPILOG = """examples:
   percscore evaluate --generated 12 --seed 1001 -o heldout/
   percscore evaluate --generated 2 --seed 7 -o /tmp/h --json > h.json"""
 ORDER = 45
+OUTPUT_FOLDER = True  # -o names the report's folder
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -6,11 +6,10 @@ import argparse
 import signal
 import socket
 import threading
-import zipfile
 import sys
 from pathlib import Path
 
-from percscore.cli.inputs import add_input_options
+from percscore.cli.inputs import add_input_options, load_performance
 from percscore.errors import Diagnostic, PercscoreError
 from percscore.io import check_regular_file
 
@@ -101,16 +100,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def _load(path: str, control: str, quiet: bool):
     from percscore import pipeline
     from percscore.progress import stage_bars
-    from percscore.types import Performance
-
     if not Path(path).exists():
         raise PercscoreError(Diagnostic(path, 0, 0, "no such file"))
     check_regular_file(path)  # a folder, device or FIFO: refused from its stat, never opened
     if path.lower().endswith(".npz"):
-        try:
-            return Performance.load(path)
-        except (ValueError, KeyError, OSError, zipfile.BadZipFile) as e:
-            raise PercscoreError(Diagnostic(path, 0, 0, f"not a percscore performance file ({e})")) from None
+        return load_performance(path)
     timeline = pipeline.compile_file(path)
     _, trajectory = pipeline.plan(timeline)
     with stage_bars(not quiet) as bar:

@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import zipfile
-from pathlib import Path
 
 from percscore.cli.argtypes import int_in, loudness
-from percscore.errors import Diagnostic, PercscoreError
+from percscore.cli.inputs import load_performance
 
 NAME = "synth"
 ORDER = 35
@@ -39,20 +37,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
 
-def _load(path: str):
-    from percscore.types import Performance
-
-    p = Path(path)
-    if not p.is_file():
-        raise PercscoreError(Diagnostic(file=path, line=0, col=0, message="no such performance file",
-                                        hint="save one with 'percscore render FILE -o x.wav --perf perf.npz'"))
-    try:
-        return Performance.load(p)
-    except (ValueError, KeyError, OSError, zipfile.BadZipFile) as e:
-        raise PercscoreError(Diagnostic(file=path, line=0, col=0,
-                                        message=f"not a readable percscore performance ({e})")) from None
-
-
 def run(args: argparse.Namespace) -> int:
     from percscore.progress import stage_bars
     from percscore.pipeline import synthesize
@@ -60,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     from percscore.sound.writer import audio_format
 
     audio_format(args.output)  # refuse a bad extension before doing any work
-    perf = _load(args.performance)
+    perf = load_performance(args.performance)
     with stage_bars(not args.quiet) as bar:
         audio = synthesize(perf, sample_rate=args.rate, room=args.room, progress=bar("sound"), listener=args.listener)
     from percscore.cli.commands.render import listening_audio

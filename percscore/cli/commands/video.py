@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-import zipfile
 from pathlib import Path
 
 from percscore.cli.argtypes import float_in, int_in, video_size
+from percscore.cli.inputs import load_performance
 from percscore.errors import Diagnostic, PercscoreError
 
 NAME = "video"
@@ -49,18 +49,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
 
 
-def _load_performance(path: str):
-    from percscore.types import Performance
-
-    p = Path(path)
-    if not p.is_file():
-        raise PercscoreError(Diagnostic(path, 0, 0, "no such performance file"))
-    try:
-        return Performance.load(p)
-    except (ValueError, KeyError, TypeError, OSError, zipfile.BadZipFile) as e:
-        raise PercscoreError(Diagnostic(path, 0, 0, f"not a readable percscore performance ({e})")) from None
-
-
 def _load_audio(path: str):
     import numpy as np
     import soundfile as sf
@@ -99,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
     from percscore.progress import stage_bars
 
     out = _output(args)
-    perf = _load_performance(args.performance)
+    perf = load_performance(args.performance)
     w, h = args.size
     from percscore import video
 

@@ -214,7 +214,9 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     strokes, up to MAX_PASSES; the best pass is returned (the fewest missing strokes and stray
     contacts, then the smallest worst error).  A correction pass that becomes
     unstable ends the correction: the best pass before it is returned (only the first pass's
-    instability is an error).
+    instability is an error).  Strokes the last pass lost (struck by the pass before,
+    missed now) are played again with that pass's commands, the others keeping theirs
+    (:func:`_reverted`), and that repair counts as a pass.
 
     A correction pass changes the commands only around the strokes it corrects (between
     the hand's neighbouring impacts), so it is not simulated from the start: it restarts
@@ -240,6 +242,18 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     sim = rec = None
     resimulated = 0
     last_is_best = False
+    previous = None   # the pass before: its settings and the strokes it missed
+
+    def judge(perf: Performance) -> tuple:
+        # a pass is judged by its failed strokes first, missed or struck twice (a stray
+        # contact of a mallet), then by its worst timing or centering error
+        errs = {im.stroke: im.time_s - im.score_time_s for im in perf.impacts if im.stroke is not None}
+        worst = max((abs(e) for e in errs.values()), default=0.0)
+        offs = _landing_errors(perf, trajectory)
+        off_center = {k: math.hypot(*offs[k]) for k in centers if k in offs}
+        failed = len(perf.missing) + len(perf.strays())
+        return (failed, max(worst, 0.75 * max(off_center.values(), default=0.0))), errs, worst, offs, off_center
+
     for p in range(K.MAX_PASSES):
         passes += 1
         part = None if progress is None else (lambda f, p=p: progress((p + f) / K.MAX_PASSES))
@@ -259,17 +273,32 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
                 break
         resimulated += rec.resimulated_ticks
         perf, stats = sim.performance(rec)
-        errs = {im.stroke: im.time_s - im.score_time_s for im in perf.impacts if im.stroke is not None}
-        worst = max((abs(e) for e in errs.values()), default=0.0)
-        offs = _landing_errors(perf, trajectory)
-        off_center = {k: math.hypot(*offs[k]) for k in centers if k in offs}
-        # a pass is judged by its failed strokes first, missed or struck twice (a stray
-        # contact of a mallet), then by its worst timing or centering error
-        failed = len(perf.missing) + len(perf.strays())
-        score = (failed, max(worst, 0.75 * max(off_center.values(), default=0.0)))
+        score, errs, worst, offs, off_center = judge(perf)
         last_is_best = best is None or score < best[0]
         if last_is_best:
             best = (score, perf, stats)
+        lost = sorted(set(perf.missing) - previous[1]) if previous is not None else []
+        if lost and p == K.MAX_PASSES - 1:
+            # The correction lost strokes the pass before struck (a soft stroke that only
+            # grazed the head, moved a millisecond, misses it): those strokes get back
+            # their commands of the pass before, the others keep their corrections, and
+            # only the windows around them are played again (the repair is not another
+            # correction: it moves nothing to a new place).
+            back = _reverted(settings, previous[0], lost)
+            fix = _Sim(timeline, trajectory, control, back, scene=scene, previous=sim.ctl, strokes=strokes)
+            try:
+                fixed = fix.rerun(rec, None, copy_frames=last_is_best)
+            except Unstable:
+                fixed = None
+            if fixed is not None:
+                passes += 1
+                resimulated += fixed.resimulated_ticks
+                fperf, fstats = fix.performance(fixed)
+                fscore = judge(fperf)[0]
+                if fscore < best[0]:
+                    best = (fscore, fperf, fstats)
+            break
+        previous = (settings, set(perf.missing))
         # the first correction moves every stroke by its error (as tuned); later ones only
         # the strokes that still fail (so they re-simulate only around those)
         every = p == 0 and not predicted
@@ -298,6 +327,23 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     if progress is not None:
         progress(1.0)
     return best[1], replace(best[2], passes=passes, resimulated_ticks=resimulated)
+
+
+def _reverted(settings: SimSettings, before: SimSettings, strokes: list[int]) -> SimSettings:
+    """``settings`` with ``strokes``' corrections, extra dips and landing shifts as in
+    ``before`` (the pass before the correction that lost them)."""
+    from dataclasses import replace
+
+    def back(now: dict, then: dict) -> dict:
+        out = {k: v for k, v in now.items() if k not in strokes}
+        out.update({k: then[k] for k in strokes if k in then})
+        return out
+
+    corr = back(dict(settings.corrections), dict(before.corrections))
+    dips = back(dict(settings.extra_dip), dict(before.extra_dip))
+    sh = back({k: (dx, dy) for k, dx, dy in settings.shifts}, {k: (dx, dy) for k, dx, dy in before.shifts})
+    return replace(settings, corrections=tuple(sorted(corr.items())), extra_dip=tuple(sorted(dips.items())),
+                   shifts=tuple(sorted((k, dx, dy) for k, (dx, dy) in sh.items())))
 
 
 def _with_predicted_lag(settings: SimSettings, timeline: Timeline, trajectory: TipTrajectory,

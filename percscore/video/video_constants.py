@@ -182,7 +182,10 @@ X264_PARAMS = "subme=1:mbtree=0"
 # core) gave different MP4 bytes on machines with different core counts; and even a fixed
 # number is not repeatable on a loaded machine: the same 60 frames (160x90) encoded 80
 # times beside three busy processes gave 2 different files with 3 frame threads, 5 with 3
-# sliced threads, none with 1.  One thread encodes a 720p frame in
+# sliced threads, none with 1 -- that was the macroblock tree (X264_PARAMS): without it 3
+# frame or sliced threads gave 0 of 59 (with it 30 of 59).  The bytes still depend on the
+# count, and 3 threads were no faster on two cores (180, 161 vs 185, 188 fps on a 720p
+# example: the renderer has the other core).  One thread encodes a 720p frame in
 # ~6.7 ms of CPU (see X264_PARAMS), beside the renderer, which draws meanwhile: a 720p
 # render_video went 109 -> 100 fps (180 frames, best of 3) from 3 threads to 1.
 X264_THREADS = 1

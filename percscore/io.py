@@ -201,8 +201,8 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
             raise
         except OSError as e:
             # the writing itself failed (a full disk, a quota, the folder gone): the
-            # user's to fix, not a bug -- unless it is about another file than this one
-            if e.filename not in (None, str(tmp_path), tmp_path) and e.errno not in _WRITE_ERRNOS:
+            # user's to fix, not a bug -- unless it is about something else than this file
+            if e.filename not in (str(tmp_path), tmp_path, str(path), path) and e.errno not in _WRITE_ERRNOS:
                 raise
             raise OutputFileError(str(path), e.strerror or str(e)) from None
     except BaseException:

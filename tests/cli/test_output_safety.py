@@ -93,3 +93,27 @@ def test_a_file_that_is_no_archive_is_not_a_performance(capsys, tmp_path):
     bad.write_text("not numpy")
     rc, err = run(capsys, "video", bad)
     assert rc == 1 and "not a readable percscore performance: not an .npz archive" in err and "--perf perf.npz" in err
+
+
+@pytest.mark.skipif(not hasattr(__import__("resource"), "RLIMIT_FSIZE") or not hasattr(__import__("signal"), "SIGXFSZ"),
+                    reason="needs RLIMIT_FSIZE")
+def test_a_write_the_system_cuts_short_is_an_error_and_leaves_nothing(tmp_path):
+    """A file-size limit (what a full disk or a quota looks like to the writer: the write
+    fails) while the compiled timeline is written: a clear error, exit 1, no half file."""
+    import resource
+    import signal
+    import subprocess
+
+    (tmp_path / "s.pscore").write_text(MUSIC * 50)
+
+    def limit() -> None:
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)   # the write fails (EFBIG) instead
+        resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
+
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    env.pop("PERCSCORE_DEBUG", None)
+    r = subprocess.run([sys.executable, "-m", "percscore", "compile", "s.pscore", "-o", "t.json"], cwd=tmp_path,
+                       capture_output=True, text=True, env=env, preexec_fn=limit, timeout=120)
+    assert r.returncode == 1, r.stderr
+    assert r.stderr.startswith("t.json: error: cannot write here: File too large") and "Traceback" not in r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.pscore"]

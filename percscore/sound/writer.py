@@ -8,7 +8,7 @@ import numpy as np
 import soundfile as sf
 
 from percscore.errors import Diagnostic, PercscoreError
-from percscore.io import atomic_path
+from percscore.io import OutputFileError, atomic_path
 from percscore.types import Audio
 
 FORMATS: dict[str, str] = {".wav": "WAV", ".flac": "FLAC"}
@@ -41,12 +41,18 @@ def write_audio(path: str | Path, audio: Audio, *, pre_roll_s: float = 0.0) -> N
     fmt = audio_format(path)
     x = np.asarray(audio.samples)
     with atomic_path(path) as tmp:
-        with sf.SoundFile(str(tmp), "w", samplerate=int(audio.sample_rate), channels=x.shape[1],
-                          subtype=SUBTYPE, format=fmt) as f:
-            if pre_roll_s > 0:
-                f.comment = f"{PRE_ROLL_TAG}{pre_roll_s:.6f} s"
-            for a in range(0, len(x), WRITE_CHUNK):
-                f.write(np.clip(np.asarray(x[a: a + WRITE_CHUNK], dtype=np.float64), -1.0, 1.0))
+        try:
+            with sf.SoundFile(str(tmp), "w", samplerate=int(audio.sample_rate), channels=x.shape[1],
+                              subtype=SUBTYPE, format=fmt) as f:
+                if pre_roll_s > 0:
+                    f.comment = f"{PRE_ROLL_TAG}{pre_roll_s:.6f} s"
+                for a in range(0, len(x), WRITE_CHUNK):
+                    f.write(np.clip(np.asarray(x[a: a + WRITE_CHUNK], dtype=np.float64), -1.0, 1.0))
+        except sf.LibsndfileError as e:
+            # libsndfile's "System error.": the system refused a write (a full disk, a
+            # quota, a file-size limit); it does not say which
+            raise OutputFileError(str(path), f"the system refused to write it ({e.error_string.rstrip('.')}: "
+                                  "a full disk, a quota or a file-size limit)") from None
 
 
 def read_pre_roll_s(path: str | Path) -> float:

@@ -97,14 +97,18 @@ def test_a_file_that_is_no_archive_is_not_a_performance(capsys, tmp_path):
 
 @pytest.mark.skipif(not hasattr(__import__("resource"), "RLIMIT_FSIZE") or not hasattr(__import__("signal"), "SIGXFSZ"),
                     reason="needs RLIMIT_FSIZE")
-def test_a_write_the_system_cuts_short_is_an_error_and_leaves_nothing(tmp_path):
+@pytest.mark.parametrize("command, out, why", [
+    (("compile", "s.pscore"), "t.json", "File too large"),
+    (("render", "s.pscore", "-q"), "t.wav", "the system refused to write it"),   # libsndfile's own error
+])
+def test_a_write_the_system_cuts_short_is_an_error_and_leaves_nothing(tmp_path, command, out, why):
     """A file-size limit (what a full disk or a quota looks like to the writer: the write
-    fails) while the compiled timeline is written: a clear error, exit 1, no half file."""
+    fails) while the output is written: a clear error, exit 1, no half file."""
     import resource
     import signal
     import subprocess
 
-    (tmp_path / "s.pscore").write_text(MUSIC * 50)
+    (tmp_path / "s.pscore").write_text(MUSIC * (50 if command[0] == "compile" else 1))
 
     def limit() -> None:
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)   # the write fails (EFBIG) instead
@@ -112,8 +116,9 @@ def test_a_write_the_system_cuts_short_is_an_error_and_leaves_nothing(tmp_path):
 
     env = dict(os.environ, OMP_NUM_THREADS="1")
     env.pop("PERCSCORE_DEBUG", None)
-    r = subprocess.run([sys.executable, "-m", "percscore", "compile", "s.pscore", "-o", "t.json"], cwd=tmp_path,
+    r = subprocess.run([sys.executable, "-m", "percscore", *command, "-o", out], cwd=tmp_path,
                        capture_output=True, text=True, env=env, preexec_fn=limit, timeout=120)
     assert r.returncode == 1, r.stderr
-    assert r.stderr.startswith("t.json: error: cannot write here: File too large") and "Traceback" not in r.stderr
+    assert f"{out}: error: cannot write here: {why}" in r.stderr
+    assert "Traceback" not in r.stderr and "internal error" not in r.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.pscore"]

@@ -168,7 +168,8 @@ DEAD_HOLD_FEEDBACK_GAIN = 1.5
 # ----- the timing correction (simulation.run_simulation) -------------------------------
 # Another pass is run while a stroke lands more than CORRECT_IF_ABOVE_S off its scored
 # time (the timing target's median, 1 ms, plus the tick alignment's rounding), or is
-# missing (MISSED_EXTRA_DIP_M more dip: a mf stroke's servo sag), or a center stroke lands
+# missing (MISSED_EXTRA_DIP_M more dip, a mf stroke's servo sag, plus how far above the head
+# its felt stayed, measured in that pass: 0212), or a center stroke lands
 # more than CENTER_TOLERANCE_M off the axis (5 cm off it the (1,1) mode is only 14 dB
 # down; instrument.py); each corrected stroke's command moves by its whole measured error
 # (an iterative-learning step), up to MAX_PASSES passes; the best is kept (0011, 0012).

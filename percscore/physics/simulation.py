@@ -317,11 +317,14 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         for k in late:
             corr[k] = corr.get(k, 0.0) + errs[k]
         dips = dict(settings.extra_dip)
+        # a missed stroke dips deeper by the servo's sag plus what its felt was measured short
+        short = _shortfalls(perf, trajectory, list(perf.missing))
         for k in perf.missing:
+            extra = K.MISSED_EXTRA_DIP_M + short.get(k, 0.0)
             if k not in dips and k in by_stroke:
                 # a first rescue: its command moves by how early the deeper dip lands it
-                corr[k] = corr.get(k, 0.0) + lag.rescue_lag(by_stroke[k], K.MISSED_EXTRA_DIP_M, timeline.grip)
-            dips[k] = dips.get(k, 0.0) + K.MISSED_EXTRA_DIP_M
+                corr[k] = corr.get(k, 0.0) + lag.rescue_lag(by_stroke[k], extra, timeline.grip)
+            dips[k] = dips.get(k, 0.0) + extra
         settings = replace(settings, corrections=tuple(sorted(corr.items())), extra_dip=tuple(sorted(dips.items())),
                            shifts=tuple(sorted((k, dx, dy) for k, (dx, dy) in sh.items())))
     if progress is not None:
@@ -361,6 +364,22 @@ def _with_predicted_lag(settings: SimSettings, timeline: Timeline, trajectory: T
         d[k] = d.get(k, 0.0) + v
     return replace(settings, corrections=tuple(sorted(c.items())),
                    extra_dip=tuple(sorted((k, v) for k, v in d.items() if v)))
+
+
+def _shortfalls(perf: Performance, trajectory: TipTrajectory, strokes: list[int]) -> dict[int, float]:
+    """stroke -> m: how far above its aimed point the felt stayed, at its lowest within
+    MATCH_WINDOW_S of the stroke's time, for the (missed) ``strokes`` (0 where it went lower)."""
+    aim = {int(k): float(trajectory.impact_point[j][2]) for j, k in enumerate(trajectory.impact_stroke)}
+    hands = list(perf.hands)
+    out = {}
+    for k in strokes:
+        st = perf.timeline.strokes[k]
+        if k not in aim or st.hand not in hands:
+            continue
+        a, b = np.searchsorted(perf.t, [st.time_s - MATCH_WINDOW_S, st.time_s + MATCH_WINDOW_S])
+        if b > a:
+            out[k] = max(0.0, float(perf.tip[hands.index(st.hand), a:b, 2].min()) - aim[k])
+    return out
 
 
 def _landing_errors(perf: Performance, trajectory: TipTrajectory) -> dict[int, tuple[float, float]]:

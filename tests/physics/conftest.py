@@ -12,6 +12,22 @@ from percscore.physics import simulate
 DATA = Path(__file__).parent / "data"
 
 
+def simulate_generated(tmp_path: Path, seed: int, index: int) -> tuple[int, dict]:
+    """``percscore simulate --impacts`` of generated score ``index`` of ``seed``, as a user
+    runs it: (exit status, the impacts JSON, {} where none was written)."""
+    import json
+
+    from percscore.cli.main import main
+    from percscore.evaluation.generate import generate_scores
+
+    name, text = generate_scores(index + 1, seed)[index]
+    score = tmp_path / f"{name}.pscore"
+    score.write_text(text)
+    js = tmp_path / "i.json"
+    rc = main(["simulate", str(score), "--impacts", str(js)])
+    return rc, json.loads(js.read_text()) if js.exists() else {}
+
+
 def _run(name: str, control: str = "hybrid"):
     tl = pipeline.compile_file(DATA / name)
     plan, traj = pipeline.plan(tl)

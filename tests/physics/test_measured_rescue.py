@@ -8,19 +8,12 @@ one stayed missing after both corrections."""
 
 from __future__ import annotations
 
-import json
-
-from percscore.cli.main import main
-from percscore.evaluation.generate import generate_scores
+from .conftest import simulate_generated
 
 
-def test_far_short_strokes_land_after_a_measured_rescue(tmp_path, capsys):
-    name, text = generate_scores(28, 9001)[27]
-    score = tmp_path / f"{name}.pscore"
-    score.write_text(text)
-    js = tmp_path / "i.json"
-    assert main(["simulate", str(score), "--impacts", str(js)]) == 0
-    doc = json.loads(js.read_text())
+def test_far_short_strokes_land_after_a_measured_rescue(tmp_path):
+    rc, doc = simulate_generated(tmp_path, 9001, 27)
+    assert rc == 0
     assert doc["missing"] == []
     struck = {i["stroke"] for i in doc["impacts"] if i["stroke"] is not None and i["surface"] == "membrane"}
     assert len(struck) == 33

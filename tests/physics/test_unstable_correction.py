@@ -9,20 +9,13 @@ stopped there ("error: ... became unstable", exit 1).  It returns the first pass
 
 from __future__ import annotations
 
-import json
-
-from percscore.cli.main import main
-from percscore.evaluation.generate import generate_scores
+from .conftest import simulate_generated
 
 
 def test_an_unstable_correction_pass_leaves_the_first_pass(tmp_path, capsys):
-    name, text = generate_scores(5, 3400)[4]
-    score = tmp_path / f"{name}.pscore"
-    score.write_text(text)
-    js = tmp_path / "i.json"
-    assert main(["simulate", str(score), "--impacts", str(js)]) == 0
+    rc, doc = simulate_generated(tmp_path, 3400, 4)
+    assert rc == 0
     err = capsys.readouterr().err
     assert "became unstable" not in err and "error:" not in err
-    doc = json.loads(js.read_text())
     struck = [i for i in doc["impacts"] if i["stroke"] is not None and i["surface"] == "membrane"]
     assert len(struck) >= 50 and {i["drum"] for i in struck} == {"d32"}

@@ -325,28 +325,33 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
                 # a first rescue: its command moves by how early the deeper dip lands it
                 corr[k] = corr.get(k, 0.0) + lag.rescue_lag(by_stroke[k], extra, timeline.grip)
             dips[k] = dips.get(k, 0.0) + extra
-        settings = replace(settings, corrections=tuple(sorted(corr.items())), extra_dip=tuple(sorted(dips.items())),
-                           shifts=tuple(sorted((k, dx, dy) for k, (dx, dy) in sh.items())))
+        settings = _with_corrections(settings, corr, dips, sh)
     if progress is not None:
         progress(1.0)
     return best[1], replace(best[2], passes=passes, resimulated_ticks=resimulated)
 
 
+def _with_corrections(settings: SimSettings, corr: dict, dips: dict, shifts: dict) -> SimSettings:
+    """``settings`` with the per-stroke corrections (s), extra dips (m) and landing shifts
+    ((dx, dy) m) given as dicts by stroke."""
+    from dataclasses import replace
+
+    return replace(settings, corrections=tuple(sorted(corr.items())), extra_dip=tuple(sorted(dips.items())),
+                   shifts=tuple(sorted((k, dx, dy) for k, (dx, dy) in shifts.items())))
+
+
 def _reverted(settings: SimSettings, before: SimSettings, strokes: list[int]) -> SimSettings:
     """``settings`` with ``strokes``' corrections, extra dips and landing shifts as in
     ``before`` (the pass before the correction that lost them)."""
-    from dataclasses import replace
-
     def back(now: dict, then: dict) -> dict:
         out = {k: v for k, v in now.items() if k not in strokes}
         out.update({k: then[k] for k in strokes if k in then})
         return out
 
-    corr = back(dict(settings.corrections), dict(before.corrections))
-    dips = back(dict(settings.extra_dip), dict(before.extra_dip))
-    sh = back({k: (dx, dy) for k, dx, dy in settings.shifts}, {k: (dx, dy) for k, dx, dy in before.shifts})
-    return replace(settings, corrections=tuple(sorted(corr.items())), extra_dip=tuple(sorted(dips.items())),
-                   shifts=tuple(sorted((k, dx, dy) for k, (dx, dy) in sh.items())))
+    return _with_corrections(settings, back(dict(settings.corrections), dict(before.corrections)),
+                             back(dict(settings.extra_dip), dict(before.extra_dip)),
+                             back({k: (dx, dy) for k, dx, dy in settings.shifts},
+                                  {k: (dx, dy) for k, dx, dy in before.shifts}))
 
 
 def _with_predicted_lag(settings: SimSettings, timeline: Timeline, trajectory: TipTrajectory,

@@ -35,7 +35,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from percscore import sheets
-    from percscore.errors import PercscoreError
     from percscore.io import atomic_write_text
     from percscore.sheets.importer import ImportWarning_
 
@@ -45,9 +44,6 @@ def run(args: argparse.Namespace) -> int:
     for w in caught:
         if issubclass(w.category, ImportWarning_):
             print(f"{args.part_file}: warning: {w.message}", file=sys.stderr)
-    try:
-        atomic_write_text(args.output, text)
-    except OSError as e:
-        raise PercscoreError(f"cannot write '{args.output}': {e.strerror or e}") from None
+    atomic_write_text(args.output, text)   # a failed write is an OutputFileError
     print(args.output, file=sys.stderr)
     return 0

@@ -54,6 +54,8 @@ def run(args: argparse.Namespace) -> int:
         raise PercscoreError(errors)
     try:
         written = sheets.write_sheet(timelines, args.output, staff=args.staff)
+    except PercscoreError:
+        raise   # the output itself (percscore.io.OutputFileError): already says where and why
     except OSError as e:
         raise PercscoreError(f"cannot write '{args.output}': {e.strerror or e}") from None
     for p in written:

@@ -48,34 +48,67 @@ def input_access(args: argparse.Namespace) -> Iterator[None]:
 PERFORMANCE_HINT = "save one with 'percscore render FILE -o x.wav --perf perf.npz' or 'percscore simulate FILE -o perf.npz'"
 
 
-def load_performance(path: str):
-    """The :class:`~percscore.types.Performance` saved at ``path`` (an .npz from ``render
-    --perf`` or ``simulate -o``), or a PercscoreError that says what the file is instead.
+TRAJECTORY_HINT = "save one with 'percscore trajectory FILE -o traj.npz' (or give the .pscore score itself)"
 
-    Only a regular file is opened (percscore.io.check_regular_file); anything but a zip
-    archive is refused from its first bytes, before numpy reads it (numpy takes other
-    files for pickles, and says so)."""
+
+def _load_saved(path: str, kind: str, hint: str, load, other: tuple[str, str, str] | None = None):
+    """``load(path)`` for a saved .npz of ``kind``, or a PercscoreError that says what the
+    file is instead: only a regular file is opened (percscore.io.check_regular_file);
+    anything but a zip archive is refused from its first bytes, before numpy reads it
+    (numpy takes other files for pickles, and says so); an archive without the arrays of
+    ``kind`` says which it lacks, or, where it holds ``other`` = (array, its kind, the
+    command that reads it), that it is one of those."""
     import zipfile
 
     from percscore.errors import Diagnostic, PercscoreError
     from percscore.io import InputFileError, check_regular_file
-    from percscore.types import Performance
 
     try:
         check_regular_file(path)
     except InputFileError as e:
-        raise InputFileError(e.message.replace("no such file", "no such performance file"), PERFORMANCE_HINT,
-                             file=path) from None
+        raise InputFileError(e.message.replace("no such file", f"no such {kind} file"), hint, file=path) from None
     with open(path, "rb") as f:
         zip_magic = f.read(4) == b"PK\x03\x04"
     if not zip_magic:
-        score = path.lower().endswith(".pscore")
-        raise PercscoreError(Diagnostic(path, 0, 0, "a score, not a saved performance" if score
-                                        else "not a readable percscore performance: not an .npz archive",
+        score = str(path).lower().endswith(".pscore")
+        raise PercscoreError(Diagnostic(path, 0, 0, f"a score, not a saved {kind}" if score
+                                        else f"not a readable percscore {kind}: not an .npz archive",
                                         hint=("render a score directly with 'percscore render FILE -o out.mp4'; "
-                                              if score else "") + PERFORMANCE_HINT))
+                                              if score and kind == "performance" else "") + hint))
     try:
-        return Performance.load(path)
-    except (ValueError, KeyError, TypeError, OSError, zipfile.BadZipFile) as e:
-        raise PercscoreError(Diagnostic(path, 0, 0, f"not a readable percscore performance ({e})",
-                                        hint=PERFORMANCE_HINT)) from None
+        return load(path)
+    except KeyError as e:
+        if other is not None:
+            try:
+                import numpy as np
+
+                with np.load(path, allow_pickle=False) as z:
+                    if other[0] in z.files:
+                        raise PercscoreError(Diagnostic(path, 0, 0, f"a saved {other[1]}, not a {kind}",
+                                                        hint=f"{other[2]}; {hint}")) from None
+            except (ValueError, OSError, zipfile.BadZipFile):
+                pass
+        missing = str(e).split(" is not a file")[0].strip("'\"")
+        raise PercscoreError(Diagnostic(path, 0, 0, f"not a readable percscore {kind} (it has no {missing!r} array)",
+                                        hint=hint)) from None
+    except (ValueError, TypeError, OSError, zipfile.BadZipFile) as e:
+        raise PercscoreError(Diagnostic(path, 0, 0, f"not a readable percscore {kind} ({e})", hint=hint)) from None
+
+
+def load_performance(path: str):
+    """The :class:`~percscore.types.Performance` saved at ``path`` (an .npz from ``render
+    --perf`` or ``simulate -o``), or a PercscoreError that says what the file is instead
+    (see :func:`_load_saved`)."""
+    from percscore.types import Performance
+
+    return _load_saved(path, "performance", PERFORMANCE_HINT, Performance.load,
+                       other=("impact_point", "trajectory", "'percscore plot' and 'percscore analyze' read it"))
+
+
+def load_trajectory(path: str):
+    """The :class:`~percscore.types.TipTrajectory` saved at ``path`` (an .npz from
+    ``percscore trajectory``), or a PercscoreError that says what the file is instead."""
+    from percscore.types import TipTrajectory
+
+    return _load_saved(path, "trajectory", TRAJECTORY_HINT, TipTrajectory.load,
+                       other=("geom_pos", "performance", "'percscore video', 'synth' and 'play' read it"))

@@ -105,7 +105,6 @@ def format_trajectory_report(r: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from percscore.errors import PercscoreError
     from percscore.gestures import analysis
     from percscore.gestures.library import GestureLibrary, bundled
     from percscore.io import atomic_write_text, canonical_json
@@ -114,12 +113,9 @@ def run(args: argparse.Namespace) -> int:
     suffix = path.suffix.lower() if path else ".lib"
     if suffix in (".npz", ".pscore"):
         if suffix == ".npz":
-            from percscore.types import TipTrajectory
+            from percscore.cli.inputs import load_trajectory
 
-            try:
-                traj = TipTrajectory.load(path)
-            except (OSError, KeyError, ValueError) as e:
-                raise PercscoreError(f"{path}: not a percscore trajectory ({e})", file=str(path)) from None
+            traj = load_trajectory(str(path))
         else:
             from percscore import gestures, pipeline
 

@@ -35,16 +35,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from percscore.errors import PercscoreError
+    from percscore.cli.inputs import load_trajectory
     from percscore.gestures.figure import plot_heights
-    from percscore.types import TipTrajectory
 
     labels = None
     if Path(args.file).suffix.lower() == ".npz":
-        try:
-            traj = TipTrajectory.load(args.file)
-        except (OSError, KeyError, ValueError) as e:
-            raise PercscoreError(f"{args.file}: not a percscore trajectory ({e})", file=args.file) from None
+        traj = load_trajectory(str(args.file))
         title = Path(args.file).name
     else:
         from percscore import gestures, pipeline

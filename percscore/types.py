@@ -372,7 +372,8 @@ class StrokePhases:
     rebound_early_s: float
     rebound_decay_s: float
     # the impact dip below the head (m): the grip's and the slow stroke's, a cos² bump from
-    # dip_window_s[0] before the impact to dip_window_s[1] after it
+    # dip_window_s[0] before the impact to dip_window_s[1] after it, each no deeper than
+    # adds DIP_SPEED_FRACTION to the arrival (physics.control_constants)
     dip_m: float
     slow_dip_m: float
     dip_window_s: tuple[float, float]

@@ -42,6 +42,16 @@ IMPACT_DIP_RELEASE_S = 0.004    # one task tick
 SLOW_DIP_M = {"french": 0.006, "german": 0.012}
 SLOW_DIP_SPEED_FRACTION = {"french": 0.1, "german": math.inf}
 SLOW_SPEED_MPS = 2.5
+# Whatever its depth, a dip adds at most DIP_SPEED_FRACTION of the target's arrival speed:
+# one marking step, so no stroke is struck as the marking above its own.  The markings
+# span 0.5 -> 6.5 m/s in five steps (gestures constants.DYNAMIC_SPEED_DECADES,
+# measured-references §3), a speed ratio of 13^(1/5) = 1.669 (+4.5 dB) per step.
+# Uncapped, a German pp legato (0.47 m/s) got the grip's 10 mm and its slow 10 mm and
+# arrived at 1.05-1.15 m/s (+7.5 dB; ff only 17-18 dB above pp); capped, 0.68-0.72.
+# Half a step left a German mp roll at 14/s grazing the head (decision 0214).  Deep dips
+# stay for loud strokes (a ff arrival of 6 m/s allows 38 mm); the French slow dip's own
+# bound above is tighter.
+DIP_SPEED_FRACTION = 13.0 ** 0.2 - 1.0
 
 # ----- the rebound: two policies (the stroke model's StrokePhases.rebound) ---------------
 # "wait": the hand lets the membrane reverse the felt: no inertial feed-forward from the

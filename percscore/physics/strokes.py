@@ -99,7 +99,12 @@ def stroke_model(timeline: Timeline, traj: TipTrajectory) -> StrokeModel:
             slow = K.SLOW_DIP_M[grip] * min(max(1.0 - float(arrival[j]) / K.SLOW_SPEED_MPS, 0.0), 1.0)
             ki = min(max(round(ti * traj.rate_hz), 0), T - 1)
             v_impact = max(0.0, -float(traj.vel[row, ki, 2]))
-            slow = min(slow, K.SLOW_DIP_SPEED_FRACTION[grip] * v_impact * 2.0 * K.IMPACT_DIP_HALF_WIDTH_S / math.pi)
+            # a dip d over the half-width w adds up to d pi / (2 w) to the arrival speed
+            per_speed = 2.0 * K.IMPACT_DIP_HALF_WIDTH_S / math.pi
+            slow = min(slow, K.SLOW_DIP_SPEED_FRACTION[grip] * v_impact * per_speed)
+            # neither dip adds more than DIP_SPEED_FRACTION of the arrival: the marking is heard
+            most = K.DIP_SPEED_FRACTION * v_impact * per_speed
+            slow, dip = min(slow, most), min(float(K.IMPACT_DIP_M[grip]), most)
             # the thesis's velocity reference: a waiting stroke's whole gesture, from its
             # hand's previous impact THESIS_RATE_AFTER_S on; a German stroke's impact only
             if wait:
@@ -121,7 +126,7 @@ def stroke_model(timeline: Timeline, traj: TipTrajectory) -> StrokeModel:
                 rebound_phase=(contact_end[j], rebound_end[j]), recovery=(rec0, max(rec0, rec1)),
                 rebound_shift_s=float(A), rebound_rise_s=float(rise), rebound_early_s=float(early),
                 rebound_decay_s=float(decay),
-                dip_m=float(K.IMPACT_DIP_M[grip]), slow_dip_m=float(slow),
+                dip_m=float(dip), slow_dip_m=float(slow),
                 dip_window_s=(K.IMPACT_DIP_HALF_WIDTH_S, K.IMPACT_DIP_RELEASE_S),
                 feedback_off_s=(K.FEEDBACK_OFF_BEFORE_S, K.FEEDBACK_OFF_AFTER_S),
                 feedback_ramp_s=K.FEEDBACK_RAMP_S, reversal_s=REVERSAL_WINDOW_S,

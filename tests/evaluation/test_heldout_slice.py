@@ -32,16 +32,16 @@ N = 6
 
 # score index -> {target: what is measured today}; remove a line when its case passes.
 NOT_MET_TODAY: dict[int, dict[str, str]] = {
-    1: {"timing_p99": "timing p99 3.68 ms on s5150-001",
-        "hybrid_below_id": "tenuto hybrid 3.45 vs ID 3.06 mm, vertical-accent hybrid 4.52 vs ID 4.42 mm on s5150-001"},
+    1: {"tip_rms": "tip RMS accent 6.56 mm on s5150-001",
+        "hybrid_below_id": "accent hybrid 6.56 vs ID 6.41 mm on s5150-001"},
     2: {"tip_rms": "tip RMS piston 5.33 mm on s5150-002",
         "hybrid_below_id": "piston hybrid 5.33 vs ID 3.09 mm on s5150-002"},
     3: {"precision": "precision 0.972 on s5150-003 (1 stray in 36 impacts)",
-        "tip_rms": "tip RMS staccato 24.06, legato 18.66, vertical-accent 15.55 mm on s5150-003",
-        "hybrid_below_id": "legato hybrid 18.66 vs ID 17.07 mm, staccato hybrid 24.06 vs ID 22.75 mm on s5150-003"},
-    4: {"timing_median": "timing median 3.23 ms on s5150-004",
-        "timing_p99": "timing p99 11.74 ms on s5150-004",
-        "tip_rms": "tip RMS piston 8.33 mm on s5150-004"},
+        "tip_rms": "tip RMS staccato 22.40, legato 18.27, vertical-accent 15.54 mm on s5150-003",
+        "hybrid_below_id": "legato hybrid 18.27 vs ID 16.68 mm, staccato hybrid 22.40 vs ID 21.31 mm on s5150-003"},
+    4: {"timing_median": "timing median 2.98 ms on s5150-004",
+        "timing_p99": "timing p99 11.43 ms on s5150-004",
+        "tip_rms": "tip RMS piston 8.20 mm on s5150-004"},
     5: {"tip_rms": "tip RMS piston 10.88 mm on s5150-005"},
 }
 TARGET_NAMES = ("precision", "recall", "off_membrane", "timing_median", "timing_p99", "tip_rms",

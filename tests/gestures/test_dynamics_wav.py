@@ -25,10 +25,10 @@ ATTACK_S = 0.030
 BAR8 = "8 8 8 8 8 8 8 8 | "
 
 
-def _render(tmp_path, name: str, header: str, body: str):
+def _render(tmp_path, name: str, header: str, body: str, grip: str = "french"):
     """(onset s, arrival m/s, level dB, stroke) of every membrane impact, in time order."""
     p = tmp_path / f"{name}.pscore"
-    p.write_text(f'title "{name}"\ngrip french\n{header}\nmeter 4/4\ndrum A 29in F2\nmode legato\nsticking R\n{body}\n',
+    p.write_text(f'title "{name}"\ngrip {grip}\n{header}\nmeter 4/4\ndrum A 29in F2\nmode legato\nsticking R\n{body}\n',
                  encoding="utf-8")
     wav, imp = tmp_path / f"{name}.wav", tmp_path / f"{name}.json"
     assert main(["render", str(p), "-o", str(wav), "--impacts", str(imp), "--quiet"]) == 0
@@ -50,14 +50,32 @@ def _median(rows, lo, hi, col=2):
     return float(np.median([r[col] for r in rows if lo <= r[3] < hi]))
 
 
+@pytest.mark.parametrize("grip", ["french", "german"])
 @pytest.mark.parametrize("bpm", [60, 100, 160])
-def test_ff_is_20_db_above_pp_at_any_tempo(tmp_path, bpm):
-    rows = _render(tmp_path, f"ppff{bpm}", f"tempo {bpm}", f"pp\n{BAR8 * 2}\nff\n{BAR8 * 2}")
+def test_ff_is_20_db_above_pp_at_any_tempo(tmp_path, bpm, grip):
+    rows = _render(tmp_path, f"ppff{bpm}", f"tempo {bpm}", f"pp\n{BAR8 * 2}\nff\n{BAR8 * 2}", grip)
     assert len(rows) >= 30  # measured at 160: 31 of the 32 strokes reach the membrane
     # each passage without its first stroke (the hand's first stroke of a passage is
     # prepared at the previous marking)
     gap = _median(rows, 17, 32) - _median(rows, 1, 16)
     assert gap >= 20.0, (bpm, gap, _median(rows, 17, 32, 1), _median(rows, 1, 16, 1))
+
+
+@pytest.mark.parametrize("bpm", [60, 160])
+def test_a_german_pp_is_not_struck_as_the_next_marking(tmp_path, bpm):
+    """The German grip's dip below the head (which keeps its small strokes from grazing
+    it) adds at most one marking step to a stroke's arrival (physics control_constants
+    DIP_SPEED_FRACTION: the markings' 22.3 dB over five steps): the pp passage's median
+    arrival is less than a step above the planned pp legato speed (measured before the
+    bound: 1.05-1.15 m/s for 0.47, +7.5 dB; with it 0.68-0.72, +3.2-3.7 dB)."""
+    from percscore.gestures.dynamics import planned_arrival_speed
+    from percscore.types import dynamic_intensity
+
+    rows = _render(tmp_path, f"gpp{bpm}", f"tempo {bpm}", f"pp\n{BAR8 * 2}", "german")
+    assert len(rows) == 16
+    planned = planned_arrival_speed("legato", dynamic_intensity("pp"), 60.0 / bpm / 2)
+    ratio = _median(rows, 1, 16, 1) / planned
+    assert 20 * math.log10(ratio) < 20 * math.log10(6.5 / 0.5) / 5, (ratio, planned)
 
 
 def test_a_constant_mf_sounds_alike_at_60_and_160(tmp_path):

@@ -38,7 +38,7 @@ IMPACT_DIP_RELEASE_S = 0.004    # one task tick
 # linearly less up to SLOW_SPEED_MPS: the servo lag of a small stroke is a larger part of
 # its travel (0011).  A dip d over the half-width w adds up to d pi / (2 w) to the arrival
 # speed, so a French slow dip is capped at SLOW_DIP_SPEED_FRACTION of the target's own
-# arrival (0.1: +0.8 dB of level, 0080); German rests need the whole 12 mm.
+# arrival (0.1: +0.8 dB of level, 0080); a German one only by DIP_SPEED_FRACTION (below).
 SLOW_DIP_M = {"french": 0.006, "german": 0.012}
 SLOW_DIP_SPEED_FRACTION = {"french": 0.1, "german": math.inf}
 SLOW_SPEED_MPS = 2.5

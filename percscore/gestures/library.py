@@ -51,6 +51,8 @@ from percscore.gestures.constants import PROFILE_HALF_S, RATE_HZ
 from percscore.types import GRIPS, HANDS, LOCATIONS, MODES
 
 FORMAT = "percscore.gestures/1"
+# What makes a library, for the errors that meet something else.
+LIBRARY_HINT = "make one with 'percscore library import' (motion capture) or 'percscore library merge'"
 QUANTUM_M = 1e-4  # 0.1 mm: far below marker noise, and ±3.2 m fits in int16
 BUNDLED_NAME = "default.lib"
 # A .lib stores 3 int16 per frame: 10 hours of 250 Hz capture is 10 * 3600 * 250 * 6 B =
@@ -253,6 +255,12 @@ class GestureLibrary:
 
     @classmethod
     def from_bytes(cls, data: bytes, *, source: str = "") -> "GestureLibrary":
+        where = source or "<library>"
+        if data[:4] != b"PK\x03\x04":
+            # numpy would take it for a pickle, and say so
+            what = "a score" if where.lower().endswith(".pscore") else "not an .npz archive"
+            raise PercscoreError(Diagnostic(file=where, line=0, col=0,
+                                            message=f"cannot read gesture library: {what}", hint=LIBRARY_HINT))
         try:
             with np.load(io.BytesIO(data), allow_pickle=False) as z:
                 if "format" not in z.files or str(z["format"]) != FORMAT:
@@ -267,7 +275,8 @@ class GestureLibrary:
                          impacts=imps[ioff[k]:ioff[k + 1]].copy(), name=str(z["take_name"][k]))
                     for k in range(len(off) - 1))
         except (ValueError, KeyError, OSError, EOFError) as e:
-            raise PercscoreError(f"{source or 'library'}: cannot read gesture library ({e})", file=source) from None
+            raise PercscoreError(Diagnostic(file=where, line=0, col=0, message=f"cannot read gesture library ({e})",
+                                            hint=LIBRARY_HINT)) from None
         return cls(takes=takes, rate_hz=float(meta["rate_hz"]), name=meta.get("name", ""),
                    description=meta.get("description", ""), meta=meta, source=source)
 

@@ -102,6 +102,20 @@ def test_bad_input_is_a_positioned_error(tmp_path, capsys):
     assert "cannot open gesture library" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("command", [["library", "info", "{f}"], ["analyze", "{f}"],
+                                     ["trajectory", "{score}", "-o", "{d}/t.npz", "--library", "{f}"]])
+def test_a_library_that_is_not_one_is_named_so(tmp_path, capsys, command):
+    score = tmp_path / "s.pscore"
+    score.write_text("mf\nR4 L R L |\n")
+    f = tmp_path / "notes.lib"
+    f.write_text("R4 L R L |\n")   # text, not an archive: numpy would read it as a pickle
+    assert main([a.format(f=f, score=score, d=tmp_path) for a in command]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(f"{f}: error: cannot read gesture library: not an .npz archive"), err
+    assert "percscore library import" in err and "pickle" not in err and "Traceback" not in err
+    assert not (tmp_path / "t.npz").exists()
+
+
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
 def test_plan_golden(path, update_goldens):
     """The compiled document's units (chosen unit and span per stroke) are pinned."""

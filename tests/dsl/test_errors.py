@@ -190,3 +190,15 @@ def test_check_text_never_raises_and_lists_warnings():
     # faster than a hand can repeat (37.5 ms apart): an error, as compile and the planner say
     diags = dsl.check_text("tempo 200 meter 1/4\nR32 R R R R R R R |", "fast.pscore")
     assert [d.severity for d in diags] == ["error"] and "strikes again 38 ms" in diags[0].message
+
+
+def test_a_library_that_is_not_an_archive_is_refused_where_it_is_named(tmp_path):
+    """``check`` refuses what planning would: a gesture library is an .npz archive, and a
+    text file named as one is an error at the library statement, not later in the planner."""
+    (tmp_path / "notes.lib").write_text("R4 L R L |\n")
+    score = tmp_path / "s.pscore"
+    score.write_text('library "notes.lib"\nR4 L R L |\n')
+    (d,) = dsl.check_file(score)
+    assert (d.line, d.col) == (1, 9)
+    assert d.message == "'notes.lib' is not a gesture library (not an .npz archive)"
+    assert "percscore library import" in d.hint

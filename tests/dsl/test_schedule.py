@@ -171,13 +171,13 @@ def test_default_drum_when_none_declared():
 
 def test_header_fields(tmp_path: Path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "lib.json").write_text("{}")
+    (tmp_path / "lib.lib").write_bytes(_a_library())
     t = dsl.compile_text('title "T" composer "C" seed 42 performer height 1.82 mass 77\n'
-                         'setup low-right library "lib.json" grip german\nR1 |',
+                         'setup low-right library "lib.lib" grip german\nR1 |',
                          "score.pscore", base_dir=tmp_path)
     assert (t.title, t.composer, t.seed, t.grip, t.setup) == ("T", "C", 42, "german", "low-right")
     assert (t.performer_height_m, t.performer_mass_kg, t.performer_seat_m) == (1.82, 77, None)
-    assert t.library == "lib.json"
+    assert t.library == "lib.lib"
     seated = dsl.compile_text("performer seat 0.6 height 1.7 grip german\nR1 |", "score.pscore")
     assert (seated.performer_seat_m, seated.performer_height_m) == (0.6, 1.7)
     assert dsl.timeline_document(seated)["performer"] == {"height_m": 1.7, "mass_kg": 70.0, "seat_m": 0.6}
@@ -193,9 +193,17 @@ def test_defaults_of_an_empty_header():
 def test_library_is_relative_to_the_score(tmp_path: Path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "ex").mkdir()
-    (tmp_path / "ex" / "g.json").write_text("{}")
-    (tmp_path / "ex" / "s.pscore").write_text('library "g.json"\nR1 |')
-    assert dsl.compile_file("ex/s.pscore").library == "ex/g.json"
+    (tmp_path / "ex" / "g.lib").write_bytes(_a_library())
+    (tmp_path / "ex" / "s.pscore").write_text('library "g.lib"\nR1 |')
+    assert dsl.compile_file("ex/s.pscore").library == "ex/g.lib"
+
+
+def _a_library() -> bytes:
+    """The bytes of a gesture library (the bundled one): the compiler checks that the
+    file a score names is an archive."""
+    from percscore.gestures.library import bundled_path
+
+    return bundled_path().read_bytes()
 
 
 def test_grip_change_mid_score():

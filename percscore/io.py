@@ -66,6 +66,22 @@ def check_regular_file(path: str | Path, name: str | None = None) -> None:
         raise err
 
 
+# The first bytes of a NumPy .npz (a zip archive's local file header): what the saved
+# trajectories, performances and gesture libraries are.  numpy takes any other file for
+# a pickle and says so, so the readers look at these bytes first.
+NPZ_MAGIC = b"PK\x03\x04"
+
+
+def starts_as_npz(path: str | Path) -> bool:
+    """Whether the file at ``path`` begins as an .npz archive does (four bytes read).  True
+    where it cannot be read: the reader's own open then says why."""
+    try:
+        with open(path, "rb") as f:
+            return f.read(len(NPZ_MAGIC)) == NPZ_MAGIC
+    except OSError:
+        return True
+
+
 def _size_text(n: int) -> str:
     return f"{n // (1024 * 1024)} MB" if n >= 1024 * 1024 else f"{n // 1024} kB"
 

@@ -61,15 +61,13 @@ def _load_saved(path: str, kind: str, hint: str, load, other: tuple[str, str, st
     import zipfile
 
     from percscore.errors import Diagnostic, PercscoreError
-    from percscore.io import InputFileError, check_regular_file
+    from percscore.io import InputFileError, check_regular_file, starts_as_npz
 
     try:
         check_regular_file(path)
     except InputFileError as e:
         raise InputFileError(e.message.replace("no such file", f"no such {kind} file"), hint, file=path) from None
-    with open(path, "rb") as f:
-        zip_magic = f.read(4) == b"PK\x03\x04"
-    if not zip_magic:
+    if not starts_as_npz(path):
         score = str(path).lower().endswith(".pscore")
         raise PercscoreError(Diagnostic(path, 0, 0, f"a score, not a saved {kind}" if score
                                         else f"not a readable percscore {kind}: not an .npz archive",

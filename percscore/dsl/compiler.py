@@ -35,7 +35,7 @@ from percscore.dsl.parser import parse_text, reserved_hint, reserved_name, vocab
 from percscore.dsl import muffling
 from percscore.dsl.report import Reporter, did_you_mean, suggest
 from percscore.dsl.tempo import DynamicsMap, TempoMap, Ticks, _f
-from percscore.io import InputFileError, check_regular_file, read_input
+from percscore.io import InputFileError, check_regular_file, read_input, starts_as_npz
 from percscore.gestures import playability
 from percscore.gestures.dynamics import unreachable_dynamics
 from percscore.types import (
@@ -210,17 +210,6 @@ def _irregular(real: Path, name: str) -> InputFileError | None:
     return None
 
 
-def _is_archive(real: Path) -> bool:
-    """Whether the regular file ``real`` starts as a zip archive does (what a gesture
-    library is): four bytes read, so ``check`` stays fast; the library's contents are
-    read, and judged, when the score is planned."""
-    try:
-        with open(real, "rb") as f:
-            return f.read(4) == b"PK\x03\x04"
-    except OSError:
-        return True   # unreadable: the planner's open says why
-
-
 def _safe_resolve(p: Path) -> Path:
     try:
         return p.resolve()
@@ -304,7 +293,7 @@ def read_header(items: list[ast.Node], rep: Reporter, base_dir: Path, main_displ
                           hint="the path is relative to the score file")
             elif (problem := _irregular(real, it.path)) is not None:
                 rep.error(it.span, problem.message, hint=problem.hint)
-            elif not _is_archive(real):
+            elif not starts_as_npz(real):
                 rep.error(it.span, f"{it.path!r} is not a gesture library (not an .npz archive)",
                           hint="make one with 'percscore library import' (motion capture) or 'percscore library merge'")
             else:

@@ -47,6 +47,7 @@ from typing import Iterable
 import numpy as np
 
 from percscore.errors import Diagnostic, PercscoreError
+from percscore.io import NPZ_MAGIC
 from percscore.gestures.constants import PROFILE_HALF_S, RATE_HZ
 from percscore.types import GRIPS, HANDS, LOCATIONS, MODES
 
@@ -256,7 +257,7 @@ class GestureLibrary:
     @classmethod
     def from_bytes(cls, data: bytes, *, source: str = "") -> "GestureLibrary":
         where = source or "<library>"
-        if data[:4] != b"PK\x03\x04":
+        if not data.startswith(NPZ_MAGIC):
             # numpy would take it for a pickle, and say so
             what = "a score" if where.lower().endswith(".pscore") else "not an .npz archive"
             raise PercscoreError(Diagnostic(file=where, line=0, col=0,

@@ -33,7 +33,7 @@ from __future__ import annotations
 import copy
 import math
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -223,8 +223,6 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     from the previous pass's saved state just before the first changed tick and joins that
     pass again once the commands agree and the state has re-converged (``_Sim.rerun``).
     """
-    from dataclasses import replace
-
     settings = settings or SimSettings()
     if not settings.correct_timing:
         return _run_once(timeline, trajectory, control=control, progress=progress, settings=settings)
@@ -334,8 +332,6 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
 def _with_corrections(settings: SimSettings, corr: dict, dips: dict, shifts: dict) -> SimSettings:
     """``settings`` with the per-stroke corrections (s), extra dips (m) and landing shifts
     ((dx, dy) m) given as dicts by stroke."""
-    from dataclasses import replace
-
     return replace(settings, corrections=tuple(sorted(corr.items())), extra_dip=tuple(sorted(dips.items())),
                    shifts=tuple(sorted((k, dx, dy) for k, (dx, dy) in shifts.items())))
 
@@ -358,8 +354,6 @@ def _with_predicted_lag(settings: SimSettings, timeline: Timeline, trajectory: T
                         control: str, strokes: StrokeModel) -> SimSettings:
     """``settings`` with the lag model's first-pass corrections and dips added to its own
     (see :func:`percscore.physics.lag.first_pass`; ``strokes``: the run's stroke model)."""
-    from dataclasses import replace
-
     corr, dips = lag.first_pass(timeline, trajectory, control, strokes)
     c = dict(corr)
     for k, v in settings.corrections:
@@ -602,8 +596,6 @@ class _Sim:
         its own MjModel (the loop switches the timestep, the contact flag and the
         fulcrum stiffness on the model) and its own controller view (``apply`` keeps a
         chunk of per-tick terms); the per-tick command arrays are shared, read only."""
-        from dataclasses import replace
-
         sim = copy.copy(self)
         sim.m = copy.deepcopy(self.m)
         sim.scene = replace(self.scene, model=sim.m)

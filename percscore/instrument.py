@@ -180,9 +180,11 @@ def place_drums(drums: Sequence[Drum], setup: str = "low-left") -> tuple[DrumPla
 def strike_point(place: DrumPlacement, location: str, hand: str) -> np.ndarray:
     """Target point (3,) m on the head for a stroke at ``location`` by ``hand``.
 
-    The beating line runs from the drum's centre towards the performer; one-third and rim
-    spots lie on it at their r/R, offset sideways by ``HAND_SPREAD_M`` towards each hand's
-    own side.  Center strokes of both hands aim at the axis (``CENTER_HAND_SPREAD_M``).
+    The beating line runs from the drum's centre towards the performer; each hand's
+    one-third and rim spot lies ``HAND_SPREAD_M`` to that hand's own side of it, on the
+    circle of the location's r/R (``LOCATION_R_OVER_R``), so the spread moves a spot round
+    the head, not nearer its edge.  Center strokes of both hands aim at the axis
+    (``CENTER_HAND_SPREAD_M``).
     """
     cx, cy, cz = place.center
     toward = -np.array([cx, cy]) / max(1e-9, math.hypot(cx, cy))  # unit vector drum -> performer
@@ -190,9 +192,12 @@ def strike_point(place: DrumPlacement, location: str, hand: str) -> np.ndarray:
     # clockwise seen from above.
     side = np.array([-toward[1], toward[0]])
     r = LOCATION_R_OVER_R[location] * place.radius_m
-    spread = CENTER_HAND_SPREAD_M if location == "center" else HAND_SPREAD_M
+    spread = min(r, CENTER_HAND_SPREAD_M if location == "center" else HAND_SPREAD_M)
     s = spread if hand == "R" else -spread
-    xy = np.array([cx, cy]) + toward * r + side * s
+    # along the beating line by as much as keeps the spot at r from the axis (offset
+    # straight sideways from r on the line, a 23" head's rim spot sat at r/R 0.917, 5 mm
+    # nearer the hoop than its class's 0.9, and the felt grazed the hoop)
+    xy = np.array([cx, cy]) + toward * math.sqrt(r * r - s * s) + side * s
     return np.array([xy[0], xy[1], cz])
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from percscore.instrument import (
-    DRUM_RANGES, LOCATION_R_OVER_R, in_range, midi_number, pitch_frequency, place_drums, polar_on_head,
+    DRUM_RANGES, HAND_SPREAD_M, LOCATION_R_OVER_R, in_range, midi_number, pitch_frequency, place_drums, polar_on_head,
     strike_point,
 )
 from percscore.types import Drum
@@ -53,19 +53,22 @@ def test_drums_do_not_overlap():
             assert d > ps[i].radius_m + ps[j].radius_m
 
 
+@pytest.mark.parametrize("size", [20, 23, 26, 29, 32])
 @pytest.mark.parametrize("location", ["one-third", "center", "rim"])
-def test_strike_points_lie_at_their_radius_and_hands_apart(location):
-    (p,) = place_drums([drum("g", 29, "G2")])
+def test_strike_points_lie_at_their_radius_and_hands_apart(location, size):
+    # each hand's spot sits at its location's own r/R, the hands HAND_SPREAD_M either
+    # side of the beating line (round the head, not nearer its hoop)
+    (p,) = place_drums([drum("g", size, "G2")])
     r = strike_point(p, location, "R")
     l = strike_point(p, location, "L")
     if location == "center":
         assert np.allclose(r, p.center) and np.allclose(l, p.center)
         return
     assert r[0] > l[0]  # right hand to the right
+    assert np.linalg.norm(r[:2] - l[:2]) == pytest.approx(2 * HAND_SPREAD_M, abs=1e-9)
     for pt in (r, l):
         rr, _ = polar_on_head(p, pt)
-        expect = math.hypot(LOCATION_R_OVER_R[location] * p.radius_m, 0.05) / p.radius_m
-        assert rr == pytest.approx(expect, abs=1e-9)
+        assert rr == pytest.approx(LOCATION_R_OVER_R[location], abs=1e-9)
         assert pt[2] == pytest.approx(p.center[2])
     # one-third / rim spots are on the performer's side of the head
     if location != "center":

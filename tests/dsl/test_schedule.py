@@ -248,11 +248,11 @@ def test_fast_hand_warning_once_per_run():
 
 def test_drum_travel_warning():
     four = "drum a 32in D2 drum b 29in F2 drum c 26in Bb2 drum d 23in D3\n"
-    t = tl(four + "tempo 100 R4@a R@d z2 |")  # 1.42 m in 0.6 s: 3.6 m/s at the peak
+    t = tl(four + "tempo 100 R4@a R@d z2 |")  # 1.43 m in 0.6 s: 3.6 m/s at the peak
     (w,) = t.warnings
-    assert "hand R must move 1.42 m from drum 'a' to drum 'd'" in w.message and "peak 3.6 m/s" in w.message
+    assert "hand R must move 1.43 m from drum 'a' to drum 'd'" in w.message and "peak 3.6 m/s" in w.message
     assert (w.line, w.col) == (2, 16)
-    with pytest.raises(PercscoreError, match="peak 14.6 m/s, over the 5.0 m/s limit"):
+    with pytest.raises(PercscoreError, match="peak 14.7 m/s, over the 5.0 m/s limit"):
         tl(four + "tempo 200 R16@a z16 R16@d z16 z2. |")
     near = tl("drum a 29in F2 drum b 26in C3\ntempo 60 R4@a L@b R@a L@b |")
     assert not near.warnings

@@ -114,9 +114,9 @@ def test_check_and_compile_agree_on_written_cases(name, capsys, tmp_path):
         # named: the hand, the stroke (position, bar and beat), the speed, the limit and its
         # source; the hint says what to change
         first = blocks[0].splitlines()
-        assert first[0].startswith(f"{tmp_path / name}.pscore:6:10: error: hand R must move 1.42 m ")
+        assert first[0].startswith(f"{tmp_path / name}.pscore:6:10: error: hand R must move 1.43 m ")
         assert "from drum 'C' to drum 'F' in 0.37 s for this stroke (bar 1, beat 2)" in first[0]
-        assert "peak 5.7 m/s, over the 5.0 m/s limit (the fastest downstrokes peak at 1.5-6.5 m/s)" in first[0]
+        assert "peak 5.8 m/s, over the 5.0 m/s limit (the fastest downstrokes peak at 1.5-6.5 m/s)" in first[0]
         hint = first[-1]
         assert hint.startswith("    hint: give this stroke to hand L") and "slow down to about quarter = " in hint
         assert "3 places apart" in hint
@@ -135,7 +135,7 @@ def test_check_refuses_what_compile_refuses_as_a_user_runs_them(tmp_path):
     assert c.returncode == 1 and k.returncode == 1
     errors = [b for sev, b in _blocks(c.stderr) if sev == "error"]
     assert errors == [b for _, b in _blocks(k.stderr)] and len(errors) == 3   # R's two carries over the set
-    assert "the hands cross 1.37 m" in errors[2]     # and R@C while L is on F: crossed over the set
+    assert "the hands cross 1.38 m" in errors[2]     # and R@C while L is on F: crossed over the set
     assert [sev for sev, _ in _blocks(c.stderr)] == ["error", "error", "error", "warning"]  # then L's F -> D
     assert not (tmp_path / "x.json").exists()
 

@@ -16,7 +16,9 @@ began to raise a shaft that runs over a neighbouring drum's hoop too, not only t
 the drum under the felt (docs/decisions/0170-clearance-between-drums.md): q_t moved up to
 0.0032 rad.  And when the Cartesian feedback gain became 2 zeta^2 - 1 = 0.62
 (docs/decisions/0180-stroke-model-and-control-constants.md): the ctrl commands moved, the
-kinematic layer did not.
+kinematic layer did not.  And when each hand's strike spot moved onto its location's
+radius (docs/decisions/0216-strike-spots-keep-their-radius.md): the targets moved up to
+5 mm, the initial pose up to 0.008 rad and q_t up to 0.052 rad.
 """
 
 from __future__ import annotations

@@ -77,3 +77,21 @@ def test_cross_sticking_between_neighbouring_drums_plays_in_both_directions(tmp_
     doc = json.loads(js.read_text())
     assert [i["drum"] for i in doc["impacts"]] == ["a", "b"] * 3 + ["d", "c"] * 3
     assert all(i["surface"] == "membrane" for i in doc["impacts"])
+
+
+def test_loud_rim_strokes_on_a_small_head_stay_off_its_hoop(tmp_path, capsys):
+    """ff vertical accents at the rim of a 23" head (29 mm from its edge at r/R 0.9), the
+    hands moving to and from the neighbouring drums: every felt lands on the membrane in
+    the rim zone and nothing touches a hoop (each hand's spot HAND_SPREAD_M to its side of
+    the beating line had put the right felt 5 mm nearer the hoop, and it grazed it)."""
+    score = tmp_path / "rim.pscore"
+    score.write_text('title "rim"\ngrip french\ntempo 79\nmeter 3/4\n'
+                     "drum d32 32in E2\ndrum d29 29in B2\ndrum d23 23in G3\nsetup low-right\n"
+                     "ff\nmode vertical-accent\nlocation rim\n"
+                     "^L8@d32 R@d23 L@d29 R@d23 >R16@d23 L@d29 R@d23 L@d29 |\ndrum d23 R4 R R |\n")
+    js = tmp_path / "i.json"
+    assert main(["simulate", str(score), "--impacts", str(js)]) == 0
+    assert "11/11 strokes struck, 0 stray, 0 missing" in capsys.readouterr().err
+    doc = json.loads(js.read_text())
+    assert [i["surface"] for i in doc["impacts"]] == ["membrane"] * 11
+    assert all(0.82 <= i["r_over_R"] <= 1.0 for i in doc["impacts"])

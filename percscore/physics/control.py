@@ -812,14 +812,18 @@ def mallet_contacts(scene: Scene, timeline: Timeline, traj: TipTrajectory) -> Ma
                 hi = min(hi, o.time_s - K.DEAD_OTHER_S)
         k0, k1 = np.searchsorted(traj.t, [lo + pre_s, hi + pre_s])
         dead[k0:k1, drum_ids.index(s.drum)] = True
-        # held from the impact to the let-go, then let go of over the way back (the
-        # fingers' turn eased out with a quintic smoothstep, no torque step)
+        # the fingers close over the felt's contact (impact to pressed, as the arm's press
+        # comes in), hold to the let-go, and let go over the way back (their turn eased out
+        # with a quintic smoothstep, no torque step).  Closed in one step at the impact's
+        # tick, the turn drove the head down before a felt landing within that tick touched:
+        # a dead stroke arrived faster than the same stroke free (on generated scores 1.26x
+        # at the 95th percentile, 1.12x now; 0218).
         f0, f1, f2 = np.searchsorted(traj.t, [a + pre_s, c + pre_s, d + pre_s])
         col = HANDS_ORDER.index(s.hand)
         u = np.clip((traj.t[f1:f2] - (c + pre_s)) / (d - c), 0.0, 1.0)
-        firm[f0:f1, col] = 1.0
-        firm[f1:f2, col] = np.maximum(firm[f1:f2, col], 1.0 - u ** 3 * (10 - 15 * u + 6 * u * u))
         ramp = np.clip((traj.t[f0:f1] - (a + pre_s)) / (b - a), 0.0, 1.0)
+        firm[f0:f1, col] = np.maximum(firm[f0:f1, col], ramp)
+        firm[f1:f2, col] = np.maximum(firm[f1:f2, col], 1.0 - u ** 3 * (10 - 15 * u + 6 * u * u))
         press[f0:f1, col] = np.maximum(press[f0:f1, col], ramp)
         press[f1:f2, col] = np.maximum(press[f1:f2, col], firm[f1:f2, col])
     states: dict[tuple[str, tuple[str, ...]], int] = {("general", ()): 0}

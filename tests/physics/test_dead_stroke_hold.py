@@ -100,12 +100,14 @@ def test_a_dead_stroke_stays_on_the_head_with_no_second_contact(tmp_path):
     assert doc["missing"] == [] and doc["unmatched"] == []
     assert check_holds(SMALL, doc, perf) == 3
     assert not any(i.get("muffle") for i in doc["impacts"])  # nothing is laid back: it never left
-    # the marking still sets the arrival: the same strokes not dead arrive as fast
+    # the marking still sets the arrival: the same strokes not dead arrive as fast (within
+    # 2.5 % measured; the fingers closed in one step at the impact's tick made the first
+    # f dead stroke 9.7 % faster than free)
     free, _, _ = render(tmp_path, SMALL.replace("dead ", ""))
     for m in compile_text(SMALL).muffles:
         v_dead = next(i["normal_velocity_mps"] for i in doc["impacts"] if i["stroke"] == m.stroke)
         v_free = next(i["normal_velocity_mps"] for i in free["impacts"] if i["stroke"] == m.stroke)
-        assert v_dead == pytest.approx(v_free, rel=0.1)
+        assert v_dead == pytest.approx(v_free, rel=0.05)
 
 
 @pytest.mark.parametrize("seed", [101, 102, 103, 104, 105, 106])

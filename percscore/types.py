@@ -433,7 +433,9 @@ class Impact:
     ``r_over_R``: distance of the contact from the drum axis over the head radius;
     ``theta_rad``: azimuth of the contact around the drum axis, from +x, counter-clockwise
     seen from above; ``normal_velocity_mps``: speed of the tip into the surface just
-    before contact (> 0); ``force_n``: (K,) normal force from onset at ``force_rate_hz``.
+    before contact (> 0); ``force_n``: (K,) normal force from onset at ``force_rate_hz``;
+    ``part``: the part of the mallet that carried most of the contact's force, "felt" or
+    "shaft" (a shaft laid on a hoop).
     """
 
     stroke: int | None
@@ -452,6 +454,7 @@ class Impact:
     force_n: np.ndarray = field(repr=False, compare=False, default_factory=lambda: np.zeros(0))
     force_rate_hz: float = 0.0
     muffle: bool = False   # a damping hand resting on the head (gestures/muffle.py), not a stroke
+    part: str = "felt"
 
     def to_json_dict(self) -> dict[str, Any]:
         """The impact as in DESIGN.md §4 ``percscore.impacts/1`` (no force series)."""
@@ -460,7 +463,7 @@ class Impact:
             "time_s": self.time_s, "score_time_s": self.score_time_s, "location": self.location,
             "r_over_R": self.r_over_R, "theta_rad": self.theta_rad,
             "normal_velocity_mps": self.normal_velocity_mps, "peak_force_n": self.peak_force_n,
-            "impulse_ns": self.impulse_ns, "contact_ms": self.contact_ms,
+            "impulse_ns": self.impulse_ns, "contact_ms": self.contact_ms, "part": self.part,
             **({"muffle": True} if self.muffle else {}),
         }
 

@@ -12,7 +12,8 @@ the document (``percscore.heldout/1``) gives
 * ``precision`` / ``recall``: impacts on the written drum's membrane against all impacts /
   against the scored strokes (``metrics.counts``, the same as ``percscore evaluate``);
 * ``off_membrane``: impacts on a hoop or a bowl, except hoop hits of a stroke written at
-  the rim (``surface`` and ``location`` of the impacts), and their breakdown;
+  the rim (``surface`` and ``location`` of the impacts), and their breakdown (the hoop's
+  contacts by a shaft, ``hoop_by_shaft``: the impacts' ``part``);
 * ``timing_abs_ms``: median and 99th percentile of |simulated onset - scored time| over
   the correct impacts;
 * ``tip_rms_mm``: per playing mode, the mean over that mode's strokes of the RMS tip error
@@ -73,6 +74,7 @@ def control_row(perf: Performance, plan) -> dict:
     hoop = sum(i.surface == "hoop" for i in perf.impacts)
     hoop_rim = sum(i.surface == "hoop" and i.stroke is not None and strokes[i.stroke].location == "rim"
                    for i in perf.impacts)
+    hoop_shaft = sum(i.surface == "hoop" and i.part == "shaft" for i in perf.impacts)
     bowl = sum(i.surface == "bowl" for i in perf.impacts)
     wrong_drum = sum(i.stroke is not None and i.surface == "membrane" and i.drum != strokes[i.stroke].drum
                      for i in perf.impacts)
@@ -83,7 +85,8 @@ def control_row(perf: Performance, plan) -> dict:
     return {
         "strokes": n_str, "impacts": n_imp, "correct": good, "missing": len(perf.missing),
         "stray": len(perf.strays()),
-        "hoop": hoop, "hoop_on_rim_strokes": hoop_rim, "bowl": bowl, "wrong_drum": wrong_drum,
+        "hoop": hoop, "hoop_by_shaft": hoop_shaft, "hoop_on_rim_strokes": hoop_rim, "bowl": bowl,
+        "wrong_drum": wrong_drum,
         "off_membrane": hoop - hoop_rim + bowl,
         "precision": good / n_imp if n_imp else None,
         "recall": good / n_str if n_str else None,

@@ -39,6 +39,7 @@ class _Episode:
     missing: int = 0
     depth: float = 0.0
     t_seen: float = 0.0    # s: the step that first recorded it (t0 is back-dated from there)
+    shaft_n: float = 0.0   # N: the part of the normal forces summed in wsum the shaft carried
 
     @property
     def wpos(self) -> np.ndarray:
@@ -55,6 +56,7 @@ class ContactRecorder:
         self.geom_drum = geom_drum
         self.mallet_hand = mallet_hand
         self.head_geoms = head_geoms
+        self._felts = set(head_geoms.values())   # a mallet geom not among them is a shaft
         self.active: dict[tuple[str, str, str], _Episode] = {}
         self.done: list[_Episode] = []
         self._f6 = np.zeros(6)
@@ -118,16 +120,18 @@ class ContactRecorder:
                     self.max_depth, self.max_depth_where = -dist, (drum, surface)
                     self.max_depth_hand = mallet_hand[mal_g]
                 px, py, pz = poss[i]
+                fs = 0.0 if mal_g in self._felts else fn
                 s = seen.get(key)
                 if s is None:
                     # (the contact index and sign, for the normal if it opens an episode)
-                    seen[key] = [fn, fn * px, fn * py, fn * pz, dist, i, sign]
+                    seen[key] = [fn, fn * px, fn * py, fn * pz, dist, i, sign, fs]
                 else:
                     s[0] += fn
                     s[1] += fn * px
                     s[2] += fn * py
                     s[3] += fn * pz
-        for key, (fn, wx, wy, wz, dist, i, sign) in seen.items():
+                    s[7] += fs
+        for key, (fn, wx, wy, wz, dist, i, sign, fs) in seen.items():
             ep = self.active.get(key)
             if ep is None:
                 hand = key[0]
@@ -149,6 +153,7 @@ class ContactRecorder:
             w[1] += wy
             w[2] += wz
             ep.wsum += fn
+            ep.shaft_n += fs
         if not self.active:
             return
         for key in list(self.active):
@@ -179,6 +184,7 @@ def episodes_to_impacts(episodes: list[_Episode], placements: dict[str, instrume
             score_time_s=None, location=None, r_over_R=float(r), theta_rad=float(th),
             normal_velocity_mps=float(ep.v_in), peak_force_n=float(f.max()), impulse_ns=float(f.sum() * dt),
             contact_ms=float(len(f) * dt * 1000.0), force_n=f, force_rate_hz=1.0 / dt,
+            part="shaft" if ep.shaft_n > 0.5 * ep.wsum else "felt",
         ))
     return out
 

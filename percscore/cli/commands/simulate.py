@@ -13,8 +13,9 @@ DESCRIPTION = """Compile a score, plan its gestures and play them with the physi
 percussionist (an upper body with two mallets at the timpani, MuJoCo).  The performance
 (body and mallet states at 250 Hz, every drawable solid, the impacts with their force
 series) goes to -o as NPZ; --impacts writes the percscore.impacts/1 JSON: every contact
-with its drum, surface (membrane, hoop, bowl), onset time, scored time, position on the
-head (r/R, angle), speed, peak force and duration, linked to the stroke it realises
+with its drum, surface (membrane, hoop, bowl), the mallet's part (felt, shaft), onset
+time, scored time, position on the head (r/R, angle), speed, peak force and duration,
+linked to the stroke it realises
 (null for a stray hit), plus the strokes that got no impact.  Outputs are written
 atomically; the same score gives the same bytes."""
 EPILOG = """examples:

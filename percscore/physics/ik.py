@@ -147,6 +147,14 @@ ELBOW_OFFSET = (0.30, 0.35, -0.89)
 # own tick (an impact) forgets faster (docs/decisions/0002-precomputed-kinematic-layer.md).
 TRACK_WARMUP = 384
 TRACK_BLOCK = 128
+# Where a block's warm-up has not forgotten its start — it settled on another posture of
+# the redundant arm, which no warm-up length rules out (held out, seed 9001: 2 of 40 scores,
+# 13 deg over 141 ticks and 122 deg over 326 ticks against the recursion, and the seated
+# player's left arm flung 1 m off its target) — the block is solved again from where the
+# block before ends, as the recursion would: a block is kept only where its warm-up's last
+# step lies within TRACK_AGREE_RAD of the block before at that tick (they agree to ~1e-8
+# rad where it forgot, as measured above).
+TRACK_AGREE_RAD = 1e-6
 # The per-problem constants (``_per_problem``: ~70 numbers per problem) are cached for the
 # problem counts the solvers meet again and again (the blocks side by side, the impacts of
 # the trunk plan), not for a one-off layout over every tick of a piece (the trunk's frame
@@ -191,6 +199,10 @@ class BatchIK:
     err_m: np.ndarray
     pinv: np.ndarray | None
     pinv_arms: np.ndarray | None = None
+    # a held-trunk track's blocks (KinematicLayer.track): each block's arm joints (B, 14)
+    # at the last step of its warm-up, and whether it was solved again from the block before
+    warm_end: np.ndarray | None = None
+    resolved: np.ndarray | None = None
 
 
 def full_pinv(arms: np.ndarray) -> np.ndarray:
@@ -972,21 +984,27 @@ class KinematicLayer:
         compact = trunk is not None
         P = np.empty((T, 2, 7, 3)) if compact else np.empty((T, 17, 6))
         todo = np.ones(nb, dtype=bool)
+        warm_end = np.zeros((nb, 14))
+        all_starts, all_keep = starts, keep_from
         if reuse is not None:
             old_x, old = reuse
             same = np.all(targets == old_x, axis=tuple(range(1, targets.ndim)))
             for b in range(nb):
                 lo, hi = starts[b], min(T, starts[b] + steps)
-                if same[lo:hi].all():
+                # (a block solved again from the block before is solved afresh: whether it
+                # must be again depends on the blocks before it)
+                if same[lo:hi].all() and not (compact and old.resolved[b]):
                     todo[b] = False
                     keep = slice(keep_from[b], hi)
                     Q[keep], E[keep] = old.q[keep], old.err_m[keep]
                     P[keep] = old.pinv_arms[keep] if compact else old.pinv[keep]
+                    if compact:
+                        warm_end[b] = old.warm_end[b]
         if todo.any():
             run = np.flatnonzero(todo)
             starts, keep_from, q = starts[run], keep_from[run], q[run]
             if compact:
-                self._track_arms(q, targets, trunk, starts, keep_from, steps, iterations, Q, E, P)
+                warm_end[run] = self._track_arms(q, targets, trunk, starts, keep_from, steps, iterations, Q, E, P)
             else:
                 for s in range(steps):
                     ks = starts + s
@@ -999,18 +1017,30 @@ class KinematicLayer:
                     E[ks[keep]] = r.err_m[keep]
                     P[ks[keep]] = r.pinv[keep]
         if compact:
-            return BatchIK(q=Q, err_m=E, pinv=None, pinv_arms=P)
+            resolved = np.zeros(nb, dtype=bool)
+            for b in range(1, nb):
+                kf = int(all_keep[b])
+                if np.abs(warm_end[b] - Q[kf - 1, 3:]).max() <= TRACK_AGREE_RAD:
+                    continue
+                # its warm-up settled elsewhere: the recursion continued from tick kf - 1
+                end = min(T, int(all_starts[b]) + steps)
+                self._track_arms(Q[kf - 1][None], targets, trunk, np.array([kf]), np.array([kf]),
+                                 end - kf, iterations, Q, E, P)
+                resolved[b] = True
+            return BatchIK(q=Q, err_m=E, pinv=None, pinv_arms=P, warm_end=warm_end, resolved=resolved)
         return BatchIK(q=Q, err_m=E, pinv=P)
 
     def _track_arms(self, q: np.ndarray, targets: np.ndarray, trunk: np.ndarray, starts: np.ndarray,
                     keep_from: np.ndarray, steps: int, iterations: int, Q: np.ndarray, E: np.ndarray,
-                    P: np.ndarray) -> None:
+                    P: np.ndarray) -> np.ndarray:
         """:meth:`track`'s blocks with the trunk on its plan, side by side: block b solves
         ticks starts[b] + s for s < steps, warm-started from the step before (q (B, 17) its
         start poses), and writes ticks >= keep_from[b] into Q (T, 17), E (T, 2) and the
         arm blocks of J# P (T, 2, 7, 3).  The trunk's frame and the targets depend on the
         tick alone, so they are laid out for every tick once; the arm state stays in the
-        solver's component-major layout from step to step."""
+        solver's component-major layout from step to step.  Returns each block's arm
+        joints (B, 14) (R then L) at the step before its first kept tick (its start pose
+        where it keeps from its start)."""
         T = len(targets)
         cols_t, psh_t = self._trunk(trunk)[:2]
         # per tick and arm (columns 2T): the shoulder frame's columns, its origin, the target
@@ -1024,16 +1054,23 @@ class KinematicLayer:
         n_buf = int(max(1, min(steps, TRACK_FLUSH_BYTES // (8 * 31 * M))))
         qa_h, P_h, e_h = np.empty((n_buf, 7, M)), np.empty((n_buf, 3, 7, M)), np.empty((n_buf, 3, M))
         s0 = 0
+        warm = keep_from - starts - 1          # the step before each block's first kept tick
+        warm_end = np.concatenate([q[:, 3:10], q[:, 10:17]], axis=1)
         for s in range(steps):
             ks = starts + s
             kk = np.minimum(ks, T - 1)
             g = per_tick[:, (2 * kk[:, None] + hand).ravel()]          # the 2B problems' columns
             qa, Pm, e = self._arm_steps(qa, [g[0:3], g[3:6], g[6:9]], g[9:12], g[12:15], iterations, True)
+            at = np.flatnonzero(warm == s)
+            if len(at):
+                warm_end[at, :7] = qa[:, 2 * at].T
+                warm_end[at, 7:] = qa[:, 2 * at + 1].T
             i = s - s0
             qa_h[i], P_h[i], e_h[i] = qa, Pm, e
             if i + 1 == n_buf or s + 1 == steps:
                 self._track_flush(s0, s + 1, starts, keep_from, trunk, qa_h, P_h, e_h, Q, E, P)
                 s0 = s + 1
+        return warm_end
 
     @staticmethod
     def _track_flush(s0: int, s1: int, starts: np.ndarray, keep_from: np.ndarray, trunk: np.ndarray,

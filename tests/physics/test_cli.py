@@ -95,3 +95,15 @@ def test_loud_rim_strokes_on_a_small_head_stay_off_its_hoop(tmp_path, capsys):
     doc = json.loads(js.read_text())
     assert [i["surface"] for i in doc["impacts"]] == ["membrane"] * 11
     assert all(0.82 <= i["r_over_R"] <= 1.0 for i in doc["impacts"])
+
+
+def test_a_seated_left_hand_back_from_a_rest_strikes_its_strokes_on_their_drums(tmp_path, capsys):
+    """The seated French player's left hand after a half note and two beats of rest: its
+    tracked arm had settled on another posture for a second, was flung a metre off its
+    target, missed a stroke and struck another on the neighbouring drum."""
+    js = tmp_path / "i.json"
+    score = Path(__file__).parent / "data" / "seated-left-back-from-rest.pscore"
+    assert main(["simulate", str(score), "--impacts", str(js)]) == 0
+    assert "7/7 strokes struck, 0 stray, 0 missing" in capsys.readouterr().err
+    doc = json.loads(js.read_text())
+    assert [i["drum"] for i in doc["impacts"]] == ["d26", "d29", "d23", "d23", "d23", "d23", "d23"]

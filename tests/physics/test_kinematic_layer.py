@@ -79,6 +79,29 @@ def test_blocked_tracking_is_the_tick_after_tick_recursion():
     assert np.abs(np.diff(ctl.q_t, axis=0)).max() < 0.15
 
 
+
+def test_a_block_that_settled_elsewhere_is_solved_again_from_the_block_before():
+    """Where a block's warm-up settles on another posture of the redundant arm (the seated
+    left arm back from a rest: 2.1 rad from the recursion, and the simulated arm flung
+    a metre off its target), that block is solved on from the block before: the tracked
+    layer is the tick-after-tick recursion again."""
+    tl = pipeline.compile_file(DATA / "seated-left-back-from-rest.pscore")
+    _, traj = pipeline.plan(tl)
+    scene = build_scene(tl)
+    run, _ = with_preroll(traj)
+    tg = prepare_targets(scene, tl, run, "hybrid", SimSettings())
+    ctl = make_controller("hybrid", scene, tg)
+    ctl.initial_posture()
+    T = len(tg.x)
+    assert T > 512 + 3 * 128   # several blocks
+    q = ctl.q0.copy()
+    seq_q = np.zeros((T, 17))
+    for k in range(T):
+        q = seq_q[k] = ctl.layer.solve(q, tg.x[k], trunk=ctl.trunk_ref[k]).q
+    assert np.abs(ctl.track.q - seq_q).max() < 1e-6
+    assert ctl.track.resolved.any()   # (the case it is about)
+
+
 def test_spliced_passes_keep_every_contact_once():
     """patterns-tuplets, ID: the correction passes re-simulate windows that may restart on
     ticks where a contact begins (its onset back-dated into the tick before); each contact

@@ -28,6 +28,39 @@ def simulate_generated(tmp_path: Path, seed: int, index: int) -> tuple[int, dict
     return rc, json.loads(js.read_text()) if js.exists() else {}
 
 
+def kinematic_layer(name: str, settings=None):
+    """(timeline, trajectory, targets, hybrid controller with its kinematic layer computed)
+    of the score ``name`` under tests/physics/data/."""
+    from percscore.physics.control import make_controller, prepare_targets
+    from percscore.physics.model import build_scene
+    from percscore.physics.preroll import with_preroll
+    from percscore.physics.simulation import SimSettings
+
+    tl = pipeline.compile_file(DATA / name)
+    _, traj = pipeline.plan(tl)
+    scene = build_scene(tl)
+    run, _ = with_preroll(traj)
+    tg = prepare_targets(scene, tl, run, "hybrid", settings or SimSettings())
+    ctl = make_controller("hybrid", scene, tg)
+    ctl.initial_posture()
+    return tl, traj, tg, ctl
+
+
+def felts_on_the_head(scene, layer):
+    """The pose (17,) that puts both felts' lowest points 2 mm into the first drum's head,
+    either side of its centre towards the player (``layer``: the scene's KinematicLayer)."""
+    import numpy as np
+
+    p = scene.placements[0]
+    c = np.array(p.center)
+    toward = -c[:2] / np.hypot(*c[:2])
+    side = np.array([-toward[1], toward[0]])
+    targets = np.array([[*(c[:2] + 0.35 * p.radius_m * (toward + s * side)), c[2] - 0.002] for s in (-1.0, 1.0)])
+    pose = layer.settle(layer.seed(), targets)
+    assert pose.err_m.max() < 1e-4
+    return pose.q
+
+
 def _run(name: str, control: str = "hybrid"):
     tl = pipeline.compile_file(DATA / name)
     plan, traj = pipeline.plan(tl)

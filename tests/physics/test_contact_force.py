@@ -13,24 +13,18 @@ from percscore.physics.ik import KinematicLayer
 from percscore.physics.impacts import ContactRecorder
 from percscore.physics.model import build_scene
 
+from .conftest import felts_on_the_head
+
 
 def test_recorded_forces_are_mj_contact_force():
     tl = pipeline.compile_file("examples/validation-staccato.pscore")
     scene = build_scene(tl)
     m = scene.model
     layer = KinematicLayer(scene)
-    # both felts' lowest points 2 mm into the first drum's head, either side of its
-    # centre towards the player, held there by the servos (ctrl = the posture's angles)
-    p = scene.placements[0]
-    c = np.array(p.center)
-    toward = -c[:2] / np.hypot(*c[:2])
-    side = np.array([-toward[1], toward[0]])
-    targets = np.array([[*(c[:2] + 0.35 * p.radius_m * (toward + s * side)), c[2] - 0.002] for s in (-1.0, 1.0)])
-    pose = layer.settle(layer.seed(), targets)
-    assert pose.err_m.max() < 1e-4
+    q = felts_on_the_head(scene, layer)   # both felts 2 mm into the first drum's head
     d = mujoco.MjData(m)
-    d.qpos[layer.qadr] = pose.q
-    d.ctrl[np.concatenate([scene.trunk_act, scene.hands["R"].act, scene.hands["L"].act])] = pose.q
+    d.qpos[layer.qadr] = q
+    d.ctrl[np.concatenate([scene.trunk_act, scene.hands["R"].act, scene.hands["L"].act])] = q
     m.opt.timestep = SimSettings().fine_timestep_s   # the simulation's contact step
     mujoco.mj_forward(m, d)
     mallet_hand = {g: h for h, hi in scene.hands.items() for g in hi.mallet_geoms}

@@ -8,13 +8,10 @@ import pytest
 
 from percscore import pipeline
 from percscore.physics import model_constants as C
-from percscore.physics.control import make_controller, prepare_targets
 from percscore.physics.ik import KinematicLayer
 from percscore.physics.model import build_scene
-from percscore.physics.preroll import with_preroll
-from percscore.physics.simulation import SimSettings
 
-from .conftest import DATA
+from .conftest import DATA, kinematic_layer
 
 
 @pytest.mark.parametrize("score", ["short.pscore", "short-german.pscore"])
@@ -51,13 +48,7 @@ def test_forward_kinematics_and_jacobian_match_mujoco(score):
 def test_blocked_tracking_is_the_tick_after_tick_recursion():
     """track() (blocks side by side) gives the same q_t and J#_t as solving every tick
     warm-started from the one before, reaches the targets and never flips branch."""
-    tl = pipeline.compile_file(DATA / "short.pscore")
-    _, traj = pipeline.plan(tl)
-    scene = build_scene(tl)
-    run, _ = with_preroll(traj)
-    tg = prepare_targets(scene, tl, run, "hybrid", SimSettings())
-    ctl = make_controller("hybrid", scene, tg)
-    ctl.initial_posture()
+    _, _, tg, ctl = kinematic_layer("short.pscore")
     T = len(tg.x)
     assert T > 2 * 512   # several blocks
     layer, ref = ctl.layer, ctl.trunk_ref
@@ -85,13 +76,7 @@ def test_a_block_that_settled_elsewhere_is_solved_again_from_the_block_before():
     left arm back from a rest: 2.1 rad from the recursion, and the simulated arm flung
     a metre off its target), that block is solved on from the block before: the tracked
     layer is the tick-after-tick recursion again."""
-    tl = pipeline.compile_file(DATA / "seated-left-back-from-rest.pscore")
-    _, traj = pipeline.plan(tl)
-    scene = build_scene(tl)
-    run, _ = with_preroll(traj)
-    tg = prepare_targets(scene, tl, run, "hybrid", SimSettings())
-    ctl = make_controller("hybrid", scene, tg)
-    ctl.initial_posture()
+    _, _, tg, ctl = kinematic_layer("seated-left-back-from-rest.pscore")
     T = len(tg.x)
     assert T > 512 + 3 * 128   # several blocks
     q = ctl.q0.copy()

@@ -16,21 +16,17 @@ from percscore.physics.ik import KinematicLayer
 from percscore.physics.impacts import ContactRecorder, episodes_to_impacts
 from percscore.physics.model import build_scene, build_spec
 
+from .conftest import felts_on_the_head
+
 
 def test_a_hoop_under_the_shaft_is_the_shafts_contact_and_the_head_the_felts():
     tl = pipeline.compile_file("examples/validation-staccato.pscore")
     scene = build_scene(tl)
     layer = KinematicLayer(scene)
-    # both felts 2 mm into the first drum's head at one-third, either side of the
-    # beating line
+    q = felts_on_the_head(scene, layer)   # both felts 2 mm into the first drum's head
     p = scene.placements[0]
-    c = np.array(p.center)
-    toward = -c[:2] / np.hypot(*c[:2])
-    side = np.array([-toward[1], toward[0]])
-    targets = np.array([[*(c[:2] + 0.35 * p.radius_m * (toward + s * side)), c[2] - 0.002] for s in (-1.0, 1.0)])
-    pose = layer.settle(layer.seed(), targets)
     d = mujoco.MjData(scene.model)
-    d.qpos[layer.qadr] = pose.q
+    d.qpos[layer.qadr] = q
     mujoco.mj_kinematics(scene.model, d)
     shaft = scene.hands["R"].mallet_geoms[0]
     # the same scene with one capsule of that drum's hoop moved under the right shaft (a
@@ -50,8 +46,8 @@ def test_a_hoop_under_the_shaft_is_the_shafts_contact_and_the_head_the_felts():
     assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, name) == mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_GEOM, name)
     m.opt.timestep = SimSettings().fine_timestep_s
     d = mujoco.MjData(m)
-    d.qpos[layer.qadr] = pose.q
-    d.ctrl[np.concatenate([scene.trunk_act, scene.hands["R"].act, scene.hands["L"].act])] = pose.q
+    d.qpos[layer.qadr] = q
+    d.ctrl[np.concatenate([scene.trunk_act, scene.hands["R"].act, scene.hands["L"].act])] = q
     mujoco.mj_forward(m, d)
     mallet_hand = {g: h for h, hi in scene.hands.items() for g in hi.mallet_geoms}
     recorder = ContactRecorder(m, scene.geom_drum, mallet_hand, {h: hi.head_geom for h, hi in scene.hands.items()})

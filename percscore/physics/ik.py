@@ -1054,15 +1054,20 @@ class KinematicLayer:
         n_buf = int(max(1, min(steps, TRACK_FLUSH_BYTES // (8 * 31 * M))))
         qa_h, P_h, e_h = np.empty((n_buf, 7, M)), np.empty((n_buf, 3, 7, M)), np.empty((n_buf, 3, M))
         s0 = 0
-        warm = keep_from - starts - 1          # the step before each block's first kept tick
+        # the step before each block's first kept tick -> the blocks whose warm-up ends there
+        capture: dict[int, list[int]] = {}
+        for b, w in enumerate((keep_from - starts - 1).tolist()):
+            if w >= 0:
+                capture.setdefault(w, []).append(b)
         warm_end = np.concatenate([q[:, 3:10], q[:, 10:17]], axis=1)
         for s in range(steps):
             ks = starts + s
             kk = np.minimum(ks, T - 1)
             g = per_tick[:, (2 * kk[:, None] + hand).ravel()]          # the 2B problems' columns
             qa, Pm, e = self._arm_steps(qa, [g[0:3], g[3:6], g[6:9]], g[9:12], g[12:15], iterations, True)
-            at = np.flatnonzero(warm == s)
-            if len(at):
+            at = capture.get(s)
+            if at is not None:
+                at = np.array(at)
                 warm_end[at, :7] = qa[:, 2 * at].T
                 warm_end[at, 7:] = qa[:, 2 * at + 1].T
             i = s - s0

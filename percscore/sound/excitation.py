@@ -1,8 +1,10 @@
 """Mallet force pulses: the contact as an audio-rate excitation.
 
 A stroke on the head with an arrival speed gets the felt model's pulse (``felt``; see
-``uses_felt``).  Hoop and bowl hits, and impacts without a speed, use the simulated
-contact's force series, as follows.
+``uses_felt``), and so does the felt landing on a hoop or on the kettle's lip (the felt is
+the soft body there too: ``Impact.part``).  The shaft's hits on the hoop or the bowl (wood
+on metal) and impacts without a speed use the simulated contact's force series, as
+follows.
 
 The physics samples each contact's normal force at its own rate.  At 10 kHz (the
 simulator's contact rate) a 5 ms contact has ~50 samples: that series *is* the
@@ -201,15 +203,17 @@ def pulse_samples(impact: Impact, sample_rate: float) -> tuple[int, np.ndarray]:
 
 
 def uses_felt(impact: Impact) -> bool:
-    """Whether the impact's force comes from the felt model (``felt``): a stroke on the
-    head with a usable arrival speed.  Hoop and bowl hits (wood or metal on metal, 1–2 ms)
-    and impacts without a speed keep the simulated force series."""
+    """Whether the impact's force comes from the felt model (``felt``): a contact with a
+    usable arrival speed that is a stroke on the head or the felt's on a hoop or the
+    bowl (``Impact.part``: the felt, not the metal, sets how long a felt's contact lasts).
+    The shaft's hits on the hoop or the bowl (wood on metal: the simulator's 1–2 ms
+    contact) and impacts without a speed keep the simulated force series."""
     v = impact.normal_velocity_mps
-    return impact.surface == "membrane" and math.isfinite(v) and v > 0
+    return (impact.surface == "membrane" or impact.part == "felt") and math.isfinite(v) and v > 0
 
 
 def felt_contact(impact: Impact, mallet: felt.Mallet = felt.DEFAULT_MALLET) -> felt.Contact | None:
-    """The felt contact of a membrane stroke (``uses_felt``), else None."""
+    """The felt contact of an impact the felt model drives (``uses_felt``), else None."""
     return felt.contact(impact.normal_velocity_mps, mallet) if uses_felt(impact) else None
 
 

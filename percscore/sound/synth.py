@@ -274,9 +274,12 @@ def _add_dense(out: np.ndarray, bus_low: np.ndarray | None, impacts: list[Impact
     ref = _principal_at_balance_point()
     for imp in impacts:
         c = excitation.felt_contact(imp, mallet)
-        if c is not None:
+        if c is not None and imp.surface == "membrane":
             share = 1.0 - 0.5 * modes.hoop_contact(imp.surface, imp.r_over_R)  # the felt's share on the head
             amp, tau = ref * share * math.sqrt(c.energy), c.tau_s
+        elif c is not None and imp.surface == "hoop":
+            # the felt on the steel hoop: its own (felt-law) contact drives the broadband noise
+            amp, tau = ref * math.sqrt(c.energy), c.tau_s
         elif imp.surface == "hoop" and imp.force_rate_hz > 0 and len(imp.force_n):
             # a hard hit on the steel hoop: its own short contact drives the broadband noise
             f = np.maximum(np.asarray(imp.force_n, dtype=np.float64), 0.0)

@@ -10,7 +10,7 @@ import pytest
 
 from . import helpers
 from .conftest import RATE
-from percscore.sound import synthesize
+from percscore.sound import excitation, felt, synthesize
 from percscore.sound.synth import CEILING_DBFS
 
 DYNAMIC_SPEEDS = {"pp": 1.5, "p": 2.3, "mp": 3.1, "mf": 4.0, "f": 5.0, "ff": 6.2}  # m/s, DESIGN.md §3 range
@@ -171,11 +171,25 @@ def test_deterministic_samples(phrase):
     assert np.array_equal(full, again)
 
 
+def _shaft_on_the_hoop(stroke):
+    """``stroke`` moved onto the hoop and struck by the shaft: a 1.5 ms contact at the
+    same speed, its force sampled at the simulator's 10 kHz contact rate (the simulated
+    shaft-on-hoop contacts of generated scores last 1.5-1.7 ms at 5-6 m/s)."""
+    v = stroke.normal_velocity_mps
+    k = felt.stiffness_for(0.0015, mass_kg=excitation.MALLET_EFFECTIVE_MASS_KG, speed_mps=v,
+                           exponent=excitation.HERTZ_EXPONENT)
+    f = excitation.hertz_pulse(v, rate_hz=10000.0, stiffness=k)
+    return dataclasses.replace(stroke, surface="hoop", r_over_R=1.04, part="shaft", force_n=f,
+                               force_rate_hz=10000.0, contact_ms=1.5, peak_force_n=float(f.max()),
+                               impulse_ns=float(f.sum() / 10000.0))
+
+
 def test_counterhoop_hit_is_metallic_and_bright(drum_set):
-    """A stroke on the hoop (a metal-hard 1.5 ms contact): the counterhoop's ring, above
-    1 kHz, a few dB under a one-third stroke of the same impulse."""
+    """A shaft on the hoop (a metal-hard contact, its simulated force series): the
+    counterhoop's ring, above 1 kHz, a few dB under a one-third stroke of the same impulse."""
     third = helpers.stroke(drum_set, "d26", 0.05, speed=3.0)
-    hoop = dataclasses.replace(third, surface="hoop", r_over_R=1.04, contact_ms=1.5, force_rate_hz=2000.0)
+    hoop = dataclasses.replace(third, surface="hoop", r_over_R=1.04, contact_ms=1.5, force_rate_hz=2000.0,
+                               part="shaft")
     x = {k: synthesize(helpers.performance(drum_set, [i]), sample_rate=RATE).samples.sum(axis=1)
          for k, i in (("third", third), ("hoop", hoop))}
     c = {k: helpers.centroid(v[int(0.05 * RATE): int(0.35 * RATE)], RATE) for k, v in x.items()}
@@ -189,6 +203,25 @@ def test_counterhoop_hit_is_metallic_and_bright(drum_set):
     assert high["hoop"] > 2 * high["third"]
     level = {k: 20 * math.log10(np.abs(v).max()) for k, v in x.items()}
     assert -12 < level["hoop"] - level["third"] < 0
+
+
+def test_a_felt_on_the_hoop_knocks_where_the_shaft_rings(drum_set):
+    """The same 3 m/s contact on the hoop, by the shaft and by the felt (``Impact.part``):
+    the shaft's is the simulated 1.5 ms series, the felt's the felt law's 4 ms contact
+    (the felt, not the steel, is the soft body), whose spectrum falls off below the
+    counterhoop's modes (0.7 kHz up on this drum): at least 10 dB less above 500 Hz and
+    a lower peak than the shaft's."""
+    third = helpers.stroke(drum_set, "d26", 0.05, speed=3.0)
+    shaft = _shaft_on_the_hoop(third)
+    felt = dataclasses.replace(shaft, part="felt")
+    x = {k: synthesize(helpers.performance(drum_set, [i]), sample_rate=RATE).samples.sum(axis=1)
+         for k, i in (("shaft", shaft), ("felt", felt))}
+    high = {}
+    for k, v in x.items():
+        freqs, mag = helpers.spectrum(v[int(0.05 * RATE): int(0.55 * RATE)], RATE, pad=1)
+        high[k] = float((mag[freqs > 500] ** 2).sum())
+    assert 10 * math.log10(high["felt"] / high["shaft"]) < -10.0
+    assert np.abs(x["felt"]).max() < np.abs(x["shaft"]).max()
 
 
 def test_contact_back_dated_before_zero(drum_set):

@@ -3,7 +3,8 @@
     python tools/error_budget.py SCORE.pscore [...] [--control hybrid|id] [--json FILE]
 
 Per score and playing mode: the mean of the strokes' tip RMS over their gesture units
-(``percscore.evaluation.metrics.stroke_rms_mm``, the held-out target's figure), and for
+(``percscore.evaluation.metrics.stroke_rms_mm``, the held-out target's figure, from
+``metrics.stroke_tip_errors``), and for
 each window of time relative to the stroke's impact the RMS of the tip error there and
 its share of the mode's squared error.  Read from what the simulation returns (the
 simulated tip and its target at every frame), so it needs no access to the controller.
@@ -17,6 +18,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+from percscore.evaluation import metrics
 
 # Window edges (s, relative to each stroke's impact): the approach, the contact and the
 # first of the rebound, the rest of the rebound, the recovery.
@@ -37,18 +40,10 @@ WINDOWS = tuple(_label(a, b) for a, b in zip(EDGES_S[:-1], EDGES_S[1:]))
 def budget(perf, plan) -> dict[str, dict]:
     """mode -> {"strokes", "tip_rms_mm" (the mean of the strokes' RMS), "windows":
     {window: {"rms_mm", "share"}}}: ``perf`` a Performance, ``plan`` its GesturePlan."""
-    modes = {s.index: s.mode for s in perf.timeline.strokes}
     per: dict[str, dict] = {}
-    for u in plan.units:
-        if u.hand not in perf.hands:
-            continue
-        h = perf.hands.index(u.hand)
-        sel = (perf.t >= u.t_start) & (perf.t <= u.t_end)
-        if not sel.any():
-            continue
-        e2 = np.sum((perf.tip[h, sel] - perf.tip_target[h, sel]) ** 2, axis=1) * 1e6   # mm^2
-        dt = perf.t[sel] - u.t_impact
-        row = per.setdefault(modes[u.stroke], {"rms": [], "sq": np.zeros(len(WINDOWS)), "n": np.zeros(len(WINDOWS))})
+    for _, mode, dt, e in metrics.stroke_tip_errors(perf, plan):
+        e2 = (e * 1000.0) ** 2   # mm^2
+        row = per.setdefault(mode, {"rms": [], "sq": np.zeros(len(WINDOWS)), "n": np.zeros(len(WINDOWS))})
         row["rms"].append(float(np.sqrt(np.mean(e2))))
         for i, (a, b) in enumerate(zip(EDGES_S[:-1], EDGES_S[1:])):
             m = (dt >= a) & (dt < b)

@@ -22,10 +22,11 @@ class ScoreRun:
     perf: dict[str, Performance]   # control -> performance
 
 
-def stroke_rms_mm(perf: Performance, plan: GesturePlan) -> list[tuple[int, str, float]]:
-    """(stroke, mode, RMS tip error in mm over its gesture unit) per stroke (FIG 5.5)."""
+def stroke_tip_errors(perf: Performance, plan: GesturePlan):
+    """Per stroke with frames in its gesture unit: (stroke, mode, time of each frame from
+    the stroke's impact (s), the tip's distance from its target there (m)), in the
+    plan's unit order."""
     modes = {s.index: s.mode for s in perf.timeline.strokes}
-    out = []
     for u in plan.units:
         if u.hand not in perf.hands:
             continue
@@ -34,8 +35,13 @@ def stroke_rms_mm(perf: Performance, plan: GesturePlan) -> list[tuple[int, str, 
         if not sel.any():
             continue
         e = np.linalg.norm(perf.tip[h, sel] - perf.tip_target[h, sel], axis=1)
-        out.append((u.stroke, modes[u.stroke], float(np.sqrt(np.mean(e**2)) * 1000.0)))
-    return out
+        yield u.stroke, modes[u.stroke], perf.t[sel] - u.t_impact, e
+
+
+def stroke_rms_mm(perf: Performance, plan: GesturePlan) -> list[tuple[int, str, float]]:
+    """(stroke, mode, RMS tip error in mm over its gesture unit) per stroke (FIG 5.5)."""
+    return [(k, mode, float(np.sqrt(np.mean(e**2)) * 1000.0))
+            for k, mode, _, e in stroke_tip_errors(perf, plan)]
 
 
 def correct_impacts(perf: Performance) -> dict[int, object]:

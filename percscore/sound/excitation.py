@@ -190,7 +190,7 @@ def pulse_samples(impact: Impact, sample_rate: float) -> tuple[int, np.ndarray]:
     """The impact's force pulse at ``sample_rate``: (first sample index, values in N).
 
     A membrane stroke with an arrival speed: the felt model's pulse (``uses_felt``).
-    Otherwise (hoop, bowl, no speed) the simulated series:
+    Otherwise (the shaft's hoop and bowl hits, no speed) the simulated series:
     A finely sampled series (``series_is_resolved``) is interpolated with a monotone
     cubic (PCHIP: C1, never overshoots, so never negative) from a zero at the onset
     through each sample (taken at the middle of its interval) to a zero half a sample

@@ -2,8 +2,8 @@
 
 Per drum: the modes of ``modes.drum_modes`` (tuned from the drum's pitch), excited by
 every impact on that drum — its force pulse (``excitation``: the felt model of ``felt``
-for head strokes, driven by the arrival speed; the simulated series for hoop and bowl
-hits) projected on each mode by the mode's shape at the contact point
+for head strokes and the felt's hoop and bowl contacts, driven by the arrival speed; the
+simulated series for the shaft's hits) projected on each mode by the mode's shape at the contact point
 (``modes.excitation_gains``) — and rendered as one modal filter bank (``bank``), plus the
 dense upper modes' broadband layer (``dense``).  Each drum is panned by its place in the
 set (constant-power law, mirrored for the audience), the drums are summed, a room is
@@ -281,7 +281,7 @@ def _add_dense(out: np.ndarray, bus_low: np.ndarray | None, impacts: list[Impact
             # the felt on the steel hoop: its own (felt-law) contact drives the broadband noise
             amp, tau = ref * math.sqrt(c.energy), c.tau_s
         elif imp.surface == "hoop" and imp.force_rate_hz > 0 and len(imp.force_n):
-            # a hard hit on the steel hoop: its own short contact drives the broadband noise
+            # the shaft's hard hit on the steel hoop: its own short contact drives the broadband noise
             f = np.maximum(np.asarray(imp.force_n, dtype=np.float64), 0.0)
             amp = ref * math.sqrt(float((f * f).sum()) / imp.force_rate_hz)
             tau = max(imp.contact_ms / 1000.0, 1e-4) if imp.contact_ms > 0 else np.count_nonzero(f) / imp.force_rate_hz

@@ -3,10 +3,9 @@
     python tools/error_budget.py SCORE.pscore [...] [--control hybrid|id] [--json FILE]
 
 Per score and playing mode: the mean of the strokes' tip RMS over their gesture units
-(``percscore.evaluation.metrics.stroke_rms_mm``, the held-out target's figure, from
-``metrics.stroke_tip_errors``), and for
-each window of time relative to the stroke's impact the RMS of the tip error there and
-its share of the mode's squared error.  Read from what the simulation returns (the
+(``percscore.evaluation.metrics.stroke_rms_mm``, the held-out target's figure; both read
+``metrics.stroke_tip_errors``), and for each window of time relative to the stroke's
+impact the RMS of the tip error there and its share of the mode's squared error.  Read from what the simulation returns (the
 simulated tip and its target at every frame), so it needs no access to the controller.
 """
 
@@ -88,7 +87,9 @@ def main(argv: list[str] | None = None) -> int:
                      for c in row["windows"].values()]
             print(f"  {mode:16s} {row['strokes']:3d} {row['tip_rms_mm']:6.2f} mm  " + "  ".join(f"{c:>16s}" for c in cells))
     if args.json:
-        args.json.write_text(json.dumps(doc, indent=1) + "\n")
+        from percscore.io import atomic_write_text
+
+        atomic_write_text(args.json, json.dumps(doc, indent=1) + "\n")
     return 0
 
 

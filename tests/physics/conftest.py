@@ -4,10 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from percscore import pipeline
 from percscore.physics import simulate
+from percscore.physics.control import make_controller, prepare_targets
+from percscore.physics.model import build_scene
+from percscore.physics.preroll import with_preroll
+from percscore.physics.simulation import SimSettings
 
 DATA = Path(__file__).parent / "data"
 
@@ -31,11 +36,6 @@ def simulate_generated(tmp_path: Path, seed: int, index: int) -> tuple[int, dict
 def kinematic_layer(name: str, settings=None):
     """(timeline, trajectory, targets, hybrid controller with its kinematic layer computed)
     of the score ``name`` under tests/physics/data/."""
-    from percscore.physics.control import make_controller, prepare_targets
-    from percscore.physics.model import build_scene
-    from percscore.physics.preroll import with_preroll
-    from percscore.physics.simulation import SimSettings
-
     tl = pipeline.compile_file(DATA / name)
     _, traj = pipeline.plan(tl)
     scene = build_scene(tl)
@@ -49,8 +49,6 @@ def kinematic_layer(name: str, settings=None):
 def felts_on_the_head(scene, layer):
     """The pose (17,) that puts both felts' lowest points 2 mm into the first drum's head,
     either side of its centre towards the player (``layer``: the scene's KinematicLayer)."""
-    import numpy as np
-
     p = scene.placements[0]
     c = np.array(p.center)
     toward = -c[:2] / np.hypot(*c[:2])

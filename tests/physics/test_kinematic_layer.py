@@ -70,7 +70,6 @@ def test_blocked_tracking_is_the_tick_after_tick_recursion():
     assert np.abs(np.diff(ctl.q_t, axis=0)).max() < 0.15
 
 
-
 def test_a_block_that_settled_elsewhere_is_solved_again_from_the_block_before():
     """Where a block's warm-up settles on another posture of the redundant arm (the seated
     left arm back from a rest: 2.1 rad from the recursion, and the simulated arm flung

@@ -5,6 +5,7 @@ laid on a hoop), by the part that carried most of its normal force; the impacts 
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -18,9 +19,11 @@ from percscore.physics.model import build_scene, build_spec
 
 from .conftest import felts_on_the_head
 
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
 
 def test_a_hoop_under_the_shaft_is_the_shafts_contact_and_the_head_the_felts():
-    tl = pipeline.compile_file("examples/validation-staccato.pscore")
+    tl = pipeline.compile_file(EXAMPLES / "validation-staccato.pscore")
     scene = build_scene(tl)
     layer = KinematicLayer(scene)
     q = felts_on_the_head(scene, layer)   # both felts 2 mm into the first drum's head

@@ -381,14 +381,10 @@ class StrokePhases:
     # impact, back over feedback_ramp_s
     feedback_off_s: tuple[float, float]
     feedback_ramp_s: float
-    # the impact's reversal handed to the forearm and wrist: a Gaussian of this width (s)
-    reversal_s: float
     # the fingers loosen from grip_relax_s[0] before to grip_relax_s[1] after the impact
     grip_relax_s: tuple[float, float]
     # no inertial feed-forward from ff_off_s[0] before to ff_off_s[1] after (None: none off)
     ff_off_s: tuple[float, float] | None
-    # the thesis's velocity reference J#_t X'_t: (before, ramp in, after) the impact (None: not used)
-    thesis_rate_s: tuple[float, float, float] | None
 
     def __post_init__(self) -> None:
         if self.hand not in HANDS:

@@ -59,7 +59,8 @@ import mujoco
 import numpy as np
 
 from percscore.physics import control_constants as K, model_constants as C
-from percscore.physics.ik import KinematicLayer, full_pinv, reversal_weight
+from percscore.physics import ik
+from percscore.physics.ik import KinematicLayer, full_pinv
 from percscore.physics.model import Scene
 from percscore.physics.strokes import stroke_model
 from percscore.types import StrokeModel, Timeline, TipTrajectory
@@ -78,10 +79,8 @@ class Targets:
     dt: float
     feedback: np.ndarray   # (T, 2) weight of the Cartesian feedback, 0 around impacts (above 1 in a dead stroke's hold)
     relax: np.ndarray      # (T, 2) bool: the fingers loosen the grip (around impacts)
-    reversal: np.ndarray   # (T,) weight of the impacts' reversal windows (ik.reversal_weight)
     ff: np.ndarray | None = None  # (T, 2) weight of the inertial feed-forward (0 around impacts); None = 1
     impact_ticks: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))   # (N,) ticks of the scheduled impacts, sorted
-    thesis_rate: np.ndarray | None = None   # (T, 2) weight of J#_t Ẋ_t in an arm's velocity reference (Controller._qd); None = 0
     contact: "MalletContacts | None" = None   # the felt's contact per tick (mallet kinds, dead strokes); None: as built
     strokes: StrokeModel | None = None   # the stroke model the windows above were made from
 
@@ -189,7 +188,6 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
     dip_override = settings.impact_dip_m
     # ctrl is held for a whole tick: aim at the middle of it.
     out = []
-    thesis = np.zeros((T, 2))
     for warp in (True, False):
         x = np.zeros((T, 2, 3))
         v = np.zeros((T, 2, 3))
@@ -211,25 +209,6 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                 # short of the head; German first passes 68 -> 212 strokes missing)
                 a, da = _rebound_advance(traj.t + lrn, hand)
                 tq, rate = traj.t + adv + dt / 2 + a + lrn, (1.0 + da) * (1.0 + dl)
-                # The thesis's velocity reference (see VELOCITY_REFERENCE, Controller._qd):
-                # a waiting stroke's whole gesture, from its hand's previous impact
-                # THESIS_RATE_AFTER_S on (ramping in over THESIS_RATE_RAMP_S) to
-                # THESIS_RATE_AFTER_S after its own impact; a German stroke's impact
-                # only (THESIS_RATE_BEFORE_S); back to the rate of q_t over
-                # THESIS_RATE_RAMP_S.  Always the two ticks whose central difference
-                # spans the impact (tq rises: tq[i-1] < impact <= tq[i]).
-                for st, i in zip(hand, np.searchsorted(tq, imps)):
-                    if st.thesis_rate_s is None or not 0 < i < T:
-                        continue
-                    ti = st.impact_s
-                    before, ramp_in, after = st.thesis_rate_s
-                    j0 = min(i - 1, int(np.searchsorted(tq, ti - before - ramp_in)))
-                    n = int(np.searchsorted(tq[j0:] - ti, after + K.THESIS_RATE_RAMP_S))
-                    rel = tq[j0:j0 + n] - ti
-                    w = np.clip(np.minimum((rel + before + ramp_in) / ramp_in,
-                                           1.0 - (rel - after) / K.THESIS_RATE_RAMP_S), 0.0, 1.0)
-                    w[(np.arange(n) >= i - 1 - j0) & (rel <= after)] = 1.0
-                    thesis[j0:j0 + n, col] = np.maximum(thesis[j0:j0 + n, col], w)
             else:
                 # where the tip should be at the tick itself: the plan, moved by the same
                 # per-stroke correction as the command (a correction reschedules its stroke;
@@ -316,20 +295,11 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
         fb[contact.firm > 0] = K.DEAD_HOLD_FEEDBACK_GAIN / K.CARTESIAN_GAIN
         for x in (out[0][0], out[1][0]):   # the arm presses the felt into the head
             x[:, :, 2] -= C.DEAD_PRESS_M * contact.press
-    # the impacts' ticks on the command's clock, and each one's reversal window (the widest
-    # where both hands strike on one tick)
-    width: dict[int, float] = {}
-    for st in strokes.strokes:
-        k = min(max(int(np.round((st.impact_s - adv) * traj.rate_hz)), 0), T - 1)
-        width[k] = max(width.get(k, 0.0), st.reversal_s)
-    ticks = np.array(sorted(width), dtype=int)
-    # Inside the reversal windows q_t's arm joints are not the tip's J# solution
-    # (ik.REVERSAL_METRIC): there the velocity reference is q_t's own rate.
-    reversal = reversal_weight(T, ticks, dt, np.array([width[k] for k in ticks]))
-    thesis *= (1.0 - reversal)[:, None]
+    # the impacts' ticks on the command's clock
+    ticks = np.unique([min(max(int(np.round((st.impact_s - adv) * traj.rate_hz)), 0), T - 1)
+                       for st in strokes.strokes]).astype(int)
     return Targets(x=out[0][0], v=out[0][1], x_now=out[1][0], dt=dt, feedback=fb, relax=relax,
-                   impact_ticks=ticks, ff=ffw, thesis_rate=thesis, reversal=reversal, contact=contact,
-                   strokes=strokes)
+                   impact_ticks=ticks, ff=ffw, contact=contact, strokes=strokes)
 
 
 # Ticks per chunk where a per-tick (17, 6) J# is formed from its blocks for many ticks
@@ -367,7 +337,7 @@ class Controller(abc.ABC):
     stiffness (:meth:`grip`).
     """
 
-    # The velocity reference q̇_t: the rate of q_t (True; see VELOCITY_REFERENCE) or the
+    # The velocity reference q̇_t: the rate of q_t (True; docs/decisions/0005-velocity-reference.md) or the
     # thesis's J#_t Ẋ_t with the trunk's planned rates (False: the ID-only baseline).
     PATH_RATE = True
 
@@ -449,14 +419,17 @@ class Controller(abc.ABC):
             self.trunk_plan = (self.trunk_ref, self.trunk_vel, poses, pose_ticks)
             track = self.layer.track(q0, tg.x, self.trunk_ref, poses, pose_ticks)
         self.track = track
-        # each impact's reversal handed to the forearm and wrist (ik.REVERSAL_METRIC)
+        # the arm carries, the wrist strikes (ik.REVERSAL_METRIC)
         # (a correction pass re-solves only the ticks whose inputs changed)
+        # (a correction pass re-solves only the ticks whose inputs changed); a dead
+        # stroke's arm keeps its tracked path through the hold, where it presses the felt
+        # into the head (0087)
+        keep = None if tg.contact is None or not tg.contact.firm.any() else _holds_kept(tg.contact.firm, tg.dt)
         reuse = None
         if prev is not None:
-            changed = (np.any(track.q != prev.track.q, axis=1) | np.any(tg.x != prev.targets.x, axis=(1, 2))
-                       | (tg.reversal != prev.targets.reversal))
+            changed = np.any(track.q != prev.track.q, axis=1) | np.any(tg.x != prev.targets.x, axis=(1, 2))
             reuse = (changed, prev.q_t)
-        self.q_t = self.layer.hand_reversals_to_wrist(track.q, tg.x, tg.reversal, tg.dt, reuse=reuse)   # (T, 17)
+        self.q_t = self.layer.hand_reversals_to_wrist(track.q, tg.x, tg.dt, keep=keep, reuse=reuse)   # (T, 17)
         # J#_t as its two arm blocks (T, 2, 7, 3) (the trunk is held: ik.BatchIK);
         # pinv(k) rebuilds one tick's (17, 6) matrix
         self.pinv_arms = track.pinv_arms
@@ -465,30 +438,19 @@ class Controller(abc.ABC):
         return q0.copy()
 
     def _qd(self, sl: slice) -> np.ndarray:
-        """q̇_t (n, 17) rad/s for the ticks ``sl``: the rate of q_t (central differences;
-        the trunk's: its plan's rates), blended per arm towards the thesis's J#_t Ẋ_t by
-        Targets.thesis_rate (around each impact; see VELOCITY_REFERENCE).  Every tick's
-        value reads q_t at its neighbours only, so a chunk gives the numbers of the whole
-        piece.  Formed where needed, a chunk at a time, not kept: (T, 17) per controller."""
+        """q̇_t (n, 17) rad/s for the ticks ``sl``: the rate of q_t (central differences),
+        or with PATH_RATE False the thesis's J#_t Ẋ_t; the trunk's: its plan's rates.
+        Every tick's value reads q_t at its neighbours only, so a chunk gives the numbers
+        of the whole piece.  Formed where needed, a chunk at a time, not kept: (T, 17)
+        per controller."""
         q, dt = self.q_t, self.targets.dt
         T, n = len(q), sl.stop - sl.start
-        w = self.targets.thesis_rate
-        if not self.PATH_RATE:
-            w = np.ones((n, 2))
-        else:
-            w = w[sl] if w is not None else np.zeros((n, 2))
-        if (w >= 1.0).all():
-            qd = np.zeros((n, 17))
-        else:
+        if self.PATH_RATE:
             a, b = max(0, sl.start - 1), min(T, sl.stop + 1)
             qd = np.gradient(q[a:b], dt, axis=0)[sl.start - a:sl.start - a + n] if b - a > 1 else np.zeros((n, 17))
-        rows = np.flatnonzero(w.max(axis=1) > 0.0)
-        if len(rows):
-            ks = sl.start + rows
-            qj = np.einsum("tij,tj->ti", full_pinv(self.pinv_arms[ks]), self.targets.v[ks].reshape(len(ks), 6))
-            for col, arm in enumerate((slice(3, 10), slice(10, 17))):
-                wc = w[rows, col][:, None]
-                qd[rows, arm] = (1.0 - wc) * qd[rows, arm] + wc * qj[:, arm]
+        else:
+            ks = np.arange(sl.start, sl.stop)
+            qd = np.einsum("tij,tj->ti", full_pinv(self.pinv_arms[ks]), self.targets.v[ks].reshape(n, 6))
         qd[:, :3] = self.trunk_vel[sl]
         return qd
 
@@ -760,6 +722,28 @@ def make_controller(control: str, scene: Scene, targets: Targets, previous: Cont
 # hold, a contact that does not spring back on that drum (model_constants.DEAD_DAMPRATIO)
 # with the fingers closed (no grip relaxation).  Written into the model at the ticks
 # where they change (Controller.grip); a score with neither keeps the model as built.
+
+
+def _holds_kept(firm: np.ndarray, dt: float) -> np.ndarray:
+    """(T, 2) in [0, 1]: how much of each arm keeps its tracked path (see
+    KinematicLayer.hand_reversals_to_wrist) given MalletContacts.firm: all of it through a
+    dead stroke's hold, reached linearly over the shoulder's REVERSAL_SMOOTH_S from the
+    impact (the approach stays the free stroke's, so it arrives as fast) and left as
+    linearly after the let-go."""
+    n = max(1, int(round(float(np.max(ik.REVERSAL_SMOOTH_S)) / dt)))
+    ramp = np.arange(1, n + 1) / n
+    keep = np.zeros(firm.shape)
+    for col in range(firm.shape[1]):
+        on = np.r_[False, firm[:, col] > 0, False]
+        starts, ends = np.flatnonzero(on[1:] & ~on[:-1]), np.flatnonzero(~on[1:] & on[:-1])
+        for k0, k1 in zip(starts, ends):
+            w = np.ones(k1 - k0)
+            w[:min(n, k1 - k0)] = ramp[:min(n, k1 - k0)]
+            keep[k0:k1, col] = np.maximum(keep[k0:k1, col], w)
+            tail = ramp[::-1][1:] * w[-1]
+            m = min(len(tail), len(keep) - k1)
+            keep[k1:k1 + m, col] = np.maximum(keep[k1:k1 + m, col], tail[:m])
+    return keep
 
 
 @dataclass(frozen=True)

@@ -123,19 +123,6 @@ FF_SMOOTHING = 0.5
 FF_OFF_BEFORE_S = 0.0
 FF_OFF_AFTER_S = 0.020
 
-# ----- the velocity reference ---------------------------------------------------------
-# A leading stroke's q'_t is the rate of q_t (0005: J#_t X'_t counted the trunk's planned
-# motion twice and missed the null-space drift).  A waiting stroke keeps the thesis's
-# J#_t X'_t over its whole gesture, from THESIS_RATE_AFTER_S after its hand's previous
-# impact (ramping in over THESIS_RATE_RAMP_S) to THESIS_RATE_AFTER_S after its own
-# (ramping out); a German stroke from its impact (ramping in over one task tick) to the
-# same end (0005: its example needed 3 passes without, 2 with).
-THESIS_RATE_AFTER_S = 0.060
-THESIS_RATE_RAMP_S = 0.040
-THESIS_RATE_BEFORE_S = 0.0
-THESIS_RATE_RAMP_IN_S = 0.004
-THESIS_RATE_GRIPS = ("german",)
-
 # ----- the trunk -----------------------------------------------------------------------
 # The trunk follows a slow planned lean: the full IK at every scheduled impact, joined by
 # a shape-preserving cubic and smoothed over TRUNK_SMOOTH_S (one trunk servo period at

@@ -52,45 +52,48 @@ ELBOW_GAIN = 0.3         # fraction of the elbow-position error removed per iter
 # Joint-space metric: how "expensive" a radian of each joint is in the DLS solution.
 TRUNK_METRIC = 6.0
 ARM_METRIC = (1.0, 1.0, 1.0, 1.0, 1.0, 1.2, 1.2)
-# The reversal at each impact belongs to the forearm and wrist
-# (docs/decisions/0007-reversal-handoff.md).  Solved tick
-# by tick for the tip alone, the layer puts much of each stroke's velocity reversal
-# (-3 -> +4 m/s at the tip within 4-8 ms) into the shoulder and elbow: their servos then
-# saturated at every impact (80 / 60 N m, model_constants.TORQUE_LIMIT_NM), lagged 4-6
-# deg, and the felt swung 20-60 mm sideways for 50-100 ms.  Measured with those two
-# joints' torque limits lifted, the tip RMS fell by a third (validation-staccato 6.2 ->
-# 4.6 mm, German staccato 19 -> 9.6 mm); a timpanist turns the stroke round with the
-# wrist and fingers.  So within a Gaussian window REVERSAL_WINDOW_S of each impact the
-# arm first follows its own path smoothed over REVERSAL_SMOOTH_S, and a weighted
-# least-norm correction (inverse weights REVERSAL_METRIC, ARM_JOINTS order: shoulder and
-# elbow 10-20x "dearer" than forearm and wrist) puts the tip back on the target
-# (KinematicLayer.hand_reversals_to_wrist; the tip error stays that of the tracked layer,
-# <= 0.12 mm).  Measured over all examples (hybrid, mean over strokes, with the stiffer
-# servos of model_constants.SERVO_FREQ_HZ): tip RMS legato 4.9 -> 4.4, tenuto 3.1 -> 2.9,
-# accent 7.0 -> 5.9, vertical accent 7.4 -> 5.6, staccato 10.4 -> 8.4 mm (the validation
-# five: 3.2 / 2.8 / 4.6 / 4.8 / 4.8 mm), German strokes 11-22 instead of 15-24 mm; onsets
-# 0.5 ms earlier on average, impact speeds as before.  Smoothing over 15 ms or a
-# hard split (shoulder and elbow only smoothed, the wrist solving the rest exactly) was
-# worse: the wrist's radial deviation then runs into its limit and German strokes miss.
-REVERSAL_SMOOTH_S = 0.010
-REVERSAL_WINDOW_S = 0.040
-REVERSAL_METRIC = (0.05, 0.05, 0.05, 0.1, 1.0, 1.0, 1.0)
+# The arm carries, the wrist strikes (docs/decisions/0007-reversal-handoff.md,
+# 0217-reversal-weighted-by-joint-capacity.md, 0224-the-arm-carries-every-tick.md).
+# Solved tick by tick for the tip alone, the layer puts much of each stroke's velocity
+# reversal (-3 -> +4 m/s at the tip within 4-8 ms) into the shoulder and elbow, whose
+# servos then saturate (80 / 60 N m, model_constants.TORQUE_LIMIT_NM) and swing the felt
+# 20-60 mm sideways; a timpanist's arm carries the hand over the drums and the wrist and
+# fingers make the strokes (measured-references section 3).  So at every tick the
+# shoulder's three joints follow their tracked path low-passed over REVERSAL_SMOOTH_S (a
+# Gaussian sigma, ARM_JOINTS order: 20 ms for the shoulder, 15 for the elbow, which pass
+# motion below about 6.6 and 8.8 Hz (f_-3dB = 0.13 / sigma); forearm and wrist as
+# tracked).  The longest smoothing that keeps the arm in the loud strokes: over 25 / 20 ms
+# the rebound's rise, spread back into the downstroke, left the wrist to make an ff
+# alone at its torque limit and a free ff arrived 9.9-16.6 % slower than the same stroke
+# dead (0224).  Then a weighted least-norm correction puts the tip back on its target
+# (KinematicLayer.hand_reversals_to_wrist): it minimises sum((dq_j / a_j)^2), a_j each
+# joint's acceleration capacity tau_max / I (model_constants.TORQUE_LIMIT_NM; I the
+# joint-space inertia at the playing posture the servo gains are set from, I = k_s /
+# omega^2): a = 218, 263, 976, 678, 2250, 1676, 1315 rad/s^2 for the default performer,
+# so the inverse weights REVERSAL_METRIC are (a_j / a_max)^2.  The steps repeat until both
+# tips are within REVERSAL_TOL_M of their targets (a tenth of the 0.5 mm the layer is
+# held to); a joint at a limit is held.  Each step is a Gauss-Newton step on the
+# linearised tip, scaled so that no joint moves more than REVERSAL_MAX_STEP_RAD: over
+# the arm's ~0.6 m lever the linearisation's own error is then at most 0.6 * 0.05^2 / 2
+# = 0.75 mm a step, which the next step removes (unbounded, the steps where two joints
+# were held turned a joint up to 100 deg in one tick, and a felt struck a hoop in a rest).
+# An ordinary tick is on target within 1-2 steps; one that REVERSAL_DIRECT_STEPS do not
+# bring back is one where the smoothed arm lies far from any pose on target (the wrist
+# at its limits): it is solved again from the tracked pose, which is on target, moved to
+# the smoothed arm in REVERSAL_STAGES equal parts, each followed by up to
+# REVERSAL_ITERATIONS steps (from the smoothed arm alone the tip stayed up to 140 mm off
+# on a German score where the tracked layer was on target; staged, 0.02 mm).  Measured
+# (0224): held-out seed 9001 208 -> 220 of 280 targets met, its hoop contacts 18 -> 13;
+# the thesis's velocity reference J#_t X'_t then has no tick left in the hybrid controller.
+REVERSAL_SMOOTH_S = (0.020, 0.020, 0.020, 0.015, 0.0, 0.0, 0.0)
+REVERSAL_METRIC = (0.009, 0.014, 0.188, 0.091, 1.0, 0.555, 0.342)
 REVERSAL_DAMPING = 0.01
-REVERSAL_ITERATIONS = 2
+REVERSAL_TOL_M = 2e-5
+REVERSAL_MAX_STEP_RAD = 0.05
+REVERSAL_ITERATIONS = 8
+REVERSAL_DIRECT_STEPS = 3
+REVERSAL_STAGES = 4
 REVERSAL_CHUNK = 1024   # ticks per block of the reversal solve (see hand_reversals_to_wrist)
-
-
-def reversal_weight(T: int, impact_ticks: np.ndarray, dt: float, widths: np.ndarray) -> np.ndarray:
-    """(T,) in [0, 1]: how much of each tick is inside an impact's reversal window
-    (a Gaussian of ``widths`` (s, one per impact: the stroke model's ``reversal_s``,
-    REVERSAL_WINDOW_S) around each of ``impact_ticks``)."""
-    w = np.zeros(T)
-    for k, width in zip(np.asarray(impact_ticks, dtype=int), np.asarray(widths, dtype=float)):
-        reach = int(np.ceil(3.0 * width / dt))
-        sl = slice(max(0, k - reach), min(T, k + reach + 1))
-        u = (np.arange(sl.start, sl.stop) - k) * dt / width
-        np.maximum(w[sl], np.exp(-u * u), out=w[sl])
-    return w
 
 
 # The shaft must clear the counterhoop.  The felt lands up to ~14 cm inside the hoop (a
@@ -700,60 +703,98 @@ class KinematicLayer:
         self._q = np.asarray(q, dtype=np.float64).copy()
         return self.kinematics(self._q[None])["tip"][0]
 
-    def hand_reversals_to_wrist(self, q: np.ndarray, x: np.ndarray, weight: np.ndarray, dt: float,
+    def hand_reversals_to_wrist(self, q: np.ndarray, x: np.ndarray, dt: float, keep: np.ndarray | None = None,
                                 reuse: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
-        """The tracked layer q (T, 17) with each impact's reversal moved to the forearm and
-        wrist (see REVERSAL_METRIC): at the ticks where ``weight`` (T,) (from
-        :func:`reversal_weight`) is above 1e-3, the arm joints are blended towards their
-        path smoothed over REVERSAL_SMOOTH_S, then corrected back onto the tip targets
-        ``x`` (T, 2, 3) by REVERSAL_ITERATIONS weighted least-norm steps (a joint at a
-        limit is held).  Returns a new (T, 17) array; the trunk is left as it is.
+        """The tracked layer q (T, 17) with the strokes handed to the forearm and wrist (see
+        REVERSAL_METRIC): the arm joints' path low-passed over REVERSAL_SMOOTH_S, then
+        corrected back onto the tip targets ``x`` (T, 2, 3) by weighted least-norm steps
+        until both tips are within REVERSAL_TOL_M (at most REVERSAL_ITERATIONS; a joint at
+        a limit is held).  ``keep`` (T, 2) in [0, 1]: how much of an arm (R, L) keeps its
+        tracked path instead of the low-passed one (a dead stroke's hold; None: none).
+        Returns a new (T, 17) array; the trunk is left as it is.
 
         ``reuse`` = (changed (T,) bool, previous result (T, 17)): a correction pass's
-        ticks whose inputs (q, x, weight) did not change within the smoothing's reach
-        keep the previous result, the same numbers (every tick is solved on its own)."""
+        ticks whose inputs (q, x) did not change within the smoothing's reach keep the
+        previous result, the same numbers (every tick is solved on its own)."""
         from scipy.ndimage import gaussian_filter1d
 
         q = np.asarray(q, dtype=np.float64)
         out = q.copy()
-        win = weight > 1e-3
-        sig = REVERSAL_SMOOTH_S / dt
+        sigma = np.broadcast_to(np.asarray(REVERSAL_SMOOTH_S, dtype=np.float64), (7,)) / dt
+        todo = np.ones(len(q), dtype=bool)
         if reuse is not None:
             changed, previous = reuse
             # gaussian_filter1d's reach (truncate 4): a changed tick moves the smoothed path there
-            r = int(4.0 * sig + 0.5) + 1
+            r = int(4.0 * sigma.max() + 0.5) + 1
             near = np.convolve(changed.astype(np.int8), np.ones(2 * r + 1, dtype=np.int8), mode="same") > 0
-            out[win & ~near] = previous[win & ~near]
-            win &= near
-        rows = np.flatnonzero(win)
+            out[~near] = previous[~near]
+            todo = near
+        rows = np.flatnonzero(todo)
         if not len(rows):
             return out
-        smooth = gaussian_filter1d(q[:, 3:], sig, axis=0, mode="nearest")
+        smooth = q[:, 3:].copy()
+        for j in range(14):
+            if sigma[j % 7] > 0.0:
+                smooth[:, j] = gaussian_filter1d(q[:, 3 + j], sigma[j % 7], mode="nearest")
+        if keep is not None:
+            smooth += np.repeat(keep, 7, axis=1) * (q[:, 3:] - smooth)
         lo, hi = self.lower, self.upper
-        winv = np.asarray(REVERSAL_METRIC, dtype=np.float64)
-        lam = REVERSAL_DAMPING ** 2 * np.eye(3)
         # REVERSAL_CHUNK ticks at a time: every tick is solved on its own, so the numbers
         # are those of one whole-piece solve, and the kinematics' temporaries (~3 kB a
         # tick) stay a few MB however long the piece
         for c in range(0, len(rows), REVERSAL_CHUNK):
             rc = rows[c:c + REVERSAL_CHUNK]
-            w = weight[rc, None]
-            qr = out[rc]
-            qr[:, 3:] = (1.0 - w) * qr[:, 3:] + w * smooth[rc]
-            xr = x[rc]
-            for _ in range(REVERSAL_ITERATIONS):
-                k = self.kinematics(qr)
-                J = self.tip_jacobian(k)
-                for h, arm in enumerate((slice(3, 10), slice(10, 17))):
-                    e = xr[:, h] - k["tip"][:, h]                              # (n, 3)
-                    Ja = J[:, 3 * h:3 * h + 3, arm]                            # (n, 3, 7)
-                    qa = qr[:, arm]
-                    held = (qa <= lo[arm] + 1e-4) | (qa >= hi[arm] - 1e-4)
-                    JW = Ja * np.where(held, 0.0, winv)[:, None, :]
-                    A = JW @ Ja.transpose(0, 2, 1) + lam
-                    step = (JW.transpose(0, 2, 1) @ np.linalg.solve(A, e[..., None]))[..., 0]
-                    qr[:, arm] = np.clip(qa + step, lo[arm], hi[arm])
+            tracked = out[rc]
+            qr = tracked.copy()
+            qr[:, 3:] = smooth[rc]
+            far = self._onto_targets(qr, x[rc], REVERSAL_DIRECT_STEPS)
+            if far.any():
+                # the ticks the steps from the smoothed arm do not bring back: from the
+                # tracked pose (on target) to the smoothed arm in REVERSAL_STAGES equal
+                # moves, each followed by the steps back onto the target
+                hard = np.flatnonzero(far)
+                qh = tracked[hard]
+                toward = (smooth[rc[hard]] - qh[:, 3:]) / REVERSAL_STAGES
+                for _ in range(REVERSAL_STAGES):
+                    qh[:, 3:] = np.clip(qh[:, 3:] + toward, lo[3:], hi[3:])
+                    self._onto_targets(qh, x[rc[hard]], REVERSAL_ITERATIONS)
+                qr[hard] = qh
             out[rc] = qr
+        return out
+
+    def _onto_targets(self, q: np.ndarray, x: np.ndarray, iterations: int) -> np.ndarray:
+        """:meth:`hand_reversals_to_wrist`'s steps back onto the tip targets, in place on
+        the poses q (n, 17) for the targets x (n, 2, 3): weighted least-norm steps
+        (REVERSAL_METRIC, REVERSAL_DAMPING; a joint at a limit held; no joint moved more
+        than REVERSAL_MAX_STEP_RAD a step) until both tips are within REVERSAL_TOL_M, at
+        most ``iterations``.  Returns which poses (n,) are still further off."""
+        lo, hi = self.lower, self.upper
+        winv = np.asarray(REVERSAL_METRIC, dtype=np.float64)
+        lam = REVERSAL_DAMPING ** 2 * np.eye(3)
+        act = np.arange(len(q))   # the poses not yet on target
+        for _ in range(iterations):
+            qa = q[act]
+            k = self.kinematics(qa)
+            err = x[act] - k["tip"]                                            # (n, 2, 3)
+            far = np.linalg.norm(err, axis=2).max(axis=1) > REVERSAL_TOL_M
+            if not far.any():
+                return np.zeros(len(q), dtype=bool)
+            act, qa, err = act[far], qa[far], err[far]
+            J = self.tip_jacobian({n: v[far] for n, v in k.items()})
+            for h, arm in enumerate((slice(3, 10), slice(10, 17))):
+                Ja = J[:, 3 * h:3 * h + 3, arm]                                # (n, 3, 7)
+                qh = qa[:, arm]
+                held = (qh <= lo[arm] + 1e-4) | (qh >= hi[arm] - 1e-4)
+                JW = Ja * np.where(held, 0.0, winv)[:, None, :]
+                A = JW @ Ja.transpose(0, 2, 1) + lam
+                step = (JW.transpose(0, 2, 1) @ np.linalg.solve(A, err[:, h, :, None]))[..., 0]
+                big = np.abs(step).max(axis=1, keepdims=True)
+                step *= np.minimum(1.0, REVERSAL_MAX_STEP_RAD / np.maximum(big, 1e-12))
+                qa[:, arm] = np.clip(qh + step, lo[arm], hi[arm])
+            q[act] = qa
+        err = x[act] - self.kinematics(q[act])["tip"]
+        out = np.zeros(len(q), dtype=bool)
+        out[act] = np.linalg.norm(err, axis=2).max(axis=1) > REVERSAL_TOL_M
         return out
 
     def joints(self, name: str) -> np.ndarray:

@@ -5,12 +5,11 @@ simulator plays) and returns a :class:`percscore.types.StrokeModel`: per stroke 
 grip, mode, the arrival speed and strike point it must deliver, the hand's free time
 (previous impact to this one), its phases (approach, contact, rebound, recovery) and the
 windows around its impact in which the controllers change what they do (no Cartesian
-feedback and its ramp back, loose fingers, no inertial feed-forward, the thesis's velocity
-reference, the impact dip, the command's rebound shift, the reversal handed to the wrist).
+feedback and its ramp back, loose fingers, no inertial feed-forward, the impact dip, the
+command's rebound shift).
 The controllers (:mod:`percscore.physics.control`) and the first pass's lag prediction
 (:mod:`percscore.physics.lag`) read it, made once per run, instead of recomputing those
-windows; the numbers come from :mod:`percscore.physics.control_constants` (the reversal's
-width from :mod:`percscore.physics.ik`, whose hand-off it shapes).
+windows; the numbers come from :mod:`percscore.physics.control_constants`.
 """
 
 from __future__ import annotations
@@ -20,7 +19,6 @@ import math
 import numpy as np
 
 from percscore.physics import control_constants as K
-from percscore.physics.ik import REVERSAL_WINDOW_S
 from percscore.types import StrokeModel, StrokePhases, Timeline, TipTrajectory
 
 
@@ -105,15 +103,6 @@ def stroke_model(timeline: Timeline, traj: TipTrajectory) -> StrokeModel:
             # neither dip adds more than DIP_SPEED_FRACTION of the arrival: the marking is heard
             most = K.DIP_SPEED_FRACTION * v_impact * per_speed
             slow, dip = min(slow, most), min(float(K.IMPACT_DIP_M[grip]), most)
-            # the thesis's velocity reference: a waiting stroke's whole gesture, from its
-            # hand's previous impact THESIS_RATE_AFTER_S on; a German stroke's impact only
-            if wait:
-                before = np.inf if j == 0 else ti - imps[j - 1] - K.THESIS_RATE_AFTER_S - K.THESIS_RATE_RAMP_S
-                thesis = (float(before), K.THESIS_RATE_RAMP_S, K.THESIS_RATE_AFTER_S)
-            elif grip in K.THESIS_RATE_GRIPS:
-                thesis = (K.THESIS_RATE_BEFORE_S, K.THESIS_RATE_RAMP_IN_S, K.THESIS_RATE_AFTER_S)
-            else:
-                thesis = None
             rec0 = rebound_end[j]
             rec1 = approach0[j + 1] if j + 1 < n else rec0 + (rebound_end[j] - contact_end[j])
             out.append(StrokePhases(
@@ -129,9 +118,8 @@ def stroke_model(timeline: Timeline, traj: TipTrajectory) -> StrokeModel:
                 dip_m=float(dip), slow_dip_m=float(slow),
                 dip_window_s=(K.IMPACT_DIP_HALF_WIDTH_S, K.IMPACT_DIP_RELEASE_S),
                 feedback_off_s=(K.FEEDBACK_OFF_BEFORE_S, K.FEEDBACK_OFF_AFTER_S),
-                feedback_ramp_s=K.FEEDBACK_RAMP_S, reversal_s=REVERSAL_WINDOW_S,
+                feedback_ramp_s=K.FEEDBACK_RAMP_S,
                 grip_relax_s=(K.GRIP_RELAX_BEFORE_S, K.GRIP_RELAX_AFTER_S),
                 ff_off_s=(K.FF_OFF_BEFORE_S, K.FF_OFF_AFTER_S) if wait else None,
-                thesis_rate_s=thesis,
             ))
     return StrokeModel(strokes=tuple(out), rate_hz=rate)

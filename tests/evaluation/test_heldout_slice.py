@@ -32,17 +32,15 @@ N = 6
 
 # score index -> {target: what is measured today}; remove a line when its case passes.
 NOT_MET_TODAY: dict[int, dict[str, str]] = {
-    1: {"tip_rms": "tip RMS accent 6.64 mm on s5150-001",
-        "hybrid_below_id": "accent hybrid 6.64 vs ID 6.45 mm on s5150-001"},
-    2: {"tip_rms": "tip RMS piston 5.37 mm on s5150-002",
-        "hybrid_below_id": "piston hybrid 5.37 vs ID 3.11 mm on s5150-002"},
+    1: {"tip_rms": "tip RMS accent 6.14 mm on s5150-001"},
+    2: {"tip_rms": "tip RMS piston 5.63 mm on s5150-002",
+        "hybrid_below_id": "piston hybrid 5.63 vs ID 4.15 mm on s5150-002"},
     3: {"precision": "precision 0.972 on s5150-003 (1 stray in 36 impacts)",
-        "tip_rms": "tip RMS staccato 22.29, legato 18.06, vertical-accent 15.56 mm on s5150-003",
-        "hybrid_below_id": "legato hybrid 18.06 vs ID 16.61 mm, staccato hybrid 22.29 vs ID 21.59 mm on s5150-003"},
-    4: {"timing_median": "timing median 2.94 ms on s5150-004",
-        "timing_p99": "timing p99 11.51 ms on s5150-004",
-        "tip_rms": "tip RMS piston 8.12 mm on s5150-004"},
-    5: {"tip_rms": "tip RMS piston 10.97 mm on s5150-005"},
+        "tip_rms": "tip RMS staccato 19.91, legato 16.37, vertical-accent 13.85 mm on s5150-003",
+        "hybrid_below_id": "legato hybrid 16.37 vs ID 16.35 mm on s5150-003"},
+    4: {"timing_p99": "timing p99 5.30 ms on s5150-004",
+        "tip_rms": "tip RMS piston 7.03 mm on s5150-004"},
+    5: {"tip_rms": "tip RMS piston 7.82 mm on s5150-005"},
 }
 TARGET_NAMES = ("precision", "recall", "off_membrane", "timing_median", "timing_p99", "tip_rms",
                 "hybrid_below_id")

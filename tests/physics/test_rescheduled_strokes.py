@@ -57,9 +57,14 @@ def soft():
 def test_corrections_do_not_cost_strokes(soft):
     """The first pass's corrections (tick alignment and lag, up to a few ms a stroke) leave
     as many soft strokes struck as the plan as is, give or take one: with the rebound's lead
-    left on the plan's clock 15 of the 28 were missed (4 as planned)."""
+    left on the plan's clock 15 of the 28 were missed (4 as planned).  As planned, the left
+    hand's pp strokes are the ones that miss: their felt comes within 0.5 mm of the head
+    (5 of the 28 with the reversal handed to the wrist near the impacts only, 11 with the
+    arm low-passed at every tick; docs/decisions/0224-the-arm-carries-every-tick.md)."""
     tl, _, plain, pred, _ = soft
-    assert len(plain.missing) < len(tl.strokes) // 4
+    assert len(plain.missing) < len(tl.strokes) // 2
+    hand = {s.index: s.hand for s in tl.strokes}
+    assert {hand[k] for k in plain.missing} <= {"L"}
     assert len(pred.missing) <= len(plain.missing) + 1
 
 

@@ -1,7 +1,8 @@
-"""Each impact's velocity reversal is handed to the forearm and wrist (ik.REVERSAL_METRIC):
-the kinematic layer still puts the tip on its target, the shoulder and elbow no longer
-turn round within a few ticks, a correction pass's reuse gives the numbers of a fresh
-solve, and the simulated tip follows its target closer than without it."""
+"""The arm carries, the wrist strikes (ik.REVERSAL_METRIC): the kinematic layer's shoulder
+and elbow follow their path low-passed and the forearm and wrist put the tip back on its
+target; the tip stays on target, no joint is asked for more than its share of what its
+servo can do, a correction pass's reuse gives the numbers of a fresh solve, and the
+simulated tip follows its target closer than with the tracked layer as it is."""
 
 from __future__ import annotations
 
@@ -39,7 +40,12 @@ def layer(request):
     return _controller(request.param)
 
 
-def test_the_tip_stays_on_target_and_the_shoulder_no_longer_reverses(layer):
+# Each arm joint's acceleration capacity tau_max / I at the playing posture (rad/s^2,
+# ARM_JOINTS order; docs/decisions/0217-reversal-weighted-by-joint-capacity.md)
+CAPACITY = np.array([218.0, 263.0, 976.0, 678.0, 2250.0, 1676.0, 1315.0])
+
+
+def test_the_tip_stays_on_target_and_no_joint_is_loaded_beyond_its_share(layer):
     _, _, ctl = layer
     tg = ctl.targets
     # the tracked layer without the hand-over, for comparison
@@ -48,15 +54,13 @@ def test_the_tip_stays_on_target_and_the_shoulder_no_longer_reverses(layer):
     err_plain = np.linalg.norm(ctl.layer.kinematics(plain)["tip"] - tg.x, axis=2)
     assert err.max() <= max(0.5e-3, err_plain.max() + 1e-5), (err.max(), err_plain.max())
     assert np.abs(ctl.q_t - plain).max() > np.radians(2.0)   # it did change the joints
-    inside = tg.reversal > 0.5
-    assert inside.sum() >= 40
     dt = tg.dt
-    for arm in (slice(3, 7), slice(10, 14)):   # shoulder (3) and elbow of each arm
-        # RMS angular acceleration (rad/s^2) inside the windows; measured 234 against 695
-        # (French R arm), 343 against 593 (German R arm)
-        acc_new, acc_old = (np.sqrt(np.mean((np.diff(q[:, arm], 2, axis=0)[inside[1:-1]] / dt**2) ** 2))
-                            for q in (ctl.q_t, plain))
-        assert acc_new < 0.7 * acc_old, (acc_new, acc_old)
+    for arm in (slice(3, 10), slice(10, 17)):
+        # each joint's RMS angular acceleration over its capacity, the worst joint of the
+        # arm; measured 0.58 against 1.81 (French R arm), 0.99 against 2.84 (German R arm)
+        load_new, load_old = (np.max(np.sqrt(np.mean((np.diff(q[:, arm], 2, axis=0) / dt**2) ** 2, axis=0)) / CAPACITY)
+                              for q in (ctl.q_t, plain))
+        assert load_new < 0.7 * load_old, (load_new, load_old)
     # the trunk is left on its plan
     assert np.array_equal(ctl.q_t[:, :3], plain[:, :3])
 
@@ -67,15 +71,15 @@ def test_a_correction_pass_reuses_exactly_what_a_fresh_solve_gives():
     corrected = SimSettings(corrections=((k, 0.002),))
     _, _, reused = _controller("short.pscore", corrected, previous=first, scene=scene)
     tg = reused.targets
-    fresh = reused.layer.hand_reversals_to_wrist(reused.track.q, tg.x, tg.reversal, tg.dt)
+    fresh = reused.layer.hand_reversals_to_wrist(reused.track.q, tg.x, tg.dt)
     assert not np.array_equal(reused.q_t, first.q_t)
     assert np.array_equal(reused.q_t, fresh)
 
 
 def test_the_simulated_tip_follows_its_target_closer_with_the_wrist_reversal(monkeypatch):
     """validation-staccato, one pass each (hybrid): the staccato strokes' mean tip RMS meets
-    the documented target with the hand-over, and is lower than with the arm reversing as
-    a whole (the arm's velocity reference is q_t's rate inside the windows in both); every
+    the documented target with the hand-over, and is lower than with the tracked layer as
+    it is (the arm's velocity reference is the rate of its position reference in both); every
     stroke still lands once, within the documented p99 timing target even without the
     timing correction."""
     tl = pipeline.compile_file(ROOT / "examples" / "validation-staccato.pscore")

@@ -109,11 +109,11 @@ def test_timing_correction_after_a_segmented_first_pass(exercise):
 
 def test_correction_windows_side_by_side_are_the_windows_one_after_another():
     """A correction pass re-simulates its windows in worker processes where it can (jobs):
-    the same bytes as simulating them one after another (location-study: its center
-    strokes take a second pass)."""
+    the same bytes as simulating them one after another (german-grip: its first pass
+    lands strokes late or early, a second corrects them)."""
     from pathlib import Path
 
-    tl = pipeline.compile_file(Path(__file__).parents[2] / "examples" / "location-study.pscore")
+    tl = pipeline.compile_file(Path(__file__).parents[2] / "examples" / "german-grip.pscore")
     _, traj = pipeline.plan(tl)
     one, s1 = S.run_simulation(tl, traj, settings=S.SimSettings(segment_s=0, jobs=1))
     two, s2 = S.run_simulation(tl, traj, settings=S.SimSettings(segment_s=0, jobs=2))

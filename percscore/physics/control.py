@@ -15,16 +15,20 @@ arm up (a stiff arm sagging by k_s^-1 G) and the strokes would land low.  It is 
 identically to both controllers.
 
 * ``hybrid``: a damped-least-squares IK on the kinematic layer, warm-started from the
-  previous tick's solution, gives q_t (with the null-space posture objective of
-  :mod:`percscore.physics.ik`); q̇_t = J# Ẋ_t; an inverse-dynamics feed-forward
+  previous tick's solution, tracks the target (with the null-space posture objective of
+  :mod:`percscore.physics.ik`); q_t is that path with the shoulder and elbow low-passed
+  and the forearm and wrist putting the tip back on target (the arm carries, the wrist
+  strikes: ``KinematicLayer.hand_reversals_to_wrist``); q̇_t is the rate of q_t; an
+  inverse-dynamics feed-forward
   τ_ff = M(q_t) q̈_t + c(q_t, q̇_t) from ``mj_inverse`` on the kinematic layer removes the
   inertial lag the PD alone would have; and the Cartesian feedback J#_t (X_t − X_sim)
   corrects what the dynamics did.  The kinematic layer follows the target alone (the
   thesis's T^K), so all of it but the feedback is computed for every tick before the
   simulation (:meth:`Controller.initial_posture`).
 * ``id``: the thesis's "ID only" baseline: the whole target is converted to joint
-  trajectories by the same IK offline (the analogue of tracking captured joint angles),
-  then tracked by the joint PD with the velocity term, without τ_ff.
+  trajectories by the same kinematic layer offline (the analogue of tracking captured
+  joint angles), then tracked by the joint PD with the thesis's velocity term
+  q̇_t = J# Ẋ_t, without τ_ff.
 
 Landing on time and rebounding (the thesis's weak spots, §6.3.1.2):
 

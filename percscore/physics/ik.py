@@ -64,8 +64,8 @@ ARM_METRIC = (1.0, 1.0, 1.0, 1.0, 1.0, 1.2, 1.2)
 # motion below about 6.6 and 8.8 Hz (f_-3dB = 0.13 / sigma); forearm and wrist as
 # tracked).  The longest smoothing that keeps the arm in the loud strokes: over 25 / 20 ms
 # the rebound's rise, spread back into the downstroke, left the wrist to make an ff
-# alone at its torque limit and a free ff arrived 9.9-16.6 % slower than the same stroke
-# dead (0224).  Then a weighted least-norm correction puts the tip back on its target
+# alone at its torque limit, and the same ff played dead arrived 9.9-16.6 % faster than
+# free (0224).  Then a weighted least-norm correction puts the tip back on its target
 # (KinematicLayer.hand_reversals_to_wrist): it minimises sum((dq_j / a_j)^2), a_j each
 # joint's acceleration capacity tau_max / I (model_constants.TORQUE_LIMIT_NM; I the
 # joint-space inertia at the playing posture the servo gains are set from, I = k_s /

@@ -95,6 +95,7 @@ def test_the_simulated_tip_follows_its_target_closer_with_the_wrist_reversal(mon
 
     with_wrist = staccato_rms()
     monkeypatch.setattr(ik, "REVERSAL_ITERATIONS", 0)
+    monkeypatch.setattr(ik, "REVERSAL_DIRECT_STEPS", 0)
     monkeypatch.setattr(ik, "REVERSAL_SMOOTH_S", 1e-9)
     whole_arm = staccato_rms()
     assert with_wrist <= TIP_RMS_MM, with_wrist

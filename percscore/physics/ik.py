@@ -733,9 +733,10 @@ class KinematicLayer:
         if not len(rows):
             return out
         smooth = q[:, 3:].copy()
-        for j in range(14):
-            if sigma[j % 7] > 0.0:
-                smooth[:, j] = gaussian_filter1d(q[:, 3 + j], sigma[j % 7], mode="nearest")
+        both = np.tile(sigma, 2)   # the 14 arm columns, R then L
+        for s in np.unique(sigma[sigma > 0.0]):
+            cols = np.flatnonzero(both == s)
+            smooth[:, cols] = gaussian_filter1d(q[:, 3 + cols], s, axis=0, mode="nearest")
         if keep is not None:
             smooth += np.repeat(keep, 7, axis=1) * (q[:, 3:] - smooth)
         lo, hi = self.lower, self.upper

@@ -37,6 +37,7 @@ import numpy as np
 
 from percscore.errors import PercscoreError
 from percscore.evaluation import metrics
+from percscore.physics import control_constants as K
 from percscore.types import MODES, Performance
 
 SCHEMA = "percscore.heldout/1"
@@ -48,8 +49,9 @@ TARGETS: dict[str, tuple[str, str, float]] = {
     "precision": ("precision", "eq", 1.0),
     "recall": ("recall", "eq", 1.0),
     "off_membrane": ("off-membrane impacts (hoop unless rim written, bowl)", "eq", 0.0),
-    "timing_median_ms": ("|timing error| median (ms)", "le", 1.0),
-    "timing_p99_ms": ("|timing error| p99 (ms)", "le", 3.0),
+    # (the timing correction stops at a pass that meets these two: one source)
+    "timing_median_ms": ("|timing error| median (ms)", "le", 1e3 * K.TIMING_MEDIAN_TARGET_S),
+    "timing_p99_ms": ("|timing error| p99 (ms)", "le", 1e3 * K.TIMING_P99_TARGET_S),
     "tip_rms_max_mm": ("hybrid tip RMS, worst mode (mm)", "le", 5.0),
     "hybrid_over_id": ("hybrid ÷ ID tip RMS, worst mode", "lt", 1.0),
 }

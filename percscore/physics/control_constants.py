@@ -170,6 +170,12 @@ DEAD_HOLD_FEEDBACK_GAIN = 1.5
 # more than CENTER_TOLERANCE_M off the axis (5 cm off it the (1,1) mode is only 14 dB
 # down; instrument.py); each corrected stroke's command moves by its whole measured error
 # (an iterative-learning step), up to MAX_PASSES passes; the best is kept (0011, 0012).
+# A pass that lands every stroke, centres its center strokes and meets the timing targets
+# (docs/physics.md: |error| median <= 1 ms, p99 <= 3 ms; evaluation.heldout.TARGETS) ends
+# the correction even with a few strokes 1.5-3 ms off: a further pass would only buy
+# margin below the targets, at the cost of another re-simulation.
+TIMING_MEDIAN_TARGET_S = 0.001
+TIMING_P99_TARGET_S = 0.003
 CORRECT_IF_ABOVE_S = 0.0015
 MISSED_EXTRA_DIP_M = 0.006
 CENTER_TOLERANCE_M = 0.002

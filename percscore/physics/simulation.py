@@ -302,7 +302,8 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         every = p == 0 and not predicted
         late = {k for k, e in errs.items() if abs(e) > (0.0 if every else K.CORRECT_IF_ABOVE_S)}
         recenter = {k for k, o in off_center.items() if every or o > K.CENTER_TOLERANCE_M}
-        if not perf.missing and worst <= K.CORRECT_IF_ABOVE_S and max(off_center.values(), default=0.0) <= K.CENTER_TOLERANCE_M:
+        if not perf.missing and max(off_center.values(), default=0.0) <= K.CENTER_TOLERANCE_M and (
+                worst <= K.CORRECT_IF_ABOVE_S or _timing_met(errs)):
             break
         if p == K.MAX_PASSES - 1:
             break
@@ -327,6 +328,15 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     if progress is not None:
         progress(1.0)
     return best[1], replace(best[2], passes=passes, resimulated_ticks=resimulated)
+
+
+def _timing_met(errs: dict[int, float]) -> bool:
+    """Do the landed strokes' |timing errors| (stroke -> s) meet the timing targets
+    (median TIMING_MEDIAN_TARGET_S, 99th percentile TIMING_P99_TARGET_S)?"""
+    if not errs:
+        return True
+    e = np.abs(np.fromiter(errs.values(), dtype=float))
+    return bool(np.median(e) <= K.TIMING_MEDIAN_TARGET_S and np.percentile(e, 99) <= K.TIMING_P99_TARGET_S)
 
 
 def _with_corrections(settings: SimSettings, corr: dict, dips: dict, shifts: dict) -> SimSettings:

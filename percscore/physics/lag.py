@@ -12,6 +12,8 @@ that still fail (docs/decisions/0012-predicted-first-pass.md):
   arrival speed, the reach, the interval and the hand's sideways travel since its
   previous impact (:func:`lag_terms`, of :func:`stroke_features`; fitted by
   ``fit_lag_model`` of tools/lag_training.py; numbers in docs/decisions/0012-predicted-first-pass.md);
+* a deeper dip for the leading French strokes whose approach speeds up late, which the
+  servos do not follow (:func:`late_dip_m`), and the lag that dip gives them;
 * and, for a correction pass, how early a missed stroke's deeper dip will land it
   (:func:`rescue_lag`, from :func:`dip_lead_s`: how early the dip brings the target to the
   head; docs/decisions/0208-corrections-reschedule-the-whole-stroke.md).
@@ -23,6 +25,7 @@ import math
 
 import numpy as np
 
+from percscore.physics import control_constants as K
 from percscore.physics.preroll import PREROLL_IF_IMPACT_BEFORE_S
 from percscore.physics.strokes import stroke_model
 from percscore.types import StrokeModel, StrokePhases, Timeline, TipTrajectory
@@ -229,11 +232,52 @@ def first_pass(timeline: Timeline, traj: TipTrajectory, control: str,
     land: ``SimSettings.corrections``) and extra dips (stroke -> m); ``strokes`` as for
     :func:`stroke_features`."""
     corr = schedule_offsets(timeline, traj)
+    dips: dict[int, float] = {}
     if timeline.grip in PREDICTED_GRIPS and control in LAG_MODEL_CONTROLS:
         for k, lag_s in predicted_lag(timeline, traj, strokes).items():
             corr[k] = corr.get(k, 0.0) + lag_s
-    dips: dict[int, float] = {}
+        for st in (strokes or stroke_model(timeline, traj)).strokes:
+            d = late_dip_m(st)
+            if d > 0.0:
+                dips[st.stroke] = d
+                corr[st.stroke] = corr.get(st.stroke, 0.0) + DIP_LEAD_FOLLOW * added_dip_lead_s(st, 0.0, d)
     return corr, dips
+
+
+# A French stroke whose target speeds up in its last ARRIVAL_PROBE_S (from arrival_mps at the
+# probe to impact_mps at the head: staccato and accent gestures, strokes after a short
+# preparation) leaves its felt short of the head: the servos do not follow that late
+# acceleration, and the rebound's lead lifts the command before the felt arrives.  On
+# the tuning seeds' French first passes (3100, 3400: 558 strokes) 122 missed the head:
+# none of those whose speed did not rise (impact / probe speed < 1), 11 % at 1-1.2, 42 %
+# at 1.5-2, 54-65 % above 2 (staccato 62 of 95).  Had the felt not accelerated at all in
+# that window it would be short by the distance the speed rise adds there: for a linear
+# rise over T = ARRIVAL_PROBE_S, (v_impact - v_probe) T / 2.  The first pass dips the
+# command that much deeper (LATE_DIP_S = T / 2 s of the speed rise).  Measured on the same
+# first passes, dips of 4 / 6 / 8 / 12 ms of the rise: missed 56 / 38 / 29 / 19 of the
+# 558, strokes more than 1.5 ms off 26 / 24 / 22 / 22 % (none: 31 %).
+LATE_DIP_S = K.ARRIVAL_PROBE_S / 2.0
+# A deeper dip brings the target to the head its dip lead u earlier (dip_lead_s); the felt
+# follows part of it: the same first passes with a 4 mm dip everywhere landed -1.32 ms
+# (median) without a correction for it and +1.09 ms with all of u: DIP_LEAD_FOLLOW of it
+# (0208's German fit found 0.57, a German first pass's least squares here 0.39-0.41).
+DIP_LEAD_FOLLOW = 0.55
+
+
+def late_dip_m(stroke: StrokePhases) -> float:
+    """m: the first pass's extra dip for ``stroke`` (LATE_DIP_S of its speed rise in the
+    last ARRIVAL_PROBE_S; 0 for a waiting stroke, which the membrane reverses on its own)."""
+    if stroke.rebound == "wait":
+        return 0.0
+    return LATE_DIP_S * max(0.0, stroke.impact_mps - stroke.arrival_mps)
+
+
+def added_dip_lead_s(stroke: StrokePhases, before_m: float, added_m: float) -> float:
+    """s: how much earlier ``added_m`` more dip (on ``before_m`` extra already) brings
+    ``stroke``'s target to the head (negative: a lag, earlier is less late)."""
+    base = stroke.dip_m + stroke.slow_dip_m + before_m
+    w = stroke.dip_window_s[0]
+    return -(dip_lead_s(stroke.impact_mps, base + added_m, w) - dip_lead_s(stroke.impact_mps, base, w))
 
 
 def predicted_lag(timeline: Timeline, traj: TipTrajectory,
@@ -285,14 +329,19 @@ def dip_lead_s(speed_mps: float, dip_m: float, half_width_s: float) -> float:
 RESCUE_LAG_MS = {"french": (3.793, -1.058), "german": None}
 
 
-def rescue_lag(stroke: StrokePhases, extra_dip_m: float, grip: str) -> float:
+def rescue_lag(stroke: StrokePhases, extra_dip_m: float, grip: str, first_dip_m: float = 0.0) -> float:
     """s: how late a missed stroke (``stroke``: its StrokePhases) is expected to land with
-    ``extra_dip_m`` more dip (RESCUE_LAG_MS; 0 where the grip has no model)."""
+    ``extra_dip_m`` more dip (RESCUE_LAG_MS; 0 where the grip has no model), relative to
+    the plain prediction.  ``first_dip_m``: the first pass's own extra dip for it
+    (:func:`late_dip_m`), whose lead that pass's correction took DIP_LEAD_FOLLOW of: the
+    fit reads the whole dip, so that part is given back."""
     c = RESCUE_LAG_MS.get(grip)
     if c is None:
         return 0.0
-    u_ms = 1e3 * dip_lead_s(stroke.impact_mps, stroke.dip_m + stroke.slow_dip_m + extra_dip_m, stroke.dip_window_s[0])
-    return (c[0] + c[1] * u_ms) * 1e-3
+    u_ms = 1e3 * dip_lead_s(stroke.impact_mps, stroke.dip_m + stroke.slow_dip_m + first_dip_m + extra_dip_m,
+                            stroke.dip_window_s[0])
+    back = -DIP_LEAD_FOLLOW * added_dip_lead_s(stroke, 0.0, first_dip_m) if first_dip_m > 0.0 else 0.0
+    return (c[0] + c[1] * u_ms) * 1e-3 + back
 
 
 def lag_terms(features: np.ndarray) -> np.ndarray:

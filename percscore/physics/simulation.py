@@ -232,6 +232,7 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     predicted = settings.predict_lag and timeline.grip in lag.PREDICTED_GRIPS
     if predicted:
         settings = _with_predicted_lag(settings, timeline, trajectory, control, strokes)
+    first_dips = dict(settings.extra_dip)   # the first pass's own dips (lag.late_dip_m)
     best = None
     passes = 0
     centers = {s.index for s in timeline.strokes if s.location == "center"}
@@ -320,9 +321,10 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         short = _shortfalls(perf, trajectory, list(perf.missing))
         for k in perf.missing:
             extra = K.MISSED_EXTRA_DIP_M + short.get(k, 0.0)
-            if k not in dips and k in by_stroke:
+            if dips.get(k, 0.0) == first_dips.get(k, 0.0) and k in by_stroke:
                 # a first rescue: its command moves by how early the deeper dip lands it
-                corr[k] = corr.get(k, 0.0) + lag.rescue_lag(by_stroke[k], extra, timeline.grip)
+                corr[k] = corr.get(k, 0.0) + lag.rescue_lag(by_stroke[k], extra, timeline.grip,
+                                                            first_dips.get(k, 0.0))
             dips[k] = dips.get(k, 0.0) + extra
         settings = _with_corrections(settings, corr, dips, sh)
     if progress is not None:

@@ -1,8 +1,8 @@
 """A correction does not lose a stroke the pass before struck.
 
-A French score's right hand plays soft staccato strokes that only graze the head: the
-first pass strikes stroke 41 (pp, 7.83 s), and the correction pass, which moves the
-strokes that pass left late or early, loses it.  With at most one correction pass, the
+A seated French player's right hand plays a soft staccato roll at the rim whose strokes
+only graze the head: the first pass strikes stroke 3 (mp, 0.76 s), and the correction
+pass, which moves the strokes that pass left late or early, loses it.  With at most one correction pass, the
 strokes a correction lost get back the commands of the pass before, and only the windows
 around them are played again: every stroke is struck, 41 on time."""
 
@@ -25,7 +25,7 @@ def test_a_stroke_the_correction_lost_is_played_as_before(monkeypatch):
     assert perf.missing == () and perf.strays() == ()
     struck = {im.stroke: im for im in perf.impacts if im.stroke is not None}
     assert set(struck) == {s.index for s in timeline.strokes}
-    assert struck[41].surface == "membrane" and abs(struck[41].time_s - struck[41].score_time_s) < 0.003
+    assert struck[3].surface == "membrane" and abs(struck[3].time_s - struck[3].score_time_s) < 0.003
     # two passes, then the repair: fewer ticks played again than one whole pass
     assert stats.passes == 3
     assert stats.resimulated_ticks < 2.5 * (stats.ticks + 1)

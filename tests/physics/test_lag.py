@@ -71,18 +71,18 @@ def test_validation_exercise_lands_on_time_in_one_pass():
 def test_first_pass_prediction_on_a_generated_score():
     """A generated French score with a 14-16/s roll (data/lag-roll.pscore: what
     tools/lag_training.py's generate_score(1011) drew while the planner's reach rule refused its first
-    draw; not an example): its roll strokes get no dip (since the velocity reference is the rate of
-    q_t they reach the head without one; with the earlier reference most missed), the
-    first pass's predicted lag lands more strokes within CORRECT_IF_ABOVE_S than the plain plan, and
-    the default simulate lands every stroke once, on time."""
+    draw; not an example): the first pass's predicted lag, and the late-acceleration dips with the
+    lag they give (lag.late_dip_m: 4-6 mm for each of its 58 roll strokes), land more strokes within
+    CORRECT_IF_ABOVE_S than the plain plan, and the default simulate lands every stroke once, on
+    time."""
     tl = pipeline.compile_file(DATA / "lag-roll.pscore")
     _, traj = pipeline.plan(tl)
     assert tl.grip == "french" and any(s.roll for s in tl.strokes)
     corr, dips = lag.first_pass(tl, traj, "hybrid")
-    assert dips == {}
     plain, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False))
     pred, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False,
-                                                            corrections=tuple(sorted(corr.items()))))
+                                                            corrections=tuple(sorted(corr.items())),
+                                                            extra_dip=tuple(sorted(dips.items()))))
     ok = CORRECT_IF_ABOVE_S * 1e3
     assert (_timing_ms(pred) <= ok).sum() > (_timing_ms(plain) <= ok).sum()
     perf, _ = run_simulation(tl, traj)

@@ -44,8 +44,9 @@ def _first_passes(text: str, name: str):
     tl = dsl.compile_text(text, name)
     _, traj = pipeline.plan(tl)
     plain, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False))
-    corr, _ = lag.first_pass(tl, traj, "hybrid")
-    pred, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False, corrections=tuple(sorted(corr.items()))))
+    corr, dips = lag.first_pass(tl, traj, "hybrid")
+    pred, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False, corrections=tuple(sorted(corr.items())),
+                                                            extra_dip=tuple(sorted(dips.items()))))
     return tl, traj, plain, pred, corr
 
 
@@ -72,7 +73,13 @@ def test_a_rescued_soft_stroke_lands_on_time(soft):
     """The strokes the first pass missed, given the rescue's deeper dip: with the lag that
     dip gives them (``lag.rescue_lag``) they land within the correction's tolerance; without
     it 3.8-4.6 ms early."""
-    tl, traj, _, pred, corr = soft
+    tl, traj, _, _, _ = soft
+    # the first pass's timing corrections without its late-acceleration dips (those land
+    # every stroke of this score: test_late_dips_land_the_soft_strokes_in_the_first_pass)
+    corr = lag.schedule_offsets(tl, traj)
+    for k, v in lag.predicted_lag(tl, traj).items():
+        corr[k] = corr.get(k, 0.0) + v
+    pred, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False, corrections=tuple(sorted(corr.items()))))
     missed = sorted(pred.missing)
     assert missed
     phases = {st.stroke: st for st in stroke_model(tl, traj).strokes}
@@ -91,3 +98,15 @@ def test_a_rescued_soft_stroke_lands_on_time(soft):
 
     assert np.abs(rescued(True)).max() <= CORRECT_IF_ABOVE_S * 1e3
     assert (rescued(False) < -CORRECT_IF_ABOVE_S * 1e3).all()
+
+
+def test_late_dips_land_the_soft_strokes_in_the_first_pass(soft):
+    """The left hand's pp staccato strokes speed up in their last 12 ms (lag.late_dip_m):
+    as planned their felt stops short of the head; with the first pass's dips for that and
+    the lag the dips give them, every one of the 28 strokes is struck, within the timing
+    target's p99."""
+    tl, _, plain, pred, _ = soft
+    assert plain.missing
+    assert not pred.missing and not pred.strays()
+    e = np.abs(list(_errors_ms(pred).values()))
+    assert len(e) == len(tl.strokes) and e.max() <= 3.0

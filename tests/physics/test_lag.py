@@ -113,9 +113,10 @@ def travel_runs():
     full = lag.LAG_MODEL_MS["fast"]
 
     def first_pass_errors() -> tuple[dict[int, float], dict[int, float]]:
-        corr, _ = lag.first_pass(tl, traj, "hybrid")
+        corr, dips = lag.first_pass(tl, traj, "hybrid")
         perf, _ = run_simulation(tl, traj, settings=SimSettings(correct_timing=False,
-                                                                corrections=tuple(sorted(corr.items()))))
+                                                                corrections=tuple(sorted(corr.items())),
+                                                                extra_dip=tuple(sorted(dips.items()))))
         assert len(perf.impacts) + len(perf.missing) >= len(tl.strokes)
         return (lag.predicted_lag(tl, traj), {im.stroke: (im.time_s - im.score_time_s) * 1e3 for im in perf.impacts},
                 perf.missing)
@@ -128,9 +129,9 @@ def travel_runs():
 
 
 @pytest.mark.xfail(strict=True, reason="measured with the strokes refitted to the real capture and the refitted "
-                   "lag model: the first pass leaves 3 of the exercise's 64 strokes without an impact (33, 37, 39: "
-                   "the left hand's mf staccato on the 32-inch drum, 33 the first after a drum change); the "
-                   "correction passes land them")
+                   "lag model: the travel terms, near zero, predict one drum change 0.05 ms later than the "
+                   "reach/speed terms alone, not earlier (the first pass lands all of the exercise's 64 strokes "
+                   "since the late-acceleration dips)")
 def test_travel_terms_land_drum_changes_later_in_the_first_pass(travel_runs):
     """A 16 s four-drum exercise (bench.scenarios.exercise: each hand walks between its
     two drums every two bars, eighths at 120 bpm): LAG_MODEL_MS["fast"]'s travel terms
@@ -158,8 +159,7 @@ def test_travel_terms_land_drum_changes_later_in_the_first_pass(travel_runs):
 
 @pytest.mark.xfail(strict=True, reason="measured with the lag model refitted on the current plans (travel terms "
                    "+0.078 / -0.220 ms per m/s, near zero): the first pass lands the exercise's on-time drum "
-                   "changes 0.82 ms off at worst with the terms, 0.67 without them, and stroke 33 (a drum "
-                   "change) has no impact")
+                   "changes 0.52 ms off at worst with the terms, 0.35 without them")
 def test_travel_terms_land_on_time_drum_changes_closer_than_without(travel_runs):
     tl, _, (_, err, _), (_, err0, _) = travel_runs
     on_time = [k for k, c in _drum_changes(tl).items() if c != "LAB"]

@@ -60,9 +60,9 @@ OTHER_WINDOW_S = 0.05
 # docs/decisions/0208-corrections-reschedule-the-whole-stroke.md.)
 PREDICTED_GRIPS = ("french",)
 
-# (A deeper first-pass dip for fast French strokes, once needed for rolls, is gone: since
-# the velocity reference is the rate of q_t, fast strokes reach the head without one;
-# docs/decisions/0012-predicted-first-pass.md.)
+# (A deeper first-pass dip for every fast French stroke, once needed for rolls, went with
+# the velocity reference as the rate of q_t, docs/decisions/0012-predicted-first-pass.md;
+# the first pass's dips now go by how late a stroke speeds up: late_dip_m, below.)
 
 # The servos' own lag of French hybrid strokes (ms; positive = late), predicted before
 # simulating from what is known of each stroke, per rebound policy (the stroke model's ``rebound``):

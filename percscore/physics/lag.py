@@ -234,13 +234,14 @@ def first_pass(timeline: Timeline, traj: TipTrajectory, control: str,
     corr = schedule_offsets(timeline, traj)
     dips: dict[int, float] = {}
     if timeline.grip in PREDICTED_GRIPS and control in LAG_MODEL_CONTROLS:
+        strokes = strokes or stroke_model(timeline, traj)
         for k, lag_s in predicted_lag(timeline, traj, strokes).items():
             corr[k] = corr.get(k, 0.0) + lag_s
-        for st in (strokes or stroke_model(timeline, traj)).strokes:
+        for st in strokes.strokes:
             d = late_dip_m(st)
             if d > 0.0:
                 dips[st.stroke] = d
-                corr[st.stroke] = corr.get(st.stroke, 0.0) + DIP_LEAD_FOLLOW * added_dip_lead_s(st, 0.0, d)
+                corr[st.stroke] = corr.get(st.stroke, 0.0) + DIP_LEAD_FOLLOW * added_dip_lead_s(st, d)
     return corr, dips
 
 
@@ -272,10 +273,10 @@ def late_dip_m(stroke: StrokePhases) -> float:
     return LATE_DIP_S * max(0.0, stroke.impact_mps - stroke.arrival_mps)
 
 
-def added_dip_lead_s(stroke: StrokePhases, before_m: float, added_m: float) -> float:
-    """s: how much earlier ``added_m`` more dip (on ``before_m`` extra already) brings
-    ``stroke``'s target to the head (negative: a lag, earlier is less late)."""
-    base = stroke.dip_m + stroke.slow_dip_m + before_m
+def added_dip_lead_s(stroke: StrokePhases, added_m: float) -> float:
+    """s: how much earlier ``added_m`` more dip than its own brings ``stroke``'s target to
+    the head (negative: a lag, earlier is less late; 0 for no more dip)."""
+    base = stroke.dip_m + stroke.slow_dip_m
     w = stroke.dip_window_s[0]
     return -(dip_lead_s(stroke.impact_mps, base + added_m, w) - dip_lead_s(stroke.impact_mps, base, w))
 
@@ -340,8 +341,7 @@ def rescue_lag(stroke: StrokePhases, extra_dip_m: float, grip: str, first_dip_m:
         return 0.0
     u_ms = 1e3 * dip_lead_s(stroke.impact_mps, stroke.dip_m + stroke.slow_dip_m + first_dip_m + extra_dip_m,
                             stroke.dip_window_s[0])
-    back = -DIP_LEAD_FOLLOW * added_dip_lead_s(stroke, 0.0, first_dip_m) if first_dip_m > 0.0 else 0.0
-    return (c[0] + c[1] * u_ms) * 1e-3 + back
+    return (c[0] + c[1] * u_ms) * 1e-3 - DIP_LEAD_FOLLOW * added_dip_lead_s(stroke, first_dip_m)
 
 
 def lag_terms(features: np.ndarray) -> np.ndarray:

@@ -63,7 +63,11 @@ DIP_SPEED_FRACTION = 13.0 ** 0.2 - 1.0
 # "lead": every other stroke: at the impact the command jumps REBOUND_ADVANCE_S
 # ahead along the target over REBOUND_RISE_S and makes it up over REBOUND_DECAY_S (or half
 # the interval to the next impact): the servo lag after the contact, which held the felt
-# while the target already rose (0006).  A French lead starts at the impact (centred half
+# while the target already rose (0006).  3 ms is the lead at which the simulated felt's
+# rise in the 4-40 ms after the impact keeps time with its target's (the time shift that
+# fits one to the other best): median lag +1.5 ms with no lead, 0.0-0.5 ms at 3 ms, -3 ms
+# (ahead) at the former 10 ms, on 1 172 leading strokes of the tuning seeds 3100 and 3400
+# (0226); more lead than the lag only puts the felt above its target.  A French lead starts at the impact (centred half
 # its rise after: -rise / 2, REBOUND_EARLY_S), lest the command brake the felt's arrival
 # (0081).  (A waiting stroke's shift keyed by its mode, from -8 ms for accents to +4 ms
 # for staccato, is gone: with the feedback gain of CARTESIAN_GAIN it cost the examples'
@@ -71,7 +75,7 @@ DIP_SPEED_FRACTION = 13.0 ** 0.2 - 1.0
 WAITING_GRIPS = ("french",)
 REBOUND_FAST_INTERVAL_S = 0.6
 REBOUND_MIN_SPEED_MPS = 1.8
-REBOUND_ADVANCE_S = 0.010
+REBOUND_ADVANCE_S = 0.003
 REBOUND_RISE_S = 0.006
 REBOUND_EARLY_S = {"french": -0.003, "german": 0.0}
 REBOUND_DECAY_S = 0.150

@@ -27,7 +27,7 @@ from percscore.types import DEAD_STRIKE_S, Performance
 SLOWEST_STROKE_MPS = min(arrival_speed(mode, 0.0) for mode in CAPTURE_STROKES)
 SMALL = "drum A 29in F2\ndrum B 26in C3\ntempo 60\nf dead R4@A z4 dead L4@B z4 |\nff dead R4@A L@B R@A L@B |\n"
 MAX_PENETRATION_M = 0.015
-# physics.control: REBOUND_ADVANCE_S's 10 ms lead plus the timing correction's few ms
+# physics.control: REBOUND_ADVANCE_S (a 3 ms lead) plus the timing correction's few ms, with room
 LEAD_S = 0.020
 # A free felt's rebound leaves the head and comes back within ~40 ms (0.03-0.04 s after
 # the impact before the hold); a dead stroke's ring is choked DEAD_STRIKE_S + decay in.

@@ -205,19 +205,27 @@ def arc_weight(r0: float, roll: bool = False) -> float:
     return x * x * (3.0 - 2.0 * x)
 
 
-def rebound_blend(unit: GestureUnit, w: float) -> GestureUnit:
+def unit_arrival_speed(unit: GestureUnit) -> float:
+    """The unit's own arrival speed (m/s, its last sample before the impact)."""
+    i0 = unit.i_impact
+    return max(0.0, float(unit.pos[i0 - 1, 2] - unit.pos[i0, 2]) * unit.rate_hz) if i0 > 0 else 0.0
+
+
+def rebound_blend(unit: GestureUnit, w: float, leave_max: float = math.inf) -> GestureUnit:
     """The unit with its height blended (weight w) towards the rebound arc of the same
-    stroke: from the impact the tip leaves at the unit's leave speed and decelerates
-    uniformly to an apex at the articulation point after it; before the impact it falls
-    from the apex at the articulation point before, accelerating uniformly to the unit's
-    arrival speed.  Uniform acceleration is the least a hand needs to leave and arrive at
-    those speeds in that time (``dynamics.reachable_speed``); x and y stay the unit's."""
+    stroke: from the impact the tip leaves at the unit's leave speed (at most
+    ``leave_max``, m/s in the unit's own frame) and decelerates uniformly to an apex at the
+    articulation point after it; before the impact it falls from the apex at the
+    articulation point before, accelerating uniformly to the unit's arrival speed.  Uniform
+    acceleration is the least a hand needs to leave and arrive at those speeds in that time
+    (``dynamics.reachable_speed``); x and y stay the unit's."""
     rate, i0 = unit.rate_hz, unit.i_impact
     z = unit.pos[:, 2] - unit.pos[i0, 2]
     tau = (np.arange(len(z)) - i0) / rate
     v_in = max(0.0, float(z[i0 - 1] - z[i0]) * rate) if i0 > 0 else 0.0
     k = max(1, int(round(C.PROFILE_HALF_S * rate)))
     v_out = max(0.0, float(np.diff(z[i0: i0 + k + 1]).max()) * rate) if i0 + 1 < len(z) else 0.0
+    v_out = min(v_out, leave_max)
     P, Q = max(unit.post_s, 1e-3), max(unit.pre_s, 1e-3)
     up, dn = np.minimum(tau, P), np.minimum(-tau, Q)
     arc = np.where(tau >= 0, v_out * up - v_out * up**2 / (2 * P), v_in * dn - v_in * dn**2 / (2 * Q))
@@ -282,10 +290,10 @@ def make_plan(timeline: Timeline, library: GestureLibrary | str | Path | None = 
     places = {p.drum.id: p for p in place_drums(timeline.drums, timeline.setup)}
     curves: dict[tuple[str, bool], UnitCurve] = {}
 
-    def curve(unit: GestureUnit, mirrored: bool, arc: float = 0.0) -> UnitCurve:
-        key = (unit.id, mirrored, round(arc, 3))
+    def curve(unit: GestureUnit, mirrored: bool, arc: float = 0.0, leave_max: float = math.inf) -> UnitCurve:
+        key = (unit.id, mirrored, round(arc, 3), round(leave_max, 3) if arc > 0 else math.inf)
         if key not in curves:
-            curves[key] = UnitCurve(rebound_blend(unit, round(arc, 3)) if arc > 0 else unit, mirrored)
+            curves[key] = UnitCurve(rebound_blend(unit, round(arc, 3), key[3]) if arc > 0 else unit, mirrored)
         return curves[key]
 
     errors = [_error(timeline.strokes[f.stroke], f.message, f.hint)
@@ -466,7 +474,20 @@ def _plan_hand(hand, chosen, places, curve, rate, end_t):
         free = times[k] - times[k - 1] if k else math.inf
         asked = dyn.arrival_speed(s.mode, s.intensity)
         speed = dyn.planned_arrival_speed(s.mode, s.intensity, free)
-        cv = curve(u, mirrored, arc_weight(r0[k], s.roll))
+        # A rebound arc leaves the head decelerating uniformly to its apex at the articulation
+        # point after the impact; as played (compressed r0 times, scaled to the arrival speed)
+        # that braking is at most the hand's MAX_TIP_ACCEL_MPS2, the bound the arrival's
+        # reachable speed is made of (dynamics.reachable_speed): its leave speed at most
+        # MAX_TIP_ACCEL_MPS2 times the time to that apex.  Unbounded, an ff staccato roll's
+        # arc, the captured stroke's leave speed scaled with its arrival, left at 11-17 m/s
+        # and rose 0.6-0.9 m above the head between strokes 0.19-0.26 s apart.
+        # (the apex: half the way to the hand's next stroke, where the arcs meet)
+        arc = arc_weight(r0[k], s.roll)
+        v_in = unit_arrival_speed(u)
+        to_apex = (times[k + 1] - times[k]) / 2 if k + 1 < K else u.post_s / r0[k]
+        leave_max = (C.MAX_TIP_ACCEL_MPS2 * to_apex * v_in / speed
+                     if arc > 0 and v_in > MIN_UNIT_SPEED_MPS and speed > 0 else math.inf)
+        cv = curve(u, mirrored, arc, leave_max)
         scale = (speed / (cv.v_in * r0[k]) if cv.v_in > MIN_UNIT_SPEED_MPS
                  else dyn.dynamic_factor(s.intensity) / r0[k])
         # When this unit becomes active (its incoming window starts).

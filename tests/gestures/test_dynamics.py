@@ -146,3 +146,27 @@ def test_french_units_planned_at_the_capture_tempo_are_the_reference_strokes():
                 assert abs(g - w) <= 0.1, (mode, name, g, w)
             else:
                 assert g == pytest.approx(w, rel=rel), (mode, name, g, w)
+
+
+def test_a_loud_staccato_roll_rebounds_within_the_hands_braking(tmp_path):
+    """A roll stroke is the rebound arc; as planned, its rise off the head brakes at most
+    MAX_TIP_ACCEL_MPS2 to the apex halfway to the hand's next stroke, as its arrival is
+    reached under the same bound.  An ff staccato roll's arcs left the head at 11.6-17 m/s
+    (the captured staccato's leave speed scaled with its arrival) where that braking allows
+    8-10 m/s, and rose 0.55-0.97 m above the head between strokes 0.2-0.25 s apart."""
+    p = tmp_path / "roll.pscore"
+    p.write_text('grip german\ntempo 106\nmeter 4/4\ndrum A 32in G2\nperformer height 1.68 mass 60 seat 0.60\n'
+                 "mode staccato\nlocation center\nff roll R2 at 8/s roll L2 at 10/s |\n", encoding="utf-8")
+    out = tmp_path / "roll.npz"
+    assert main(["trajectory", str(p), "-o", str(out)]) == 0
+    z = np.load(out)
+    t, vel, hands = z["t"], z["vel"], [str(h) for h in z["hands"]]
+    checked = 0
+    for hand in ("R", "L"):
+        row = hands.index(hand)
+        ts = np.sort(z["impact_t"][z["impact_hand"] == hand])
+        for a, b in zip(ts[:-1], ts[1:]):
+            rise = vel[row, (t > a) & (t < b), 2].max()
+            assert rise <= C.MAX_TIP_ACCEL_MPS2 * (b - a) / 2 * 1.02, (hand, a, rise)
+            checked += 1
+    assert checked >= 15

@@ -212,11 +212,11 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     ``settings.predict_lag``); while a pass lands a stroke more than CORRECT_IF_ABOVE_S off
     (or misses one, or puts a center stroke off the axis), another pass corrects those
     strokes, up to MAX_PASSES; the best pass is returned (the fewest missing strokes and stray
-    contacts, then the smallest worst error).  A correction pass that becomes
+    contacts, then the fewest timing targets missed, then the smallest worst error).  A correction pass that becomes
     unstable ends the correction: the best pass before it is returned (only the first pass's
-    instability is an error).  Strokes the last pass lost (struck by the pass before,
-    missed now) are played again with that pass's commands, the others keeping theirs
-    (:func:`_reverted`), and that repair counts as a pass.
+    instability is an error).  Strokes the last pass misses that an earlier pass struck are
+    played again with the commands of the latest pass that struck them, the others keeping
+    theirs (:func:`_reverted`), and that repair counts as a pass.
 
     A correction pass changes the commands only around the strokes it corrects (between
     the hand's neighbouring impacts), so it is not simulated from the start: it restarts
@@ -241,17 +241,19 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     sim = rec = None
     resimulated = 0
     last_is_best = False
-    previous = None   # the pass before: its settings and the strokes it missed
+    history = []   # every pass before: its settings and the strokes it missed
 
     def judge(perf: Performance) -> tuple:
         # a pass is judged by its failed strokes first, missed or struck twice (a stray
-        # contact of a mallet), then by its worst timing or centering error
+        # contact of a mallet), then by the timing targets it misses, then by its worst
+        # timing or centering error
         errs = {im.stroke: im.time_s - im.score_time_s for im in perf.impacts if im.stroke is not None}
         worst = max((abs(e) for e in errs.values()), default=0.0)
         offs = _landing_errors(perf, trajectory)
         off_center = {k: math.hypot(*offs[k]) for k in centers if k in offs}
         failed = len(perf.missing) + len(perf.strays())
-        return (failed, max(worst, 0.75 * max(off_center.values(), default=0.0))), errs, worst, offs, off_center
+        return ((failed, _timing_missed(errs), max(worst, 0.75 * max(off_center.values(), default=0.0))),
+                errs, worst, offs, off_center)
 
     for p in range(K.MAX_PASSES):
         passes += 1
@@ -276,14 +278,19 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         last_is_best = best is None or score < best[0]
         if last_is_best:
             best = (score, perf, stats)
-        lost = sorted(set(perf.missing) - previous[1]) if previous is not None else []
+        # strokes missed now that an earlier pass struck, each with the latest such pass
+        struck_in = {k: i for k in perf.missing
+                     for i in range(len(history) - 1, -1, -1) if k not in history[i][1]}
+        lost = sorted(struck_in)
         if lost and p == K.MAX_PASSES - 1:
-            # The correction lost strokes the pass before struck (a soft stroke that only
+            # The correction lost strokes an earlier pass struck (a soft stroke that only
             # grazed the head, moved a millisecond, misses it): those strokes get back
-            # their commands of the pass before, the others keep their corrections, and
-            # only the windows around them are played again (the repair is not another
-            # correction: it moves nothing to a new place).
-            back = _reverted(settings, previous[0], lost)
+            # their commands of the latest pass that struck them, the others keep their
+            # corrections, and only the windows around them are played again (the repair
+            # is not another correction: it moves nothing to a new place).
+            back = settings
+            for i in sorted(set(struck_in.values())):
+                back = _reverted(back, history[i][0], [k for k in lost if struck_in[k] == i])
             fix = _Sim(timeline, trajectory, control, back, scene=scene, previous=sim.ctl, strokes=strokes)
             try:
                 fixed = fix.rerun(rec, None, copy_frames=last_is_best)
@@ -297,7 +304,7 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
                 if fscore < best[0]:
                     best = (fscore, fperf, fstats)
             break
-        previous = (settings, set(perf.missing))
+        history.append((settings, set(perf.missing)))
         # the first correction moves every stroke by its error (as tuned); later ones only
         # the strokes that still fail (so they re-simulate only around those)
         every = p == 0 and not predicted
@@ -332,13 +339,18 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     return best[1], replace(best[2], passes=passes, resimulated_ticks=resimulated)
 
 
-def _timing_met(errs: dict[int, float]) -> bool:
-    """Do the landed strokes' |timing errors| (stroke -> s) meet the timing targets
-    (median TIMING_MEDIAN_TARGET_S, 99th percentile TIMING_P99_TARGET_S)?"""
+def _timing_missed(errs: dict[int, float]) -> int:
+    """How many of the two timing targets (|error| median TIMING_MEDIAN_TARGET_S, 99th
+    percentile TIMING_P99_TARGET_S) the landed strokes' errors (stroke -> s) miss."""
     if not errs:
-        return True
+        return 0
     e = np.abs(np.fromiter(errs.values(), dtype=float))
-    return bool(np.median(e) <= K.TIMING_MEDIAN_TARGET_S and np.percentile(e, 99) <= K.TIMING_P99_TARGET_S)
+    return int(np.median(e) > K.TIMING_MEDIAN_TARGET_S) + int(np.percentile(e, 99) > K.TIMING_P99_TARGET_S)
+
+
+def _timing_met(errs: dict[int, float]) -> bool:
+    """Do the landed strokes' |timing errors| (stroke -> s) meet the timing targets?"""
+    return _timing_missed(errs) == 0
 
 
 def _with_corrections(settings: SimSettings, corr: dict, dips: dict, shifts: dict) -> SimSettings:

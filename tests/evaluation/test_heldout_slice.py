@@ -32,8 +32,7 @@ N = 6
 
 # score index -> {target: what is measured today}; remove a line when its case passes.
 NOT_MET_TODAY: dict[int, dict[str, str]] = {
-    1: {"tip_rms": "tip RMS accent 6.19 mm on s5150-001",
-        "hybrid_below_id": "accent hybrid 6.19 vs ID 5.77 mm on s5150-001"},
+    1: {"tip_rms": "tip RMS accent 6.19 mm on s5150-001"},
     2: {"hybrid_below_id": "piston hybrid 4.90 vs ID 4.17 mm on s5150-002"},
     3: {"precision": "precision 0.972 on s5150-003 (1 stray in 36 impacts)",
         "tip_rms": "tip RMS staccato 18.98, legato 13.55, vertical-accent 12.90 mm on s5150-003"},

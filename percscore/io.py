@@ -27,6 +27,7 @@ from typing import Any, BinaryIO, Iterator
 import numpy as np
 
 from percscore.errors import Diagnostic, PercscoreError
+from percscore.interrupt import signals_held
 
 
 class InputFileError(PercscoreError):
@@ -198,15 +199,21 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     """
     path = Path(path)
     _target_stat(path, str(path), folder=False)
+    tmp_path = None
     try:
-        if path.parent and not path.parent.exists():
-            path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".part{path.suffix}", dir=path.parent or ".")
-    except OSError as e:
-        raise OutputFileError(str(path), e.strerror or str(e)) from None
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
+        # A stopping signal (Ctrl-C, SIGTERM, SIGHUP) that lands while the temporary file
+        # is being made waits until its name is known, so the cleanup below removes it
+        # (landing between mkstemp's open and the try, it left the part file behind).
+        with signals_held():
+            try:
+                if path.parent and not path.parent.exists():
+                    path.parent.mkdir(parents=True, exist_ok=True)
+                fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".part{path.suffix}",
+                                           dir=path.parent or ".")
+            except OSError as e:
+                raise OutputFileError(str(path), e.strerror or str(e)) from None
+            os.close(fd)
+            tmp_path = Path(tmp)
         try:
             yield tmp_path
             # mkstemp creates the file private (0600); an output should get the ordinary
@@ -222,8 +229,9 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
                 raise
             raise OutputFileError(str(path), e.strerror or str(e)) from None
     except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp_path.unlink()
+        if tmp_path is not None:
+            with contextlib.suppress(FileNotFoundError):
+                tmp_path.unlink()
         raise
 
 

@@ -67,9 +67,9 @@ DIP_SPEED_FRACTION = 13.0 ** 0.2 - 1.0
 # rise in the 4-40 ms after the impact keeps time with its target's (the time shift that
 # fits one to the other best): median lag +1.5 ms with no lead, 0.0-0.5 ms at 3 ms, -3 ms
 # (ahead) at the former 10 ms, on 1 172 leading strokes of the tuning seeds 3100 and 3400
-# (0226); more lead than the lag only puts the felt above its target.  A French lead starts at the impact (centred half
-# its rise after: -rise / 2, REBOUND_EARLY_S), lest the command brake the felt's arrival
-# (0081).  (A waiting stroke's shift keyed by its mode, from -8 ms for accents to +4 ms
+# (0226); more lead than the lag only puts the felt above its target.  A French lead
+# starts at the impact (centred half its rise after: -rise / 2, REBOUND_EARLY_S), lest the
+# command brake the felt's arrival (0081).  (A waiting stroke's shift keyed by its mode, from -8 ms for accents to +4 ms
 # for staccato, is gone: with the feedback gain of CARTESIAN_GAIN it cost the examples'
 # accents 1.7 mm of tip RMS and gained the other modes < 0.05 mm, 0200.)
 WAITING_GRIPS = ("french",)

@@ -279,8 +279,9 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         if last_is_best:
             best = (score, perf, stats)
         # strokes missed now that an earlier pass struck, each with the latest such pass
-        struck_in = {k: i for k in perf.missing
-                     for i in range(len(history) - 1, -1, -1) if k not in history[i][1]}
+        struck_in = {}
+        for i, (_, missed) in enumerate(history):
+            struck_in.update({k: i for k in perf.missing if k not in missed})
         lost = sorted(struck_in)
         if lost and p == K.MAX_PASSES - 1:
             # The correction lost strokes an earlier pass struck (a soft stroke that only

@@ -173,7 +173,7 @@ class UnitCurve:
         self.spline = CubicSpline(tau, d)
         self.tau_range = (float(tau[0]), float(tau[-1]))
         # approach speed: slope of the last captured sample before the impact (m/s, > 0 down)
-        self.v_in = max(0.0, float(d[i0 - 1, 2] - d[i0, 2]) * unit.rate_hz) if i0 > 0 else 0.0
+        self.v_in = unit_arrival_speed(unit)
         self.b = min(C.VIRTUAL_BEFORE_S, 0.5 * -tau[0])
         self.a = min(C.VIRTUAL_AFTER_S, 0.5 * tau[-1])
         zb, za = self.spline(-self.b), self.spline(self.a)
@@ -480,8 +480,8 @@ def _plan_hand(hand, chosen, places, curve, rate, end_t):
         # reachable speed is made of (dynamics.reachable_speed): its leave speed at most
         # MAX_TIP_ACCEL_MPS2 times the time to that apex.  Unbounded, an ff staccato roll's
         # arc, the captured stroke's leave speed scaled with its arrival, left at 11-17 m/s
-        # and rose 0.6-0.9 m above the head between strokes 0.19-0.26 s apart.
-        # (the apex: half the way to the hand's next stroke, where the arcs meet)
+        # and rose 0.6-0.9 m above the head between strokes 0.19-0.26 s apart.  The apex is
+        # half the way to the hand's next stroke, where the arcs meet.
         arc = arc_weight(r0[k], s.roll)
         v_in = unit_arrival_speed(u)
         to_apex = (times[k + 1] - times[k]) / 2 if k + 1 < K else u.post_s / r0[k]

@@ -71,13 +71,13 @@ def test_render_audio_shows_progress_then_a_file_and_the_summary(tmp_path: Path)
 
 
 def test_cancelling_a_render_leaves_no_file(tmp_path: Path) -> None:
-    # Long enough (160 strokes, 32 s of music) that the simulation is still running when
-    # Esc arrives: a busy worker thread can delay Pilot's key presses by a second or two,
-    # and since the physics got faster (one pass for such a score, ~5x real time) 32
-    # strokes could finish first.  Cancelling stops it within one progress report, so the
-    # test does not pay for the whole score.
+    # Long enough (640 strokes, 128 s of music) that the render is still running when Esc
+    # arrives: a busy render thread can delay Pilot's key presses by seconds when the
+    # suite's other worker loads the machine too, and 160 strokes (32 s of music, a few
+    # seconds of physics) were seen to finish first under such load.  Cancelling stops
+    # it within one progress report, so the test does not pay for the whole score.
     score = tmp_path / "tiny.pscore"
-    score.write_text(RENDER_SCORE.replace("R8 L8 R4 |", "R8 L R L |" * 40), encoding="utf-8")
+    score.write_text(RENDER_SCORE.replace("R8 L8 R4 |", "R8 L R L |" * 160), encoding="utf-8")
 
     async def go() -> None:
         app = PreviewApp(score, check_debounce_s=0.05)

@@ -30,6 +30,7 @@ stable at both steps, so the head behaves the same whichever step is in force.
 
 from __future__ import annotations
 
+import bisect
 import copy
 import math
 from contextlib import contextmanager
@@ -241,7 +242,10 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     sim = rec = None
     resimulated = 0
     last_is_best = False
-    history = []   # every pass before: its settings and the strokes it missed
+    history = []   # every pass before: its settings, the strokes it missed, its strays' gaps
+    hand_strokes = {}   # hand -> its strokes' (score time, index), in time order
+    for st in sorted(timeline.strokes, key=lambda st: st.time_s):
+        hand_strokes.setdefault(st.hand, []).append((st.time_s, st.index))
 
     def judge(perf: Performance) -> tuple:
         # a pass is judged by its failed strokes first, missed or struck twice (a stray
@@ -278,17 +282,26 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         last_is_best = best is None or score < best[0]
         if last_is_best:
             best = (score, perf, stats)
-        # strokes missed now that an earlier pass struck, each with the latest such pass
+        # strokes missed now that an earlier pass struck, each with the latest such pass;
+        # and the strokes either side of a stray contact no earlier pass had there (the
+        # same hand, between the same two of its strokes), each with the latest pass
+        # without it
         struck_in = {}
-        for i, (_, missed) in enumerate(history):
+        gaps = _stray_gaps(perf, hand_strokes)
+        for i, (_, missed, had) in enumerate(history):
             struck_in.update({k: i for k in perf.missing if k not in missed})
+            for gap in gaps - had:
+                struck_in.update({k: i for k in gap[1:] if k is not None})
         lost = sorted(struck_in)
-        if lost and p == K.MAX_PASSES - 1:
+        last = p == K.MAX_PASSES - 1 or (not perf.missing and _done(errs, worst, off_center))
+        if lost and last:
             # The correction lost strokes an earlier pass struck (a soft stroke that only
-            # grazed the head, moved a millisecond, misses it): those strokes get back
-            # their commands of the latest pass that struck them, the others keep their
-            # corrections, and only the windows around them are played again (the repair
-            # is not another correction: it moves nothing to a new place).
+            # grazed the head, moved a millisecond, misses it), or made a contact no earlier
+            # pass had (a felt falling back on the head, a hand grazing it as it starts):
+            # those strokes get back their commands of the latest pass without the fault,
+            # the others keep their corrections, and only the windows around them are
+            # played again (the repair is not another correction: it moves nothing to a
+            # new place).
             back = settings
             for i in sorted(set(struck_in.values())):
                 back = _reverted(back, history[i][0], [k for k in lost if struck_in[k] == i])
@@ -305,14 +318,13 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
                 if fscore < best[0]:
                     best = (fscore, fperf, fstats)
             break
-        history.append((settings, set(perf.missing)))
+        history.append((settings, set(perf.missing), gaps))
         # the first correction moves every stroke by its error (as tuned); later ones only
         # the strokes that still fail (so they re-simulate only around those)
         every = p == 0 and not predicted
         late = {k for k, e in errs.items() if abs(e) > (0.0 if every else K.CORRECT_IF_ABOVE_S)}
         recenter = {k for k, o in off_center.items() if every or o > K.CENTER_TOLERANCE_M}
-        if not perf.missing and max(off_center.values(), default=0.0) <= K.CENTER_TOLERANCE_M and (
-                worst <= K.CORRECT_IF_ABOVE_S or _timing_met(errs)):
+        if not perf.missing and _done(errs, worst, off_center):
             break
         if p == K.MAX_PASSES - 1:
             break
@@ -338,6 +350,24 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     if progress is not None:
         progress(1.0)
     return best[1], replace(best[2], passes=passes, resimulated_ticks=resimulated)
+
+
+def _done(errs: dict[int, float], worst: float, off_center: dict[int, float]) -> bool:
+    """Does a pass that misses no stroke end the correction?  Its center strokes are centred
+    and its strokes within CORRECT_IF_ABOVE_S, or at least on the timing targets."""
+    return max(off_center.values(), default=0.0) <= K.CENTER_TOLERANCE_M and (
+        worst <= K.CORRECT_IF_ABOVE_S or _timing_met(errs))
+
+
+def _stray_gaps(perf: Performance, hand_strokes: dict[str, list]) -> set[tuple]:
+    """Where ``perf``'s stray contacts are: per stray, (hand, the hand's stroke before it,
+    the one after it), None where the hand has none."""
+    out = set()
+    for im in perf.strays():
+        own = hand_strokes.get(im.hand, [])
+        j = bisect.bisect_right([t for t, _ in own], im.time_s)
+        out.add((im.hand, own[j - 1][1] if j else None, own[j][1] if j < len(own) else None))
+    return out
 
 
 def _timing_missed(errs: dict[int, float]) -> int:

@@ -50,3 +50,22 @@ def test_a_stroke_an_earlier_correction_lost_is_repaired_and_the_corrected_timin
     assert all(i["surface"] == "membrane" for i in struck)
     err = np.abs([(i["time_s"] - i["score_time_s"]) * 1000.0 for i in struck])
     assert np.median(err) <= 1.0, np.median(err)
+
+
+
+def test_a_stray_contact_a_correction_made_is_repaired_and_the_corrected_timing_kept(tmp_path):
+    """A German score whose first pass lands a median 4.9 ms off.  The first correction
+    loses two strokes and makes a stray contact the first pass did not have: the left felt
+    touches the head 27 ms before one of its strokes.  The second strikes every stroke on
+    time (median 0.45 ms) but keeps that contact.  The repair gives the left's strokes
+    either side of it the commands of the first pass.  So the simulate a user runs
+    strikes every stroke, with no stray and the corrected timing, where the first pass
+    (the only one without a failed stroke) used to be kept."""
+    js = tmp_path / "i.json"
+    assert main(["simulate", str(DATA / "correction-makes-a-stray.pscore"), "-q", "--impacts", str(js)]) == 0
+    doc = json.loads(js.read_text())
+    assert doc["unmatched"] == [] and doc["missing"] == []
+    struck = [i for i in doc["impacts"] if i["stroke"] is not None]
+    assert all(i["surface"] == "membrane" for i in struck)
+    err = np.abs([(i["time_s"] - i["score_time_s"]) * 1000.0 for i in struck])
+    assert np.median(err) <= 1.0, np.median(err)

@@ -215,9 +215,11 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     strokes, up to MAX_PASSES; the best pass is returned (the fewest missing strokes and stray
     contacts, then the fewest timing targets missed, then the smallest worst error).  A correction pass that becomes
     unstable ends the correction: the best pass before it is returned (only the first pass's
-    instability is an error).  Strokes the last pass misses that an earlier pass struck are
-    played again with the commands of the latest pass that struck them, the others keeping
-    theirs (:func:`_reverted`), and that repair counts as a pass.
+    instability is an error).  When the correction ends, strokes the last pass misses that
+    an earlier pass struck, and the strokes either side of a stray contact where an earlier
+    pass had none (:func:`_stray_gaps`), are played again with the commands of the latest
+    pass without that fault, the others keeping theirs (:func:`_reverted`), and that repair
+    counts as a pass.
 
     A correction pass changes the commands only around the strokes it corrects (between
     the hand's neighbouring impacts), so it is not simulated from the start: it restarts

@@ -69,9 +69,10 @@ DIP_SPEED_FRACTION = 13.0 ** 0.2 - 1.0
 # (ahead) at the former 10 ms, on 1 172 leading strokes of the tuning seeds 3100 and 3400
 # (0226); more lead than the lag only puts the felt above its target.  A French lead
 # starts at the impact (centred half its rise after: -rise / 2, REBOUND_EARLY_S), lest the
-# command brake the felt's arrival (0081).  (A waiting stroke's shift keyed by its mode, from -8 ms for accents to +4 ms
-# for staccato, is gone: with the feedback gain of CARTESIAN_GAIN it cost the examples'
-# accents 1.7 mm of tip RMS and gained the other modes < 0.05 mm, 0200.)
+# command brake the felt's arrival (0081).  (A waiting stroke's shift keyed by its mode,
+# from -8 ms for accents to +4 ms for staccato, is gone: with the feedback gain of
+# CARTESIAN_GAIN it cost the examples' accents 1.7 mm of tip RMS and gained the other
+# modes < 0.05 mm, 0200.)
 WAITING_GRIPS = ("french",)
 REBOUND_FAST_INTERVAL_S = 0.6
 REBOUND_MIN_SPEED_MPS = 1.8

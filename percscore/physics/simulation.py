@@ -245,9 +245,11 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
     resimulated = 0
     last_is_best = False
     history = []   # every pass before: its settings, the strokes it missed, its strays' gaps
-    hand_strokes = {}   # hand -> its strokes' (score time, index), in time order
+    hand_strokes = {}   # hand -> (its strokes' score times, their indices), in time order
     for st in sorted(timeline.strokes, key=lambda st: st.time_s):
-        hand_strokes.setdefault(st.hand, []).append((st.time_s, st.index))
+        times, indices = hand_strokes.setdefault(st.hand, ([], []))
+        times.append(st.time_s)
+        indices.append(st.index)
 
     def judge(perf: Performance) -> tuple:
         # a pass is judged by its failed strokes first, missed or struck twice (a stray
@@ -295,8 +297,8 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
             for gap in gaps - had:
                 struck_in.update({k: i for k in gap[1:] if k is not None})
         lost = sorted(struck_in)
-        last = p == K.MAX_PASSES - 1 or (not perf.missing and _done(errs, worst, off_center))
-        if lost and last:
+        done = not perf.missing and _done(errs, worst, off_center)
+        if lost and (done or p == K.MAX_PASSES - 1):
             # The correction lost strokes an earlier pass struck (a soft stroke that only
             # grazed the head, moved a millisecond, misses it), or made a contact no earlier
             # pass had (a felt falling back on the head, a hand grazing it as it starts):
@@ -326,7 +328,7 @@ def run_simulation(timeline: Timeline, trajectory: TipTrajectory, *, control: st
         every = p == 0 and not predicted
         late = {k for k, e in errs.items() if abs(e) > (0.0 if every else K.CORRECT_IF_ABOVE_S)}
         recenter = {k for k, o in off_center.items() if every or o > K.CENTER_TOLERANCE_M}
-        if not perf.missing and _done(errs, worst, off_center):
+        if done:
             break
         if p == K.MAX_PASSES - 1:
             break
@@ -361,14 +363,14 @@ def _done(errs: dict[int, float], worst: float, off_center: dict[int, float]) ->
         worst <= K.CORRECT_IF_ABOVE_S or _timing_met(errs))
 
 
-def _stray_gaps(perf: Performance, hand_strokes: dict[str, list]) -> set[tuple]:
+def _stray_gaps(perf: Performance, hand_strokes: dict[str, tuple[list, list]]) -> set[tuple]:
     """Where ``perf``'s stray contacts are: per stray, (hand, the hand's stroke before it,
     the one after it), None where the hand has none."""
     out = set()
     for im in perf.strays():
-        own = hand_strokes.get(im.hand, [])
-        j = bisect.bisect_right([t for t, _ in own], im.time_s)
-        out.add((im.hand, own[j - 1][1] if j else None, own[j][1] if j < len(own) else None))
+        times, indices = hand_strokes.get(im.hand, ((), ()))
+        j = bisect.bisect_right(times, im.time_s)
+        out.add((im.hand, indices[j - 1] if j else None, indices[j] if j < len(indices) else None))
     return out
 
 

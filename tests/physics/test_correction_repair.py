@@ -52,7 +52,6 @@ def test_a_stroke_an_earlier_correction_lost_is_repaired_and_the_corrected_timin
     assert np.median(err) <= 1.0, np.median(err)
 
 
-
 def test_a_stray_contact_a_correction_made_is_repaired_and_the_corrected_timing_kept(tmp_path):
     """A German score whose first pass lands a median 4.9 ms off.  The first correction
     loses two strokes and makes a stray contact the first pass did not have: the left felt

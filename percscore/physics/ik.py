@@ -133,6 +133,17 @@ HOOP_NULL_SPACE_GAIN_MAX = 100.0
 # Elbow target relative to the shoulder, fraction of upper-arm length: a little out to
 # the side and forward, well below the shoulder (elbows "hang" in percussion playing).
 ELBOW_OFFSET = (0.30, 0.35, -0.89)
+# ...and a bound the tracked arm keeps with priority over the tip: the elbow no higher than
+# the shoulder (m, elbow minus shoulder joint height).  Above it the upper arm is lifted
+# past horizontal, which a real arm does by turning the shoulder blade (Kapandji vol. 1:
+# abduction beyond 90 deg is scapular), a motion this 3-hinge shoulder does not have; and
+# a timpanist's elbows hang (ELBOW_OFFSET; the seated French target stays 0.2 upper-arm
+# lengths below the shoulder, posture.SEATED_ELBOW_BELOW_SHOULDER_MIN).  Without it a
+# seated French left arm, swept from the far-right drum to the far-left one, lifted its
+# elbow 0.22 m above the shoulder to reach its rebound's top and stayed in that posture,
+# 20-237 mm off its target, until it was flung off it (docs/decisions/0233).  Where the
+# target needs the elbow higher, the tip falls short of it.  None: no bound.
+ELBOW_ABOVE_SHOULDER_MAX_M = 0.0
 
 
 # The kinematic layer is tracked tick by tick (each solve warm-started from the previous
@@ -467,6 +478,7 @@ class KinematicLayer:
         self._hoop_zmax = _c(self.hoops[:, 2].max(initial=-np.inf))
         self._k_slope, self._k_eps12, self._k_reach = _c(HOOP_CLEARANCE_SLOPE), _c(1e-12), _c(self.shaft_reach)
         self._k_elbow_gain = _c(ELBOW_GAIN)
+        self._elbow_cap = None if ELBOW_ABOVE_SHOULDER_MAX_M is None else _c(ELBOW_ABOVE_SHOULDER_MAX_M)
         self._k_eps3, self._k_eps9, self._k_pitch_gain = _c(1e-3), _c(1e-9), _c(PITCH_GAIN)
         self._k_null_min = _c(1.0 / HOOP_NULL_SPACE_GAIN_MAX)
 
@@ -966,6 +978,18 @@ class KinematicLayer:
                 if len(on):
                     h, Ph, Xh = dh[:, on], P[:, :, on], X[:, :, on]
                     dq[:, on] += self._hoop_in_null_space(h, h - _sum(Ph * _sum(Xh * h, 1)[:, None], 0))
+            if self._elbow_cap is not None:
+                # the elbow no higher than the shoulder (ELBOW_ABOVE_SHOULDER_MAX_M): where the
+                # step would lift it above, its shoulder joints' part is moved back by the
+                # least-norm change of the elbow's height, linearised (the elbow turns with
+                # the shoulder's three joints only)
+                d = el - p_sh
+                gz = axis[0, 0:3] * d[1] - axis[1, 0:3] * d[0]            # d(elbow z)/dq, (3, M)
+                over = d[2] + _sum(gz * dq[0:3], 0) - self._elbow_cap
+                on = (over > _ZERO).nonzero()[0]
+                if len(on):
+                    g = gz[:, on]
+                    dq[0:3, on] -= g * (over[on] / np.maximum(_sum(g * g, 0), self._k_eps12))
             qa = np.minimum(np.maximum(qa + dq, lo), hi)
         return qa, P, e
 

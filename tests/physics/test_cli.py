@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from percscore.cli.main import main
@@ -99,11 +100,30 @@ def test_loud_rim_strokes_on_a_small_head_stay_off_its_hoop(tmp_path, capsys):
     assert all(0.82 <= i["r_over_R"] <= 1.0 for i in doc["impacts"])
 
 
-@pytest.mark.xfail(strict=True, reason="the tracked layer's left arm still flips posture where the rest's "
-                   "lift brings the felt to 0.48 m from the shoulder (0.62-0.75 m while it plays; the shoulder at its extension limit, up to "
-                   "7 000 deg/s for a few ticks); with the arm low-passed every tick the corrected passes "
-                   "miss stroke 1 and the felt knocks d23's hoop in the rest (~860 N): "
-                   "docs/decisions/0224-the-arm-carries-every-tick.md")
+def test_a_seated_left_arm_swept_across_the_drums_keeps_its_posture(tmp_path):
+    """The seated French player's left hand crosses from the far-right drum to the far-left
+    one in half a second and strikes there, then rests: its rebound's top is within reach
+    only with the arm lifted sideways above the shoulder, and the arm that took that posture
+    stayed in it, 20-237 mm off its target, and was flung 0.6 m off it when it played again
+    (docs/decisions/0233-the-elbow-stays-below-the-shoulder.md).  Measured on the
+    performance file: the left felt against its target through the rest and the strokes
+    after it."""
+    out = tmp_path / "p.npz"
+    score = Path(__file__).parent / "data" / "seated-left-back-from-rest.pscore"
+    assert main(["simulate", "-q", str(score), "-o", str(out)]) == 0
+    d = np.load(out)
+    t, hand = d["t"], json.loads(str(d["meta"]))["hands"].index("L")
+    err_mm = 1e3 * np.linalg.norm(d["tip"][hand] - d["tip_target"][hand], axis=1)
+    rest, after = (t > 1.3) & (t < 2.9), (t > 3.0) & (t < 4.5)
+    assert err_mm[rest].max() < 100.0      # 51 mm (the arm that flipped: 278)
+    assert np.median(err_mm[after]) < 5.0  # 1.6 mm (18.9)
+    assert err_mm[after].max() < 300.0     # 127 mm (614)
+
+
+@pytest.mark.xfail(strict=True, reason="the left arm keeps its posture now (the elbow no higher than the "
+                   "shoulder, decision 0233), but the stroke that ends its 0.83 m sweep from the far-right drum "
+                   "in 0.5 s is missed in every pass: the felt passes 7-14 mm above d23's head, 16 mm out, "
+                   "carried on by the sweep (6/7 struck)")
 def test_a_seated_left_hand_back_from_a_rest_strikes_its_strokes_on_their_drums(tmp_path, capsys):
     """The seated French player's left hand after a half note and two beats of rest: its
     tracked arm had settled on another posture for a second, was flung a metre off its

@@ -71,11 +71,10 @@ def test_blocked_tracking_is_the_tick_after_tick_recursion():
 
 
 def test_a_block_that_settled_elsewhere_is_solved_again_from_the_block_before():
-    """Where a block's warm-up settles on another posture of the redundant arm (the seated
-    left arm back from a rest: 2.1 rad from the recursion, and the simulated arm flung
-    a metre off its target), that block is solved on from the block before: the tracked
-    layer is the tick-after-tick recursion again."""
-    _, _, tg, ctl = kinematic_layer("seated-left-back-from-rest.pscore")
+    """Where a block's warm-up settles on another posture of the redundant arm (a
+    generated German score, four blocks), that block is solved on from the block before:
+    the tracked layer is the tick-after-tick recursion again."""
+    _, _, tg, ctl = kinematic_layer("block-settles-elsewhere.pscore")
     T = len(tg.x)
     assert T > 512 + 3 * 128   # several blocks
     q = ctl.q0.copy()

@@ -211,14 +211,25 @@ def unit_arrival_speed(unit: GestureUnit) -> float:
     return max(0.0, float(unit.pos[i0 - 1, 2] - unit.pos[i0, 2]) * unit.rate_hz) if i0 > 0 else 0.0
 
 
-def rebound_blend(unit: GestureUnit, w: float, leave_max: float = math.inf) -> GestureUnit:
+def rebound_blend(unit: GestureUnit, w: float, leave_max: float = math.inf,
+                  rise_max: float | None = None) -> GestureUnit:
     """The unit with its height blended (weight w) towards the rebound arc of the same
     stroke: from the impact the tip leaves at the unit's leave speed (at most
     ``leave_max``, m/s in the unit's own frame) and decelerates uniformly to an apex at the
     articulation point after it; before the impact it falls from the apex at the
     articulation point before, accelerating uniformly to the unit's arrival speed.  Uniform
     acceleration is the least a hand needs to leave and arrive at those speeds in that time
-    (``dynamics.reachable_speed``); x and y stay the unit's."""
+    (``dynamics.reachable_speed``); x and y stay the unit's.
+
+    ``rise_max`` (the stroke's compression r0; None: no cap): neither apex higher than
+    rise_max times the unit's own highest point on that side.  Placed, the unit is scaled
+    by speed / (v_in r0), so that is the height the captured stroke itself reaches at the
+    same arrival speed when it is not compressed (the planner's scaling of a stroke that
+    has time).  An arc's height is its speed times half the side's played time, which a
+    stroke compressed by a short gap on one side but with a long one on the other makes
+    large: the first stroke of an ff roll 0.84 s after the hand's previous one rose 1.33 m
+    above the head.  Capped, the arc holds at its apex and brakes (or accelerates) over
+    the part of the side next to the impact that the height needs."""
     rate, i0 = unit.rate_hz, unit.i_impact
     z = unit.pos[:, 2] - unit.pos[i0, 2]
     tau = (np.arange(len(z)) - i0) / rate
@@ -227,6 +238,16 @@ def rebound_blend(unit: GestureUnit, w: float, leave_max: float = math.inf) -> G
     v_out = max(0.0, float(np.diff(z[i0: i0 + k + 1]).max()) * rate) if i0 + 1 < len(z) else 0.0
     v_out = min(v_out, leave_max)
     P, Q = max(unit.post_s, 1e-3), max(unit.pre_s, 1e-3)
+    if rise_max is not None:
+        # each side's apex no higher than rise_max times the unit's own highest point there:
+        # the uniform braking (rising) or acceleration (falling) then takes only the part
+        # of the side next to the impact that this height needs, and the tip holds at the
+        # apex before it
+        top_post, top_pre = float(z[i0:].max()), float(z[:i0 + 1].max())
+        if v_out * P / 2 > rise_max * top_post > 0.0:
+            P = 2.0 * rise_max * top_post / v_out
+        if v_in * Q / 2 > rise_max * top_pre > 0.0:
+            Q = 2.0 * rise_max * top_pre / v_in
     up, dn = np.minimum(tau, P), np.minimum(-tau, Q)
     arc = np.where(tau >= 0, v_out * up - v_out * up**2 / (2 * P), v_in * dn - v_in * dn**2 / (2 * Q))
     pos = unit.pos.copy()
@@ -290,10 +311,12 @@ def make_plan(timeline: Timeline, library: GestureLibrary | str | Path | None = 
     places = {p.drum.id: p for p in place_drums(timeline.drums, timeline.setup)}
     curves: dict[tuple[str, bool], UnitCurve] = {}
 
-    def curve(unit: GestureUnit, mirrored: bool, arc: float = 0.0, leave_max: float = math.inf) -> UnitCurve:
-        key = (unit.id, mirrored, round(arc, 3), round(leave_max, 3) if arc > 0 else math.inf)
+    def curve(unit: GestureUnit, mirrored: bool, arc: float = 0.0, leave_max: float = math.inf,
+              rise_max: float | None = None) -> UnitCurve:
+        key = (unit.id, mirrored, round(arc, 3), round(leave_max, 3) if arc > 0 else math.inf,
+               round(rise_max, 3) if arc > 0 and rise_max is not None else None)
         if key not in curves:
-            curves[key] = UnitCurve(rebound_blend(unit, round(arc, 3), key[3]) if arc > 0 else unit, mirrored)
+            curves[key] = UnitCurve(rebound_blend(unit, round(arc, 3), key[3], key[4]) if arc > 0 else unit, mirrored)
         return curves[key]
 
     errors = [_error(timeline.strokes[f.stroke], f.message, f.hint)
@@ -487,7 +510,7 @@ def _plan_hand(hand, chosen, places, curve, rate, end_t):
         to_apex = (times[k + 1] - times[k]) / 2 if k + 1 < K else u.post_s / r0[k]
         leave_max = (C.MAX_TIP_ACCEL_MPS2 * to_apex * v_in / speed
                      if arc > 0 and v_in > MIN_UNIT_SPEED_MPS and speed > 0 else math.inf)
-        cv = curve(u, mirrored, arc, leave_max)
+        cv = curve(u, mirrored, arc, leave_max, r0[k])
         scale = (speed / (cv.v_in * r0[k]) if cv.v_in > MIN_UNIT_SPEED_MPS
                  else dyn.dynamic_factor(s.intensity) / r0[k])
         # When this unit becomes active (its incoming window starts).

@@ -38,7 +38,7 @@ NOT_MET_TODAY: dict[int, dict[str, str]] = {
         "tip_rms": "tip RMS staccato 18.98, legato 13.55, vertical-accent 12.90 mm on s5150-003"},
     4: {"timing_p99": "timing p99 5.28 ms on s5150-004",
         "tip_rms": "tip RMS piston 6.54 mm on s5150-004"},
-    5: {"tip_rms": "tip RMS piston 6.53 mm on s5150-005"},
+    5: {"tip_rms": "tip RMS piston 6.47 mm on s5150-005"},
 }
 TARGET_NAMES = ("precision", "recall", "off_membrane", "timing_median", "timing_p99", "tip_rms",
                 "hybrid_below_id")

@@ -16,6 +16,7 @@ from percscore.dsl import compile_file
 from percscore.gestures import analysis, dynamics
 from percscore.gestures import constants as C
 from percscore.gestures.plan import make_plan
+from percscore.instrument import HEAD_HEIGHT_M
 from percscore.types import DYNAMICS, dynamic_intensity
 
 from .gesture_helpers import alternating, make_timeline
@@ -170,3 +171,23 @@ def test_a_loud_staccato_roll_rebounds_within_the_hands_braking(tmp_path):
             assert rise <= C.MAX_TIP_ACCEL_MPS2 * (b - a) / 2 * 1.02, (hand, a, rise)
             checked += 1
     assert checked >= 15
+
+
+def test_an_ff_roll_after_quiet_strokes_rises_no_higher_than_its_stroke(tmp_path):
+    """The first right-hand stroke of an ff vertical-accent roll, 0.84 s after the hand's
+    last pp eighth: a roll stroke is the rebound arc, whose fall from rest to its arrival
+    speed took the hand's whole half-gap, so it rose 1.33 m above the head and the
+    crossfade into it lifted the tip at 12.7 m/s.  Capped at the height the captured
+    stroke itself reaches at that arrival speed (the vertical accents of
+    measured-references §1 rise 0.41-0.42 m to arrive at 4.4 m/s, so about 0.6 m at ff's
+    6.5 m/s), it rises 0.66 m, at up to 5.9 m/s."""
+    p = tmp_path / "roll.pscore"
+    p.write_text('grip french\ntempo 79\nmeter 3/4\ndrum d32 32in E2\ndrum d29 29in B2\nsetup low-right\n'
+                 "pp\nmode staccato\ndrum d29 R8 L R L R L |\n"
+                 "mode vertical-accent drum d32 location rim ff roll L4 at 12/s z2 |\n", encoding="utf-8")
+    out = tmp_path / "roll.npz"
+    assert main(["trajectory", str(p), "-o", str(out)]) == 0
+    z = np.load(out)
+    right = [str(h) for h in z["hands"]].index("R")
+    assert z["tip"][right, :, 2].max() - HEAD_HEIGHT_M < 0.8
+    assert z["vel"][right, :, 2].max() < 8.0

@@ -64,8 +64,8 @@ def demand(path: Path) -> dict:
         over_n += int(over.sum())
         np.add.at(worst_joint, r.argmax(axis=1)[over], 1)
         if len(imp):
-            j = np.clip(np.searchsorted(imp, t), 1, max(1, len(imp) - 1))
-            d = np.minimum(np.abs(t - imp[j - 1]), np.abs(t - imp[np.minimum(j, len(imp) - 1)]))
+            j = np.searchsorted(imp, t)   # the hand's impacts either side of each tick
+            d = np.minimum(np.abs(t - imp[np.maximum(j - 1, 0)]), np.abs(t - imp[np.minimum(j, len(imp) - 1)]))
             near += int((over & (d <= NEAR_IMPACT_S)).sum())
     tip = ctl.layer.kinematics(ctl.track.q)["tip"]
     err = np.linalg.norm(tip - ctl.targets.x, axis=2) * 1e3

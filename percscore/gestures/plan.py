@@ -212,7 +212,7 @@ def unit_arrival_speed(unit: GestureUnit) -> float:
 
 
 def rebound_blend(unit: GestureUnit, w: float, leave_max: float = math.inf,
-                  rise_max: float | None = None) -> GestureUnit:
+                  r0: float | None = None) -> GestureUnit:
     """The unit with its height blended (weight w) towards the rebound arc of the same
     stroke: from the impact the tip leaves at the unit's leave speed (at most
     ``leave_max``, m/s in the unit's own frame) and decelerates uniformly to an apex at the
@@ -221,8 +221,8 @@ def rebound_blend(unit: GestureUnit, w: float, leave_max: float = math.inf,
     acceleration is the least a hand needs to leave and arrive at those speeds in that time
     (``dynamics.reachable_speed``); x and y stay the unit's.
 
-    ``rise_max`` (the stroke's compression r0; None: no cap): neither apex higher than
-    rise_max times the unit's own highest point on that side.  Placed, the unit is scaled
+    ``r0`` (the stroke's compression; None: no cap): neither apex higher than r0 times
+    the unit's own highest point on that side.  Placed, the unit is scaled
     by speed / (v_in r0), so that is the height the captured stroke itself reaches at the
     same arrival speed when it is not compressed (the planner's scaling of a stroke that
     has time).  An arc's height is its speed times half the side's played time, which a
@@ -238,16 +238,16 @@ def rebound_blend(unit: GestureUnit, w: float, leave_max: float = math.inf,
     v_out = max(0.0, float(np.diff(z[i0: i0 + k + 1]).max()) * rate) if i0 + 1 < len(z) else 0.0
     v_out = min(v_out, leave_max)
     P, Q = max(unit.post_s, 1e-3), max(unit.pre_s, 1e-3)
-    if rise_max is not None:
-        # each side's apex no higher than rise_max times the unit's own highest point there:
+    if r0 is not None:
+        # each side's apex no higher than r0 times the unit's own highest point there:
         # the uniform braking (rising) or acceleration (falling) then takes only the part
         # of the side next to the impact that this height needs, and the tip holds at the
         # apex before it
         top_post, top_pre = float(z[i0:].max()), float(z[:i0 + 1].max())
-        if v_out * P / 2 > rise_max * top_post > 0.0:
-            P = 2.0 * rise_max * top_post / v_out
-        if v_in * Q / 2 > rise_max * top_pre > 0.0:
-            Q = 2.0 * rise_max * top_pre / v_in
+        if v_out * P / 2 > r0 * top_post > 0.0:
+            P = 2.0 * r0 * top_post / v_out
+        if v_in * Q / 2 > r0 * top_pre > 0.0:
+            Q = 2.0 * r0 * top_pre / v_in
     up, dn = np.minimum(tau, P), np.minimum(-tau, Q)
     arc = np.where(tau >= 0, v_out * up - v_out * up**2 / (2 * P), v_in * dn - v_in * dn**2 / (2 * Q))
     pos = unit.pos.copy()
@@ -312,9 +312,9 @@ def make_plan(timeline: Timeline, library: GestureLibrary | str | Path | None = 
     curves: dict[tuple[str, bool], UnitCurve] = {}
 
     def curve(unit: GestureUnit, mirrored: bool, arc: float = 0.0, leave_max: float = math.inf,
-              rise_max: float | None = None) -> UnitCurve:
+              r0: float | None = None) -> UnitCurve:
         key = (unit.id, mirrored, round(arc, 3), round(leave_max, 3) if arc > 0 else math.inf,
-               round(rise_max, 3) if arc > 0 and rise_max is not None else None)
+               round(r0, 3) if arc > 0 and r0 is not None else None)
         if key not in curves:
             curves[key] = UnitCurve(rebound_blend(unit, round(arc, 3), key[3], key[4]) if arc > 0 else unit, mirrored)
         return curves[key]

@@ -475,6 +475,8 @@ class KinematicLayer:
         # the prefilter's bound
         self._hoop_cols = [np.ascontiguousarray(self.hoops[:, c:c + 1]) for c in range(5)]
         self._hoop_ring2 = self._hoop_cols[3] * self._hoop_cols[3]
+        band = self._hoop_cols[3] + (hoop_r + C.MALLET_SHAFT_RADIUS_M)
+        self._hoop_band2 = band * band
         self._hoop_zmax = _c(self.hoops[:, 2].max(initial=-np.inf))
         self._k_slope, self._k_eps12, self._k_reach = _c(HOOP_CLEARANCE_SLOPE), _c(1e-12), _c(self.shaft_reach)
         self._k_elbow_gain = _c(ELBOW_GAIN)
@@ -610,7 +612,9 @@ class KinematicLayer:
         For the drum under the felt (the tip horizontally inside its hoop ring), t (m) is
         the distance along the shaft from the felt's centre to the ring, and for any other
         drum whose ring the shaft runs over before its butt, to where it crosses that ring
-        last; ``need`` (m) is how much higher the axis must pass there (the largest rise
+        last, and for a drum whose ring it passes beside without crossing it (within the
+        hoop's and the shaft's radii of the ring, horizontally), to where it leaves that
+        band; ``need`` (m) is how much higher the axis must pass there (the largest rise
         over the drums counts); the shaft's direction is raised by
         PITCH_GAIN * need / t, with d(shaft_z)/dq_j = (axis_j x shaft)_z for a hinge
         turning the shaft."""
@@ -645,6 +649,17 @@ class KinematicLayer:
         t_in = (-b - root) / h2
         t = np.where(inside, t_out, np.where(t_out < _SHAFT_L, t_out, t_in))
         crosses = inside | ((disc > _ZERO) & (b < _ZERO))
+        # A shaft that passes beside the ring without crossing its axis (the felt outside
+        # the hoop, the hand low beside it: the shaft runs along the hoop) still meets the
+        # hoop where it is within the two capsules' radii of the ring horizontally.  Where
+        # the term acts, need grows along the shaft (the clearance slope rises faster than
+        # the shaft: lack > 0), so the point that counts is where the shaft's line leaves
+        # that band, the ring widened by those radii (the same quadratic, a wider circle)
+        disc_w = b * b + h2 * (self._hoop_band2 - d2)
+        beside = ~crosses & (disc_w > _ZERO) & ((b < _ZERO) | (d2 < self._hoop_band2))
+        if beside.any():
+            t = np.where(beside, (np.sqrt(np.maximum(disc_w, _ZERO)) - b) / h2, t)
+            crosses = crosses | beside
         # the felt's centre, no lower than where it rests on the head: a stroke's
         # target lies below the head (the felt is stopped there, not the target)
         fz = np.maximum(p[2] + _HEAD_R, rest)

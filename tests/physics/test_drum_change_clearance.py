@@ -79,3 +79,33 @@ def test_the_planners_felt_and_hoop_are_the_models():
 
     assert clearance.FELT_RADIUS_M == model_constants.MALLET_HEAD_RADIUS_M
     assert 2 * clearance.HOOP_RADIUS_M == instrument.HOOP_WIDTH_M
+
+
+# Both hands meet on the 32" drum: the right hand, after soft 16ths on the 29", is carried
+# in beside the left's accent.  Its low hand holds the shaft sloping down along the 32"'s
+# hoop, outside the ring, where the shaft's axis never crosses the hoop's (the shaft struck
+# the hoop with 470-660 N before the clearance term counted a shaft passing beside it).
+MEET = """grip french
+tempo 75
+meter 4/4
+drum d32 32in G2
+drum d29 29in C3
+drum d26 26in D3
+drum d23 23in F3
+setup low-right
+performer height 1.66 mass 62
+pp
+mode tenuto
+location one-third
+R8@d29 R@d29 L@d26 L@d26 >L16@d29 R@d29 L@d29 R@d29 >L@d32 R@d32 L@d32 R@d32 |
+"""
+
+
+def test_a_hand_carried_in_beside_a_hoop_keeps_its_shaft_off_it(tmp_path, capsys):
+    score = tmp_path / "meet.pscore"
+    score.write_text(MEET)
+    js = tmp_path / "i.json"
+    assert main(["simulate", str(score), "--impacts", str(js)]) == 0
+    assert "12/12 strokes struck, 0 stray, 0 missing" in capsys.readouterr().err
+    doc = json.loads(js.read_text())
+    assert [i for i in doc["impacts"] if i["surface"] == "hoop"] == []

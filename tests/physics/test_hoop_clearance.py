@@ -125,3 +125,42 @@ def test_term_raises_a_shaft_that_runs_over_a_neighbouring_drums_hoop():
     t = 0.05   # to the hoop ring along the flat shaft
     need = 0.012 + 0.0055 + t * ik.HOOP_CLEARANCE_SLOPE - (0.005 + 0.019)
     assert dz == pytest.approx(ik.PITCH_GAIN * need / t, rel=1e-6)
+
+
+def test_term_raises_a_shaft_that_runs_beside_a_hoop_without_crossing_it():
+    """The felt just outside A's hoop, its shaft sloping down to a low hand along the hoop
+    (horizontally tangent to a circle 12 mm outside the hoop ring, within the hoop's and
+    the shaft's radii of it, never over the ring itself): the step raises the shaft by
+    PITCH_GAIN * the missing height / t where the shaft leaves that band; the same shaft
+    40 mm farther out gets none."""
+    tl = dsl.compile_text(SCORE, "outer.pscore")
+    scene = build_scene(tl)
+    layer = ik.KinematicLayer(scene)
+    pa = next(p for p in scene.placements if p.drum.id == "A")
+    c = np.array(pa.center[:2])
+    out = c / np.hypot(*c)
+    side = np.array([-out[1], out[0]])
+    ring = pa.radius_m + 0.01
+    band = ring + 0.01 + 0.0055
+    a = np.radians(10.0)   # the shaft's slope, down towards the hand
+    rng = np.random.default_rng(3)
+    axis = rng.normal(size=(3, 10, 2))
+    axis /= np.linalg.norm(axis, axis=0, keepdims=True)
+    tip = np.empty((3, 2))
+    shaft = np.empty((3, 2))
+    for j, off in enumerate((0.012, 0.052)):
+        # the shaft's closest approach to A's centre lies 60 mm along it from the felt
+        near = c + (ring + off) * out
+        tip[:2, j] = near - 0.06 * np.cos(a) * side
+        shaft[:2, j] = np.cos(a) * side
+    tip[2] = pa.center[2] + 0.03
+    shaft[2] = -np.sin(a)
+    step = layer.hoop_clearance_step(axis, shaft, tip)
+    assert np.abs(step[:, 0]).sum() > 0.0 and np.all(step[:, 1] == 0.0)
+    dz = sum(step[j, 0] * (axis[0, j, 0] * shaft[1, 0] - axis[1, j, 0] * shaft[0, 0]) for j in range(7))
+    # where the shaft's horizontal track leaves the band: (band^2 - (ring + 12 mm)^2)^0.5
+    # beyond the closest approach, on a track that runs cos(a) per metre of shaft
+    t = 0.06 + np.sqrt(band ** 2 - (ring + 0.012) ** 2) / np.cos(a)
+    need = 0.012 + 0.0055 + t * ik.HOOP_CLEARANCE_SLOPE - (0.03 + 0.019 - t * np.sin(a))
+    assert need > 0
+    assert dz == pytest.approx(ik.PITCH_GAIN * need / t, rel=1e-6)

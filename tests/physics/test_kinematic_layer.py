@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from percscore import pipeline
+from percscore import instrument, pipeline
 from percscore.physics import model_constants as C
 from percscore.physics.ik import KinematicLayer
 from percscore.physics.model import build_scene
@@ -108,7 +108,9 @@ def test_spliced_passes_keep_every_contact_once():
 def _step_drum_by_drum(layer: KinematicLayer, axis: np.ndarray, shaft: np.ndarray, tip: np.ndarray) -> np.ndarray:
     """The hoop-clearance step one drum at a time: for the drum under the felt, where the
     shaft's line leaves its ring; for any other drum whose ring that line runs into, where
-    it leaves it again if the butt gets that far, else where it enters it; the largest
+    it leaves it again if the butt gets that far, else where it enters it; for a drum whose
+    ring it passes beside, within the hoop's and the shaft's radii, where it leaves that
+    band; the largest
     rise over the drums (see ik.KinematicLayer.hoop_clearance_step)."""
     from percscore.physics import ik
 
@@ -134,6 +136,13 @@ def _step_drum_by_drum(layer: KinematicLayer, axis: np.ndarray, shaft: np.ndarra
         t_out, t_in = (root - b) / h2, (-b - root) / h2
         t = np.where(inside, t_out, np.where(t_out < L, t_out, t_in))
         crosses = inside | ((disc > 0.0) & (b < 0.0))
+        # beside the ring, within the hoop's and the shaft's radii: where it leaves that band
+        band = ring + (instrument.HOOP_WIDTH_M / 2 + C.MALLET_SHAFT_RADIUS_M)
+        band2 = band * band
+        disc_w = b * b + h2 * (band2 - d2)
+        beside = ~crosses & (disc_w > 0.0) & ((b < 0.0) | (d2 < band2))
+        t = np.where(beside, (np.sqrt(np.maximum(disc_w, 0.0)) - b) / h2, t)
+        crosses = crosses | beside
         need = zmin + t * ik.HOOP_CLEARANCE_SLOPE - (fz + t * s[2])
         hit = crosses & (need > 0.0) & (t > layer.shaft_reach) & (t < L)
         rise = np.maximum(rise, np.where(hit, np.maximum(need, 0.0) / np.maximum(t, 1e-3), 0.0))

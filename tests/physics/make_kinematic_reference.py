@@ -18,7 +18,9 @@ the drum under the felt (docs/decisions/0170-clearance-between-drums.md): q_t mo
 (docs/decisions/0180-stroke-model-and-control-constants.md): the ctrl commands moved, the
 kinematic layer did not.  And when each hand's strike spot moved onto its location's
 radius (docs/decisions/0216-strike-spots-keep-their-radius.md): the targets moved up to
-5 mm, the initial pose up to 0.008 rad and q_t up to 0.052 rad.
+5 mm, the initial pose up to 0.008 rad and q_t up to 0.052 rad.  And when the step began
+to raise a shaft that runs beside a hoop without crossing its ring
+(docs/decisions/0236-a-shaft-beside-a-hoop.md): q_t moved up to 0.012 rad.
 """
 
 from __future__ import annotations

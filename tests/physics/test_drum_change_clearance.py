@@ -10,6 +10,15 @@ import pytest
 
 from percscore.cli.main import main
 
+
+def _simulated(tmp_path, capsys, name: str, text: str) -> tuple[str, dict]:
+    """``percscore simulate NAME --impacts``: its summary line (stderr) and impacts JSON."""
+    score = tmp_path / name
+    score.write_text(text)
+    js = tmp_path / "i.json"
+    assert main(["simulate", str(score), "--impacts", str(js)]) == 0
+    return capsys.readouterr().err, json.loads(js.read_text())
+
 # pp tenuto 8ths, the right hand carried to the neighbouring drum and back every half bar,
 # the left hand on the low drum: a pp stroke's arc alone keeps the felt 5-8 mm above the
 # heads, lower than the hoop it crosses.
@@ -31,12 +40,8 @@ R8@lo L@lo R@hi L@lo R@lo L@lo R@hi L@lo | R8@lo L@lo R@hi L@lo R@lo L@lo R@hi L
     ("german", 100, "29in F2", "26in C3"),
 ])
 def test_a_soft_stroke_carried_to_the_next_drum_clears_the_hoops(tmp_path, capsys, grip, tempo, lo, hi):
-    score = tmp_path / "carry.pscore"
-    score.write_text(CARRY.format(grip=grip, tempo=tempo, lo=lo, hi=hi))
-    js = tmp_path / "i.json"
-    assert main(["simulate", str(score), "--impacts", str(js)]) == 0
-    assert "16/16 strokes struck, 0 stray, 0 missing" in capsys.readouterr().err
-    doc = json.loads(js.read_text())
+    err, doc = _simulated(tmp_path, capsys, "carry.pscore", CARRY.format(grip=grip, tempo=tempo, lo=lo, hi=hi))
+    assert "16/16 strokes struck, 0 stray, 0 missing" in err
     assert sum(i["surface"] == "hoop" for i in doc["impacts"]) == 0
     assert sum(i["surface"] == "bowl" for i in doc["impacts"]) == 0
     assert [i["drum"] for i in doc["impacts"]] == ["lo", "lo", "hi", "lo"] * 4
@@ -61,12 +66,8 @@ drum lo .R8 R R4 L@hi R |
 
 
 def test_a_soft_stroke_carried_over_a_bar_to_the_big_drum_clears_its_hoop(tmp_path, capsys):
-    score = tmp_path / "long-carry.pscore"
-    score.write_text(LONG_CARRY)
-    js = tmp_path / "i.json"
-    assert main(["simulate", str(score), "--impacts", str(js)]) == 0
-    assert "8/8 strokes struck, 0 stray, 0 missing" in capsys.readouterr().err
-    doc = json.loads(js.read_text())
+    err, doc = _simulated(tmp_path, capsys, "long-carry.pscore", LONG_CARRY)
+    assert "8/8 strokes struck, 0 stray, 0 missing" in err
     assert [i["surface"] for i in doc["impacts"]] == ["membrane"] * 8
     assert [i["drum"] for i in doc["impacts"]] == ["hi", "hi", "hi", "lo", "lo", "lo", "hi", "lo"]
 
@@ -102,10 +103,6 @@ R8@d29 R@d29 L@d26 L@d26 >L16@d29 R@d29 L@d29 R@d29 >L@d32 R@d32 L@d32 R@d32 |
 
 
 def test_a_hand_carried_in_beside_a_hoop_keeps_its_shaft_off_it(tmp_path, capsys):
-    score = tmp_path / "meet.pscore"
-    score.write_text(MEET)
-    js = tmp_path / "i.json"
-    assert main(["simulate", str(score), "--impacts", str(js)]) == 0
-    assert "12/12 strokes struck, 0 stray, 0 missing" in capsys.readouterr().err
-    doc = json.loads(js.read_text())
+    err, doc = _simulated(tmp_path, capsys, "meet.pscore", MEET)
+    assert "12/12 strokes struck, 0 stray, 0 missing" in err
     assert [i for i in doc["impacts"] if i["surface"] == "hoop"] == []

@@ -62,10 +62,18 @@ def compiled_document(timeline: Timeline, gesture_plan: GesturePlan | None) -> d
 
 def simulate(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
              progress: ProgressFn | None = None) -> Performance:
+    return simulate_counted(timeline, trajectory, control=control, progress=progress)[0]
+
+
+def simulate_counted(timeline: Timeline, trajectory: TipTrajectory, *, control: str = "hybrid",
+                     progress: ProgressFn | None = None) -> tuple[Performance, int]:
+    """:func:`simulate`, and how many passes it ran: the first, the timing correction's
+    and its repair's (1: the first pass met the targets)."""
     from percscore import physics
 
     try:
-        return physics.simulate(timeline, trajectory, control=control, progress=progress)
+        perf, stats = physics.run_simulation(timeline, trajectory, control=control, progress=progress)
+        return perf, stats.passes
     except PercscoreError as e:
         stroke = getattr(e, "stroke", None)
         if stroke is None or not e.diagnostics:

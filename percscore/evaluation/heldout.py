@@ -18,6 +18,9 @@ the document (``percscore.heldout/1``) gives
   the correct impacts;
 * ``tip_rms_mm``: per playing mode, the mean over that mode's strokes of the RMS tip error
   over each stroke's gesture unit (``metrics.stroke_rms_mm``, FIG 5.5);
+* ``passes``: how many passes the default ``simulate`` ran (the first, the timing
+  correction's, its repair's; the distribution counts the scores with at most
+  PASSES_AT_MOST, i.e. at most one correction pass);
 
 and each target of the physics stage with ``met``.  A score that cannot be compiled,
 planned or simulated is a row with ``status: "failed"`` and the message.  Then the
@@ -57,6 +60,11 @@ TARGETS: dict[str, tuple[str, str, float]] = {
 }
 # Which end of each figure is the worst.
 _WORST_IS_LOW = {"precision", "recall"}
+# The hybrid's passes (the first, the timing correction's and its repair's), against the
+# issue's "at most one correction pass": a figure, not one of the TARGETS (what a score
+# meeting every target means stays as it was).
+PASSES_LABEL = "passes of the default simulate (hybrid)"
+PASSES_AT_MOST = 2
 
 
 def _met(how: str, value: float | None, bound: float) -> bool:
@@ -103,6 +111,7 @@ def score_figures(row: dict) -> dict[str, float | None]:
     """The per-score figures the targets are read on (None where not measured)."""
     h, i = row.get("hybrid"), row.get("id")
     out: dict[str, float | None] = {k: None for k in TARGETS}
+    out["passes"] = float(h["passes"]) if h and "passes" in h else None
     if h:
         out["precision"], out["recall"] = h["precision"], h["recall"]
         out["off_membrane"] = float(h["off_membrane"])
@@ -162,11 +171,12 @@ def _score_row(name: str, path: Path, out: Path) -> dict:
         else:
             for c in CONTROLS:
                 try:
-                    perf = pipeline.simulate(tl, traj, control=c)
+                    perf, passes = pipeline.simulate_counted(tl, traj, control=c)
                 except Exception as e:  # noqa: BLE001
                     row["failures"].append(_failure(f"simulate-{c}", e))
                     continue
                 row[c] = control_row(perf, plan)
+                row[c]["passes"] = passes
                 row[c]["impacts_file"] = f"impacts/{name}.{c}.json"
                 atomic_write_text(out / row[c]["impacts_file"], canonical_json(perf.impacts_json()))
     for f in row["failures"]:
@@ -201,6 +211,10 @@ def distribution(rows: list[dict]) -> dict:
             d.update(label=label, target={"eq": "=", "le": "≤", "lt": "<"}[how] + f" {bound:g}",
                      scores_met=sum(r["targets"][k] for r in rows), scores=len(rows))
             d["met"] = bool(rows) and d["scores_met"] == len(rows)
+        elif k == "passes":
+            d.update(label=PASSES_LABEL, target=f"≤ {PASSES_AT_MOST}",
+                     scores_met=sum(v <= PASSES_AT_MOST for v, _ in vals), scores=len(vals))
+            d["met"] = bool(vals) and d["scores_met"] == len(vals)
         elif k in MODE_TARGETS:
             label, how, bound = MODE_TARGETS[k]
             d["label"] = label

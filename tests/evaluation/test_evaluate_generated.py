@@ -164,3 +164,19 @@ def test_same_seed_gives_the_same_report(report, tmp_path):
             f = first[c]["impacts_file"]
             assert (tmp_path / f).read_bytes() == (out / f).read_bytes()
     assert (tmp_path / first["file"]).read_bytes() == (out / first["file"]).read_bytes()
+
+
+def test_each_simulated_row_counts_its_passes_and_the_distribution_those_within_one_correction(report):
+    from percscore.physics import control_constants as K
+
+    _, doc, _, _ = report
+    simulated = [r for r in doc["scores"] if "hybrid" in r]
+    assert simulated
+    for r in simulated:
+        for c in ("hybrid", "id"):
+            assert isinstance(r[c]["passes"], int) and 1 <= r[c]["passes"] <= K.MAX_PASSES + 1
+        assert r["figures"]["passes"] == r["hybrid"]["passes"]
+        assert "passes" not in r["targets"]   # a figure: what meeting every target means is unchanged
+    d = doc["distribution"]["passes"]
+    assert d["scores_met"] == sum(r["hybrid"]["passes"] <= 2 for r in simulated) and d["scores"] == len(simulated)
+    assert "passes of the default simulate (hybrid)" in table(doc)

@@ -19,6 +19,12 @@ def test_simulate_writes_performance_and_impacts(tmp_path, capsys):
     assert main(["simulate", str(DATA / "short.pscore"), "-o", str(npz), "--impacts", str(js)]) == 0
     err = capsys.readouterr().err
     assert "physics: 100%" in err and "8/8 strokes struck, 0 stray, 0 missing" in err
+    # the passes played, as the held-out report counts them for the same score
+    from percscore import pipeline
+
+    timeline = pipeline.compile_file(DATA / "short.pscore")
+    _, passes = pipeline.simulate_counted(timeline, pipeline.plan(timeline)[1])
+    assert f"0 missing, {passes} pass{'' if passes == 1 else 'es'}\n" in err
     doc = json.loads(js.read_text())
     assert doc["schema"] == "percscore.impacts/1"
     assert [i["stroke"] for i in doc["impacts"]] == list(range(8))

@@ -21,8 +21,9 @@ With --generated N --seed S, the scores are N seeded held-out exercises (each cl
 'percscore check'; 1-4 drums, tempo 40-208, 4/4 3/4 6/8, both grips, every mode, rolls,
 hairpins, drum changes, cross-sticking), written to DIR/scores/; each is simulated with
 both controllers and its precision, recall, off-membrane impacts, timing error and tip
-RMS per mode are compared with the physics targets (met / not met). A score that cannot
-be compiled or simulated is a failed row with its message. Writes DIR/heldout.json and
+RMS per mode are compared with the physics targets (met / not met), and the passes the
+default simulate ran are counted (at most 2: at most one timing-correction pass). A score
+that cannot be compiled or simulated is a failed row with its message. Writes DIR/heldout.json and
 prints the distribution over scores and the worst score (or the JSON with --json)."""
 EPILOG = """examples:
   percscore evaluate examples/validation-*.pscore -o report/

@@ -17,7 +17,9 @@ with its drum, surface (membrane, hoop, bowl), the mallet's part (felt, shaft), 
 time, scored time, position on the head (r/R, angle), speed, peak force and duration,
 linked to the stroke it realises
 (null for a stray hit), plus the strokes that got no impact.  Outputs are written
-atomically; the same score gives the same bytes."""
+atomically; the same score gives the same bytes.  The summary line on stderr counts the
+strokes struck and the passes played: the first, and the timing correction's passes that
+re-play the strokes landing late, early, off the axis or not at all (docs/physics.md)."""
 EPILOG = """examples:
   percscore simulate examples/validation-legato.pscore -o legato.npz --impacts legato.json
   percscore simulate examples/german-grip.pscore --control id --impacts german-id.json"""
@@ -46,13 +48,14 @@ def run(args: argparse.Namespace) -> int:
     timeline = pipeline.compile_file(args.file)
     _, trajectory = pipeline.plan(timeline)
     with stage_bars(not args.quiet) as bar:
-        perf = pipeline.simulate(timeline, trajectory, control=args.control, progress=bar("physics"))
+        perf, passes = pipeline.simulate_counted(timeline, trajectory, control=args.control, progress=bar("physics"))
     if args.output:
         perf.save(args.output)
     if args.impacts:
         atomic_write_text(args.impacts, canonical_json(perf.impacts_json()))
     n = sum(1 for i in perf.impacts if i.stroke is not None)
     stray = len(perf.strays())
+    # the passes: the first, the timing correction's and its repair's (docs/physics.md)
     print(f"{args.file}: {n}/{len(timeline.strokes)} strokes struck, "
-          f"{stray} stray, {len(perf.missing)} missing", file=sys.stderr)
+          f"{stray} stray, {len(perf.missing)} missing, {passes} pass{'' if passes == 1 else 'es'}", file=sys.stderr)
     return 0

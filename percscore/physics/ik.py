@@ -914,6 +914,8 @@ class KinematicLayer:
                 de = (self._k_elbow_gain * _sum(_sym9(_inv3_6(Ae)) * rhs, 1)).reshape(3, N, 2)
                 dpost[:, 3:6] += de[..., 0].T
                 dpost[:, 10:13] += de[..., 1].T
+                if len(rows):
+                    dpost[blocked] = 0.0   # a joint held at its limit, by the posture step too (see _arm_steps)
                 dq += dpost - (P @ (J @ dpost[..., None]))[..., 0]   # (I - J# J) dq_posture
                 dp = self.hoop_clearance_step(axis, shaft, tip).reshape(7, N, 2)
                 for arm, c0 in ((0, 3), (1, 10)):
@@ -986,6 +988,11 @@ class KinematicLayer:
             if post:
                 dpost = k["kpw"] * (k["qpref"] - qa)
                 dpost[0:3] += self._k_elbow_gain * _sum(Ai[..., M:] * rhs, 1)
+                if len(cb):
+                    # A joint held at its limit is held by the posture step too: moved off
+                    # by it, the next step's task part pushed it back onto the limit, and
+                    # it chattered there, a tick on and a tick off (0238).
+                    dpost[blocked] = _ZERO
                 # (I - J# J) dq_posture
                 dq += dpost - _sum(P * _sum(X * dpost, 1)[:, None], 0)
                 dh = self.hoop_clearance_step(axis, shaft, tip)

@@ -20,7 +20,10 @@ kinematic layer did not.  And when each hand's strike spot moved onto its locati
 radius (docs/decisions/0216-strike-spots-keep-their-radius.md): the targets moved up to
 5 mm, the initial pose up to 0.008 rad and q_t up to 0.052 rad.  And when the step began
 to raise a shaft that runs beside a hoop without crossing its ring
-(docs/decisions/0236-a-shaft-beside-a-hoop.md): q_t moved up to 0.012 rad.
+(docs/decisions/0236-a-shaft-beside-a-hoop.md): q_t moved up to 0.012 rad.  And when a
+joint held at its limit was held by the posture step too
+(docs/decisions/0238-a-held-joint-is-held-by-the-posture-step.md): q_t moved up to
+0.040 rad, the trunk plan's poses up to 0.12 rad.
 """
 
 from __future__ import annotations

@@ -126,14 +126,12 @@ def test_a_seated_left_arm_swept_across_the_drums_keeps_its_posture(tmp_path):
     assert err_mm[after].max() < 300.0     # 127 mm (614)
 
 
-@pytest.mark.xfail(strict=True, reason="the left arm keeps its posture now (the elbow no higher than the "
-                   "shoulder, decision 0233), but the stroke that ends its 0.83 m sweep from the far-right drum "
-                   "in 0.5 s is missed in every pass: the felt passes 7-14 mm above d23's head, 16 mm out, "
-                   "carried on by the sweep (6/7 struck)")
 def test_a_seated_left_hand_back_from_a_rest_strikes_its_strokes_on_their_drums(tmp_path, capsys):
     """The seated French player's left hand after a half note and two beats of rest: its
     tracked arm had settled on another posture for a second, was flung a metre off its
-    target, missed a stroke and struck another on the neighbouring drum."""
+    target, missed a stroke and struck another on the neighbouring drum; then, kept on its
+    posture, it missed the stroke that ends its 0.83 m sweep from the far-right drum while
+    a joint held at its limit chattered on and off it (0238)."""
     js = tmp_path / "i.json"
     score = Path(__file__).parent / "data" / "seated-left-back-from-rest.pscore"
     assert main(["simulate", str(score), "--impacts", str(js)]) == 0

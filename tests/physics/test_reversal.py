@@ -56,11 +56,17 @@ def test_the_tip_stays_on_target_and_no_joint_is_loaded_beyond_its_share(layer):
     assert np.abs(ctl.q_t - plain).max() > np.radians(2.0)   # it did change the joints
     dt = tg.dt
     for arm in (slice(3, 10), slice(10, 17)):
-        # each joint's RMS angular acceleration over its capacity, the worst joint of the
-        # arm; measured 0.58 against 1.81 (French R arm), 0.99 against 2.84 (German R arm)
-        load_new, load_old = (np.max(np.sqrt(np.mean((np.diff(q[:, arm], 2, axis=0) / dt**2) ** 2, axis=0)) / CAPACITY)
+        # each joint's RMS angular acceleration over its capacity: no joint of the arm
+        # beyond 0.7 of it, and the shoulder's flexion (the heaviest joint) lighter than in
+        # the tracked layer.  Measured, worst joint: 0.28 (French L arm), 0.58 (German L
+        # arm); shoulder flexion 0.24 against 0.36 (French R), 0.22 against 0.32 (German R).
+        # (Before a joint held at its limit was held by the posture step too, 0238, the
+        # tracked layer chattered at limits: worst joint 0.58 against 1.81 (French R arm),
+        # 0.93 against 2.82 (German R arm); this test asked for 0.7 of the tracked layer's.)
+        load_new, load_old = (np.sqrt(np.mean((np.diff(q[:, arm], 2, axis=0) / dt**2) ** 2, axis=0)) / CAPACITY
                               for q in (ctl.q_t, plain))
-        assert load_new < 0.7 * load_old, (load_new, load_old)
+        assert load_new.max() < 0.7, load_new
+        assert load_new[0] < load_old[0], (load_new[0], load_old[0])
     # the trunk is left on its plan
     assert np.array_equal(ctl.q_t[:, :3], plain[:, :3])
 

@@ -222,14 +222,12 @@ def prepare_targets(scene: Scene, timeline: Timeline, traj: TipTrajectory, contr
                 # 2.6 m/s; now -0 / -2 / -4 %), up to FEEDBACK_OFF_BEFORE_S: a larger one is a
                 # stroke the first pass did not land near its time (a late or another
                 # contact), and followed in full (a training score's 43 ms) it drove the felt
-                # 15 mm into the head; beyond it the feedback keeps to the plan.  French only
-                # (FEEDBACK_FOLLOWS_CORRECTION_GRIPS)
-                if timeline.grip in K.FEEDBACK_FOLLOWS_CORRECTION_GRIPS:
-                    lrn, dl = _learned_advance(traj.t, imps, imp_strokes, {
-                        k: min(max(c, -K.FEEDBACK_OFF_BEFORE_S), K.FEEDBACK_OFF_BEFORE_S) for k, c in corrections.items()})
-                    tq, rate = traj.t + lrn, 1.0 + dl
-                else:
-                    tq, rate = traj.t, np.ones(T)
+                # 15 mm into the head; beyond it the feedback keeps to the plan.  Both grips:
+                # with the plan's reference, German correction passes left strokes 2-5 ms
+                # off that the moved one lands (held-out timing p99 5.1 -> 1.3 ms, 0239)
+                lrn, dl = _learned_advance(traj.t, imps, imp_strokes, {
+                    k: min(max(c, -K.FEEDBACK_OFF_BEFORE_S), K.FEEDBACK_OFF_BEFORE_S) for k, c in corrections.items()})
+                tq, rate = traj.t + lrn, 1.0 + dl
             p, pv = _hermite(traj.t, traj.tip[row], traj.vel[row], tq)
             pv = pv * rate[:, None]
             if shifts and len(imps):

@@ -59,7 +59,8 @@ DIP_SPEED_FRACTION = 13.0 ** 0.2 - 1.0
 # French stroke with a whole preparation to wait in (REBOUND_FAST_INTERVAL_S to its hand's
 # neighbouring impacts: the examples' same-hand intervals are >= 0.62 or <= 0.56 s) that
 # arrives fast enough to rebound on its own (REBOUND_MIN_SPEED_MPS; slower, waiting held a
-# pp stroke on the head 6.1 ms, 0006).
+# pp stroke on the head 6.1 ms, 0006).  A German hand always leads: waiting, the German
+# example's legato and vertical accents went 4.9 -> 9.2 and 5.6 -> 8.9 mm of tip RMS (0239).
 # "lead": every other stroke: at the impact the command jumps REBOUND_ADVANCE_S
 # ahead along the target over REBOUND_RISE_S and makes it up over REBOUND_DECAY_S (or half
 # the interval to the next impact): the servo lag after the contact, which held the felt
@@ -108,11 +109,9 @@ FEEDBACK_OFF_AFTER_S = 0.010
 FEEDBACK_RAMP_S = 0.020
 # Off around impacts: French only the vertical part (pressing down is what would strike
 # twice; the horizontal part keeps the strokes on their point), German every part (kept
-# on, it upset that grip's small grazing strokes' timing correction).  The French
-# feedback reference follows a stroke's timing correction (up to FEEDBACK_OFF_BEFORE_S);
-# the German one keeps to the plan (0088).
+# on, it upset that grip's small grazing strokes' timing correction).  The feedback's
+# reference follows a stroke's timing correction, up to FEEDBACK_OFF_BEFORE_S (0088, 0239).
 FEEDBACK_KEEP_XY = {"french": True, "german": False}
-FEEDBACK_FOLLOWS_CORRECTION_GRIPS = ("french",)
 
 # ----- the inverse-dynamics feed-forward ----------------------------------------------
 # q''_t by finite difference, low-passed y += FF_SMOOTHING (x - y) per task tick (a

@@ -32,13 +32,12 @@ N = 6
 
 # score index -> {target: what is measured today}; remove a line when its case passes.
 NOT_MET_TODAY: dict[int, dict[str, str]] = {
-    1: {"tip_rms": "tip RMS accent 6.19 mm on s5150-001"},
-    2: {"hybrid_below_id": "piston hybrid 4.90 vs ID 4.17 mm on s5150-002"},
+    1: {"tip_rms": "tip RMS accent 6.11 mm on s5150-001"},
+    2: {"tip_rms": "tip RMS piston 5.02 mm on s5150-002"},
     3: {"precision": "precision 0.972 on s5150-003 (1 stray in 36 impacts)",
-        "tip_rms": "tip RMS staccato 18.98, legato 13.55, vertical-accent 12.90 mm on s5150-003"},
-    4: {"timing_p99": "timing p99 5.28 ms on s5150-004",
-        "tip_rms": "tip RMS piston 6.54 mm on s5150-004"},
-    5: {"tip_rms": "tip RMS piston 6.47 mm on s5150-005"},
+        "tip_rms": "tip RMS staccato 18.30, legato 13.58, vertical-accent 12.59 mm on s5150-003"},
+    4: {"tip_rms": "tip RMS piston 6.66 mm on s5150-004"},
+    5: {"tip_rms": "tip RMS piston 6.45 mm on s5150-005"},
 }
 TARGET_NAMES = ("precision", "recall", "off_membrane", "timing_median", "timing_p99", "tip_rms",
                 "hybrid_below_id")

@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -144,3 +146,20 @@ def test_memory_probe_command_line_explains_itself_and_rejects_a_bad_size():
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
     assert "size must be even numbers" in bad.stderr
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_getaffinity") or len(os.sched_getaffinity(0)) < 2
+                    or not Path("/proc/self/smaps_rollup").exists(),
+                    reason="the physics stage forks its segment workers only on Linux with two CPUs or more")
+def test_memory_probe_renders_as_percscore_render_does_with_its_physics_workers_forked():
+    """A 31 s exercise is two physics segments: ``percscore render`` forks two workers for
+    them, and the probe must measure that render, its workers' private memory included (a
+    sampling thread inside the probed process kept it from forking: it simulated the
+    segments in threads and measured a render no user runs)."""
+    r = subprocess.run([sys.executable, "-m", "percscore.bench.memory_probe", "31", "160x90"],
+                       capture_output=True, text=True, timeout=400)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout.strip().splitlines()[-1])
+    assert doc["tree_children_max"] >= 2
+    assert doc["tree_peak_mb"] >= max(doc["stage_peak_mb"]["compile+plan"], 50.0)
+    assert doc["peak_rss_mb"] >= doc["tree_peak_mb"]

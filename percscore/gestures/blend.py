@@ -230,6 +230,7 @@ class UnitSource:
     warp: Warp
     t_lo: float
     t_hi: float
+    height_cap: "HeightCap | None" = None
 
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         tau, rate = self.warp.tau(np.asarray(t, dtype=float) - self.t_impact)
@@ -238,7 +239,38 @@ class UnitSource:
         v = self.spline(tau, 1) * rate[:, None]
         M = self.scale * self.rotation
         base, vbase = self.ramp.evaluate(np.asarray(t, dtype=float))
-        return base + p @ M.T, vbase + v @ M.T
+        d, dv = p @ M.T, v @ M.T
+        if self.height_cap is not None:
+            d, dv = self.height_cap.apply(d, dv)
+        return base + d, vbase + dv
+
+
+@dataclass(frozen=True)
+class HeightCap:
+    """A bound on a placed unit's height above its impact point: below ``knee`` (m) the
+    displacement is as scaled; above it the height h is mapped to
+    ``knee + (ceiling - knee) tanh((h - knee) / (ceiling - knee))``, which never reaches
+    ``ceiling`` and is C2 at the knee, and the horizontal displacement shrinks by the same
+    ratio.  Near the impact (h -> 0) nothing changes, so the arrival velocity is the
+    scaled unit's."""
+
+    knee: float
+    ceiling: float
+
+    def apply(self, d: np.ndarray, dv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        h, hv = d[:, 2], dv[:, 2]
+        over = h > self.knee
+        if not over.any():
+            return d, dv
+        w = self.ceiling - self.knee
+        th = np.tanh((h[over] - self.knee) / w)
+        hc = self.knee + w * th
+        g = hc / h[over]                                   # the ratio the displacement keeps
+        dg = ((1.0 - th**2) * h[over] - hc) / h[over]**2   # d g / d h
+        d, dv = d.copy(), dv.copy()
+        dv[over] = dv[over] * g[:, None] + d[over] * (dg * hv[over])[:, None]
+        d[over] = d[over] * g[:, None]
+        return d, dv
 
 
 @dataclass(frozen=True)

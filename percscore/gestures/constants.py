@@ -135,6 +135,16 @@ CAPTURE_INTENSITY = 0.6
 DYNAMIC_SPEED_DECADES = math.log10(6.5 / 0.5)
 # Fastest arrival asked of a hand (m/s): the top of §3's range of real downstrokes.
 MAX_ARRIVAL_SPEED_MPS = 6.5
+# How high a stroke may rise above its impact point, as a multiple of the tallest stroke of
+# its grip in the library (the highest the captured player lifted the mallet, §1: French
+# 0.54 m in the bundled library).  Placed, a unit is scaled by its arrival speed (an ff
+# stroke 2.8 times the capture's, at a slow tempo a staccato rose 1.5 m above the head
+# where the arm cannot follow it).  A louder stroke is both a faster and a longer fall;
+# taking the speed factor half in each (its square root) bounds the height at ff to
+# sqrt(2.8) = 1.67 times the capture's.  Strokes no taller than the capture's tallest are
+# not changed; above, the height bends towards the ceiling (``blend.HeightCap``), keeping
+# the arrival speed: §3's "players keep the arrival speed with less height".
+HEIGHT_CEILING_FACTOR = math.sqrt(10.0 ** (DYNAMIC_SPEED_DECADES * (1.0 - CAPTURE_INTENSITY)))
 # Largest tip acceleration a hand is asked for (m/s²) when it must reverse between strokes.
 # Derivation from §1: the staccato stroke leaves at 4.5 m/s and is 117 mm up 40 ms later, a
 # mean braking of 2 (v t - h) / t² = 2 (0.180 - 0.117) / 0.040² = 79 m/s², the largest of

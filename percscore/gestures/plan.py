@@ -20,7 +20,9 @@ For each hand, in time order:
    point, scale its excursion so that it arrives at the marking's speed
    (``dynamics.planned_arrival_speed``: scale = speed / (unit's approach speed x r0), so a
    compressed stroke is lower but arrives as fast), and translate its impact onto the strike
-   point ``instrument.strike_point(place, location, hand)``.  A change of strike point
+   point ``instrument.strike_point(place, location, hand)``.  A stroke scaled taller than
+   the tallest of its grip in the library bends towards ``HEIGHT_CEILING_FACTOR`` times
+   that height, its arrival unchanged (``height_caps``, ``blend.HeightCap``).  A change of strike point
    (drum or spot) moves the hand's placement smoothly over its whole free time, from one
    impact to the next (``playability.move_window``), the same for every piece of the path
    in that gap, as players carry the mallet through the rebound and the preparation.
@@ -53,7 +55,7 @@ from percscore.errors import Diagnostic, PercscoreError
 from percscore.gestures import constants as C
 from percscore.gestures import dynamics as dyn
 from percscore.gestures import clearance, muffle, playability
-from percscore.gestures.blend import HandPath, HoldSource, Placement, Ramp, Side, UnitSource, Warp, Window
+from percscore.gestures.blend import HandPath, HeightCap, HoldSource, Placement, Ramp, Side, UnitSource, Warp, Window
 from percscore.gestures.library import GestureLibrary, GestureUnit, bundled
 from percscore.instrument import DrumPlacement, place_drums, strike_point
 from percscore.types import HANDS, LOCATIONS, GesturePlan, Stroke, Timeline, TipTrajectory, Unit
@@ -354,6 +356,7 @@ def make_plan(timeline: Timeline, library: GestureLibrary | str | Path | None = 
 
     paths: dict[str, HandPath] = {}
     details: list[PlannedUnit] = []
+    caps = height_caps(lib)
     for hand in HANDS:
         chosen = plans[hand]
         if not chosen:
@@ -363,7 +366,7 @@ def make_plan(timeline: Timeline, library: GestureLibrary | str | Path | None = 
             point = rest_point(place, hand, grip) if place else np.array([0.3 if hand == "R" else -0.3, 0.5, 1.0])
             paths[hand] = HandPath(hand=hand, sources=(HoldSource(point=point),), windows=())
             continue
-        path, det = _plan_hand(hand, chosen, places, curve, rate, end_t)
+        path, det = _plan_hand(hand, chosen, places, curve, rate, end_t, caps)
         paths[hand] = path
         details.extend(det)
 
@@ -420,7 +423,17 @@ def compression_rates(times: list[float], pre_s: list[float], post_s: list[float
     return out
 
 
-def _plan_hand(hand, chosen, places, curve, rate, end_t):
+def height_caps(library: GestureLibrary) -> dict[str, HeightCap]:
+    """Per grip, the bound on a placed unit's height above its impact point: from the
+    tallest unit of that grip in ``library`` (knee) to HEIGHT_CEILING_FACTOR times it."""
+    tall: dict[str, float] = {}
+    for u in library.units:
+        top = float((u.pos[:, 2] - u.pos[u.i_impact, 2]).max())
+        tall[u.grip] = max(tall.get(u.grip, 0.0), top)
+    return {g: HeightCap(knee=h, ceiling=C.HEIGHT_CEILING_FACTOR * h) for g, h in tall.items() if h > 0.0}
+
+
+def _plan_hand(hand, chosen, places, curve, rate, end_t, caps):
     K = len(chosen)
     times = [n / rate for (_, _, n, _, _) in chosen]
     r0 = compression_rates(times, [u.pre_s for (_, u, *_) in chosen], [u.post_s for (_, u, *_) in chosen])
@@ -518,7 +531,8 @@ def _plan_hand(hand, chosen, places, curve, rate, end_t):
         ramp = Placement(incoming=moves[k], outgoing=moves[k + 1], split=times[k])
         src = UnitSource(spline=cv, tau_range=cv.tau_range, rotation=_rotation(target),
                          scale=scale, ramp=ramp, t_impact=times[k],
-                         warp=Warp(pre=pre[k], post=post[k]), t_lo=t_on, t_hi=end_t)
+                         warp=Warp(pre=pre[k], post=post[k]), t_lo=t_on, t_hi=end_t,
+                         height_cap=caps.get(s.grip))
         sources.append(src)
         unit_sources.append(src)
         if k < K - 1:

@@ -44,7 +44,9 @@ TARGETS = {
     "sound_realtime_factor": (">=", 200.0),
     "video_fps": (">=", 45.0),
     "end_to_end_realtime_factor": (">=", 1.0),
-    "memory_10min_estimate_mb": ("<=", 1024.0),
+    # a 10-minute piece rendered whole, in a fresh process (the estimate from two short
+    # renders is reported beside it: docs/decisions/0244-the-ten-minute-piece-measured.md)
+    "memory_piece_mb": ("<=", 1024.0),
 }
 
 
@@ -69,6 +71,8 @@ class Sizes:
     # 10 s / 30 s gave 1 098 against 818; docs/decisions/0019-ten-minute-memory-estimate.md)
     memory_short_s: float = 30.0
     memory_long_s: float = 90.0
+    # the piece the memory target names, rendered whole (about 3 minutes on two cores)
+    memory_piece_s: float = 600.0
     live_s: float = 8.0  # real-time OSC playback: 32 impacts of the exercise (4 strokes/s)
     width: int = 1280
     height: int = 720
@@ -78,7 +82,8 @@ class Sizes:
 FULL = Sizes(compile_strokes=10_000, check_strokes=2_000, preview_edits=5, physics_s=60.0, video_s=10.0, sound_s=16.0,
              end_to_end_s=60.0)
 QUICK = Sizes(compile_strokes=400, check_strokes=400, preview_edits=2, physics_s=2.0, video_s=0.5, sound_s=2.0,
-              end_to_end_s=2.0, memory_short_s=2.0, memory_long_s=4.0, live_s=1.0, width=320, height=180)
+              end_to_end_s=2.0, memory_short_s=2.0, memory_long_s=4.0, memory_piece_s=4.0, live_s=1.0,
+              width=320, height=180)
 
 
 def memory_10min_estimate(short_s: float, long_s: float, *, width: int = 1280, height: int = 720) -> dict:
@@ -126,6 +131,17 @@ def memory_10min_estimate(short_s: float, long_s: float, *, width: int = 1280, h
     return out
 
 
+def memory_piece(seconds: float, *, width: int = 1280, height: int = 720) -> dict:
+    """Peak memory of the exercise rendered whole at ``seconds`` (score -> MP4 with sound at
+    ``width`` x ``height``) in a fresh process, its physics workers included (see
+    memory_probe): ``memory_piece_s``, ``memory_piece_mb`` and each stage's own peak."""
+    from percscore.bench.memory_probe import probe
+
+    r = probe(seconds, width=width, height=height)
+    return {"memory_piece_s": seconds, "memory_piece_mb": r["peak_rss_mb"],
+            "memory_piece_stage_peak_mb": r.get("stage_peak_mb")}
+
+
 def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = None) -> dict:
     """Run every scenario; the flat result document (see the module docstring)."""
     log = log or (lambda msg: None)
@@ -135,7 +151,8 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
                                "preview_edits": sz.preview_edits, "physics_s": sz.physics_s,
                                "video_s": sz.video_s, "sound_s": sz.sound_s, "end_to_end_s": sz.end_to_end_s,
                                "video_size": f"{sz.width}x{sz.height}", "video_fps_setting": sz.fps,
-                               "memory_probe_s": [sz.memory_short_s, sz.memory_long_s], "live_s": sz.live_s,
+                               "memory_probe_s": [sz.memory_short_s, sz.memory_long_s],
+                               "memory_piece_s": sz.memory_piece_s, "live_s": sz.live_s,
                                "drums": len(scenarios.DRUM_IDS)}}
     rss: dict[str, float] = {"start_mb": current_rss_mb()}
     errors: dict[str, str] = {}
@@ -198,6 +215,8 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
     log(f"memory: fresh renders of {sz.memory_short_s:g} s and {sz.memory_long_s:g} s, extrapolated to 10 min")
     stage("memory", lambda: memory_10min_estimate(sz.memory_short_s, sz.memory_long_s, width=sz.width,
                                                   height=sz.height))
+    log(f"memory: a fresh render of the whole {sz.memory_piece_s:g} s piece")
+    stage("memory_piece", lambda: memory_piece(sz.memory_piece_s, width=sz.width, height=sz.height))
 
     # The same rates per CPU second (this process, all threads): less sensitive to other
     # work on the machine than wall time; a stage using several threads can exceed its wall rate
@@ -214,7 +233,7 @@ def run_benchmarks(*, quick: bool = False, log: Callable[[str], None] | None = N
     doc["bench_wall_s"] = time.perf_counter() - t_all
     if hasattr(os, "getloadavg"):
         doc["machine"]["load_average_1min_end"] = os.getloadavg()[0]
-    for key in KEY_FIGURES + ("memory_10min_estimate_mb",):
+    for key in KEY_FIGURES + ("memory_10min_estimate_mb", "memory_piece_mb"):
         doc.setdefault(key, None)  # always present; null where its scenario failed (see "errors")
     doc["errors"] = errors
     doc["targets"] = {k: {"op": op, "value": v, "met": (doc[k] >= v) if op == ">=" else (doc[k] <= v)}

@@ -34,7 +34,7 @@ def test_json_on_stdout_is_the_written_document(quick):
     assert doc["errors"] == {}
 
 
-@pytest.mark.parametrize("key", KEY_FIGURES + ("sound_vs_bare_ratio", "memory_10min_estimate_mb"))
+@pytest.mark.parametrize("key", KEY_FIGURES + ("sound_vs_bare_ratio", "memory_10min_estimate_mb", "memory_piece_mb"))
 def test_every_figure_is_finite_and_positive(quick, key):
     _, doc = quick
     v = doc[key]
@@ -83,6 +83,10 @@ def test_figures_follow_from_the_raw_times(quick):
     assert doc["memory_10min_estimate_mb"] == pytest.approx(
         max(max(doc["memory_stage_10min_estimate_mb"].values()), doc["memory_probe_long_mb"]))
     assert doc["memory_10min_peak_stage"] in stages
+    # the piece rendered whole in its own fresh process: its peak is at least each stage's
+    assert doc["memory_piece_s"] == QUICK.memory_piece_s == doc["scenarios"]["memory_piece_s"]
+    assert set(doc["memory_piece_stage_peak_mb"]) == set(stages)
+    assert 0 < max(doc["memory_piece_stage_peak_mb"].values()) <= doc["memory_piece_mb"] + 1e-6
     assert doc["peak_memory_mb"] >= max(doc["rss_mb"].values()) - 1.0
     assert doc["physics_cpu_realtime_factor"] == pytest.approx(doc["physics_simulated_s"] / doc["physics_cpu_s"], rel=1e-4)
     # the CPU split: this process's serial part and its workers' (none for a piece this
@@ -110,7 +114,7 @@ def test_table_names_every_figure(quick):
     _, doc = quick
     table = format_table(doc)
     for label in ("check", "preview: edit to problems", "compile", "physics / bare mj_step", "idle-machine estimate", "sound / bare filter bank", "video / bare loop",
-                  "end to end", "peak memory", "10-min piece"):
+                  "end to end", "peak memory", "10-min piece (estimate)", "10-min piece (rendered)"):
         assert label in table
     assert "(--quick)" in table
 

@@ -17,9 +17,12 @@ for a 60 s two-arm exercise, and ours ÷ bare mj_step on the same model), sound 
 per wall s on four drums, and ÷ the bare filter bank), video (fps at 1280x720 with
 encoding, and ÷ a bare clear + readback + encode loop), end to end (60 s exercise to MP4
 with sound, real-time factor), live OSC timing (8 s of the exercise sent over loopback
-in real time: jitter of sent − scheduled, ms), and the process's peak memory.
+in real time: jitter of sent − scheduled, ms), the process's peak memory, and the peak
+memory of a 10-minute piece: rendered whole in a fresh process (target < 1 GiB), and
+estimated from 30 s and 90 s renders, as before.
 
-The full run takes a few minutes on two cores; --quick shrinks every scenario (seconds)."""
+The full run takes about five minutes on two cores (three of them the 10-minute render);
+--quick shrinks every scenario (seconds)."""
 EPILOG = """\
 examples:
   percscore bench
@@ -47,6 +50,7 @@ _ROWS = (
     ("live_jitter_ms", "live OSC jitter (sd)", "{:.2f} ms", None, None),
     ("peak_memory_mb", "peak memory", "{:.0f} MiB", None, None),
     ("memory_10min_estimate_mb", "10-min piece (estimate)", "{:.0f} MiB", None, None),
+    ("memory_piece_mb", "10-min piece (rendered)", "{:.0f} MiB", None, None),
 )
 
 

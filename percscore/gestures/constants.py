@@ -136,8 +136,9 @@ DYNAMIC_SPEED_DECADES = math.log10(6.5 / 0.5)
 # Fastest arrival asked of a hand (m/s): the top of §3's range of real downstrokes.
 MAX_ARRIVAL_SPEED_MPS = 6.5
 # How high a stroke may rise above its impact point, as a multiple of the tallest stroke of
-# its grip in the library (the highest the captured player lifted the mallet, §1: French
-# 0.54 m in the bundled library).  Placed, a unit is scaled by its arrival speed (an ff
+# its grip in the library (the bundled French units are modelled on §1's captured strokes,
+# whose median range of motion reaches 0.52 m for staccato; its tallest French unit rises
+# 0.54 m, German 0.42 m).  Placed, a unit is scaled by its arrival speed (an ff
 # stroke 2.8 times the capture's, at a slow tempo a staccato rose 1.5 m above the head
 # where the arm cannot follow it).  A louder stroke is both a faster and a longer fall;
 # taking the speed factor half in each (its square root) bounds the height at ff to

@@ -22,6 +22,12 @@ from percscore.physics.simulation import run_simulation
 DATA = Path(__file__).parent / "data"
 
 
+def _simulated(tmp_path, name):
+    js = tmp_path / "i.json"
+    assert main(["simulate", str(DATA / name), "-q", "--impacts", str(js)]) == 0
+    return json.loads(js.read_text())
+
+
 def test_a_stroke_the_correction_lost_is_played_as_before(monkeypatch):
     timeline = pipeline.compile_file(DATA / "correction-loses-a-stroke-early.pscore")
     _, trajectory = pipeline.plan(timeline)
@@ -46,20 +52,12 @@ def test_a_stroke_an_earlier_correction_lost_is_repaired_and_the_corrected_timin
     closer (0.2 ms) but loses it again.  The repair gives that stroke the commands of the
     pass that struck it, and a pass is judged by the timing targets it misses before its
     worst error: the simulate a user runs strikes every stroke with the corrected timing."""
-    js = tmp_path / "i.json"
-    assert main(["simulate", str(DATA / "correction-loses-a-stroke-early.pscore"), "-q", "--impacts", str(js)]) == 0
-    doc = json.loads(js.read_text())
+    doc = _simulated(tmp_path, "correction-loses-a-stroke-early.pscore")
     struck = [i for i in doc["impacts"] if i["stroke"] is not None]
     assert doc["missing"] == [] and len(struck) == len(doc["impacts"])
     assert all(i["surface"] == "membrane" for i in struck)
     err = np.abs([(i["time_s"] - i["score_time_s"]) * 1000.0 for i in struck])
     assert np.median(err) <= 1.0, np.median(err)
-
-
-def _simulated(tmp_path, name):
-    js = tmp_path / "i.json"
-    assert main(["simulate", str(DATA / name), "-q", "--impacts", str(js)]) == 0
-    return json.loads(js.read_text())
 
 
 def test_a_score_whose_correction_made_a_stray_is_struck_in_full_and_on_time(tmp_path):

@@ -15,11 +15,13 @@ freedom remain.  The thesis used none of them and its elbows and shoulders moved
 
       dq = J# e  +  (I - J# J) dq_posture
       J# = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1      (damped least squares, [Wam86])
-      dq_posture = k_e Je+ (elbow* - elbow) + k_q P (q_pref - q)
+      dq_posture = k_e Je+ (elbow* - elbow) + k_q P (q_pref - q) + k_m (clip(q, lo + m, hi - m) - q)
 
   ``elbow*`` keeps each elbow low and close to the body (the percussion teacher's remark),
   ``q_pref`` holds the grip's forearm rotation and a neutral wrist (French: thumbs up;
-  German: palm down), so the same tip path yields different wrist/forearm postures.
+  German: palm down), so the same tip path yields different wrist/forearm postures;
+  the last term keeps each arm joint LIMIT_MARGIN_DEG off its limits where the arm can
+  take the tip there instead (zero in the joint's interior).
 * a one-sided hoop-clearance term in the same null space, zero except where the shaft's
   axis would pass a drum's counterhoop too low (HOOP_CLEARANCE_SLOPE).
 """
@@ -49,6 +51,23 @@ POSTURE_WEIGHT = (0.3, 0.6, 0.6, 0.1, 1.0, 0.6, 0.6)
 TRUNK_POSTURE_WEIGHT = 1.0
 POSTURE_GAIN = 0.15      # fraction of the posture error removed per IK iteration
 ELBOW_GAIN = 0.3         # fraction of the elbow-position error removed per iteration
+# Each arm joint is held LIMIT_MARGIN_DEG inside its range where the null space allows
+# (the tracked arm steps, :meth:`KinematicLayer._arm_steps`): within the margin the
+# posture step pulls the joint back to its edge, LIMIT_MARGIN_GAIN of the way per
+# iteration (1: all of it, as far as the tip task leaves it free), elsewhere the term is
+# zero.  Without it the tracked wrist deviation sat within 2 deg of its 20 deg radial
+# limit on 10-70 % of the ticks of a generated score, at the top of the strokes, so the
+# reversal hand-off (REVERSAL_METRIC) could not give the wrist its share of the next
+# rebound and put it into the shoulder: a German f staccato's shoulder abduction was
+# commanded 1 435 rad/s^2, 5x its capacity, and lagged 10 deg after the impact (the felt
+# 0.1 m sideways).  The margin is room for that hand-off, which moves a joint off its
+# tracked path by 5-7 deg at the 99.9th percentile and 5-26 deg at most, per joint, on the
+# 20 scores of tuning seed 3400; measured on the 78 generated scores (seeds 9001, 5150,
+# 3100, 3400): no margin 447 targets, the two wrist joints 10 deg 447, 15 deg 451, every
+# arm joint 15 deg 453 (each seed's scores with every tip RMS <= 5 mm one more).
+# docs/decisions/0246-joints-kept-off-their-limits.md
+LIMIT_MARGIN_DEG = 15.0
+LIMIT_MARGIN_GAIN = 1.0
 # Joint-space metric: how "expensive" a radian of each joint is in the DLS solution.
 TRUNK_METRIC = 6.0
 ARM_METRIC = (1.0, 1.0, 1.0, 1.0, 1.0, 1.2, 1.2)
@@ -455,6 +474,9 @@ class KinematicLayer:
         self._qpref_arm = np.stack([self.q_pref[3:10], self.q_pref[10:17]])
         self._lo_arm = np.stack([self.lower[3:10], self.lower[10:17]])
         self._hi_arm = np.stack([self.upper[3:10], self.upper[10:17]])
+        margin = np.full((2, 7), np.radians(LIMIT_MARGIN_DEG))
+        self._lo_margin_arm, self._hi_margin_arm = self._lo_arm + margin, self._hi_arm - margin
+        self._k_margin_gain = _c(LIMIT_MARGIN_GAIN)
         self._lam2 = C.IK_DAMPING ** 2
         # the damping added to the diagonal of a symmetric 3x3 stored as 6 entries (6, 1)
         self._lam2_6 = np.zeros((6, 1))
@@ -512,6 +534,7 @@ class KinematicLayer:
             return np.ascontiguousarray(np.tile(np.asarray(v, dtype=np.float64).T, (1, n)))
 
         per_hand = dict(sign=self._a_sign, lo=self._lo_arm, hi=self._hi_arm, kpw=self._kpw_arm,
+                        lo_m=self._lo_margin_arm, hi_m=self._hi_margin_arm,
                         qpref=self._qpref_arm, sh=self._b_pos[:, 0], head=self._head_pos,
                         elbow=self._elbow_offset, shaft=self._shaft_dir)
         if key in per_hand:
@@ -987,6 +1010,8 @@ class KinematicLayer:
                 dq[:, cb] = _sum(Pb * e[:, cb][:, None], 0)
             if post:
                 dpost = k["kpw"] * (k["qpref"] - qa)
+                # off the limits by LIMIT_MARGIN_DEG (zero inside the margins)
+                dpost += self._k_margin_gain * (np.minimum(np.maximum(qa, k["lo_m"]), k["hi_m"]) - qa)
                 dpost[0:3] += self._k_elbow_gain * _sum(Ai[..., M:] * rhs, 1)
                 if len(cb):
                     # A joint held at its limit is held by the posture step too: moved off

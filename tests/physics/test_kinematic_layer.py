@@ -72,7 +72,7 @@ def test_blocked_tracking_is_the_tick_after_tick_recursion():
 
 def test_a_block_that_settled_elsewhere_is_solved_again_from_the_block_before():
     """Where a block's warm-up settles on another posture of the redundant arm (a
-    generated German score, four blocks), that block is solved on from the block before:
+    generated German score, two blocks), that block is solved on from the block before:
     the tracked layer is the tick-after-tick recursion again."""
     _, _, tg, ctl = kinematic_layer("block-settles-elsewhere.pscore")
     T = len(tg.x)

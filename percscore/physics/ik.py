@@ -55,7 +55,8 @@ ELBOW_GAIN = 0.3         # fraction of the elbow-position error removed per iter
 # (the tracked arm steps, :meth:`KinematicLayer._arm_steps`): within the margin the
 # posture step pulls the joint back to its edge, LIMIT_MARGIN_GAIN of the way per
 # iteration (1: all of it, as far as the tip task leaves it free), elsewhere the term is
-# zero.  Without it the tracked wrist deviation sat within 2 deg of its 20 deg radial
+# zero; where the grip's preferred angle (POSTURE_DEG) lies inside a margin, the margin
+# ends at that angle.  Without it the tracked wrist deviation sat within 2 deg of its 20 deg radial
 # limit on 10-70 % of the ticks of a generated score, at the top of the strokes, so the
 # reversal hand-off (REVERSAL_METRIC) could not give the wrist its share of the next
 # rebound and put it into the shoulder: a German f staccato's shoulder abduction was
@@ -64,7 +65,8 @@ ELBOW_GAIN = 0.3         # fraction of the elbow-position error removed per iter
 # tracked path by 5-7 deg at the 99.9th percentile and 5-26 deg at most, per joint, on the
 # 20 scores of tuning seed 3400; measured on the 78 generated scores (seeds 9001, 5150,
 # 3100, 3400): no margin 447 targets, the two wrist joints 10 deg 447, 15 deg 451, every
-# arm joint 15 deg 453 (each seed's scores with every tip RMS <= 5 mm one more).
+# arm joint 15 deg 453 (each seed's scores with every tip RMS <= 5 mm one more), the same
+# with the margins ending at the preferred angles 453.
 # docs/decisions/0246-joints-kept-off-their-limits.md
 LIMIT_MARGIN_DEG = 15.0
 LIMIT_MARGIN_GAIN = 1.0
@@ -475,7 +477,10 @@ class KinematicLayer:
         self._lo_arm = np.stack([self.lower[3:10], self.lower[10:17]])
         self._hi_arm = np.stack([self.upper[3:10], self.upper[10:17]])
         margin = np.full((2, 7), np.radians(LIMIT_MARGIN_DEG))
-        self._lo_margin_arm, self._hi_margin_arm = self._lo_arm + margin, self._hi_arm - margin
+        # (a preferred angle inside a margin, the German pronation of 80 deg against its
+        # 90 deg limit, ends that margin there: the margin does not undo the grip)
+        self._lo_margin_arm = np.minimum(self._lo_arm + margin, self._qpref_arm)
+        self._hi_margin_arm = np.maximum(self._hi_arm - margin, self._qpref_arm)
         self._k_margin_gain = _c(LIMIT_MARGIN_GAIN)
         self._lam2 = C.IK_DAMPING ** 2
         # the damping added to the diagonal of a symmetric 3x3 stored as 6 entries (6, 1)

@@ -32,10 +32,10 @@ N = 6
 
 # score index -> {target: what is measured today}; remove a line when its case passes.
 NOT_MET_TODAY: dict[int, dict[str, str]] = {
-    1: {"tip_rms": "tip RMS accent 6.03 mm on s5150-001"},
-    3: {"precision": "precision 0.972 on s5150-003 (1 stray in 36 impacts)",
-        "tip_rms": "tip RMS staccato 17.13, legato 12.07, vertical-accent 11.84 mm on s5150-003"},
-    4: {"tip_rms": "tip RMS piston 6.18 mm on s5150-004"},
+    1: {"tip_rms": "tip RMS accent 6.37 mm on s5150-001"},
+    3: {"precision": "precision 0.946 on s5150-003 (2 stray in 37 impacts)",
+        "tip_rms": "tip RMS staccato 18.72, legato 12.40, vertical-accent 12.30 mm on s5150-003"},
+    4: {"tip_rms": "tip RMS piston 6.90 mm on s5150-004"},
     5: {"tip_rms": "tip RMS piston 5.79 mm on s5150-005"},
 }
 TARGET_NAMES = ("precision", "recall", "off_membrane", "timing_median", "timing_p99", "tip_rms",

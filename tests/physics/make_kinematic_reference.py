@@ -25,7 +25,7 @@ joint held at its limit was held by the posture step too
 (docs/decisions/0238-a-held-joint-is-held-by-the-posture-step.md): q_t moved up to
 0.040 rad, the trunk plan's poses up to 0.12 rad.  And when the tracked arm began to hold
 its joints 15 deg off their limits (docs/decisions/0246-joints-kept-off-their-limits.md):
-q_t moved up to 0.29 rad where a wrist had sat at its limit.
+q_t moved up to 0.31 rad where a wrist had sat at its limit.
 """
 
 from __future__ import annotations

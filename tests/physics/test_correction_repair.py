@@ -1,7 +1,7 @@
 """A correction does not lose a stroke the pass before struck.
 
 Two generated tuning scores, German: on a seated player's two drums the first correction
-strikes strokes 11 and 14 and the second loses them again; on a standing player's soft
+strikes stroke 17 and the second loses it again; on a standing player's soft
 roll on four drums the correction leaves its strokes closer to time than the first pass.
 The strokes a correction lost get back the commands of the latest pass that struck them,
 and only the windows around them are played again."""
@@ -36,24 +36,21 @@ def test_a_stroke_the_correction_lost_is_played_as_before(monkeypatch):
     # every pass, then the repair: fewer ticks played again than one whole pass more
     assert stats.passes == K.MAX_PASSES + 1
     assert stats.resimulated_ticks < (K.MAX_PASSES + 0.5) * (stats.ticks + 1)
-    # strokes 11 and 14 land where the pass that struck them (the first correction) landed them
+    # stroke 17 lands where the pass that struck it (the first correction) landed it
     monkeypatch.setattr(K, "MAX_PASSES", 2)
     before, _ = run_simulation(timeline, trajectory)
     was = {im.stroke: im for im in before.impacts if im.stroke is not None}
-    for k in (11, 14):
-        assert struck[k].surface == was[k].surface == "membrane"
-        assert abs(struck[k].time_s - was[k].time_s) < 0.5e-3, k
+    assert struck[17].surface == was[17].surface == "membrane"
+    assert abs(struck[17].time_s - was[17].time_s) < 0.5e-3
 
 
 def test_a_stroke_an_earlier_correction_lost_is_repaired_and_the_corrected_timing_kept(tmp_path):
-    """The first pass of a German score lands its strokes a median 4.9 ms off and misses
-    one.  The score was kept because, with an earlier kinematic layer, the first correction
-    struck that stroke and the second lost it again, and the repair gave it the commands
-    of the pass that struck it.  With the joints kept off their limits (0246) both
-    corrections strike it but leave a stray contact, and the repair plays the strokes
-    either side of it again.  A pass is judged by the timing targets it misses before its
-    worst error: either way the simulate a user runs strikes every stroke with the
-    corrected timing."""
+    """The first pass of a German score lands its strokes a median 4.8 ms off.  Its
+    corrections move them to ~0.15 ms, but each kinematic layer so far has had one of them
+    lose stroke 17 or leave a stray contact the pass before did not have, which the repair
+    plays again with the commands of the latest pass without that fault.  A pass is judged
+    by the timing targets it misses before its worst error: the simulate a user runs
+    strikes every stroke with the corrected timing."""
     doc = _simulated(tmp_path, "correction-loses-a-stroke-early.pscore")
     struck = [i for i in doc["impacts"] if i["stroke"] is not None]
     assert doc["missing"] == [] and len(struck) == len(doc["impacts"])

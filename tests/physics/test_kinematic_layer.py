@@ -85,6 +85,21 @@ def test_a_block_that_settled_elsewhere_is_solved_again_from_the_block_before():
     assert ctl.track.resolved.any()   # (the case it is about)
 
 
+def test_the_tracked_arm_keeps_its_joints_off_their_limits():
+    """A generated German score whose tracked wrist deviation sat within 2 deg of its
+    radial limit on 62 % of the ticks, at the tops of the strokes, where the reversal
+    hand-off then had no room to give the wrist the rebound (0246): every arm joint now
+    stays more than 2 deg inside its range on 99 % of the ticks, the tips still on target."""
+    _, _, tg, ctl = kinematic_layer("correction-loses-a-stroke-late.pscore")
+    lo, hi = ctl.layer.lower[3:10], ctl.layer.upper[3:10]
+    q = ctl.track.q[:, 3:].reshape(-1, 2, 7)
+    inside = np.minimum(q - lo, hi - q)                      # (T, 2, 7) rad
+    near = (inside < np.radians(2.0)).mean(axis=(0, 1))      # per joint, share of ticks
+    assert near.max() <= 0.01, near                           # 0.0014 at most, measured
+    tips = ctl.layer.kinematics(ctl.q_t)["tip"]
+    assert np.linalg.norm(tips - tg.x, axis=2).max() < 1e-3
+
+
 def test_spliced_passes_keep_every_contact_once():
     """patterns-tuplets, ID: the correction passes re-simulate windows that may restart on
     ticks where a contact begins (its onset back-dated into the tick before); each contact

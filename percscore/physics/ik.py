@@ -66,7 +66,7 @@ ELBOW_GAIN = 0.3         # fraction of the elbow-position error removed per iter
 # 20 scores of tuning seed 3400; measured on the 78 generated scores (seeds 9001, 5150,
 # 3100, 3400): no margin 447 targets, the two wrist joints 10 deg 447, 15 deg 451, every
 # arm joint 15 deg 453 (each seed's scores with every tip RMS <= 5 mm one more), the same
-# with the margins ending at the preferred angles 453.
+# with the margins ending at the preferred angles 453, and so at 20 deg 452.
 # docs/decisions/0246-joints-kept-off-their-limits.md
 LIMIT_MARGIN_DEG = 15.0
 LIMIT_MARGIN_GAIN = 1.0

@@ -56,17 +56,18 @@ ELBOW_GAIN = 0.3         # fraction of the elbow-position error removed per iter
 # posture step pulls the joint back to its edge, LIMIT_MARGIN_GAIN of the way per
 # iteration (1: all of it, as far as the tip task leaves it free), elsewhere the term is
 # zero; where the grip's preferred angle (POSTURE_DEG) lies inside a margin, the margin
-# ends at that angle.  Without it the tracked wrist deviation sat within 2 deg of its 20 deg radial
-# limit on 10-70 % of the ticks of a generated score, at the top of the strokes, so the
-# reversal hand-off (REVERSAL_METRIC) could not give the wrist its share of the next
-# rebound and put it into the shoulder: a German f staccato's shoulder abduction was
-# commanded 1 435 rad/s^2, 5x its capacity, and lagged 10 deg after the impact (the felt
-# 0.1 m sideways).  The margin is room for that hand-off, which moves a joint off its
-# tracked path by 5-7 deg at the 99.9th percentile and 5-26 deg at most, per joint, on the
-# 20 scores of tuning seed 3400; measured on the 78 generated scores (seeds 9001, 5150,
-# 3100, 3400): no margin 447 targets, the two wrist joints 10 deg 447, 15 deg 451, every
-# arm joint 15 deg 453 (each seed's scores with every tip RMS <= 5 mm one more), the same
-# with the margins ending at the preferred angles 453, and so at 20 deg 452.
+# ends at that angle.  Without it the tracked wrist deviation sat within 2 deg of its
+# 20 deg radial limit on 10-70 % of the ticks of a generated score, at the top of the
+# strokes, so the reversal hand-off (REVERSAL_METRIC) could not give the wrist its share
+# of the next rebound and put it into the shoulder: a German f staccato's shoulder
+# abduction was commanded 1 435 rad/s^2, 5x its capacity, and lagged 10 deg after the
+# impact (the felt 0.1 m sideways).  The margin is room for that hand-off, which moves a
+# joint off its tracked path by 5-7 deg at the 99.9th percentile and 5-26 deg at most,
+# per joint, on the 20 scores of tuning seed 3400; measured on the 78 generated scores
+# (seeds 9001, 5150, 3100, 3400): no margin 447 targets, the two wrist joints 10 deg
+# 447, 15 deg 451, every arm joint 15 deg 453 (each seed's scores with every tip RMS
+# <= 5 mm one more), the same with the margins ending at the preferred angles 453, and
+# so at 20 deg 452.
 # docs/decisions/0246-joints-kept-off-their-limits.md
 LIMIT_MARGIN_DEG = 15.0
 LIMIT_MARGIN_GAIN = 1.0

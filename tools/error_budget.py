@@ -1,12 +1,17 @@
 """Where a score's tip error comes from: each mode's tip RMS split by time from the impact.
 
-    python tools/error_budget.py SCORE.pscore [...] [--control hybrid|id] [--json FILE]
+    python tools/error_budget.py SCORE.pscore [...] [--control hybrid|id] [--profile] [--json FILE]
 
 Per score and playing mode: the mean of the strokes' tip RMS over their gesture units
 (``percscore.evaluation.metrics.stroke_rms_mm``, the held-out target's figure; both read
 ``metrics.stroke_tip_errors``), and for each window of time relative to the stroke's
 impact the RMS of the tip error there and its share of the mode's squared error.  Read from what the simulation returns (the
 simulated tip and its target at every frame), so it needs no access to the controller.
+
+``--profile`` adds, per mode, the sign of the error after the impact: the median over the
+mode's strokes of the tip's height above its target at PROFILE_S after the planned impact
+(negative: the felt below its target, still on the head or lagging while the target
+rises; positive: above it, an overshoot).
 """
 
 from __future__ import annotations
@@ -34,6 +39,11 @@ def _label(a: float, b: float) -> str:
 
 
 WINDOWS = tuple(_label(a, b) for a, b in zip(EDGES_S[:-1], EDGES_S[1:]))
+# Instants after each stroke's planned impact (s) where --profile reads the height error:
+# the contact and the first of the rebound (a felt's contact lasts ~4-5 ms), the rest of
+# the rebound, the recovery.
+PROFILE_S = (0.008, 0.016, 0.024, 0.032, 0.048, 0.064)
+PROFILE_LABELS = tuple(f"+{1000 * t:.0f} ms" for t in PROFILE_S)
 
 
 def budget(perf, plan) -> dict[str, dict]:
@@ -61,10 +71,33 @@ def budget(perf, plan) -> dict[str, dict]:
     return out
 
 
+def height_profile(perf, plan) -> dict[str, dict[str, float | None]]:
+    """mode -> {"+8 ms": mm, ...}: the median over the mode's strokes of the simulated tip's
+    height minus its target's at each of PROFILE_S after the stroke's planned impact (the
+    frame nearest that instant, inside the stroke's gesture unit); None where no stroke
+    of the mode has such a frame.  ``perf`` a Performance, ``plan`` its GesturePlan."""
+    modes = {s.index: s.mode for s in perf.timeline.strokes}
+    t0, rate = float(perf.t[0]), float(perf.frame_rate_hz)
+    cols: dict[str, list[list[float]]] = {}
+    for u in plan.units:
+        if u.hand not in perf.hands:
+            continue
+        h = perf.hands.index(u.hand)
+        row = cols.setdefault(modes[u.stroke], [[] for _ in PROFILE_S])
+        for i, dt in enumerate(PROFILE_S):
+            f = int(round((u.t_impact + dt - t0) * rate))
+            if 0 <= f < len(perf.t) and u.t_start <= perf.t[f] <= u.t_end:
+                row[i].append(1000.0 * float(perf.tip[h, f, 2] - perf.tip_target[h, f, 2]))
+    return {mode: {lab: float(np.median(v)) if v else None for lab, v in zip(PROFILE_LABELS, row)}
+            for mode, row in cols.items()}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("scores", nargs="+", type=Path, help=".pscore files")
     ap.add_argument("--control", default="hybrid", choices=("hybrid", "id"))
+    ap.add_argument("--profile", action="store_true",
+                    help="also print each mode's median height error (mm) at fixed instants after the impact")
     ap.add_argument("--json", type=Path, help="also write the figures to this file")
     args = ap.parse_args(argv)
     from percscore import pipeline
@@ -86,6 +119,12 @@ def main(argv: list[str] | None = None) -> int:
             cells = [f"{c['rms_mm']:6.1f} mm {c['share']:4.0%}" if c["rms_mm"] is not None else f"{'-':>16s}"
                      for c in row["windows"].values()]
             print(f"  {mode:16s} {row['strokes']:3d} {row['tip_rms_mm']:6.2f} mm  " + "  ".join(f"{c:>16s}" for c in cells))
+        if args.profile:
+            print(f"  {'height - target':16s}     {'(median, mm)':>10s}  " + "  ".join(f"{lab:>8s}" for lab in PROFILE_LABELS))
+            for mode, prof in height_profile(perf, plan).items():
+                b[mode]["height_profile_mm"] = prof
+                print(f"  {mode:16s} {'':14s}  " + "  ".join(f"{v:8.1f}" if v is not None else f"{'-':>8s}"
+                                                            for v in prof.values()))
     if args.json:
         from percscore.io import atomic_write_text
 

@@ -1,8 +1,11 @@
 """The shaft clears the counterhoop: the IK's hoop-clearance term (ik.HOOP_CLEARANCE_SLOPE)
 on real simulations of a four-drum score whose left hand reaches out to the 32" drum
-(the bench exercise's worst case), and the term's own geometry on the kinematic layer."""
+(the bench exercise's worst case), a drum change the reversal hand-off brings back onto a
+hoop, and the term's own geometry on the kinematic layer."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -164,3 +167,16 @@ def test_term_raises_a_shaft_that_runs_beside_a_hoop_without_crossing_it():
     need = 0.012 + 0.0055 + t * ik.HOOP_CLEARANCE_SLOPE - (0.03 + 0.019 - t * np.sin(a))
     assert need > 0
     assert dz == pytest.approx(ik.PITCH_GAIN * need / t, rel=1e-6)
+
+
+@pytest.mark.xfail(strict=True, reason="the reversal hand-off (ik.REVERSAL_METRIC) flattens the right shaft "
+                   "that the tracked arm held clear of the 23-inch hoop, and the simulated shaft strikes it "
+                   "(2.8 kN; docs/decisions/0247-the-rebound-lags-then-overshoots.md)")
+def test_a_hand_changing_drums_carries_its_shaft_over_the_hoops():
+    """A drum change right after a roll, as composers write it: every stroke lands on its
+    drum's head, and nothing touches a hoop on the way (no stroke asks for the rim)."""
+    tl = pipeline.compile_file(Path(__file__).parent / "data" / "drum-change-over-a-hoop.pscore")
+    _, traj = pipeline.plan(tl)
+    perf = simulate(tl, traj)
+    assert perf.missing == ()
+    assert _hoop_hits(perf) == []

@@ -152,6 +152,15 @@ PITCH_GAIN = 1.0
 # there was up to 55; the cap only guards the division where the null space cannot raise
 # the shaft (a stretched arm).  docs/decisions/0086-hoop-clearance-in-the-null-space.md.
 HOOP_NULL_SPACE_GAIN_MAX = 100.0
+# The reversal hand-off (REVERSAL_METRIC) moves the shoulder off its tracked path, and the
+# wrist that puts the felt back on its target turns the shaft: it may pass lower over a
+# hoop than the tracked arm held it.  Where it takes more than HANDOFF_HOOP_RISE_MAX (a
+# sine, a quarter of HOOP_CLEARANCE_SLOPE: 2.9 deg) of the clearance away, the hand-off
+# keeps the tracked shaft's pitch there (KinematicLayer.hand_reversals_to_wrist).
+# Measured with the hand-off as it was: on a one-drum score (s3100-008) it took at most
+# 0.033 away; where the simulated shaft then struck a hoop (a drum change onto the 23",
+# 1 250-2 809 N), 0.07-0.23 (docs/decisions/0248-the-hand-off-keeps-the-shaft-over-a-hoop.md).
+HANDOFF_HOOP_RISE_MAX = HOOP_CLEARANCE_SLOPE / 4
 # Elbow target relative to the shoulder, fraction of upper-arm length: a little out to
 # the side and forward, well below the shoulder (elbows "hang" in percussion playing).
 ELBOW_OFFSET = (0.30, 0.35, -0.89)
@@ -324,6 +333,17 @@ def _turn_cols(cols: list, i: int, s: np.ndarray, c: np.ndarray) -> list:
     out = list(cols)
     out[j] = c * cols[j] + s * cols[k]
     out[k] = c * cols[k] - s * cols[j]
+    return out
+
+
+def _ramped(mask: np.ndarray, n: int) -> np.ndarray:
+    """``mask`` (T, k) bool as weights in [0, 1]: 1 where it holds, falling linearly to 0
+    over the n ticks either side."""
+    out = mask.astype(np.float64)
+    for j in range(1, n + 1):
+        w = 1.0 - j / (n + 1)
+        np.maximum(out[j:], w * mask[:-j], out=out[j:])
+        np.maximum(out[:-j], w * mask[j:], out=out[:-j])
     return out
 
 
@@ -507,6 +527,7 @@ class KinematicLayer:
         self._hoop_band2 = band * band
         self._hoop_zmax = _c(self.hoops[:, 2].max(initial=-np.inf))
         self._k_slope, self._k_eps12, self._k_reach = _c(HOOP_CLEARANCE_SLOPE), _c(1e-12), _c(self.shaft_reach)
+        self._k_handoff_rise = _c(HANDOFF_HOOP_RISE_MAX)
         self._k_elbow_gain = _c(ELBOW_GAIN)
         self._elbow_cap = None if ELBOW_ABOVE_SHOULDER_MAX_M is None else _c(ELBOW_ABOVE_SHOULDER_MAX_M)
         self._k_eps3, self._k_eps9, self._k_pitch_gain = _c(1e-3), _c(1e-9), _c(PITCH_GAIN)
@@ -649,6 +670,19 @@ class KinematicLayer:
         turning the shaft."""
         M = shaft.shape[1]
         step = np.zeros((7, M))
+        rise = self.hoop_rise(shaft, tip)
+        j = rise.nonzero()[0]
+        if len(j):
+            g = axis[0, :7][:, j] * shaft[1, j] - axis[1, :7][:, j] * shaft[0, j]   # (7, m)
+            step[:, j] = g * (self._k_pitch_gain * rise[j] / (_sum(g * g, 0) + self._k_eps9))
+        return step
+
+    def hoop_rise(self, shaft: np.ndarray, tip: np.ndarray) -> np.ndarray:
+        """(M,): how much each shaft's direction (a sine) must rise to clear the hoops by
+        HOOP_CLEARANCE_SLOPE (:meth:`hoop_clearance_step`), zero where none is in the way;
+        ``shaft`` and ``tip`` (3, M) from :meth:`_arms`."""
+        M = shaft.shape[1]
+        out = np.zeros(M)
         # Bounds that stop most problems here, exact: the felt resting on the head has its
         # centre above the hoop's top + the shaft's radius (checked in __init__), so need > 0
         # implies shaft_z < HOOP_CLEARANCE_SLOPE, and with t < the shaft's length L, a felt
@@ -656,7 +690,7 @@ class KinematicLayer:
         lack = self._k_slope - shaft[2]
         low = ((lack > _ZERO) & (tip[2] + _HEAD_R < self._hoop_zmax + _SHAFT_L * lack)).nonzero()[0]
         if not len(low):
-            return step
+            return out
         s, p = shaft[:, low], tip[:, low]
         h2 = s[0] ** 2 + s[1] ** 2 + self._k_eps12                 # (m,)
         # every drum at once, (D, m): the same operations per drum and problem as one drum
@@ -697,15 +731,9 @@ class KinematicLayer:
         # where the hoop would meet the felt, not the shaft (a stroke at the rim); one
         # beyond the butt is not met at all
         hit = crosses & (need > _ZERO) & (t > self._k_reach) & (t < _SHAFT_L)
-        if not hit.any():
-            return step
-        rise = np.where(hit, np.maximum(need, _ZERO) / np.maximum(t, self._k_eps3), _ZERO).max(axis=0)
-        on = rise.nonzero()[0]
-        if len(on):
-            j = low[on]
-            g = axis[0, :7][:, j] * shaft[1, j] - axis[1, :7][:, j] * shaft[0, j]   # (7, m)
-            step[:, j] = g * (self._k_pitch_gain * rise[on] / (_sum(g * g, 0) + self._k_eps9))
-        return step
+        if hit.any():
+            out[low] = np.where(hit, np.maximum(need, _ZERO) / np.maximum(t, self._k_eps3), _ZERO).max(axis=0)
+        return out
 
     def _hoop_in_null_space(self, h: np.ndarray, hN: np.ndarray) -> np.ndarray:
         """The hoop-clearance steps ``h`` (n, m) (:meth:`hoop_clearance_step`, one column per
@@ -767,21 +795,30 @@ class KinematicLayer:
         until both tips are within REVERSAL_TOL_M (at most REVERSAL_ITERATIONS; a joint at
         a limit is held).  ``keep`` (T, 2) in [0, 1]: how much of an arm (R, L) keeps its
         tracked path instead of the low-passed one (a dead stroke's hold; None: none).
+        Where the hand-off would pass a shaft lower over a hoop than the tracked arm did, by
+        more than HANDOFF_HOOP_RISE_MAX, that arm keeps the tracked shaft's pitch there
+        (:meth:`_keep_pitch`; reached and left linearly over the shoulder's
+        REVERSAL_SMOOTH_S), its tip on the target.
         Returns a new (T, 17) array; the trunk is left as it is.
 
         ``reuse`` = (changed (T,) bool, previous result (T, 17)): a correction pass's
-        ticks whose inputs (q, x) did not change within the smoothing's reach keep the
-        previous result, the same numbers (every tick is solved on its own)."""
+        ticks whose inputs (q, x) did not change within the smoothing's and the hoop
+        hold's reach keep the previous result, the same numbers (every tick is solved on
+        its own)."""
         from scipy.ndimage import gaussian_filter1d
 
         q = np.asarray(q, dtype=np.float64)
+        T = len(q)
         out = q.copy()
         sigma = np.broadcast_to(np.asarray(REVERSAL_SMOOTH_S, dtype=np.float64), (7,)) / dt
-        todo = np.ones(len(q), dtype=bool)
+        ramp = max(1, int(round(float(np.max(REVERSAL_SMOOTH_S)) / dt)))   # the hoop hold's ramp, ticks
+        todo = np.ones(T, dtype=bool)
         if reuse is not None:
             changed, previous = reuse
-            # gaussian_filter1d's reach (truncate 4): a changed tick moves the smoothed path there
-            r = int(4.0 * sigma.max() + 0.5) + 1
+            # gaussian_filter1d's reach (truncate 4): a changed tick moves the smoothed path
+            # there, and so whether the hand-off lowers a shaft there, which holds the arm
+            # up to a ramp away
+            r = int(4.0 * sigma.max() + 0.5) + 1 + ramp
             near = np.convolve(changed.astype(np.int8), np.ones(2 * r + 1, dtype=np.int8), mode="same") > 0
             out[~near] = previous[~near]
             todo = near
@@ -793,17 +830,92 @@ class KinematicLayer:
         for s in np.unique(sigma[sigma > 0.0]):
             cols = np.flatnonzero(both == s)
             smooth[:, cols] = gaussian_filter1d(q[:, 3 + cols], s, axis=0, mode="nearest")
-        if keep is not None:
-            smooth += np.repeat(keep, 7, axis=1) * (q[:, 3:] - smooth)
+        held = np.zeros((T, 2)) if keep is None else np.asarray(keep, dtype=np.float64)
+        arm = smooth + np.repeat(held, 7, axis=1) * (q[:, 3:] - smooth) if keep is not None else smooth
+        res = self._hand_off(q, arm, x, rows)
+        # where the hand-off lowers a shaft over a hoop, from the hand-off as it would be:
+        # the ticks computed and those a ramp beyond them (solved as well, so that the
+        # ramp is that of a whole-piece solve)
+        ext = np.flatnonzero(np.convolve(todo.astype(np.int8), np.ones(2 * ramp + 1, dtype=np.int8), mode="same") > 0)
+        extra = np.setdiff1d(ext, rows, assume_unique=True)
+        lowered = np.zeros((T, 2), dtype=bool)
+        for ticks, poses in ((rows, res), (extra, self._hand_off(q, arm, x, extra))):
+            for c in range(0, len(ticks), REVERSAL_CHUNK):
+                tc = ticks[c:c + REVERSAL_CHUNK]
+                lowered[tc] = (self._hoop_rises(poses[c:c + REVERSAL_CHUNK])
+                               > self._hoop_rises(q[tc]) + self._k_handoff_rise)
+        if lowered.any():
+            # those arms keep the shaft's direction the tracked arm had (its sine's vertical
+            # part), reached and left linearly over the shoulder's REVERSAL_SMOOTH_S
+            w = _ramped(lowered, ramp)[rows]                                     # (n, 2)
+            b = np.flatnonzero(w.any(axis=1))
+            if len(b):
+                res[b] = self._keep_pitch(res[b], q[rows[b]], x[rows[b]], w[b])
+        out[rows] = res
+        return out
+
+    def _shafts(self, q: np.ndarray):
+        """The arms of poses q (n, 17) as 2n problems (R, L per pose): tip, shaft direction
+        (3, 2n) and the tip's Jacobian columns (3, 7, 2n) (see :meth:`_arms`)."""
+        cols, p_sh = self._trunk(q[:, :3])[:2]
+        tip, el, wr, axis, shaft = self._arms(cols, p_sh, _soa_joints(q), True)
+        return tip, shaft, axis, self._columns(tip, p_sh, el, wr, axis, elbow=False)
+
+    def _keep_pitch(self, qh: np.ndarray, tracked: np.ndarray, x: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """The hand-off's poses qh (n, 17) moved so that each arm with weight w (n, 2) > 0
+        points its shaft as high as qh's plus w of the way to the tracked pose's (the
+        shaft direction's vertical component), its tip kept on x (n, 2, 3): weighted
+        least-norm steps on the tip's 3 rows and that 1 (REVERSAL_METRIC, a joint at a
+        limit held; no joint moved more than REVERSAL_MAX_STEP_RAD a step), each arm until
+        it is within REVERSAL_TOL_M and 1e-5 of both, at most REVERSAL_ITERATIONS."""
+        qh = qh.copy()
+        n = len(qh)
+        winv = np.asarray(REVERSAL_METRIC, dtype=np.float64)
+        lam = REVERSAL_DAMPING ** 2 * np.eye(4)
+        s_t = self._shafts(tracked)[1][2].reshape(n, 2)
+        s_0 = self._shafts(qh)[1][2].reshape(n, 2)
+        goal = (s_0 + w * (s_t - s_0)).ravel()
+        xs = x.reshape(2 * n, 3).T
+        act = np.flatnonzero(w.ravel() > 0.0)          # the problems (pose, arm) still moving
+        for _ in range(REVERSAL_ITERATIONS):
+            poses = np.unique(act // 2)
+            tip, shaft, axis, X = self._shafts(qh[poses])
+            col = 2 * np.searchsorted(poses, act // 2) + act % 2   # each problem's column there
+            e_tip = xs[:, act] - tip[:, col]                                     # (3, m)
+            e_s = goal[act] - shaft[2, col]                                      # (m,)
+            go = (np.abs(e_tip).max(axis=0) > REVERSAL_TOL_M) | (np.abs(e_s) > 1e-5)
+            if not go.any():
+                break
+            act, col, e_tip, e_s = act[go], col[go], e_tip[:, go], e_s[go]
+            g = axis[0, :7][:, col] * shaft[1, col] - axis[1, :7][:, col] * shaft[0, col]   # d shaft_z / dq (7, m)
+            J = np.concatenate([X[:, :, col], g[None]], axis=0).transpose(2, 0, 1)      # (m, 4, 7)
+            i_p, c0 = act // 2, 3 + 7 * (act % 2)
+            idx = c0[:, None] + np.arange(7)                                         # (m, 7) joint columns
+            qa = qh[i_p[:, None], idx]
+            held = (qa <= self.lower[idx] + 1e-4) | (qa >= self.upper[idx] - 1e-4)
+            JW = J * np.where(held, 0.0, winv)[:, None, :]
+            A = JW @ J.transpose(0, 2, 1) + lam
+            err = np.concatenate([e_tip, e_s[None]], axis=0).T                         # (m, 4)
+            step = (JW.transpose(0, 2, 1) @ np.linalg.solve(A, err[..., None]))[..., 0]
+            big = np.abs(step).max(axis=1, keepdims=True)
+            step *= np.minimum(1.0, REVERSAL_MAX_STEP_RAD / np.maximum(big, 1e-12))
+            qh[i_p[:, None], idx] = np.clip(qa + step, self.lower[idx], self.upper[idx])
+        return qh
+
+    def _hand_off(self, q: np.ndarray, arm: np.ndarray, x: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """:meth:`hand_reversals_to_wrist`'s solve for the ticks ``rows``: from the tracked
+        poses q[rows] with their arm joints on ``arm`` (T, 14), back onto the targets;
+        returns the poses (len(rows), 17)."""
         lo, hi = self.lower, self.upper
+        res = np.empty((len(rows), 17))
         # REVERSAL_CHUNK ticks at a time: every tick is solved on its own, so the numbers
         # are those of one whole-piece solve, and the kinematics' temporaries (~3 kB a
         # tick) stay a few MB however long the piece
         for c in range(0, len(rows), REVERSAL_CHUNK):
             rc = rows[c:c + REVERSAL_CHUNK]
-            tracked = out[rc]
+            tracked = q[rc]
             qr = tracked.copy()
-            qr[:, 3:] = smooth[rc]
+            qr[:, 3:] = arm[rc]
             far = self._onto_targets(qr, x[rc], REVERSAL_DIRECT_STEPS)
             if far.any():
                 # the ticks the steps from the smoothed arm do not bring back: from the
@@ -811,13 +923,19 @@ class KinematicLayer:
                 # moves, each followed by the steps back onto the target
                 hard = np.flatnonzero(far)
                 qh = tracked[hard]
-                toward = (smooth[rc[hard]] - qh[:, 3:]) / REVERSAL_STAGES
+                toward = (arm[rc[hard]] - qh[:, 3:]) / REVERSAL_STAGES
                 for _ in range(REVERSAL_STAGES):
                     qh[:, 3:] = np.clip(qh[:, 3:] + toward, lo[3:], hi[3:])
                     self._onto_targets(qh, x[rc[hard]], REVERSAL_ITERATIONS)
                 qr[hard] = qh
-            out[rc] = qr
-        return out
+            res[c:c + len(rc)] = qr
+        return res
+
+    def _hoop_rises(self, q: np.ndarray) -> np.ndarray:
+        """(n, 2): :meth:`hoop_rise` of each arm of the poses q (n, 17)."""
+        cols, p_sh = self._trunk(q[:, :3])[:2]
+        tip, _, _, _, shaft = self._arms(cols, p_sh, _soa_joints(q), True)
+        return self.hoop_rise(shaft, tip).reshape(len(q), 2)
 
     def _onto_targets(self, q: np.ndarray, x: np.ndarray, iterations: int) -> np.ndarray:
         """:meth:`hand_reversals_to_wrist`'s steps back onto the tip targets, in place on

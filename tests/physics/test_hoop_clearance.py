@@ -1,7 +1,7 @@
 """The shaft clears the counterhoop: the IK's hoop-clearance term (ik.HOOP_CLEARANCE_SLOPE)
 on real simulations of a four-drum score whose left hand reaches out to the 32" drum
-(the bench exercise's worst case), a drum change the reversal hand-off brings back onto a
-hoop, and the term's own geometry on the kinematic layer."""
+(the bench exercise's worst case), a drum change whose shaft the reversal hand-off must
+keep over a hoop, and the term's own geometry on the kinematic layer."""
 
 from __future__ import annotations
 
@@ -169,14 +169,25 @@ def test_term_raises_a_shaft_that_runs_beside_a_hoop_without_crossing_it():
     assert dz == pytest.approx(ik.PITCH_GAIN * need / t, rel=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason="the reversal hand-off (ik.REVERSAL_METRIC) flattens the right shaft "
-                   "that the tracked arm held clear of the 23-inch hoop, and the simulated shaft strikes it "
-                   "(2.8 kN; docs/decisions/0247-the-rebound-lags-then-overshoots.md)")
-def test_a_hand_changing_drums_carries_its_shaft_over_the_hoops():
-    """A drum change right after a roll, as composers write it: every stroke lands on its
-    drum's head, and nothing touches a hoop on the way (no stroke asks for the rim)."""
+@pytest.fixture(scope="module")
+def drum_change():
+    """The default simulate of tests/physics/data/drum-change-over-a-hoop.pscore."""
     tl = pipeline.compile_file(Path(__file__).parent / "data" / "drum-change-over-a-hoop.pscore")
     _, traj = pipeline.plan(tl)
-    perf = simulate(tl, traj)
-    assert perf.missing == ()
-    assert _hoop_hits(perf) == []
+    return simulate(tl, traj)
+
+
+def test_a_hand_changing_drums_keeps_its_shaft_off_the_hoops(drum_change):
+    """A drum change right after a roll, as composers write it: every stroke lands, and
+    the shaft touches no hoop on the way.  The tracked arm holds it clear of the 23"
+    hoop; the reversal hand-off, as it was, flattened it and the simulated shaft struck
+    that hoop at 2.8 kN, the loudest sound of the file (ik.HANDOFF_HOOP_RISE_MAX)."""
+    assert drum_change.missing == ()
+    assert [im for im in _hoop_hits(drum_change) if im.part == "shaft"] == []
+
+
+@pytest.mark.xfail(strict=True, reason="the felt grazes the 23-inch hoop as the hand arrives over it (278 N, "
+                   "a stray contact; docs/decisions/0248-the-hand-off-keeps-the-shaft-over-a-hoop.md)")
+def test_a_hand_changing_drums_touches_no_hoop(drum_change):
+    """The same drum change: nothing touches a hoop (no stroke asks for the rim)."""
+    assert _hoop_hits(drum_change) == []

@@ -830,16 +830,16 @@ class KinematicLayer:
         for s in np.unique(sigma[sigma > 0.0]):
             cols = np.flatnonzero(both == s)
             smooth[:, cols] = gaussian_filter1d(q[:, 3 + cols], s, axis=0, mode="nearest")
-        held = np.zeros((T, 2)) if keep is None else np.asarray(keep, dtype=np.float64)
-        arm = smooth + np.repeat(held, 7, axis=1) * (q[:, 3:] - smooth) if keep is not None else smooth
-        res = self._hand_off(q, arm, x, rows)
+        if keep is not None:
+            smooth += np.repeat(keep, 7, axis=1) * (q[:, 3:] - smooth)
+        res = self._hand_off(q, smooth, x, rows)
         # where the hand-off lowers a shaft over a hoop, from the hand-off as it would be:
         # the ticks computed and those a ramp beyond them (solved as well, so that the
         # ramp is that of a whole-piece solve)
         ext = np.flatnonzero(np.convolve(todo.astype(np.int8), np.ones(2 * ramp + 1, dtype=np.int8), mode="same") > 0)
         extra = np.setdiff1d(ext, rows, assume_unique=True)
         lowered = np.zeros((T, 2), dtype=bool)
-        for ticks, poses in ((rows, res), (extra, self._hand_off(q, arm, x, extra))):
+        for ticks, poses in ((rows, res), (extra, self._hand_off(q, smooth, x, extra))):
             for c in range(0, len(ticks), REVERSAL_CHUNK):
                 tc = ticks[c:c + REVERSAL_CHUNK]
                 lowered[tc] = (self._hoop_rises(poses[c:c + REVERSAL_CHUNK])

@@ -841,9 +841,13 @@ class KinematicLayer:
         lowered = np.zeros((T, 2), dtype=bool)
         for ticks, poses in ((rows, res), (extra, self._hand_off(q, smooth, x, extra))):
             for c in range(0, len(ticks), REVERSAL_CHUNK):
-                tc = ticks[c:c + REVERSAL_CHUNK]
-                lowered[tc] = (self._hoop_rises(poses[c:c + REVERSAL_CHUNK])
-                               > self._hoop_rises(q[tc]) + self._k_handoff_rise)
+                rise = self._hoop_rises(poses[c:c + REVERSAL_CHUNK])
+                # (a rise no larger than the threshold cannot exceed the tracked one's by
+                # more: the tracked poses' rise is formed only where it can)
+                cand = np.flatnonzero((rise > self._k_handoff_rise).any(axis=1))
+                if len(cand):
+                    tc = ticks[c + cand]
+                    lowered[tc] = rise[cand] > self._hoop_rises(q[tc]) + self._k_handoff_rise
         if lowered.any():
             # those arms keep the shaft's direction the tracked arm had (its sine's vertical
             # part), reached and left linearly over the shoulder's REVERSAL_SMOOTH_S
@@ -854,12 +858,13 @@ class KinematicLayer:
         out[rows] = res
         return out
 
-    def _shafts(self, q: np.ndarray):
+    def _shafts(self, q: np.ndarray, columns: bool = True):
         """The arms of poses q (n, 17) as 2n problems (R, L per pose): tip, shaft direction
-        (3, 2n) and the tip's Jacobian columns (3, 7, 2n) (see :meth:`_arms`)."""
+        (3, 2n), the hinge axes (:meth:`_arms`) and, with ``columns``, the tip's Jacobian
+        columns (3, 7, 2n)."""
         cols, p_sh = self._trunk(q[:, :3])[:2]
         tip, el, wr, axis, shaft = self._arms(cols, p_sh, _soa_joints(q), True)
-        return tip, shaft, axis, self._columns(tip, p_sh, el, wr, axis, elbow=False)
+        return tip, shaft, axis, self._columns(tip, p_sh, el, wr, axis, elbow=False) if columns else None
 
     def _keep_pitch(self, qh: np.ndarray, tracked: np.ndarray, x: np.ndarray, w: np.ndarray) -> np.ndarray:
         """The hand-off's poses qh (n, 17) moved so that each arm with weight w (n, 2) > 0
@@ -872,8 +877,8 @@ class KinematicLayer:
         n = len(qh)
         winv = np.asarray(REVERSAL_METRIC, dtype=np.float64)
         lam = REVERSAL_DAMPING ** 2 * np.eye(4)
-        s_t = self._shafts(tracked)[1][2].reshape(n, 2)
-        s_0 = self._shafts(qh)[1][2].reshape(n, 2)
+        s_t = self._shafts(tracked, columns=False)[1][2].reshape(n, 2)
+        s_0 = self._shafts(qh, columns=False)[1][2].reshape(n, 2)
         goal = (s_0 + w * (s_t - s_0)).ravel()
         xs = x.reshape(2 * n, 3).T
         act = np.flatnonzero(w.ravel() > 0.0)          # the problems (pose, arm) still moving
@@ -933,8 +938,7 @@ class KinematicLayer:
 
     def _hoop_rises(self, q: np.ndarray) -> np.ndarray:
         """(n, 2): :meth:`hoop_rise` of each arm of the poses q (n, 17)."""
-        cols, p_sh = self._trunk(q[:, :3])[:2]
-        tip, _, _, _, shaft = self._arms(cols, p_sh, _soa_joints(q), True)
+        tip, shaft = self._shafts(q, columns=False)[:2]
         return self.hoop_rise(shaft, tip).reshape(len(q), 2)
 
     def _onto_targets(self, q: np.ndarray, x: np.ndarray, iterations: int) -> np.ndarray:
